@@ -1,0 +1,57 @@
+cmake_minimum_required(VERSION 3.25)
+# C is enabled because find_package(HDF5 COMPONENTS C CXX) and MuJoCo's config need it.
+project(libvla VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+# No explicit -fPIC/-fPIE: g++ on Debian defaults to PIE everywhere, so the torch precompiled
+# header (built in an object library) matches the executables and libraries that reuse it.
+set(CMAKE_POSITION_INDEPENDENT_CODE OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
+endif()
+
+option(VLA_FUZZ "Build only the libFuzzer targets (needs clang)" OFF)
+option(VLA_CLANG_TIDY "Run clang-tidy on every project source while building" OFF)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+include(cmake/warnings.cmake)
+
+if(VLA_FUZZ)
+  # The fuzz build compiles only the torch-free parts it exercises, with sanitizers.
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
+
+if(VLA_CLANG_TIDY)
+  find_program(CLANG_TIDY_PROGRAM clang-tidy REQUIRED)
+  set(CMAKE_CXX_CLANG_TIDY ${CLANG_TIDY_PROGRAM})
+endif()
+
+include(cmake/dependencies.cmake)
+include(cmake/torch_pch.cmake)
+
+enable_testing()
+find_package(GTest REQUIRED)
+include(GoogleTest)
+include(cmake/vla_test.cmake)
+
+# Modules in dependency order (see DESIGN.md): each one only links the ones above it.
+# A module folder joins the build once it has a CMakeLists.txt.
+set(VLA_MODULES core text audio nn policy sim data train eval runtime serve ros2 CACHE STRING
+    "Modules to build (a subset speeds up work on one module)")
+foreach(module IN LISTS VLA_MODULES)
+  if(EXISTS ${PROJECT_SOURCE_DIR}/src/vla/${module}/CMakeLists.txt)
+    add_subdirectory(src/vla/${module})
+  endif()
+endforeach()
+add_subdirectory(apps/vla)
+add_subdirectory(tests)
+add_subdirectory(bench)

@@ -1,0 +1,52 @@
+# The two commands of the Quick start, plus a few helpers. Every target installs what is missing
+# first (scripts/setup is idempotent and fast when all is present).
+BUILD ?= build
+FUZZ_BUILD ?= build-fuzz
+JOBS ?= $(shell nproc)
+FUZZ_SECONDS ?= 60
+CMAKE_FLAGS ?=
+# ccache must ignore the precompiled header's timestamps or it never hits.
+export CCACHE_SLOPPINESS = pch_defines,time_macros,include_file_mtime,include_file_ctime
+export CCACHE_DIR ?= $(CURDIR)/.cache/ccache
+
+.PHONY: all setup build test unit-test fuzz-test demo bench lint clean
+
+all: build
+
+setup:
+	bash scripts/setup
+
+$(BUILD)/build.ninja:
+	cmake -S . -B $(BUILD) -G Ninja $(CMAKE_FLAGS)
+
+build: setup $(BUILD)/build.ninja
+	cmake --build $(BUILD) -j $(JOBS)
+
+unit-test: build
+	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
+
+# libFuzzer + ASan/UBSan over the safetensors reader, for FUZZ_SECONDS seconds.
+fuzz-test: setup
+	CC=clang CXX=clang++ cmake -S . -B $(FUZZ_BUILD) -G Ninja -DVLA_FUZZ=ON
+	cmake --build $(FUZZ_BUILD) -j $(JOBS) --target safetensors_fuzz
+	rm -rf $(FUZZ_BUILD)/corpus && mkdir -p $(FUZZ_BUILD)/corpus
+	$(FUZZ_BUILD)/tests/fuzz/safetensors_fuzz -max_total_time=$(FUZZ_SECONDS) \
+	  -artifact_prefix=$(FUZZ_BUILD)/ -dict=tests/fuzz/safetensors.dict -print_final_stats=1 \
+	  $(FUZZ_BUILD)/corpus tests/fuzz/corpus
+
+test: unit-test fuzz-test
+
+demo: build
+	mkdir -p out
+	$(BUILD)/bin/vla info
+	$(BUILD)/bin/vla render --out out/smoke.png
+	@echo "demo: wrote out/smoke.png"
+
+bench: build
+	@for b in $(BUILD)/bench/*_bench; do [ -x "$$b" ] && "$$b"; done
+
+lint:
+	bash scripts/lint
+
+clean:
+	rm -rf $(BUILD) $(FUZZ_BUILD)

@@ -1,0 +1,10 @@
+#include "commands.h"
+
+namespace vla::app {
+
+void add_all_commands(CLI::App& app) {
+  add_info_command(app);
+  add_render_command(app);
+}
+
+}  // namespace vla::app

@@ -1,0 +1,16 @@
+// Subcommands of `vla`. Each lives in its own file and registers itself on the root app; the
+// list of built-ins is explicit in commands.cpp (no static-initializer registration, which the
+// linker may drop from static libraries).
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace vla::app {
+
+void add_info_command(CLI::App& app);
+void add_render_command(CLI::App& app);
+
+// Registers every built-in subcommand on `app`.
+void add_all_commands(CLI::App& app);
+
+}  // namespace vla::app

@@ -1,0 +1,15 @@
+# vla_add_test(NAME module SOURCES ... [LIBS ...] [TORCH]): one GoogleTest binary for a module,
+# its cases registered with CTest and labelled by module so `ctest -L core` runs one module.
+function(vla_add_test name)
+  cmake_parse_arguments(ARG "TORCH" "MODULE" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main vla_warnings)
+  if(ARG_TORCH)
+    target_link_libraries(${name} PRIVATE vla_torch)
+    vla_use_torch_pch(${name})
+  endif()
+  target_compile_definitions(${name} PRIVATE
+    VLA_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
+    VLA_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+  gtest_discover_tests(${name} PROPERTIES LABELS ${ARG_MODULE} DISCOVERY_TIMEOUT 60)
+endfunction()

@@ -1,0 +1,7 @@
+# vla_sim: MuJoCo wrapper, offscreen renderer (OSMesa, no display), Env, worlds and experts.
+# Torch-free by design: the simulator runs in processes that never load libtorch.
+file(GLOB_RECURSE sim_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(vla_sim STATIC ${sim_sources})
+target_link_libraries(vla_sim
+  PUBLIC vla_core mujoco::mujoco
+  PRIVATE ${OSMESA_LIBRARY} vla_warnings)

@@ -1,0 +1,7 @@
+file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+file(GLOB torch_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_torch_test.cpp)
+list(REMOVE_ITEM tests ${torch_tests})
+vla_add_test(core_tests MODULE core SOURCES ${tests} LIBS vla_core)
+if(torch_tests)
+  vla_add_test(core_torch_tests MODULE core TORCH SOURCES ${torch_tests} LIBS vla_core_torch)
+endif()
