@@ -27,6 +27,8 @@ class Tokenizer {
   // The exact token string of an id (its surface form after byte decoding), for
   // grammar-constrained decoding that must know what each token spells.
   virtual std::string token_text(TokenId id) const = 0;
+  // Looks a token up as the vocabulary spells it ("Ġhello" in byte-level BPE, "▁hello" in
+  // SentencePiece, "<|im_start|>" for added tokens); nullopt when there is no such token.
   virtual std::optional<TokenId> token_to_id(std::string_view token) const = 0;
 };
 

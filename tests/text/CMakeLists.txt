@@ -1,0 +1,5 @@
+# text_tests: the tokenizers. The SentencePiece test trains models at test time through the
+# library's trainer (libsentencepiece_train), so the suite links it directly.
+file(GLOB text_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+vla_add_test(text_tests MODULE text SOURCES ${text_test_sources} LIBS vla_text)
+target_link_libraries(text_tests PRIVATE PkgConfig::VLA_SENTENCEPIECE nlohmann_json::nlohmann_json)
