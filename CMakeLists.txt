@@ -5,9 +5,10 @@ project(libvla VERSION 0.1.0 LANGUAGES C CXX)
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
-# No explicit -fPIC/-fPIE: g++ on Debian defaults to PIE everywhere, so the torch precompiled
-# header (built in an object library) matches the executables and libraries that reuse it.
-set(CMAKE_POSITION_INDEPENDENT_CODE OFF)
+# CMAKE_POSITION_INDEPENDENT_CODE stays unset on purpose: g++ on Debian defaults to PIE, so
+# static libraries, executables and the torch precompiled header (an object library) all compile
+# alike and the PCH is accepted everywhere; with it ON, gcc rejects the PCH ("different -fpie").
+# Shared modules (plugins) still get -fPIC, CMake's default for them.
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)

@@ -1,16 +1,28 @@
 #include "vla/text/sentencepiece_tokenizer.h"
 
-#include <sentencepiece_processor.h>
-
 #include <algorithm>
 
 #include "vla/core/error.h"
 #include "vla/core/file_io.h"
+#include "vla/text/sentencepiece_plugin_loader.h"
 
 namespace vla::text {
 
+namespace {
+
+// Takes ownership of a plugin-allocated message and returns it as a string.
+std::string take_message(char* message) {
+  std::string text = message ? message : "unknown error";
+  sentencepiece_plugin().free_buffer(message);
+  return text;
+}
+
+}  // namespace
+
 SentencePieceTokenizer::SentencePieceTokenizer()
-    : processor_(std::make_unique<sentencepiece::SentencePieceProcessor>()) {}
+    : model_(nullptr, [](vla_spm* m) {
+        if (m) sentencepiece_plugin().free(m);
+      }) {}
 
 SentencePieceTokenizer::~SentencePieceTokenizer() = default;
 
@@ -21,17 +33,27 @@ std::unique_ptr<SentencePieceTokenizer> SentencePieceTokenizer::load(
 
 std::unique_ptr<SentencePieceTokenizer> SentencePieceTokenizer::from_serialized(
     std::string_view model_proto, const std::string& source) {
+  const auto& plugin = sentencepiece_plugin();
   std::unique_ptr<SentencePieceTokenizer> tokenizer(new SentencePieceTokenizer());
-  const auto status = tokenizer->processor_->LoadFromSerializedProto(
-      absl::string_view(model_proto.data(), model_proto.size()));
-  if (!status.ok()) {
-    throw_bad_file(source + ": not a SentencePiece model (" + status.ToString() + ")");
+  char* error = nullptr;
+  vla_spm* handle = plugin.load(model_proto.data(), model_proto.size(), &error);
+  if (handle == nullptr) {
+    throw_bad_file(source + ": not a SentencePiece model (" + take_message(error) + ")");
   }
-  auto& sp = *tokenizer->processor_;
-  for (int id = 0; id < sp.GetPieceSize(); ++id) {
-    if (sp.IsControl(id) || sp.IsUnknown(id)) {
-      const std::string& piece = sp.IdToPiece(id);
-      if (!piece.empty()) tokenizer->literal_specials_.emplace_back(piece, id);
+  tokenizer->model_.reset(handle);
+  const int size = plugin.piece_size(handle);
+  tokenizer->pieces_.reserve(size);
+  tokenizer->kinds_.reserve(size);
+  for (int id = 0; id < size; ++id) {
+    std::size_t length = 0;
+    char* piece = plugin.id_to_piece(handle, id, &length);
+    tokenizer->pieces_.emplace_back(piece, length);
+    plugin.free_buffer(piece);
+    tokenizer->kinds_.push_back(plugin.piece_kind(handle, id));
+    tokenizer->piece_ids_.emplace(tokenizer->pieces_.back(), id);
+    if ((tokenizer->kinds_.back() & (VLA_SPM_CONTROL | VLA_SPM_UNKNOWN)) &&
+        !tokenizer->pieces_.back().empty()) {
+      tokenizer->literal_specials_.emplace_back(tokenizer->pieces_.back(), id);
     }
   }
   std::stable_sort(tokenizer->literal_specials_.begin(), tokenizer->literal_specials_.end(),
@@ -41,14 +63,19 @@ std::unique_ptr<SentencePieceTokenizer> SentencePieceTokenizer::from_serialized(
 
 std::vector<TokenId> SentencePieceTokenizer::encode(std::string_view text,
                                                     bool parse_special) const {
+  const auto& plugin = sentencepiece_plugin();
   std::vector<TokenId> ids;
-  std::vector<int> section_ids;
   const auto encode_section = [&](std::string_view section) {
     if (section.empty()) return;
-    const auto status =
-        processor_->Encode(absl::string_view(section.data(), section.size()), &section_ids);
-    if (!status.ok()) throw_invalid_argument("sentencepiece encode failed: " + status.ToString());
-    ids.insert(ids.end(), section_ids.begin(), section_ids.end());
+    int* section_ids = nullptr;
+    std::size_t count = 0;
+    char* error = nullptr;
+    if (plugin.encode(model_.get(), section.data(), section.size(), &section_ids, &count, &error) !=
+        0) {
+      throw_invalid_argument("sentencepiece encode failed: " + take_message(error));
+    }
+    ids.insert(ids.end(), section_ids, section_ids + count);
+    plugin.free_buffer(section_ids);
   };
   std::size_t start = 0;
   if (parse_special && !literal_specials_.empty()) {
@@ -71,27 +98,33 @@ std::vector<TokenId> SentencePieceTokenizer::encode(std::string_view text,
 }
 
 void SentencePieceTokenizer::check_id(TokenId id) const {
-  if (id < 0 || id >= processor_->GetPieceSize()) {
+  if (id < 0 || static_cast<std::size_t>(id) >= pieces_.size()) {
     throw_invalid_argument("token id " + std::to_string(id) + " is not in the vocabulary (size " +
-                           std::to_string(processor_->GetPieceSize()) + ")");
+                           std::to_string(pieces_.size()) + ")");
   }
 }
 
 std::string SentencePieceTokenizer::decode(const std::vector<TokenId>& ids) const {
-  std::string text, piece_text;
+  const auto& plugin = sentencepiece_plugin();
+  std::string text;
   std::vector<int> run;
   const auto flush = [&] {
     if (run.empty()) return;
-    const auto status = processor_->Decode(run, &piece_text);
-    if (!status.ok()) throw_invalid_argument("sentencepiece decode failed: " + status.ToString());
-    text += piece_text;
+    char* piece_text = nullptr;
+    std::size_t size = 0;
+    char* error = nullptr;
+    if (plugin.decode(model_.get(), run.data(), run.size(), &piece_text, &size, &error) != 0) {
+      throw_invalid_argument("sentencepiece decode failed: " + take_message(error));
+    }
+    text.append(piece_text, size);
+    plugin.free_buffer(piece_text);
     run.clear();
   };
   for (TokenId id : ids) {
     check_id(id);
-    if (processor_->IsControl(id)) {
+    if (kinds_[id] & VLA_SPM_CONTROL) {
       flush();
-      text += processor_->IdToPiece(id);
+      text += pieces_[id];
     } else {
       run.push_back(id);
     }
@@ -101,14 +134,14 @@ std::string SentencePieceTokenizer::decode(const std::vector<TokenId>& ids) cons
 }
 
 std::size_t SentencePieceTokenizer::vocab_size() const {
-  return static_cast<std::size_t>(processor_->GetPieceSize());
+  return pieces_.size();
 }
 
 std::string SentencePieceTokenizer::token_text(TokenId id) const {
   check_id(id);
-  const std::string& piece = processor_->IdToPiece(id);
-  if (processor_->IsControl(id) || processor_->IsUnknown(id)) return piece;
-  if (processor_->IsByte(id) && piece.size() == 6) {
+  const std::string& piece = pieces_[id];
+  if (kinds_[id] & (VLA_SPM_CONTROL | VLA_SPM_UNKNOWN)) return piece;
+  if ((kinds_[id] & VLA_SPM_BYTE) && piece.size() == 6) {
     return std::string(1, static_cast<char>(std::stoi(piece.substr(3, 2), nullptr, 16)));
   }
   // The word-boundary marker U+2581 spells a space.
@@ -125,9 +158,9 @@ std::string SentencePieceTokenizer::token_text(TokenId id) const {
 }
 
 std::optional<TokenId> SentencePieceTokenizer::token_to_id(std::string_view piece) const {
-  const int id = processor_->PieceToId(absl::string_view(piece.data(), piece.size()));
-  if (id < 0 || processor_->IdToPiece(id) != piece) return std::nullopt;
-  return id;
+  const auto it = piece_ids_.find(std::string(piece));
+  if (it == piece_ids_.end()) return std::nullopt;
+  return it->second;
 }
 
 }  // namespace vla::text

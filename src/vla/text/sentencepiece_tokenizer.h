@@ -11,6 +11,9 @@
 // Invalid UTF-8: the library's normalizer turns each ill-formed byte into U+FFFD before
 // encoding (tests/text/sentencepiece_tokenizer_test.cpp pins this down).
 //
+// The library runs inside a plugin (sentencepiece_plugin.h explains the protobuf clash that
+// makes this necessary); pieces and their kinds are copied out once at load time.
+//
 // Immutable after loading; encode/decode are safe to call from several threads.
 #pragma once
 
@@ -18,13 +21,12 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <unordered_map>
 #include <vector>
 
 #include "vla/text/tokenizer.h"
 
-namespace sentencepiece {
-class SentencePieceProcessor;
-}
+struct vla_spm;  // sentencepiece_plugin.h
 
 namespace vla::text {
 
@@ -44,14 +46,14 @@ class SentencePieceTokenizer final : public Tokenizer {
   // Looks a piece up as spelled in the model ("▁the", "<s>", "<0x41>").
   std::optional<TokenId> token_to_id(std::string_view piece) const override;
 
-  // The library's processor, for callers that need more of its API.
-  const sentencepiece::SentencePieceProcessor& processor() const { return *processor_; }
-
  private:
   SentencePieceTokenizer();
   void check_id(TokenId id) const;
 
-  std::unique_ptr<sentencepiece::SentencePieceProcessor> processor_;
+  std::unique_ptr<vla_spm, void (*)(vla_spm*)> model_;  // the plugin's handle
+  std::vector<std::string> pieces_;                     // as the model spells them
+  std::vector<int> kinds_;                              // vla_spm_piece_kind bits per id
+  std::unordered_map<std::string, TokenId> piece_ids_;
   std::vector<std::pair<std::string, TokenId>> literal_specials_;  // longest first
 };
 
