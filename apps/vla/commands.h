@@ -9,6 +9,8 @@ namespace vla::app {
 
 void add_info_command(CLI::App& app);
 void add_render_command(CLI::App& app);
+void add_sim_command(CLI::App& app);
+void add_record_command(CLI::App& app);
 
 // Registers every built-in subcommand on `app`.
 void add_all_commands(CLI::App& app);

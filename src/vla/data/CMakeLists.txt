@@ -1,0 +1,7 @@
+# vla_data: episode datasets (HDF5, robomimic-like) and frame datasets (CSV + PNG, seed 001),
+# and the recorders that fill them from the simulator's scripted experts.
+find_package(HDF5 REQUIRED COMPONENTS C CXX)
+file(GLOB data_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(vla_data STATIC ${data_sources})
+target_include_directories(vla_data PRIVATE ${HDF5_INCLUDE_DIRS})
+target_link_libraries(vla_data PUBLIC vla_core vla_sim PRIVATE ${HDF5_C_LIBRARIES} vla_warnings)

@@ -1,0 +1,350 @@
+#include "vla/data/episode_dataset.h"
+
+#include <fcntl.h>
+#include <hdf5.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstring>
+
+#include "vla/core/error.h"
+
+namespace vla::data {
+namespace fs = std::filesystem;
+namespace {
+
+// RAII for HDF5 ids; the close function matches the id's kind.
+class H5 {
+ public:
+  H5(hid_t id, herr_t (*close)(hid_t), const std::string& what) : id_(id), close_(close) {
+    if (id_ < 0) throw_bad_file("HDF5: cannot open " + what);
+  }
+  ~H5() {
+    if (id_ >= 0) close_(id_);
+  }
+  H5(const H5&) = delete;
+  H5& operator=(const H5&) = delete;
+  operator hid_t() const { return id_; }
+
+ private:
+  hid_t id_;
+  herr_t (*close_)(hid_t);
+};
+
+void check(herr_t status, const std::string& what) {
+  if (status < 0) throw_io("HDF5: " + what + " failed");
+}
+
+void fsync_path(const fs::path& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY);
+  if (fd < 0) throw_io("cannot open " + path.string() + " to sync it");
+  ::fsync(fd);
+  ::close(fd);
+}
+
+std::string demo_name(int i) {
+  return "demo_" + std::to_string(i);
+}
+fs::path episode_path(const fs::path& dir, int i) {
+  return dir / kEpisodeDirName / (demo_name(i) + ".hdf5");
+}
+
+void write_string_attr(hid_t object, const char* name, const std::string& value) {
+  H5 type(H5Tcopy(H5T_C_S1), H5Tclose, "string type");
+  check(H5Tset_size(type, std::max<std::size_t>(1, value.size())), "H5Tset_size");
+  check(H5Tset_cset(type, H5T_CSET_UTF8), "H5Tset_cset");
+  H5 space(H5Screate(H5S_SCALAR), H5Sclose, "scalar space");
+  H5 attr(H5Acreate2(object, name, type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose, name);
+  check(H5Awrite(attr, type, value.empty() ? "" : value.data()), std::string("write attr ") + name);
+}
+
+template <typename T>
+void write_scalar_attr(hid_t object, const char* name, hid_t type, T value) {
+  H5 space(H5Screate(H5S_SCALAR), H5Sclose, "scalar space");
+  H5 attr(H5Acreate2(object, name, type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose, name);
+  check(H5Awrite(attr, type, &value), std::string("write attr ") + name);
+}
+
+std::string read_string_attr(hid_t object, const char* name) {
+  H5 attr(H5Aopen(object, name, H5P_DEFAULT), H5Aclose, std::string("attribute ") + name);
+  H5 type(H5Aget_type(attr), H5Tclose, "attr type");
+  if (H5Tis_variable_str(type) > 0) {
+    char* value = nullptr;
+    H5 mem(H5Tcopy(H5T_C_S1), H5Tclose, "string type");
+    H5Tset_size(mem, H5T_VARIABLE);
+    H5Tset_cset(mem, H5Tget_cset(type));
+    check(H5Aread(attr, mem, &value), "read attr");
+    std::string out = value ? value : "";
+    H5free_memory(value);
+    return out;
+  }
+  const std::size_t size = H5Tget_size(type);
+  std::string out(size, '\0');
+  check(H5Aread(attr, type, out.data()), std::string("read attr ") + name);
+  out.resize(std::strlen(out.c_str()));
+  return out;
+}
+
+template <typename T>
+T read_scalar_attr(hid_t object, const char* name, hid_t type) {
+  H5 attr(H5Aopen(object, name, H5P_DEFAULT), H5Aclose, std::string("attribute ") + name);
+  T value{};
+  check(H5Aread(attr, type, &value), std::string("read attr ") + name);
+  return value;
+}
+
+// A dataset of `dims`, chunked per time step and gzip-compressed (images compress well).
+void write_dataset(hid_t group, const char* name, hid_t type, const std::vector<hsize_t>& dims,
+                   const void* data) {
+  H5 space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose, name);
+  H5 props(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, "dcpl");
+  if (!dims.empty() && dims[0] > 0) {
+    std::vector<hsize_t> chunk = dims;
+    chunk[0] = 1;
+    check(H5Pset_chunk(props, static_cast<int>(chunk.size()), chunk.data()), "H5Pset_chunk");
+    check(H5Pset_deflate(props, 4), "H5Pset_deflate");
+  }
+  H5 set(H5Dcreate2(group, name, type, space, H5P_DEFAULT, props, H5P_DEFAULT), H5Dclose, name);
+  if (data != nullptr) check(H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), name);
+}
+
+std::vector<hsize_t> dataset_dims(hid_t set) {
+  H5 space(H5Dget_space(set), H5Sclose, "dataspace");
+  const int rank = H5Sget_simple_extent_ndims(space);
+  std::vector<hsize_t> dims(std::max(rank, 0));
+  H5Sget_simple_extent_dims(space, dims.data(), nullptr);
+  return dims;
+}
+
+std::vector<std::vector<double>> read_matrix(hid_t group, const char* name) {
+  H5 set(H5Dopen2(group, name, H5P_DEFAULT), H5Dclose, name);
+  const auto dims = dataset_dims(set);
+  if (dims.size() != 2) throw_bad_file(std::string("HDF5 dataset ") + name + " must be 2-D");
+  std::vector<double> flat(dims[0] * dims[1]);
+  if (!flat.empty())
+    check(H5Dread(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, flat.data()), name);
+  std::vector<std::vector<double>> rows(dims[0]);
+  for (hsize_t i = 0; i < dims[0]; ++i) {
+    rows[i].assign(flat.begin() + i * dims[1], flat.begin() + (i + 1) * dims[1]);
+  }
+  return rows;
+}
+
+}  // namespace
+
+void Episode::validate() const {
+  const std::size_t t = actions.size();
+  auto bad = [](const std::string& m) { throw_invalid_argument("episode: " + m); };
+  if (states.size() != t || rewards.size() != t || dones.size() != t) {
+    bad("states, actions, rewards and dones must all have one entry per step");
+  }
+  if (!front.empty() && front.size() != t) bad("front must be empty or have one image per step");
+  if (!depth_mm.empty() && depth_mm.size() != t) bad("depth_mm must be empty or one per step");
+  if (!action_texts.empty() && action_texts.size() != t)
+    bad("action_texts must be empty or one per step");
+  for (std::size_t i = 1; i < t; ++i) {
+    if (states[i].size() != states[0].size() || actions[i].size() != actions[0].size()) {
+      bad("state/action width changes at step " + std::to_string(i));
+    }
+  }
+  for (const Image& im : front) {
+    if (im.width != front[0].width || im.height != front[0].height || im.channels != 3) {
+      bad("front images must all be RGB of one size");
+    }
+  }
+  if (!depth_mm.empty() && front.empty()) bad("depth needs the front images (for its size)");
+  for (const auto& d : depth_mm) {
+    if (d.size() != static_cast<std::size_t>(front[0].width) * front[0].height) {
+      bad("depth_mm entries must be width*height of the front images");
+    }
+  }
+}
+
+EpisodeWriter::EpisodeWriter(fs::path dir, nlohmann::json env_args)
+    : dir_(std::move(dir)), env_args_(std::move(env_args)) {
+  fs::create_directories(dir_ / kEpisodeDirName);
+  // Temporaries are episodes a crash interrupted: never complete, safe to delete.
+  for (const auto& entry : fs::directory_iterator(dir_ / kEpisodeDirName)) {
+    if (entry.path().extension() == ".tmp") fs::remove(entry.path());
+  }
+  for (const auto& entry : fs::directory_iterator(dir_)) {
+    if (entry.path().extension() == ".tmp") fs::remove(entry.path());
+  }
+  // Completed episodes are contiguous from 0: each is renamed into place only when whole, and
+  // the next one starts only after that.
+  while (fs::exists(episode_path(dir_, count_))) {
+    H5 file(H5Fopen(episode_path(dir_, count_).c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
+            episode_path(dir_, count_).string());
+    H5 group(H5Gopen2(file, ("/data/" + demo_name(count_)).c_str(), H5P_DEFAULT), H5Gclose,
+             demo_name(count_));
+    total_samples_ += read_scalar_attr<std::uint64_t>(group, "num_samples", H5T_NATIVE_UINT64);
+    ++count_;
+  }
+  write_index();
+}
+
+void EpisodeWriter::append(const Episode& e) {
+  e.validate();
+  const int index = count_;
+  const fs::path final_path = episode_path(dir_, index);
+  const fs::path temp_path = final_path.string() + ".tmp";
+  {
+    H5 file(H5Fcreate(temp_path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
+            temp_path.string());
+    H5 data(H5Gcreate2(file, "data", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "/data");
+    H5 demo(H5Gcreate2(data, demo_name(index).c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+            H5Gclose, demo_name(index));
+    H5 obs(H5Gcreate2(demo, "obs", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "obs");
+    const hsize_t t = e.num_samples();
+    if (!e.front.empty()) {
+      const hsize_t h = e.front[0].height, w = e.front[0].width;
+      std::vector<std::uint8_t> flat;
+      flat.reserve(t * h * w * 3);
+      for (const Image& im : e.front) flat.insert(flat.end(), im.pixels.begin(), im.pixels.end());
+      write_dataset(obs, "front", H5T_NATIVE_UINT8, {t, h, w, 3}, flat.data());
+      if (!e.depth_mm.empty()) {
+        std::vector<std::uint16_t> depth;
+        depth.reserve(t * h * w);
+        for (const auto& d : e.depth_mm) depth.insert(depth.end(), d.begin(), d.end());
+        write_dataset(obs, "front_depth", H5T_NATIVE_UINT16, {t, h, w}, depth.data());
+      }
+    }
+    auto flatten = [](const std::vector<std::vector<double>>& rows) {
+      std::vector<double> flat;
+      for (const auto& r : rows) flat.insert(flat.end(), r.begin(), r.end());
+      return flat;
+    };
+    const hsize_t ds = t ? e.states[0].size() : 0, da = t ? e.actions[0].size() : 0;
+    write_dataset(obs, "state", H5T_NATIVE_DOUBLE, {t, ds}, flatten(e.states).data());
+    write_dataset(demo, "actions", H5T_NATIVE_DOUBLE, {t, da}, flatten(e.actions).data());
+    write_dataset(demo, "rewards", H5T_NATIVE_DOUBLE, {t}, e.rewards.data());
+    write_dataset(demo, "dones", H5T_NATIVE_UINT8, {t}, e.dones.data());
+    if (!e.action_texts.empty()) {
+      H5 type(H5Tcopy(H5T_C_S1), H5Tclose, "string type");
+      H5Tset_size(type, H5T_VARIABLE);
+      H5Tset_cset(type, H5T_CSET_UTF8);
+      std::vector<const char*> texts;
+      for (const auto& s : e.action_texts) texts.push_back(s.c_str());
+      write_dataset(demo, "actions_text", type, {t}, texts.data());
+    }
+    write_string_attr(demo, "instruction", e.instruction);
+    write_string_attr(demo, "target", e.target);
+    write_string_attr(demo, "action_interface", e.action_interface);
+    write_scalar_attr<std::uint64_t>(demo, "seed", H5T_NATIVE_UINT64, e.seed);
+    write_scalar_attr<std::uint8_t>(demo, "success", H5T_NATIVE_UINT8, e.success ? 1 : 0);
+    write_scalar_attr<std::uint64_t>(demo, "num_samples", H5T_NATIVE_UINT64, t);
+  }
+  fsync_path(temp_path);
+  fs::rename(temp_path, final_path);
+  fsync_path(final_path.parent_path());
+  ++count_;
+  total_samples_ += e.num_samples();
+  write_index();
+}
+
+void EpisodeWriter::write_index() const {
+  const fs::path final_path = dir_ / kEpisodeIndexName;
+  const fs::path temp_path = final_path.string() + ".tmp";
+  {
+    H5 file(H5Fcreate(temp_path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
+            temp_path.string());
+    H5 data(H5Gcreate2(file, "data", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "/data");
+    write_scalar_attr<std::uint64_t>(data, "total", H5T_NATIVE_UINT64, total_samples_);
+    write_scalar_attr<std::int64_t>(data, "num_demos", H5T_NATIVE_INT64, count_);
+    write_string_attr(data, "env_args", env_args_.dump());
+    write_string_attr(data, "format", "libvla-episodes-1");
+    for (int i = 0; i < count_; ++i) {
+      // Relative target: HDF5 resolves it against the index file's own directory.
+      const std::string target = std::string(kEpisodeDirName) + "/" + demo_name(i) + ".hdf5";
+      check(H5Lcreate_external(target.c_str(), ("/data/" + demo_name(i)).c_str(), data,
+                               demo_name(i).c_str(), H5P_DEFAULT, H5P_DEFAULT),
+            "external link " + demo_name(i));
+    }
+  }
+  fsync_path(temp_path);
+  fs::rename(temp_path, final_path);
+}
+
+EpisodeReader::EpisodeReader(const fs::path& path)
+    : index_path_(fs::is_directory(path) ? path / kEpisodeIndexName : path) {
+  if (!fs::exists(index_path_)) throw_io("no episode index at " + index_path_.string());
+  H5 file(H5Fopen(index_path_.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
+          index_path_.string());
+  H5 data(H5Gopen2(file, "/data", H5P_DEFAULT), H5Gclose, index_path_.string() + ":/data");
+  count_ = static_cast<int>(read_scalar_attr<std::int64_t>(data, "num_demos", H5T_NATIVE_INT64));
+  env_args_ = nlohmann::json::parse(read_string_attr(data, "env_args"), nullptr, false);
+}
+
+Episode EpisodeReader::read(int index) const {
+  if (index < 0 || index >= count_) {
+    throw_invalid_argument("episode " + std::to_string(index) + " out of range [0, " +
+                           std::to_string(count_) + ") in " + index_path_.string());
+  }
+  H5 file(H5Fopen(index_path_.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
+          index_path_.string());
+  const std::string where = "/data/" + demo_name(index);
+  H5 demo(H5Gopen2(file, where.c_str(), H5P_DEFAULT), H5Gclose, index_path_.string() + ":" + where);
+  Episode e;
+  e.instruction = read_string_attr(demo, "instruction");
+  e.target = read_string_attr(demo, "target");
+  e.action_interface = read_string_attr(demo, "action_interface");
+  e.seed = read_scalar_attr<std::uint64_t>(demo, "seed", H5T_NATIVE_UINT64);
+  e.success = read_scalar_attr<std::uint8_t>(demo, "success", H5T_NATIVE_UINT8) != 0;
+  H5 obs(H5Gopen2(demo, "obs", H5P_DEFAULT), H5Gclose, where + "/obs");
+  e.states = read_matrix(obs, "state");
+  e.actions = read_matrix(demo, "actions");
+  const std::size_t t = e.actions.size();
+  e.rewards.resize(t);
+  e.dones.resize(t);
+  {
+    H5 set(H5Dopen2(demo, "rewards", H5P_DEFAULT), H5Dclose, "rewards");
+    if (t)
+      check(H5Dread(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, e.rewards.data()),
+            "rewards");
+    H5 dones(H5Dopen2(demo, "dones", H5P_DEFAULT), H5Dclose, "dones");
+    if (t)
+      check(H5Dread(dones, H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, e.dones.data()),
+            "dones");
+  }
+  if (H5Lexists(obs, "front", H5P_DEFAULT) > 0) {
+    H5 set(H5Dopen2(obs, "front", H5P_DEFAULT), H5Dclose, "front");
+    const auto dims = dataset_dims(set);
+    if (dims.size() != 4 || dims[3] != 3 || dims[0] != t)
+      throw_bad_file(where + "/obs/front must be [T, H, W, 3]");
+    std::vector<std::uint8_t> flat(dims[0] * dims[1] * dims[2] * 3);
+    if (!flat.empty())
+      check(H5Dread(set, H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, flat.data()), "front");
+    const std::size_t frame = dims[1] * dims[2] * 3;
+    for (hsize_t i = 0; i < dims[0]; ++i) {
+      Image im(static_cast<int>(dims[2]), static_cast<int>(dims[1]), 3);
+      std::copy(flat.begin() + i * frame, flat.begin() + (i + 1) * frame, im.pixels.begin());
+      e.front.push_back(std::move(im));
+    }
+    if (H5Lexists(obs, "front_depth", H5P_DEFAULT) > 0) {
+      H5 dset(H5Dopen2(obs, "front_depth", H5P_DEFAULT), H5Dclose, "front_depth");
+      const std::size_t pixels = dims[1] * dims[2];
+      std::vector<std::uint16_t> depth(t * pixels);
+      if (!depth.empty())
+        check(H5Dread(dset, H5T_NATIVE_UINT16, H5S_ALL, H5S_ALL, H5P_DEFAULT, depth.data()),
+              "depth");
+      for (std::size_t i = 0; i < t; ++i) {
+        e.depth_mm.emplace_back(depth.begin() + i * pixels, depth.begin() + (i + 1) * pixels);
+      }
+    }
+  }
+  if (H5Lexists(demo, "actions_text", H5P_DEFAULT) > 0) {
+    H5 set(H5Dopen2(demo, "actions_text", H5P_DEFAULT), H5Dclose, "actions_text");
+    H5 type(H5Tcopy(H5T_C_S1), H5Tclose, "string type");
+    H5Tset_size(type, H5T_VARIABLE);
+    H5Tset_cset(type, H5T_CSET_UTF8);
+    std::vector<char*> texts(t, nullptr);
+    if (t) check(H5Dread(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, texts.data()), "actions_text");
+    for (char* s : texts) {
+      e.action_texts.emplace_back(s ? s : "");
+      H5free_memory(s);
+    }
+  }
+  return e;
+}
+
+}  // namespace vla::data

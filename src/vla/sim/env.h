@@ -1,0 +1,69 @@
+// Env: the simulator interface every world implements (reset → Observation, step → StepResult).
+//
+// An Env owns its MuJoCo state and its renderer (one GL context per env), so several envs can
+// run in one process; it is not thread-safe (one env per thread). The same seed and the same
+// action sequence give bit-identical observations.
+#pragma once
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "vla/core/observation.h"
+
+namespace vla::sim {
+
+// How a policy drives the robot. Chosen per task.
+enum class ActionInterface {
+  kJsonCommand,  // seed-001 text command: {"action": "move"|"rotate", "params": {...}}
+  kTwist,        // continuous body twist [v (m/s, forward), omega (rad/s, CCW)] per control step
+};
+
+std::string to_string(ActionInterface interface);
+// "json" or "twist"; throws vla::Error (invalid argument) listing both.
+ActionInterface parse_action_interface(const std::string& name);
+
+// What to do in an episode.
+struct TaskSpec {
+  std::string target;       // world-specific goal name, e.g. "ball", "medkit", "trash_bin"
+  std::string instruction;  // natural-language instruction; empty → the world samples one
+  ActionInterface action_interface = ActionInterface::kJsonCommand;
+  bool held_out_instructions = false;  // sample from the held-out paraphrase split
+  int max_steps = 0;                   // 0 → the world's default for the interface
+};
+
+// One action. Exactly one field is used, according to the task's action interface.
+struct Action {
+  std::string text;            // kJsonCommand: the JSON command text
+  std::vector<double> values;  // kTwist: [v m/s, omega rad/s]
+
+  static Action command(std::string json) { return Action{std::move(json), {}}; }
+  static Action twist(double v, double omega) { return Action{{}, {v, omega}}; }
+};
+
+struct StepResult {
+  Observation observation;
+  double reward = 0.0;
+  bool done = false;  // success, or the step budget is spent (see info["truncated"])
+  // World-specific facts: "success", "collision", "rejected" + "reason", "truncated",
+  // "distance_m", "control_steps", ...
+  nlohmann::json info = nlohmann::json::object();
+};
+
+class Env {
+ public:
+  virtual ~Env() = default;
+
+  // Starts a new episode; every random choice derives from `seed`.
+  virtual Observation reset(std::uint64_t seed, const TaskSpec& task) = 0;
+  // Advances the episode. A malformed or out-of-range action is not executed: the result has
+  // info["rejected"] = true and info["reason"], and the state does not change.
+  virtual StepResult step(const Action& action) = 0;
+
+  virtual const TaskSpec& task() const = 0;
+  virtual double physics_hz() const = 0;
+  virtual double control_hz() const = 0;
+};
+
+}  // namespace vla::sim
