@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <sentencepiece_processor.h>
 #include <sentencepiece_trainer.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <random>
@@ -24,7 +25,9 @@ const std::string kCorpus = std::string(VLA_TEST_DATA_DIR) + "/text/instructions
 
 // Trains a model with `extra` trainer flags and returns the path of its .model file.
 fs::path train(const std::string& name, int vocab_size, const std::string& extra) {
-  const fs::path dir = fs::path(VLA_TEST_TMP_DIR) / "sentencepiece";
+  // One directory per process: CTest runs each case in its own process, in parallel, and two
+  // trainers writing the same .model file let one test read the other's half-written model.
+  const fs::path dir = fs::path(VLA_TEST_TMP_DIR) / ("sentencepiece-" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const fs::path prefix = dir / name;
   const auto status = sentencepiece::SentencePieceTrainer::Train(

@@ -1,0 +1,77 @@
+#include "vla/nn/attention.h"
+
+#include <cmath>
+
+#include "vla/core/error.h"
+#include "vla/nn/rope.h"
+
+namespace vla::nn {
+
+KVCache KVCache::expand(std::int64_t n) const {
+  KVCache out;
+  for (const auto& l : layers) {
+    out.layers.push_back({l.key.expand({n, -1, -1, -1}), l.value.expand({n, -1, -1, -1})});
+  }
+  if (key_valid.defined()) out.key_valid = key_valid.expand({n, -1});
+  return out;
+}
+
+AttentionImpl::AttentionImpl(const AttentionOptions& o) : options_(o) {
+  const std::int64_t dh = o.resolved_head_dim();
+  if (o.num_heads <= 0 || o.num_kv_heads <= 0 || o.num_heads % o.num_kv_heads != 0) {
+    throw_invalid_argument("Attention: num_kv_heads (" + std::to_string(o.num_kv_heads) +
+                           ") must divide num_heads (" + std::to_string(o.num_heads) + ")");
+  }
+  if (dh <= 0) throw_invalid_argument("Attention: head_dim must be positive");
+  q_proj = register_module("q_proj", Linear(o.hidden_size, o.num_heads * dh, o.bias));
+  k_proj = register_module("k_proj", Linear(o.hidden_size, o.num_kv_heads * dh, o.bias));
+  v_proj = register_module("v_proj", Linear(o.hidden_size, o.num_kv_heads * dh, o.bias));
+  o_proj = register_module("o_proj", Linear(o.num_heads * dh, o.hidden_size, o.bias));
+}
+
+torch::Tensor grouped_attention(const torch::Tensor& q, const torch::Tensor& k,
+                                const torch::Tensor& v, const torch::Tensor& mask) {
+  const std::int64_t b = q.size(0), h = q.size(1), t = q.size(2), dh = q.size(3);
+  const std::int64_t hkv = k.size(1), s = k.size(2);
+  const std::int64_t g = h / hkv;
+  // Fold the query heads of one group into the time axis so one matmul serves the group: no
+  // repeat of K/V.
+  torch::Tensor qg = (q * (1.0 / std::sqrt(static_cast<double>(dh)))).reshape({b, hkv, g * t, dh});
+  torch::Tensor scores = torch::matmul(qg, k.transpose(2, 3));  // [B, Hkv, G·T, S]
+  if (mask.defined()) {
+    // [B, T, S] -> [B, 1, 1, T, S] broadcast over kv heads and the group.
+    torch::Tensor m = mask.unsqueeze(1).unsqueeze(1);
+    scores =
+        scores.view({b, hkv, g, t, s}).masked_fill(m.logical_not(), -1e30).view({b, hkv, g * t, s});
+  }
+  torch::Tensor probs = torch::softmax(scores, -1);
+  return torch::matmul(probs, v).view({b, h, t, dh});
+}
+
+torch::Tensor AttentionImpl::forward(const torch::Tensor& x, const torch::Tensor& positions,
+                                     const LayerKV* past, const torch::Tensor& mask,
+                                     LayerKV* present) {
+  const std::int64_t b = x.size(0), t = x.size(1);
+  const std::int64_t h = options_.num_heads, hkv = options_.num_kv_heads;
+  const std::int64_t dh = options_.resolved_head_dim();
+  torch::Tensor q = q_proj->forward(x).view({b, t, h, dh}).transpose(1, 2);
+  torch::Tensor k = k_proj->forward(x).view({b, t, hkv, dh}).transpose(1, 2);
+  torch::Tensor v = v_proj->forward(x).view({b, t, hkv, dh}).transpose(1, 2);
+  if (options_.use_rope) {
+    q = apply_rope(q, positions, options_.rope_theta);
+    k = apply_rope(k, positions, options_.rope_theta);
+  }
+  if (past != nullptr && !past->empty()) {
+    k = torch::cat({past->key, k}, 2);
+    v = torch::cat({past->value, v}, 2);
+  }
+  if (mask.defined() && mask.size(-1) != k.size(2)) {
+    throw_invalid_argument("Attention: mask covers " + std::to_string(mask.size(-1)) +
+                           " keys but there are " + std::to_string(k.size(2)));
+  }
+  torch::Tensor out = grouped_attention(q, k, v, mask);
+  if (present != nullptr) *present = {k, v};
+  return o_proj->forward(out.transpose(1, 2).reshape({b, t, h * dh}));
+}
+
+}  // namespace vla::nn

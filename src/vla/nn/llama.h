@@ -1,0 +1,109 @@
+// A Llama-style decoder (RMSNorm, SwiGLU MLP, RoPE, grouped-query attention) whose parameter
+// names follow Hugging Face's LlamaForCausalLM, so outside checkpoints map by name:
+//   model.embed_tokens.weight
+//   model.layers.N.input_layernorm.weight
+//   model.layers.N.self_attn.{q,k,v,o}_proj.weight
+//   model.layers.N.post_attention_layernorm.weight
+//   model.layers.N.mlp.{gate,up,down}_proj.weight
+//   model.norm.weight
+//   lm_head.weight                      (absent when tie_word_embeddings)
+#pragma once
+
+#include <torch/torch.h>
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+
+#include "vla/nn/attention.h"
+#include "vla/nn/linear.h"
+
+namespace vla::nn {
+
+struct LlamaConfig {
+  std::int64_t vocab_size = 512;
+  std::int64_t hidden_size = 256;
+  std::int64_t intermediate_size = 683;
+  std::int64_t num_layers = 4;
+  std::int64_t num_heads = 4;
+  std::int64_t num_kv_heads = 2;
+  std::int64_t head_dim = 0;  // 0 = hidden_size / num_heads
+  double rms_norm_eps = 1e-5;
+  double rope_theta = 10000.0;
+  bool tie_word_embeddings = true;
+
+  void validate() const;  // throws kBadConfig naming the field
+  AttentionOptions attention() const;
+};
+void to_json(nlohmann::json& j, const LlamaConfig& c);
+void from_json(const nlohmann::json& j, LlamaConfig& c);
+
+class RMSNormImpl : public torch::nn::Module {
+ public:
+  RMSNormImpl(std::int64_t dim, double eps);
+  torch::Tensor forward(const torch::Tensor& x);
+  torch::Tensor weight;
+
+ private:
+  double eps_;
+};
+TORCH_MODULE(RMSNorm);
+
+// SwiGLU: down(silu(gate(x)) * up(x)).
+class SwiGluMlpImpl : public torch::nn::Module {
+ public:
+  SwiGluMlpImpl(std::int64_t hidden, std::int64_t intermediate);
+  torch::Tensor forward(const torch::Tensor& x);
+  Linear gate_proj{nullptr}, up_proj{nullptr}, down_proj{nullptr};
+};
+TORCH_MODULE(SwiGluMlp);
+
+// One pre-norm decoder block: x + attn(norm(x)), then + mlp(norm(x)).
+class DecoderLayerImpl : public torch::nn::Module {
+ public:
+  DecoderLayerImpl(const AttentionOptions& attention, std::int64_t intermediate, double eps);
+  torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& positions, const LayerKV* past,
+                        const torch::Tensor& mask, LayerKV* present);
+  Attention self_attn{nullptr};
+  SwiGluMlp mlp{nullptr};
+  RMSNorm input_layernorm{nullptr}, post_attention_layernorm{nullptr};
+};
+TORCH_MODULE(DecoderLayer);
+
+// The decoder stack without the LM head ("model." in HF names).
+class LlamaModelImpl : public torch::nn::Module {
+ public:
+  explicit LlamaModelImpl(const LlamaConfig& config);
+  torch::nn::Embedding embed_tokens{nullptr};
+  torch::nn::ModuleList layers{nullptr};
+  RMSNorm norm{nullptr};
+  std::vector<DecoderLayer> layer_list;
+};
+TORCH_MODULE(LlamaModel);
+
+class LlamaForCausalLMImpl : public torch::nn::Module {
+ public:
+  explicit LlamaForCausalLMImpl(const LlamaConfig& config);
+
+  // Runs the decoder over input embeddings [B, T, C] at `positions` [B, T] with `mask`
+  // [B or 1, T, S + T] (S = past length). `past` (may be null) holds earlier tokens' keys/values;
+  // when `present` is given it receives past + new keys/values per layer (it may be the same
+  // object as `past`: the cache then grows in place). Returns final-norm hidden states [B, T, C].
+  torch::Tensor forward_embeds(const torch::Tensor& embeds, const torch::Tensor& positions,
+                               const torch::Tensor& mask, const KVCache* past, KVCache* present);
+
+  torch::Tensor embed(const torch::Tensor& ids);      // [B, T] int64 -> [B, T, C]
+  torch::Tensor logits(const torch::Tensor& hidden);  // [..., C] -> [..., vocab]
+
+  // Convenience for tests: causal forward over ids [B, T] -> logits [B, T, V].
+  torch::Tensor forward(const torch::Tensor& ids);
+
+  const LlamaConfig& config() const { return config_; }
+  LlamaModel model{nullptr};
+  Linear lm_head{nullptr};  // null when tied to embed_tokens
+
+ private:
+  LlamaConfig config_;
+};
+TORCH_MODULE(LlamaForCausalLM);
+
+}  // namespace vla::nn

@@ -1,0 +1,54 @@
+// A small ResNet image encoder (basic residual blocks). GroupNorm instead of BatchNorm: policies
+// train with small batches and run at batch 1, where batch statistics are useless (as in the
+// Diffusion Policy ResNet). Output: the last feature map as tokens, one per spatial cell.
+#pragma once
+
+#include <torch/torch.h>
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <vector>
+
+namespace vla::nn {
+
+struct ResNetConfig {
+  std::int64_t image_size = 64;
+  std::int64_t channels = 3;
+  std::vector<std::int64_t> widths = {32, 64, 128};  // one stage each, stride 2 per stage
+  std::int64_t blocks_per_stage = 1;
+  std::int64_t groups = 8;  // GroupNorm groups (must divide every width)
+  void validate() const;
+  std::int64_t output_dim() const { return widths.back(); }
+  // The stem halves the image and every stage halves it again.
+  std::int64_t grid() const { return image_size >> (1 + widths.size()); }
+};
+void to_json(nlohmann::json& j, const ResNetConfig& c);
+void from_json(const nlohmann::json& j, ResNetConfig& c);
+
+class BasicBlockImpl : public torch::nn::Module {
+ public:
+  BasicBlockImpl(std::int64_t in, std::int64_t out, std::int64_t stride, std::int64_t groups);
+  torch::Tensor forward(const torch::Tensor& x);
+
+ private:
+  torch::nn::Conv2d conv1_{nullptr}, conv2_{nullptr}, shortcut_{nullptr};
+  torch::nn::GroupNorm norm1_{nullptr}, norm2_{nullptr};
+};
+TORCH_MODULE(BasicBlock);
+
+class ResNetEncoderImpl : public torch::nn::Module {
+ public:
+  explicit ResNetEncoderImpl(const ResNetConfig& config);
+  // images [B, C, H, W] float in [0, 1] -> [B, grid², widths.back()].
+  torch::Tensor forward(const torch::Tensor& images);
+  std::int64_t output_dim() const { return config_.output_dim(); }
+
+ private:
+  ResNetConfig config_;
+  torch::nn::Conv2d stem_{nullptr};
+  torch::nn::GroupNorm stem_norm_{nullptr};
+  torch::nn::Sequential stages_{nullptr};
+};
+TORCH_MODULE(ResNetEncoder);
+
+}  // namespace vla::nn

@@ -1,0 +1,138 @@
+#include "vla/policy/heads/diffusion_head.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "vla/core/error.h"
+
+namespace vla::policy {
+
+void DiffusionConfig::validate() const {
+  if (train_steps < 2) throw_bad_config("head.diffusion.train_steps must be >= 2");
+  if (schedule != "cosine" && schedule != "linear") {
+    throw_bad_config("head.diffusion.schedule must be cosine or linear, got '" + schedule + "'");
+  }
+  if (sampler != "ddim" && sampler != "ddpm") {
+    throw_bad_config("head.diffusion.sampler must be ddim or ddpm, got '" + sampler + "'");
+  }
+  if (sample_steps < 1 || sample_steps > train_steps) {
+    throw_bad_config("head.diffusion.sample_steps must be in [1, train_steps]");
+  }
+}
+
+void to_json(nlohmann::json& j, const DiffusionConfig& c) {
+  j = {{"train_steps", c.train_steps},
+       {"schedule", c.schedule},
+       {"sampler", c.sampler},
+       {"sample_steps", c.sample_steps},
+       {"clip_sample", c.clip_sample}};
+}
+
+void from_json(const nlohmann::json& j, DiffusionConfig& c) {
+  DiffusionConfig d;
+  c.train_steps = j.value("train_steps", d.train_steps);
+  c.schedule = j.value("schedule", d.schedule);
+  c.sampler = j.value("sampler", d.sampler);
+  c.sample_steps = j.value("sample_steps", d.sample_steps);
+  c.clip_sample = j.value("clip_sample", d.clip_sample);
+}
+
+namespace {
+std::vector<double> abar_table(const DiffusionConfig& c) {
+  const std::int64_t t_max = c.train_steps;
+  std::vector<double> betas(static_cast<std::size_t>(t_max));
+  if (c.schedule == "cosine") {
+    auto f = [&](double t) {
+      const double s = 0.008;
+      const double v = std::cos((t / t_max + s) / (1 + s) * M_PI / 2);
+      return v * v;
+    };
+    for (std::int64_t i = 0; i < t_max; ++i) betas[i] = std::min(1.0 - f(i + 1.0) / f(i), 0.999);
+  } else {
+    const double scale = 1000.0 / static_cast<double>(t_max);
+    const double lo = 1e-4 * scale, hi = std::min(0.02 * scale, 0.999);
+    for (std::int64_t i = 0; i < t_max; ++i) betas[i] = lo + (hi - lo) * i / (t_max - 1.0);
+  }
+  std::vector<double> abar(betas.size());
+  double prod = 1.0;
+  for (std::size_t i = 0; i < betas.size(); ++i) abar[i] = (prod *= 1.0 - betas[i]);
+  return abar;
+}
+}  // namespace
+
+torch::Tensor diffusion_alphas_cumprod(const DiffusionConfig& config) {
+  auto a = abar_table(config);
+  return torch::tensor(a, torch::kDouble).to(torch::kFloat);
+}
+
+DiffusionHead::DiffusionHead(const DiffusionConfig& config, const ExpertConfig& expert,
+                             const nn::LlamaConfig& backbone, std::int64_t horizon,
+                             std::int64_t action_dim)
+    : config_(config), horizon_(horizon), action_dim_(action_dim) {
+  config_.validate();
+  abar_ = abar_table(config_);
+  expert_ = register_module("expert", ActionExpert(expert, backbone, horizon, action_dim));
+}
+
+torch::Tensor DiffusionHead::loss(const HeadContext& ctx, const torch::Tensor& x0) {
+  const std::int64_t b = x0.size(0);
+  torch::Tensor t = torch::randint(0, config_.train_steps, {b}, torch::kLong);
+  torch::Tensor abar = diffusion_alphas_cumprod(config_).index_select(0, t).view({b, 1, 1});
+  torch::Tensor eps = torch::randn_like(x0);
+  torch::Tensor xt = abar.sqrt() * x0 + (1.0 - abar).sqrt() * eps;
+  torch::Tensor pred = expert_->forward(ctx, xt, t.to(torch::kFloat) / config_.train_steps);
+  return torch::mse_loss(pred, eps);
+}
+
+torch::Tensor DiffusionHead::predict_eps(const HeadContext& c, const torch::Tensor& x,
+                                         std::int64_t t) {
+  torch::Tensor time = torch::full({x.size(0)}, static_cast<double>(t) / config_.train_steps);
+  return expert_->forward(c, x, time);
+}
+
+std::pair<torch::Tensor, torch::Tensor> DiffusionHead::estimate_x0(const torch::Tensor& x,
+                                                                   const torch::Tensor& eps,
+                                                                   double abar) const {
+  torch::Tensor x0 = (x - std::sqrt(1.0 - abar) * eps) / std::sqrt(abar);
+  if (config_.clip_sample <= 0) return {x0, eps};
+  x0 = x0.clamp(-config_.clip_sample, config_.clip_sample);
+  return {x0, (x - std::sqrt(abar) * x0) / std::sqrt(1.0 - abar)};
+}
+
+torch::Tensor DiffusionHead::sample(const HeadContext& ctx, std::int64_t n,
+                                    c10::optional<at::Generator> generator) {
+  HeadContext c = ctx.batch() == n ? ctx : ctx.expand(n);
+  torch::Tensor x = torch::randn({n, horizon_, action_dim_}, generator, torch::kFloat);
+  const std::int64_t t_max = config_.train_steps;
+  if (config_.sampler == "ddpm") {
+    for (std::int64_t t = t_max - 1; t >= 0; --t) {
+      const double abar = abar_[t];
+      const double abar_prev = t > 0 ? abar_[t - 1] : 1.0;
+      const double beta = 1.0 - abar / abar_prev;
+      auto [x0, eps] = estimate_x0(x, predict_eps(c, x, t), abar);
+      // Posterior q(x_{t−1} | x_t, x_0) mean and variance.
+      torch::Tensor mean = (std::sqrt(abar_prev) * beta / (1.0 - abar)) * x0 +
+                           (std::sqrt(1.0 - beta) * (1.0 - abar_prev) / (1.0 - abar)) * x;
+      if (t > 0) {
+        const double var = beta * (1.0 - abar_prev) / (1.0 - abar);
+        x = mean + std::sqrt(var) * torch::randn(x.sizes(), generator, torch::kFloat);
+      } else {
+        x = mean;
+      }
+    }
+    return x;
+  }
+  // DDIM (η = 0) over evenly spaced training steps, from T−1 down to 0.
+  const std::int64_t s = config_.sample_steps;
+  for (std::int64_t i = 0; i < s; ++i) {
+    const std::int64_t t = s == 1 ? t_max - 1 : (t_max - 1) - i * (t_max - 1) / (s - 1);
+    const std::int64_t t_next = i + 1 < s ? (t_max - 1) - (i + 1) * (t_max - 1) / (s - 1) : -1;
+    const double abar = abar_[t];
+    const double abar_next = t_next >= 0 ? abar_[t_next] : 1.0;
+    auto [x0, eps] = estimate_x0(x, predict_eps(c, x, t), abar);
+    x = std::sqrt(abar_next) * x0 + std::sqrt(1.0 - abar_next) * eps;
+  }
+  return x;
+}
+
+}  // namespace vla::policy

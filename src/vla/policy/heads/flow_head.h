@@ -1,0 +1,50 @@
+// Flow-matching action head (π0, seed 000 §3.3).
+//
+// Training: A^τ = τ A + (1 − τ) ε with ε ~ N(0, I); the expert regresses the velocity A − ε.
+// τ follows π0's noise-emphasising Beta: τ = s · (1 − x), x ~ Beta(beta_a, beta_b), defaults
+// Beta(1.5, 1) and s = 0.999, so τ is densest near 0 (pure noise), where the velocity is hardest
+// to predict, and never reaches 1 (clean actions carry no learning signal).
+// Inference: forward Euler from A^0 = ε to τ = 1 with δ = 1 / steps (δ = 0.1, 10 steps).
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include "vla/policy/heads/action_expert.h"
+#include "vla/policy/heads/action_head.h"
+
+namespace vla::policy {
+
+struct FlowConfig {
+  std::int64_t steps = 10;  // Euler steps; δ = 1 / steps
+  double beta_a = 1.5;
+  double beta_b = 1.0;
+  double time_scale = 0.999;  // s
+  void validate() const;
+};
+void to_json(nlohmann::json& j, const FlowConfig& c);
+void from_json(const nlohmann::json& j, FlowConfig& c);
+
+class FlowMatchingHead : public ActionHead {
+ public:
+  FlowMatchingHead(const FlowConfig& config, const ExpertConfig& expert,
+                   const nn::LlamaConfig& backbone, std::int64_t horizon, std::int64_t action_dim);
+
+  torch::Tensor loss(const HeadContext& context, const torch::Tensor& actions) override;
+  torch::Tensor sample(const HeadContext& context, std::int64_t n,
+                       c10::optional<at::Generator> generator) override;
+  std::string kind() const override { return "flow"; }
+  std::int64_t horizon() const override { return horizon_; }
+  std::int64_t action_dim() const override { return action_dim_; }
+
+  // τ draws of the training distribution ([n] in (0, s]); public so the choice is testable.
+  torch::Tensor sample_time(std::int64_t n) const;
+  // The Euler integration on an expanded context, from given noise (for per-step timing).
+  torch::Tensor integrate(const HeadContext& expanded, torch::Tensor noise);
+
+ private:
+  FlowConfig config_;
+  std::int64_t horizon_, action_dim_;
+  ActionExpert expert_{nullptr};
+};
+
+}  // namespace vla::policy

@@ -1,0 +1,152 @@
+#include "vla/policy/heads/json_head.h"
+
+#include "vla/core/error.h"
+#include "vla/nn/attention_mask.h"
+
+namespace vla::policy {
+
+void JsonHeadConfig::validate() const {
+  if (temperature < 0) throw_bad_config("head.json.temperature must be >= 0");
+  if (samples < 1) throw_bad_config("head.json.samples must be >= 1");
+}
+
+void to_json(nlohmann::json& j, const JsonHeadConfig& c) {
+  j = {{"temperature", c.temperature}, {"samples", c.samples}};
+}
+
+void from_json(const nlohmann::json& j, JsonHeadConfig& c) {
+  JsonHeadConfig d;
+  c.temperature = j.value("temperature", d.temperature);
+  c.samples = j.value("samples", d.samples);
+}
+
+JsonCommandHead::JsonCommandHead(const JsonHeadConfig& config, const nn::LlamaConfig& backbone,
+                                 std::shared_ptr<const text::Tokenizer> tokenizer)
+    : config_(config), tokenizer_(std::move(tokenizer)) {
+  config_.validate();
+  if (!tokenizer_) throw_invalid_argument("JSON command head needs a tokenizer");
+  if (static_cast<std::int64_t>(tokenizer_->vocab_size()) > backbone.vocab_size) {
+    throw_bad_config("backbone.vocab_size (" + std::to_string(backbone.vocab_size) +
+                     ") is smaller than the tokenizer's vocabulary (" +
+                     std::to_string(tokenizer_->vocab_size()) + ")");
+  }
+  mask_ = std::make_unique<TokenMask>(grammar_, *tokenizer_);
+  const auto states = static_cast<std::int64_t>(grammar_.num_states());
+  const auto v = static_cast<std::int64_t>(mask_->vocab_size());
+  std::vector<std::int64_t> table(mask_->table().begin(), mask_->table().end());
+  // Ids the backbone has beyond the tokenizer's vocabulary are never allowed.
+  next_state_ = torch::full({states, backbone.vocab_size}, -1, torch::kLong);
+  next_state_.narrow(1, 0, v).copy_(torch::tensor(table, torch::kLong).view({states, v}));
+  allowed_ = next_state_ >= 0;
+  begin_ = register_parameter("begin", torch::randn({backbone.hidden_size}) * 0.02);
+}
+
+torch::Tensor JsonCommandHead::encode_targets(const std::vector<std::string>& commands) const {
+  std::vector<std::vector<text::TokenId>> ids;
+  std::size_t longest = 0;
+  for (const auto& c : commands) {
+    if (!grammar_.accepts(c)) throw_invalid_argument("not a canonical JSON command: " + c);
+    ids.push_back(tokenizer_->encode(c, /*parse_special=*/false));
+    longest = std::max(longest, ids.back().size());
+  }
+  torch::Tensor out =
+      torch::full({static_cast<std::int64_t>(commands.size()), static_cast<std::int64_t>(longest)},
+                  -1, torch::kLong);
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    for (std::size_t j = 0; j < ids[i].size(); ++j) out[i][j] = ids[i][j];
+  }
+  return out;
+}
+
+torch::Tensor JsonCommandHead::loss(const HeadContext& ctx, const torch::Tensor& targets) {
+  if (ctx.backbone == nullptr)
+    throw_invalid_argument("JSON head needs the backbone in its context");
+  const std::int64_t b = targets.size(0), t = targets.size(1);
+  torch::Tensor prev = ctx.backbone->embed(targets.narrow(1, 0, t - 1).clamp_min(0));
+  torch::Tensor x = torch::cat({begin_.view({1, 1, -1}).expand({b, 1, -1}), prev}, 1);
+  torch::Tensor pos = ctx.suffix_positions(t);
+  torch::Tensor mask = nn::suffix_mask(ctx.prefix_kv.key_valid, t, /*causal=*/true);
+  torch::Tensor logits =
+      ctx.backbone->logits(ctx.backbone->forward_embeds(x, pos, mask, &ctx.prefix_kv, nullptr));
+  return torch::nn::functional::cross_entropy(
+      logits.reshape({b * t, -1}), targets.reshape({-1}),
+      torch::nn::functional::CrossEntropyFuncOptions().ignore_index(-1));
+}
+
+std::vector<std::string> JsonCommandHead::generate(const HeadContext& ctx, std::int64_t n,
+                                                   double temperature,
+                                                   c10::optional<at::Generator> generator) {
+  if (ctx.backbone == nullptr)
+    throw_invalid_argument("JSON head needs the backbone in its context");
+  HeadContext c = ctx.batch() == n ? ctx : ctx.expand(n);
+  nn::KVCache cache = c.prefix_kv;
+  torch::Tensor valid = c.prefix_kv.key_valid;
+  torch::Tensor state = torch::zeros({n}, torch::kLong);  // grammar start
+  std::vector<std::vector<text::TokenId>> out(static_cast<std::size_t>(n));
+  torch::Tensor x = begin_.view({1, 1, -1}).expand({n, 1, -1});
+  const std::int64_t max_steps = 256;  // the longest command is < 80 characters
+  for (std::int64_t step = 0; step < max_steps; ++step) {
+    torch::Tensor pos = c.suffix_positions(1, step);
+    torch::Tensor h =
+        ctx.backbone->forward_embeds(x, pos, nn::suffix_mask(valid, 1, true), &cache, &cache);
+    valid = torch::cat({valid, torch::ones({n, 1}, torch::kBool)}, 1);
+    torch::Tensor logits = ctx.backbone->logits(h.squeeze(1));  // [n, V]
+    torch::Tensor allowed = allowed_.index_select(0, state.clamp_min(0));
+    logits = logits.masked_fill(allowed.logical_not(), -std::numeric_limits<float>::infinity());
+    torch::Tensor tok =
+        temperature <= 0
+            ? logits.argmax(-1)
+            : torch::multinomial(torch::softmax(logits / temperature, -1), 1, false, generator)
+                  .squeeze(1);
+    torch::Tensor next = next_state_.index({state.clamp_min(0), tok});
+    // Finished rows (state −2) keep decoding padding; their tokens are ignored.
+    auto tok_a = tok.accessor<std::int64_t, 1>();
+    auto st_a = state.accessor<std::int64_t, 1>();
+    auto nx_a = next.accessor<std::int64_t, 1>();
+    bool all_done = true;
+    for (std::int64_t i = 0; i < n; ++i) {
+      if (st_a[i] == -2) continue;
+      out[static_cast<std::size_t>(i)].push_back(static_cast<text::TokenId>(tok_a[i]));
+      if (nx_a[i] < 0)
+        throw Error(ErrorCategory::kInternal, "grammar mask let a rejected token through");
+      st_a[i] = grammar_.accepting(static_cast<int>(nx_a[i])) ? -2 : nx_a[i];
+      all_done = all_done && st_a[i] == -2;
+    }
+    if (all_done) break;
+    // Finished rows keep a harmless state (0) so mask lookups stay in range.
+    x = ctx.backbone->embed(tok.unsqueeze(1));
+  }
+  std::vector<std::string> texts;
+  texts.reserve(out.size());
+  for (auto& ids : out) texts.push_back(tokenizer_->decode(ids));
+  return texts;
+}
+
+torch::Tensor JsonCommandHead::sample(const HeadContext& ctx, std::int64_t n,
+                                      c10::optional<at::Generator> generator) {
+  auto texts = generate(ctx, n, config_.temperature, generator);
+  torch::Tensor out = torch::zeros({n, 1, 2});
+  for (std::int64_t i = 0; i < n; ++i) {
+    auto cmd = parse_command(texts[static_cast<std::size_t>(i)]);
+    if (!cmd)
+      throw Error(ErrorCategory::kInternal, "constrained decoding produced an invalid command");
+    auto [d, a] = cmd->signature();
+    out[i][0][0] = d;
+    out[i][0][1] = a;
+  }
+  return out;
+}
+
+std::pair<JsonCommand, std::string> JsonCommandHead::decide(
+    const HeadContext& ctx, c10::optional<at::Generator> generator) {
+  const double temp = config_.samples > 1 && config_.temperature <= 0 ? 1.0 : config_.temperature;
+  auto texts = generate(ctx, config_.samples, temp, generator);
+  std::vector<std::optional<JsonCommand>> cmds;
+  for (const auto& t : texts) cmds.push_back(parse_command(t));
+  auto best = majority_vote(cmds);
+  if (!best)
+    throw Error(ErrorCategory::kInternal, "constrained decoding produced no valid command");
+  return {*cmds[*best], texts[*best]};
+}
+
+}  // namespace vla::policy

@@ -1,0 +1,311 @@
+#include "vla/policy/policy.h"
+
+#include <ATen/CPUGeneratorImpl.h>
+
+#include <set>
+
+#include "vla/core/error.h"
+#include "vla/core/file_io.h"
+#include "vla/core/image.h"
+#include "vla/core/image_torch.h"
+#include "vla/core/safetensors_torch.h"
+#include "vla/nn/attention_mask.h"
+#include "vla/nn/resnet.h"
+#include "vla/nn/vit.h"
+#include "vla/policy/heads/json_head.h"
+#include "vla/policy/heads/registry.h"
+#include "vla/text/hf_tokenizer.h"
+
+namespace vla::policy {
+
+PolicyModelImpl::PolicyModelImpl(const PolicyConfig& c,
+                                 std::shared_ptr<const text::Tokenizer> tokenizer) {
+  const std::int64_t w = c.backbone.hidden_size;
+  if (!c.cameras.empty()) {
+    std::int64_t feat = 0;
+    if (c.vision_encoder == "vit") {
+      nn::VitConfig v = c.vit;
+      v.image_size = c.image_size;
+      auto enc = nn::VitEncoder(v);
+      feat = enc->output_dim();
+      vision = register_module("vision", enc.ptr());
+    } else {
+      nn::ResNetConfig r = c.resnet;
+      r.image_size = c.image_size;
+      auto enc = nn::ResNetEncoder(r);
+      feat = enc->output_dim();
+      vision = register_module("vision", enc.ptr());
+    }
+    projector = register_module("projector", nn::Projector(feat, w));
+    camera_embed = register_parameter(
+        "camera_embed", torch::randn({static_cast<std::int64_t>(c.cameras.size()), w}) * 0.02);
+  }
+  if (c.state_dim > 0) {
+    state_proj = register_module("state_proj", nn::Linear(c.state_dim, w));
+    state_normalizer =
+        register_module("state_normalizer", Normalizer(c.state_dim, NormMode::kMeanStd));
+  }
+  backbone = register_module("backbone", nn::LlamaForCausalLM(c.backbone));
+  head = register_module("head", make_head(c, std::move(tokenizer)));
+  action_normalizer =
+      register_module("action_normalizer",
+                      Normalizer(c.action_dim, parse_norm_mode(c.resolved_action_normalization())));
+}
+
+std::shared_ptr<Policy> Policy::create(PolicyConfig config, const std::string& tokenizer_json,
+                                       std::uint64_t seed) {
+  std::shared_ptr<Policy> p(new Policy());
+  if (!tokenizer_json.empty()) {
+    p->tokenizer_ =
+        std::shared_ptr<const text::Tokenizer>(text::HfTokenizer::from_json(tokenizer_json));
+    p->tokenizer_json_ = tokenizer_json;
+    const auto v = static_cast<std::int64_t>(p->tokenizer_->vocab_size());
+    if (config.backbone.vocab_size < v) config.backbone.vocab_size = v;
+  } else if (config.use_instruction || config.head == "json") {
+    throw_invalid_argument(
+        "policy: this config reads instructions or writes commands; give it a tokenizer.json");
+  }
+  config.validate();
+  p->config_ = config;
+  torch::manual_seed(seed);
+  p->model_ = PolicyModel(p->config_, p->tokenizer_);
+  return p;
+}
+
+EpisodeState Policy::new_episode(std::uint64_t seed) const {
+  return EpisodeState{at::detail::createCPUGenerator(seed), 0};
+}
+
+PolicyBatch Policy::make_batch(const std::vector<Observation>& observations,
+                               const std::vector<torch::Tensor>& actions,
+                               const std::vector<std::string>& commands) const {
+  const auto b = static_cast<std::int64_t>(observations.size());
+  if (b == 0) throw_invalid_argument("make_batch: no observations");
+  PolicyBatch batch;
+  const std::int64_t s = config_.image_size;
+  if (!config_.cameras.empty()) {
+    std::vector<torch::Tensor> per_obs;
+    for (const auto& obs : observations) {
+      std::vector<torch::Tensor> cams;
+      for (const auto& cam : config_.cameras) {
+        auto it = obs.images.find(cam);
+        if (it == obs.images.end())
+          throw_invalid_argument("observation has no image from camera '" + cam + "'");
+        Image img = it->second;
+        if (img.channels != 3)
+          throw_invalid_argument("camera '" + cam + "' image must be RGB (3 channels)");
+        if (img.width != s || img.height != s)
+          img = resize(img, static_cast<int>(s), static_cast<int>(s));
+        cams.push_back(image_to_tensor(img));
+      }
+      per_obs.push_back(torch::stack(cams));
+    }
+    batch.images = torch::stack(per_obs);
+  }
+  if (config_.state_dim > 0) {
+    std::vector<torch::Tensor> states;
+    for (const auto& obs : observations) {
+      if (static_cast<std::int64_t>(obs.state.size()) != config_.state_dim) {
+        throw_invalid_argument("observation state has " + std::to_string(obs.state.size()) +
+                               " values, the policy expects " + std::to_string(config_.state_dim));
+      }
+      states.push_back(torch::tensor(obs.state, torch::kDouble).to(torch::kFloat));
+    }
+    batch.state = torch::stack(states);
+  }
+  if (config_.use_instruction) {
+    std::vector<std::vector<text::TokenId>> ids;
+    std::size_t longest = 1;
+    for (const auto& obs : observations) {
+      auto t = tokenizer_->encode(obs.instruction, /*parse_special=*/false);
+      if (static_cast<std::int64_t>(t.size()) > config_.max_instruction_tokens) {
+        t.resize(static_cast<std::size_t>(config_.max_instruction_tokens));
+      }
+      longest = std::max(longest, t.size());
+      ids.push_back(std::move(t));
+    }
+    batch.text_ids = torch::zeros({b, static_cast<std::int64_t>(longest)}, torch::kLong);
+    batch.text_valid = torch::zeros({b, static_cast<std::int64_t>(longest)}, torch::kBool);
+    for (std::int64_t i = 0; i < b; ++i) {
+      for (std::size_t j = 0; j < ids[i].size(); ++j) {
+        batch.text_ids[i][static_cast<std::int64_t>(j)] = ids[i][j];
+        batch.text_valid[i][static_cast<std::int64_t>(j)] = true;
+      }
+    }
+  }
+  if (!actions.empty()) {
+    if (static_cast<std::int64_t>(actions.size()) != b)
+      throw_invalid_argument("make_batch: one action chunk per observation");
+    batch.actions = torch::stack(actions).to(torch::kFloat);
+    if (batch.actions.size(1) != config_.chunk_size ||
+        batch.actions.size(2) != config_.action_dim) {
+      throw_invalid_argument("action chunks must be [" + std::to_string(config_.chunk_size) + ", " +
+                             std::to_string(config_.action_dim) + "], got " +
+                             c10::str(actions[0].sizes()));
+    }
+  }
+  if (!commands.empty()) {
+    auto* json = dynamic_cast<JsonCommandHead*>(model_->head.get());
+    if (json == nullptr)
+      throw_invalid_argument("make_batch: commands given but the head is not json");
+    batch.command_ids = json->encode_targets(commands);
+  }
+  return batch;
+}
+
+HeadContext Policy::encode_prefix(const PolicyBatch& batch) const {
+  auto& m = *model_.ptr();  // the modules run non-const forward()s; the weights stay unchanged
+  std::vector<torch::Tensor> parts, valid;
+  std::int64_t b = 0;
+  if (!config_.cameras.empty()) {
+    b = batch.images.size(0);
+    const std::int64_t n_cam = batch.images.size(1);
+    torch::Tensor flat = batch.images.flatten(0, 1);  // [B·N, 3, S, S]
+    torch::Tensor feats;
+    if (auto* vit = dynamic_cast<nn::VitEncoderImpl*>(m.vision.get())) {
+      feats = vit->forward(flat);
+    } else {
+      feats = dynamic_cast<nn::ResNetEncoderImpl*>(m.vision.get())->forward(flat);
+    }
+    torch::Tensor tokens = m.projector->forward(feats);  // [B·N, P, W]
+    tokens = tokens.view({b, n_cam, tokens.size(1), tokens.size(2)}) +
+             m.camera_embed.view({1, n_cam, 1, -1});
+    parts.push_back(tokens.flatten(1, 2));
+    valid.push_back(torch::ones({b, parts.back().size(1)}, torch::kBool));
+  }
+  if (config_.state_dim > 0) {
+    b = batch.state.size(0);
+    parts.push_back(m.state_proj->forward(m.state_normalizer->normalize(batch.state)).unsqueeze(1));
+    valid.push_back(torch::ones({b, 1}, torch::kBool));
+  }
+  if (config_.use_instruction) {
+    b = batch.text_ids.size(0);
+    parts.push_back(m.backbone->embed(batch.text_ids));
+    valid.push_back(batch.text_valid);
+  }
+  torch::Tensor x = torch::cat(parts, 1);
+  torch::Tensor key_valid = torch::cat(valid, 1);
+  const std::int64_t p = x.size(1);
+  // Padding takes no position (see HeadContext::suffix_positions).
+  torch::Tensor pos = (key_valid.to(torch::kLong).cumsum(1) - 1).clamp_min(0);
+  (void)p;
+  torch::Tensor mask = nn::block_attention_mask(torch::zeros({b, p}, torch::kLong), key_valid);
+  HeadContext ctx;
+  ctx.prefix = m.backbone->forward_embeds(x, pos, mask, nullptr, &ctx.prefix_kv);
+  ctx.prefix_kv.key_valid = key_valid;
+  ctx.backbone = m.backbone.get();
+  return ctx;
+}
+
+torch::Tensor Policy::loss(const PolicyBatch& batch) const {
+  HeadContext ctx = encode_prefix(batch);
+  if (config_.head == "json") {
+    if (!batch.command_ids.defined()) throw_invalid_argument("json head loss needs command_ids");
+    return model_->head->loss(ctx, batch.command_ids);
+  }
+  if (!batch.actions.defined()) throw_invalid_argument("loss needs actions in the batch");
+  return model_->head->loss(ctx, model_->action_normalizer->normalize(batch.actions));
+}
+
+void Policy::fit_normalizers(const torch::Tensor& actions, const torch::Tensor& states) {
+  model_->action_normalizer->fit(actions);
+  if (states.defined() && model_->state_normalizer) model_->state_normalizer->fit(states);
+}
+
+PolicyOutput Policy::act(const Observation& obs, EpisodeState& state) const {
+  torch::NoGradGuard no_grad;
+  const bool was_training = model_->is_training();
+  if (was_training)
+    throw_invalid_argument("Policy::act needs the model in eval mode (call model()->eval())");
+  PolicyBatch batch = make_batch({obs});
+  HeadContext ctx = encode_prefix(batch);
+  PolicyOutput out;
+  out.chunk.start_s = obs.time_s;
+  out.chunk.dt_s = config_.control_dt_s;
+  if (auto* json = dynamic_cast<JsonCommandHead*>(model_->head.get())) {
+    auto [cmd, text] = json->decide(ctx, state.generator);
+    auto [d, a] = cmd.signature();
+    out.chunk.actions = torch::tensor({static_cast<float>(d), static_cast<float>(a)}).view({1, 2});
+    out.command = cmd;
+    out.command_text = text;
+  } else {
+    torch::Tensor a = model_->head->sample(ctx, 1, state.generator);  // [1, H, D] normalized
+    out.chunk.actions = model_->action_normalizer->unnormalize(a[0]).contiguous();
+  }
+  ++state.calls;
+  return out;
+}
+
+std::vector<std::pair<std::string, torch::Tensor>> Policy::state_tensors() const {
+  std::vector<std::pair<std::string, torch::Tensor>> out;
+  for (const auto& p : model_->named_parameters(true)) out.emplace_back(p.key(), p.value());
+  for (const auto& b : model_->named_buffers(true)) out.emplace_back(b.key(), b.value());
+  return out;
+}
+
+void Policy::save(const std::filesystem::path& dir) const {
+  std::filesystem::create_directories(dir);
+  nlohmann::json cfg = config_;
+  write_file_atomic(dir / "config.json", cfg.dump(2) + "\n");
+  if (!tokenizer_json_.empty()) write_file_atomic(dir / "tokenizer.json", tokenizer_json_);
+  auto tensor_json = [](const torch::Tensor& t) {
+    torch::Tensor c = t.to(torch::kDouble).contiguous();
+    return std::vector<double>(c.data_ptr<double>(), c.data_ptr<double>() + c.numel());
+  };
+  nlohmann::json norm;
+  for (const auto& [name, n] : {std::pair{std::string("action"), model_->action_normalizer},
+                                std::pair{std::string("state"), model_->state_normalizer}}) {
+    if (!n) continue;
+    norm[name] = {{"mode", to_string(n->mode())}, {"mean", tensor_json(n->mean)},
+                  {"std", tensor_json(n->std)},   {"min", tensor_json(n->min)},
+                  {"max", tensor_json(n->max)},   {"q01", tensor_json(n->q01)},
+                  {"q99", tensor_json(n->q99)}};
+  }
+  write_file_atomic(dir / "normalization.json", norm.dump(2) + "\n");
+  // Weights last: a directory with model.safetensors is complete.
+  safetensors::NamedTensors tensors;
+  for (auto& [name, t] : state_tensors()) tensors.emplace_back(name, t.detach());
+  safetensors::save(
+      dir / "model.safetensors", tensors,
+      {{"format", "libvla-policy"}, {"format_version", std::to_string(kPolicyFormatVersion)}});
+}
+
+std::shared_ptr<const Policy> Policy::load(const std::filesystem::path& dir) {
+  PolicyConfig config;
+  try {
+    from_json(nlohmann::json::parse(read_file(dir / "config.json")), config);
+  } catch (const nlohmann::json::exception& e) {
+    throw_bad_file((dir / "config.json").string() + ": " + e.what());
+  }
+  std::string tok;
+  if (std::filesystem::exists(dir / "tokenizer.json")) tok = read_file(dir / "tokenizer.json");
+  auto policy = create(config, tok);
+  auto loaded = safetensors::load(dir / "model.safetensors");
+  const std::string file = (dir / "model.safetensors").string();
+  std::set<std::string> expected;
+  std::string problems;
+  torch::NoGradGuard no_grad;
+  for (auto& [name, t] : policy->state_tensors()) {
+    expected.insert(name);
+    auto it = loaded.find(name);
+    if (it == loaded.end()) {
+      problems += "\n  missing tensor '" + name + "'";
+      continue;
+    }
+    if (it->second.sizes() != t.sizes() || it->second.scalar_type() != t.scalar_type()) {
+      problems += "\n  tensor '" + name + "' is " + c10::str(it->second.sizes()) + " " +
+                  std::string(c10::toString(it->second.scalar_type())) + ", the model expects " +
+                  c10::str(t.sizes()) + " " + std::string(c10::toString(t.scalar_type()));
+      continue;
+    }
+    t.copy_(it->second);
+  }
+  for (const auto& [name, t] : loaded) {
+    if (expected.count(name) == 0) problems += "\n  unexpected tensor '" + name + "'";
+  }
+  if (!problems.empty()) throw_bad_file(file + " does not match config.json:" + problems);
+  policy->model_->eval();
+  return policy;
+}
+
+}  // namespace vla::policy

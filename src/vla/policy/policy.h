@@ -1,0 +1,112 @@
+// Policy: a VLA assembled from a PolicyConfig — vision encoder (ViT or ResNet) + MLP projector
+// per camera, optional state token, instruction tokens, a Llama-style backbone over that prefix,
+// and one action head. act(Observation) returns an ActionChunk (and, for the JSON head, the
+// command).
+//
+// Prefix layout (all one bidirectional block, padding masked): [camera tokens…][state][text].
+// The prefix is encoded once per act() call into a KV cache; the head reads only that cache.
+//
+// A loaded Policy is immutable and may be shared by threads: act() takes the per-episode state
+// (its RNG) as an argument. Training code uses model() and loss().
+//
+// Checkpoint directory (save/load):
+//   config.json          the PolicyConfig with its format_version
+//   model.safetensors    every parameter and buffer by name (normalizer statistics included);
+//                        metadata: format "libvla-policy", format_version
+//   tokenizer.json       the instruction tokenizer (Hugging Face format)
+//   normalization.json   the action/state statistics again, readable
+// load() is strict: missing, unexpected or mis-shaped tensors are reported by name.
+#pragma once
+
+#include <torch/torch.h>
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "vla/core/observation.h"
+#include "vla/nn/linear.h"
+#include "vla/nn/llama.h"
+#include "vla/nn/lora.h"
+#include "vla/nn/projector.h"
+#include "vla/policy/action_chunk.h"
+#include "vla/policy/heads/action_head.h"
+#include "vla/policy/json_command.h"
+#include "vla/policy/normalizer.h"
+#include "vla/policy/policy_config.h"
+#include "vla/text/tokenizer.h"
+
+namespace vla::policy {
+
+// A training/inference batch in model units. Images [B, N_cam, 3, S, S] float in [0, 1];
+// state [B, D_s] raw (undefined when state_dim == 0); text_ids [B, T] int64 with text_valid
+// [B, T] bool; actions [B, H, D] raw (continuous heads); command_ids [B, T'] int64 padded −1
+// (JSON head).
+struct PolicyBatch {
+  torch::Tensor images, state, text_ids, text_valid, actions, command_ids;
+};
+
+// Per-episode mutable state: the sampling RNG (same seed, same actions).
+struct EpisodeState {
+  at::Generator generator;
+  std::int64_t calls = 0;
+};
+
+struct PolicyOutput {
+  ActionChunk chunk;
+  std::optional<JsonCommand> command;  // JSON head only
+  std::string command_text;            // JSON head only
+};
+
+class PolicyModelImpl : public torch::nn::Module {
+ public:
+  PolicyModelImpl(const PolicyConfig& config, std::shared_ptr<const text::Tokenizer> tokenizer);
+  std::shared_ptr<torch::nn::Module> vision;
+  nn::Projector projector{nullptr};
+  torch::Tensor camera_embed;  // [N_cam, W]
+  nn::Linear state_proj{nullptr};
+  nn::LlamaForCausalLM backbone{nullptr};
+  std::shared_ptr<ActionHead> head;
+  Normalizer action_normalizer{nullptr}, state_normalizer{nullptr};
+};
+TORCH_MODULE(PolicyModel);
+
+class Policy {
+ public:
+  // `tokenizer_json`: the text of a Hugging Face tokenizer.json (vla::text); empty is allowed
+  // only when the config uses no instruction and no JSON head.
+  static std::shared_ptr<Policy> create(PolicyConfig config, const std::string& tokenizer_json,
+                                        std::uint64_t seed = 0);
+  static std::shared_ptr<const Policy> load(const std::filesystem::path& dir);
+  void save(const std::filesystem::path& dir) const;
+
+  EpisodeState new_episode(std::uint64_t seed) const;
+  PolicyOutput act(const Observation& observation, EpisodeState& state) const;
+
+  // Batches observations (+ optional raw action chunks [H, D] / command texts) for training.
+  PolicyBatch make_batch(const std::vector<Observation>& observations,
+                         const std::vector<torch::Tensor>& actions = {},
+                         const std::vector<std::string>& commands = {}) const;
+  HeadContext encode_prefix(const PolicyBatch& batch) const;
+  torch::Tensor loss(const PolicyBatch& batch) const;  // scalar, differentiable
+  // Fits the action (and state) normalizers to raw samples [N, H, D] / [N, D_s].
+  void fit_normalizers(const torch::Tensor& actions, const torch::Tensor& states = {});
+
+  const PolicyConfig& config() const { return config_; }
+  PolicyModel model() const { return model_; }
+  const text::Tokenizer* tokenizer() const { return tokenizer_.get(); }
+  nn::ParameterReport parameters() const { return nn::parameter_report(*model_); }
+  // Named tensors exactly as saved.
+  std::vector<std::pair<std::string, torch::Tensor>> state_tensors() const;
+
+ private:
+  Policy() = default;
+  PolicyConfig config_;
+  std::string tokenizer_json_;
+  std::shared_ptr<const text::Tokenizer> tokenizer_;
+  PolicyModel model_{nullptr};
+};
+
+}  // namespace vla::policy

@@ -1,0 +1,61 @@
+// PolicyConfig: everything needed to build a Policy's modules, saved as config.json next to the
+// weights. Plain struct with defaults (the default is a small flow-matching VLA that trains on 2
+// CPU cores in minutes; docs/models.md lists parameter counts) and one validate().
+#pragma once
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "vla/nn/llama.h"
+#include "vla/nn/resnet.h"
+#include "vla/nn/vit.h"
+#include "vla/policy/heads/action_expert.h"
+#include "vla/policy/heads/diffusion_head.h"
+#include "vla/policy/heads/flow_head.h"
+#include "vla/policy/heads/json_head.h"
+#include "vla/policy/heads/token_head.h"
+
+namespace vla::policy {
+
+inline constexpr int kPolicyFormatVersion = 1;
+
+struct PolicyConfig {
+  // Inputs.
+  std::vector<std::string> cameras = {"front"};  // Observation::images keys, in prefix order
+  std::int64_t image_size = 64;                  // images are resized to image_size²
+  std::int64_t state_dim = 0;                    // 0 = no proprioception input
+  bool use_instruction = true;
+  std::int64_t max_instruction_tokens = 32;  // longer instructions are truncated
+
+  // Encoders and backbone.
+  std::string vision_encoder = "vit";  // "vit" | "resnet"
+  nn::VitConfig vit;                   // image_size is taken from above
+  nn::ResNetConfig resnet;
+  nn::LlamaConfig backbone;  // vocab_size grows to the tokenizer's if smaller
+
+  // Head.
+  std::string head = "flow";         // "flow" | "diffusion" | "token" | "json"
+  std::int64_t chunk_size = 16;      // H
+  std::int64_t action_dim = 7;       // D
+  double control_dt_s = 0.1;         // spacing of actions within a chunk
+  std::string action_normalization;  // "" = the head's default (token: quantile,
+                                     // diffusion: min_max, flow: mean_std)
+  ExpertConfig expert;
+  FlowConfig flow;
+  DiffusionConfig diffusion;
+  TokenConfig token;
+  JsonHeadConfig json;
+
+  void validate() const;  // throws kBadConfig naming the field
+  std::string resolved_action_normalization() const;
+
+  // The built-in small configs: "flow", "diffusion", "token", "json" (json: 1-step, 2-D).
+  static PolicyConfig preset(const std::string& head);
+};
+
+void to_json(nlohmann::json& j, const PolicyConfig& c);
+void from_json(const nlohmann::json& j, PolicyConfig& c);
+
+}  // namespace vla::policy

@@ -1,0 +1,171 @@
+// The heads on a bimodal task: the same observation is followed by chunk +0.8 (30 %) or −0.8
+// (70 %). Diffusion and flow must reproduce both modes, the token head the bin histogram, and a
+// plain MSE regressor collapses to the mean — the reason the generative heads exist.
+#include <ATen/CPUGeneratorImpl.h>
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include "test_util.h"
+#include "vla/policy/heads/diffusion_head.h"
+#include "vla/policy/heads/flow_head.h"
+#include "vla/policy/heads/token_head.h"
+
+namespace vla::policy {
+namespace {
+
+using testing::fixed_context;
+using testing::tiny_backbone;
+
+constexpr std::int64_t kH = 4, kD = 2;
+constexpr double kMode = 0.8, kUpShare = 0.3;
+
+// [B, H, D]: every entry of a chunk sits at the chunk's mode plus a little noise.
+torch::Tensor bimodal_batch(std::int64_t b) {
+  torch::Tensor up = torch::rand({b, 1, 1}) < kUpShare;
+  torch::Tensor centre =
+      torch::where(up, torch::full({b, 1, 1}, kMode), torch::full({b, 1, 1}, -kMode));
+  return centre + 0.03 * torch::randn({b, kH, kD});
+}
+
+// Share of sampled chunks whose mean lies within 0.25 of +mode and of −mode.
+std::pair<double, double> mode_shares(const torch::Tensor& samples) {
+  torch::Tensor m = samples.mean({1, 2});
+  return {((m - kMode).abs() < 0.25).to(torch::kFloat).mean().item<double>(),
+          ((m + kMode).abs() < 0.25).to(torch::kFloat).mean().item<double>()};
+}
+
+ExpertConfig tiny_expert() {
+  ExpertConfig e;
+  e.hidden_size = 32;
+  e.intermediate_size = 64;
+  return e;
+}
+
+TEST(FlowHead, ReproducesBothModes) {
+  torch::manual_seed(10);
+  nn::LlamaForCausalLM lm(tiny_backbone());
+  HeadContext ctx = fixed_context(lm);
+  FlowMatchingHead head(FlowConfig{}, tiny_expert(), lm->config(), kH, kD);
+  HeadContext batch = ctx.expand(256);
+  testing::train(head, 500, 3e-3, [&](int) { return head.loss(batch, bimodal_batch(256)); });
+  head.eval();
+  torch::NoGradGuard g;
+  auto gen = at::detail::createCPUGenerator(1);
+  auto [up, down] = mode_shares(head.sample(ctx, 1000, gen));
+  EXPECT_NEAR(up, kUpShare, 0.1);
+  EXPECT_NEAR(down, 1 - kUpShare, 0.1);
+}
+
+TEST(FlowHead, TimeDistributionEmphasisesNoise) {
+  nn::LlamaForCausalLM lm(tiny_backbone());
+  FlowMatchingHead head(FlowConfig{}, tiny_expert(), lm->config(), kH, kD);
+  torch::manual_seed(3);
+  torch::Tensor tau = head.sample_time(20000);
+  EXPECT_GE(tau.min().item<double>(), 0.0);
+  EXPECT_LE(tau.max().item<double>(), 0.999);
+  // τ = s(1 − x), x ~ Beta(1.5, 1): P(τ < 0.5) = 1 − 0.5^1.5 ≈ 0.65 (noisy half favoured).
+  EXPECT_NEAR((tau < 0.5).to(torch::kFloat).mean().item<double>(), 1 - std::pow(0.5 / 0.999, 1.5),
+              0.02);
+}
+
+TEST(DiffusionHead, ReproducesBothModesWithDdimAndDdpm) {
+  torch::manual_seed(11);
+  nn::LlamaForCausalLM lm(tiny_backbone());
+  HeadContext ctx = fixed_context(lm);
+  DiffusionConfig cfg;
+  cfg.train_steps = 100;
+  cfg.sample_steps = 20;
+  DiffusionHead head(cfg, tiny_expert(), lm->config(), kH, kD);
+  HeadContext batch = ctx.expand(256);
+  testing::train(head, 500, 3e-3, [&](int) { return head.loss(batch, bimodal_batch(256)); });
+  head.eval();
+  torch::NoGradGuard g;
+  auto gen = at::detail::createCPUGenerator(2);
+  torch::Tensor s = head.sample(ctx, 1000, gen);
+  auto [up, down] = mode_shares(s);
+  EXPECT_NEAR(up, kUpShare, 0.1) << s.mean({1, 2}).slice(0, 0, 20);
+  EXPECT_NEAR(down, 1 - kUpShare, 0.1);
+  cfg.sampler = "ddpm";
+  DiffusionHead ancestral(cfg, tiny_expert(), lm->config(), kH, kD);
+  {
+    auto src = head.named_parameters();
+    for (auto& p : ancestral.named_parameters()) p.value().copy_(src[p.key()]);
+  }
+  auto [up2, down2] = mode_shares(ancestral.sample(ctx, 500, gen));
+  EXPECT_NEAR(up2, kUpShare, 0.1);
+  EXPECT_NEAR(down2, 1 - kUpShare, 0.1);
+}
+
+TEST(DiffusionHead, SchedulesEndNearNoise) {
+  for (const char* s : {"cosine", "linear"}) {
+    DiffusionConfig c;
+    c.schedule = s;
+    c.train_steps = 100;
+    torch::Tensor abar = diffusion_alphas_cumprod(c);
+    EXPECT_GT(abar[0].item<double>(), 0.97) << s;
+    EXPECT_LT(abar[99].item<double>(), 0.01) << s;
+    EXPECT_TRUE((abar.slice(0, 1) < abar.slice(0, 0, 99)).all().item<bool>()) << s;
+  }
+}
+
+TEST(TokenHead, ReproducesTheBinHistogram) {
+  torch::manual_seed(12);
+  nn::LlamaForCausalLM lm(tiny_backbone());
+  HeadContext ctx = fixed_context(lm);
+  TokenConfig cfg;
+  cfg.bins = 16;
+  TokenHead head(cfg, lm->config(), 2, 1);  // 2 tokens per chunk: the second must follow the first
+  HeadContext batch = ctx.expand(128);
+  auto data = [&](std::int64_t b) {
+    return bimodal_batch(b).narrow(1, 0, 2).narrow(2, 0, 1).contiguous();
+  };
+  testing::train(head, 300, 3e-3, [&](int) { return head.loss(batch, data(128)); });
+  head.eval();
+  torch::NoGradGuard g;
+  auto gen = at::detail::createCPUGenerator(3);
+  torch::Tensor samples = head.sample(ctx, 2000, gen);
+  torch::Tensor truth = data(20000);
+  auto hist = [&](const torch::Tensor& a) {
+    return torch::bincount(head.tokenize(a).flatten(), {}, 16).to(torch::kFloat) / a.numel();
+  };
+  const double tv = 0.5 * (hist(samples) - hist(truth)).abs().sum().item<double>();
+  EXPECT_LT(tv, 0.1) << "sampled " << hist(samples) << " truth " << hist(truth);
+  // Both tokens of a chunk come from the same mode (the head is autoregressive, not per-token).
+  torch::Tensor same = (samples.select(1, 0).sign() == samples.select(1, 1).sign());
+  EXPECT_GT(same.to(torch::kFloat).mean().item<double>(), 0.9);
+}
+
+TEST(TokenHead, BinsAndQuantizationError) {
+  nn::LlamaForCausalLM lm(tiny_backbone());
+  TokenHead head(TokenConfig{}, lm->config(), 16, 7);
+  torch::Tensor a = torch::linspace(-1.2, 1.2, 1001);
+  torch::Tensor bins = head.tokenize(a);
+  EXPECT_EQ(bins.min().item<std::int64_t>(), 0);
+  EXPECT_EQ(bins.max().item<std::int64_t>(), 255);
+  auto [max_err, mean_err] = head.quantization_error(torch::linspace(-1, 1, 10001));
+  EXPECT_LE(max_err, 1.0 / 256 + 1e-6);
+  EXPECT_GT(max_err, 0.9 / 256);
+  EXPECT_NEAR(mean_err, 0.5 / 256, 0.1 / 256);
+  EXPECT_NEAR(head.detokenize(torch::tensor({0L})).item<double>(), -1 + 1.0 / 256, 1e-6);
+}
+
+TEST(MseRegressor, CollapsesToTheMean) {
+  torch::manual_seed(13);
+  nn::LlamaForCausalLM lm(tiny_backbone());
+  HeadContext ctx = fixed_context(lm);
+  torch::nn::Sequential reg(torch::nn::Linear(32, 64), torch::nn::ReLU(),
+                            torch::nn::Linear(64, kH * kD));
+  torch::Tensor feat = ctx.prefix.mean(1).detach().expand({128, -1});
+  testing::train(*reg, 300, 3e-3, [&](int) {
+    return torch::mse_loss(reg->forward(feat).view({128, kH, kD}), bimodal_batch(128));
+  });
+  torch::NoGradGuard g;
+  torch::Tensor pred = reg->forward(feat).view({128, kH, kD});
+  auto [up, down] = mode_shares(pred);
+  const double mean = kUpShare * kMode - (1 - kUpShare) * kMode;  // −0.32
+  EXPECT_NEAR(pred.mean().item<double>(), mean, 0.1);
+  EXPECT_EQ(up + down, 0.0);  // no prediction lands on either mode
+}
+
+}  // namespace
+}  // namespace vla::policy

@@ -1,0 +1,122 @@
+// JSON command head: grammar-constrained decoding always yields valid commands; majority vote.
+#include "vla/policy/heads/json_head.h"
+
+#include <ATen/CPUGeneratorImpl.h>
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <map>
+#include <set>
+
+#include "test_util.h"
+#include "vla/text/hf_tokenizer.h"
+
+namespace vla::policy {
+namespace {
+
+std::shared_ptr<const text::Tokenizer> tokenizer() {
+  static std::shared_ptr<const text::Tokenizer> tok =
+      text::HfTokenizer::from_json(testing::command_tokenizer_json());
+  return tok;
+}
+
+TEST(CommandGrammar, AcceptsExactlyTheCanonicalCommands) {
+  CommandGrammar g;
+  EXPECT_TRUE(g.accepts(R"({"action": "move", "params": {"distance": 1.5}})"));
+  EXPECT_TRUE(g.accepts(R"({"action": "rotate", "params": {"angle": 10, "is_clockwise": false}})"));
+  EXPECT_TRUE(
+      g.accepts(R"({"action": "rotate", "params": {"angle": 0.25, "is_clockwise": true}})"));
+  EXPECT_FALSE(g.accepts(R"({"action": "move", "params": {"distance": 01}})"));
+  EXPECT_FALSE(g.accepts(R"({"action": "move", "params": {"distance": 1.}})"));
+  EXPECT_FALSE(g.accepts(R"({"action": "jump", "params": {"distance": 1}})"));
+  EXPECT_FALSE(g.accepts(R"({"action": "move", "params": {"distance": 1.5})"));
+  EXPECT_FALSE(g.accepts(R"({"action": "rotate", "params": {"angle": 10}})"));
+}
+
+TEST(JsonCommand, ParseVoteAndSignature) {
+  auto m = parse_command(R"({"action": "move", "params": {"distance": 1.5}})");
+  ASSERT_TRUE(m);
+  EXPECT_EQ(m->signature(), (std::pair<double, double>{1.5, 0.0}));
+  auto r = parse_command(R"({"action": "rotate", "params": {"angle": 90, "is_clockwise": true}})");
+  ASSERT_TRUE(r);
+  EXPECT_NEAR(r->signature().second, -M_PI / 2, 1e-12);
+  EXPECT_FALSE(parse_command(R"({"action": "move", "params": {"distance": "far"}})"));
+  EXPECT_FALSE(parse_command(R"({"action": "move"})"));
+  EXPECT_FALSE(parse_command("not json"));
+  EXPECT_EQ(parse_command(m->to_json_text()), m);
+  // 3 × rotate-left 10°, 2 × move 1.5, 1 invalid: the rotation wins; its first index is 1.
+  auto rot =
+      parse_command(R"({"action": "rotate", "params": {"angle": 10, "is_clockwise": false}})");
+  std::vector<std::optional<JsonCommand>> votes = {m, rot, std::nullopt, m, rot, rot};
+  EXPECT_EQ(majority_vote(votes), std::optional<std::size_t>(1));
+  // A tie goes to the signature seen first.
+  EXPECT_EQ(majority_vote({rot, m, m, rot}), std::optional<std::size_t>(0));
+  EXPECT_EQ(majority_vote({std::nullopt}), std::nullopt);
+}
+
+TEST(JsonHead, TenThousandUntrainedSamplesAtTemperature1p5AreAllValid) {
+  torch::manual_seed(20);
+  nn::LlamaForCausalLM lm(
+      testing::tiny_backbone(static_cast<std::int64_t>(tokenizer()->vocab_size())));
+  {
+    // An untrained model with sharp random logits: the mask, not the model, keeps them valid.
+    torch::NoGradGuard g;
+    lm->model->embed_tokens->weight.normal_(0, 1.0);
+  }
+  JsonCommandHead head(JsonHeadConfig{}, lm->config(), tokenizer());
+  HeadContext ctx = testing::fixed_context(lm);
+  torch::NoGradGuard g;
+  auto gen = at::detail::createCPUGenerator(5);
+  int valid = 0, moves = 0;
+  std::set<std::string> distinct;
+  for (int round = 0; round < 5; ++round) {
+    for (const auto& text : head.generate(ctx, 2000, 1.5, gen)) {
+      auto cmd = parse_command(text);
+      if (cmd) ++valid;
+      ASSERT_TRUE(cmd) << text;
+      moves += cmd->kind == JsonCommand::Kind::kMove;
+      distinct.insert(text);
+    }
+  }
+  EXPECT_EQ(valid, 10000);
+  EXPECT_GT(moves, 0);
+  EXPECT_LT(moves, 10000);          // both actions occur: the mask does not force one branch
+  EXPECT_GT(distinct.size(), 20u);  // and the samples are genuinely random
+}
+
+TEST(JsonHead, LearnsACommandAndMajorityVotePicksTheMostFrequent) {
+  torch::manual_seed(21);
+  nn::LlamaForCausalLM lm(
+      testing::tiny_backbone(static_cast<std::int64_t>(tokenizer()->vocab_size())));
+  JsonHeadConfig cfg;
+  cfg.samples = 10;
+  cfg.temperature = 1.0;
+  JsonCommandHead head(cfg, lm->config(), tokenizer());
+  HeadContext ctx = testing::fixed_context(lm);
+  // 70 % of the training targets say rotate left 10°, 30 % move 1.5 m.
+  const std::string rot = R"({"action": "rotate", "params": {"angle": 10, "is_clockwise": false}})";
+  const std::string mov = R"({"action": "move", "params": {"distance": 1.5}})";
+  std::vector<std::string> targets;
+  for (int i = 0; i < 10; ++i) targets.push_back(i < 7 ? rot : mov);
+  torch::Tensor ids = head.encode_targets(targets);
+  HeadContext batch = ctx.expand(10);
+  testing::train({&head, lm.get()}, 200, 3e-3, [&](int) { return head.loss(batch, ids); });
+  head.eval();
+  torch::NoGradGuard g;
+  EXPECT_EQ(head.generate(ctx, 1, 0.0, {})[0], rot);  // greedy picks the majority text
+  // decide() draws k samples and returns the most frequent signature: replay the same draws.
+  for (std::uint64_t seed = 0; seed < 5; ++seed) {
+    auto g1 = at::detail::createCPUGenerator(seed);
+    auto texts = head.generate(ctx, 10, 1.0, g1);
+    std::map<std::pair<double, double>, int> counts;
+    for (const auto& t : texts) ++counts[parse_command(t)->signature()];
+    int top = 0;
+    for (const auto& [sig, n] : counts) top = std::max(top, n);
+    auto g2 = at::detail::createCPUGenerator(seed);
+    auto [cmd, text] = head.decide(ctx, g2);
+    EXPECT_EQ(counts[cmd.signature()], top) << "seed " << seed << " chose " << text;
+  }
+}
+
+}  // namespace
+}  // namespace vla::policy
