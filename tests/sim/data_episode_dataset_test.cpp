@@ -9,6 +9,7 @@
 #include <set>
 #include <thread>
 
+#include "fresh_dir.h"
 #include "vla/core/error.h"
 #include "vla/core/rng.h"
 #include "vla/data/episode_dataset.h"
@@ -18,12 +19,7 @@ namespace vla::data {
 namespace {
 namespace fs = std::filesystem;
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::path(VLA_TEST_TMP_DIR) / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+using vla::testing::fresh_dir;
 
 // A synthetic episode whose every value derives from its seed, so a reader can check it.
 Episode synthetic_episode(std::uint64_t seed, int steps, int size = 16) {

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <regex>
 
+#include "fresh_dir.h"
 #include "vla/core/error.h"
 #include "vla/core/file_io.h"
 #include "vla/core/image.h"
@@ -16,12 +17,7 @@ namespace vla::data {
 namespace {
 namespace fs = std::filesystem;
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::path(VLA_TEST_TMP_DIR) / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+using vla::testing::fresh_dir;
 
 TEST(Csv, QuotesCommasAndQuotesAndRoundTrips) {
   const std::vector<FrameRecord> records = {
