@@ -1,8 +1,10 @@
 // Policy::act latency at batch 1 for every head on the default (preset) configs, with 1 and 2
-// intra-op threads, p50/p99 over 200 calls; parameter counts; and for the flow head the share of
-// time spent encoding the prefix versus running the action expert's Euler steps.
+// intra-op threads (json included), p50/p99 over 200 calls; parameter counts; and for the flow
+// head the shares of act() spent encoding the prefix and running the action expert's Euler steps.
 //
-//   build/bench/policy_bench --benchmark_counters_tabular=true
+//   taskset -c 0 build/bench/policy_bench --benchmark_filter=/1/      (one thread)
+//   taskset -c 0,1 build/bench/policy_bench --benchmark_filter=/2/    (two threads)
+// --benchmark_counters_tabular=true prints one column per counter.
 //
 // Links: vla_policy vla_text benchmark::benchmark (and vla_torch + the torch PCH).
 #include <ATen/CPUGeneratorImpl.h>
@@ -89,30 +91,54 @@ void BM_PolicyAct(benchmark::State& state, const std::string& head) {
   state.counters["params_M"] = static_cast<double>(report.total) / 1e6;
 }
 
-// Flow head: prefix encoding (once per chunk) versus the 10 Euler steps of the action expert.
-void BM_FlowPrefixVsExpert(benchmark::State& state) {
+// Flow head: where act() spends its time. Each iteration runs one full act() and then, on the
+// same observation, the two parts act() is made of: the prefix encoding (once per chunk) and the
+// action expert's Euler steps; shares are of the mean act() time, and what neither covers
+// (tokenizing, image resize, unnormalizing) is left as other_share.
+void BM_FlowActSplit(benchmark::State& state) {
   torch::set_num_threads(static_cast<int>(state.range(0)));
   auto policy = make_policy("flow");
   auto obs = observation(policy->config());
-  auto batch = policy->make_batch({obs});
   auto* flow = dynamic_cast<vla::policy::FlowMatchingHead*>(policy->model()->head.get());
+  if (flow == nullptr) {
+    state.SkipWithError("the flow preset did not build a FlowMatchingHead");
+    return;
+  }
+  auto episode = policy->new_episode(0);
+  for (int i = 0; i < 5; ++i) policy->act(obs, episode);  // warm-up
   torch::NoGradGuard g;
   auto gen = at::detail::createCPUGenerator(0);
-  double prefix_ms = 0, expert_ms = 0;
+  std::vector<double> act_ms, prefix_ms, expert_ms;
   for (auto _ : state) {
     auto t0 = std::chrono::steady_clock::now();
-    auto ctx = policy->encode_prefix(batch);
+    benchmark::DoNotOptimize(policy->act(obs, episode));
     auto t1 = std::chrono::steady_clock::now();
+    auto batch = policy->make_batch({obs});
+    auto t2 = std::chrono::steady_clock::now();
+    auto ctx = policy->encode_prefix(batch);
+    auto t3 = std::chrono::steady_clock::now();
     auto noise = torch::randn({1, flow->horizon(), flow->action_dim()}, gen, torch::kFloat);
     benchmark::DoNotOptimize(flow->integrate(ctx, noise));
-    auto t2 = std::chrono::steady_clock::now();
-    prefix_ms += std::chrono::duration<double, std::milli>(t1 - t0).count();
-    expert_ms += std::chrono::duration<double, std::milli>(t2 - t1).count();
+    auto t4 = std::chrono::steady_clock::now();
+    using ms = std::chrono::duration<double, std::milli>;
+    act_ms.push_back(ms(t1 - t0).count());
+    prefix_ms.push_back(ms(t3 - t2).count());
+    expert_ms.push_back(ms(t4 - t3).count());
   }
-  const double n = static_cast<double>(state.iterations());
-  state.counters["prefix_ms"] = prefix_ms / n;
-  state.counters["expert_ms"] = expert_ms / n;
-  state.counters["prefix_share"] = prefix_ms / (prefix_ms + expert_ms);
+  auto mean = [](const std::vector<double>& v) {
+    double s = 0;
+    for (double x : v) s += x;
+    return s / static_cast<double>(v.size());
+  };
+  const double act = mean(act_ms), prefix = mean(prefix_ms), expert = mean(expert_ms);
+  const double steps = static_cast<double>(policy->config().flow.steps);
+  report_percentiles(state, act_ms);  // p50_ms / p99_ms of act()
+  state.counters["prefix_ms"] = prefix;
+  state.counters["expert_ms"] = expert;
+  state.counters["step_ms"] = expert / steps;
+  state.counters["prefix_share"] = prefix / act;
+  state.counters["expert_share"] = expert / act;
+  state.counters["other_share"] = 1.0 - (prefix + expert) / act;
 }
 
 void register_all() {
@@ -126,7 +152,7 @@ void register_all() {
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
   }
-  benchmark::RegisterBenchmark("FlowPrefixVsExpert", BM_FlowPrefixVsExpert)
+  benchmark::RegisterBenchmark("FlowActSplit", BM_FlowActSplit)
       ->Arg(1)
       ->Arg(2)
       ->Iterations(200)

@@ -11,6 +11,8 @@ void add_info_command(CLI::App& app);
 void add_render_command(CLI::App& app);
 void add_sim_command(CLI::App& app);
 void add_record_command(CLI::App& app);
+void add_train_command(CLI::App& app);
+void add_eval_command(CLI::App& app);
 
 // Registers every built-in subcommand on `app`.
 void add_all_commands(CLI::App& app);

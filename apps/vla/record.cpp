@@ -1,5 +1,6 @@
 // `vla record`: record datasets from a world's scripted expert — the seed-001 frame dataset
-// (CSV + PNG, Table 4.1 composition by default) and/or closed-loop episodes in HDF5.
+// (CSV + PNG, Table 4.1 composition by default), closed-loop episodes in HDF5, and/or the
+// scene QA dataset (captions + visual QA from simulator state, CSV + PNG, resumable).
 #include <iostream>
 #include <string>
 
@@ -8,6 +9,7 @@
 #include "vla/core/progress.h"
 #include "vla/data/episode_recorder.h"
 #include "vla/data/frame_recorder.h"
+#include "vla/data/qa_dataset.h"
 
 namespace vla::app {
 
@@ -17,6 +19,8 @@ void add_record_command(CLI::App& app) {
     std::string out;
     int frames = 0;
     int episodes = 0;
+    int qa = 0;
+    int questions_per_image = 3;
     std::uint64_t seed = 0;
     std::string interface = "json";
     int width = 128, height = 128;
@@ -24,7 +28,8 @@ void add_record_command(CLI::App& app) {
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
-      "record", "Record a frame dataset (CSV + PNG) and/or expert episodes (HDF5)");
+      "record",
+      "Record a frame dataset (CSV + PNG), expert episodes (HDF5) and/or scene QA (CSV + PNG)");
   cmd->add_option("--task", o->task, "world")->check(CLI::IsMember({"nav"}))->capture_default_str();
   cmd->add_option("--out", o->out, "output directory")->required();
   cmd->add_option("--frames", o->frames,
@@ -34,18 +39,27 @@ void add_record_command(CLI::App& app) {
   cmd->add_option("--episodes", o->episodes,
                   "number of expert episodes wanted in OUT/episodes.hdf5 (resumes)")
       ->check(CLI::Range(1, 1000000));
+  cmd->add_option("--qa", o->qa,
+                  "number of scene QA rows wanted in OUT/qa.csv (captions and visual QA from "
+                  "simulator state; resumes)")
+      ->check(CLI::Range(1, 10000000));
+  cmd->add_option("--questions-per-image", o->questions_per_image,
+                  "QA rows per rendered scene (a recording keeps the value it started with)")
+      ->check(CLI::Range(1, 16))
+      ->capture_default_str();
   cmd->add_option("--seed", o->seed, "base seed")->capture_default_str();
   cmd->add_option("--interface", o->interface, "episode action interface: json or twist")
       ->check(CLI::IsMember({"json", "twist"}))
       ->capture_default_str();
   cmd->add_option("--width", o->width, "camera width")->check(CLI::Range(8, 1024));
   cmd->add_option("--height", o->height, "camera height")->check(CLI::Range(8, 1024));
-  cmd->add_flag("--held-out", o->held_out, "frame instructions from the held-out paraphrases");
+  cmd->add_flag("--held-out", o->held_out,
+                "frame instructions and QA questions from the held-out paraphrases");
   cmd->callback([o] {
     sim::nav::NavConfig env;
     env.image_width = o->width;
     env.image_height = o->height;
-    const bool frames = o->frames > 0 || o->episodes == 0;
+    const bool frames = o->frames > 0 || (o->episodes == 0 && o->qa == 0);
     if (frames) {
       data::FrameRecorderOptions options;
       options.env = env;
@@ -76,6 +90,20 @@ void add_record_command(CLI::App& app) {
       bar.finish();
       std::cout << "episodes in " << o->out << "/" << data::kEpisodeIndexName << ": " << total
                 << " (" << successes << " new successes)\n";
+    }
+    if (o->qa > 0) {
+      data::QaRecorderOptions options;
+      options.env = env;
+      options.examples = o->qa;
+      options.questions_per_image = o->questions_per_image;
+      options.seed = o->seed;
+      options.held_out_questions = o->held_out;
+      ProgressBar bar("qa rows", o->qa);
+      // `done` counts rows already on disk too, so a resumed run jumps to where it was.
+      options.progress = [&bar](int done, int) { bar.advance(done - bar.done()); };
+      const int total = data::record_qa_dataset(o->out, options);
+      bar.finish();
+      std::cout << "QA rows in " << o->out << "/" << data::kQaCsvName << ": " << total << "\n";
     }
   });
 }

@@ -123,7 +123,7 @@ TEST(Lora, BiasModes) {
     root->register_module("other", b);
     LoraConfig cfg;
     cfg.rank = 2;
-    cfg.bias = mode;
+    cfg.bias = to_string(mode);
     cfg.target_modules = {"q_proj"};
     apply_lora(*root, cfg);
     EXPECT_EQ(a->bias.requires_grad(), expect_bias_trainable);

@@ -9,6 +9,7 @@
 #include <filesystem>
 
 #include "test_util.h"
+#include "vla/core/config_json.h"
 #include "vla/core/error.h"
 #include "vla/core/safetensors_torch.h"
 
@@ -138,10 +139,8 @@ TEST_P(PolicyOverfit, HeadFitsATinyImageTextDataset) {
   }
 }
 
-// The diffusion head is not listed yet: it fits three of the four examples but one stays at
-// 0.27 mean absolute error after 1,500 steps with 50 DDIM steps (limit 0.1), although it passes
-// the bimodal test. Open in issue 4 until the head or the budget is fixed; add it back then.
-INSTANTIATE_TEST_SUITE_P(Heads, PolicyOverfit, ::testing::Values("flow", "token", "json"));
+INSTANTIATE_TEST_SUITE_P(Heads, PolicyOverfit,
+                         ::testing::Values("flow", "diffusion", "token", "json"));
 
 TEST(PolicyCheckpoint, SaveLoadIsBitExactAndActsTheSame) {
   auto policy = trained("flow", 5);
@@ -225,8 +224,7 @@ TEST(PolicyConfigTest, PresetsValidateAndUnknownHeadListsKnownOnes) {
   } catch (const vla::Error& e) {
     EXPECT_NE(std::string(e.what()).find("flow, diffusion, token, json"), std::string::npos);
   }
-  nlohmann::json j = tiny_config("token");
-  PolicyConfig back = j.get<PolicyConfig>();
+  PolicyConfig back = config::from_json<PolicyConfig>(config::to_json(tiny_config("token")), "t");
   EXPECT_EQ(back.token.bins, 256);
   EXPECT_EQ(back.backbone.num_kv_heads, 2);
   EXPECT_EQ(back.resolved_action_normalization(), "quantile");

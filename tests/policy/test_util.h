@@ -12,6 +12,7 @@
 #include "vla/nn/llama.h"
 #include "vla/policy/heads/action_head.h"
 #include "vla/policy/json_command.h"
+#include "vla/policy/policy_config.h"
 #include "vla/text/bpe_trainer.h"
 
 namespace vla::policy::testing {
@@ -24,6 +25,28 @@ inline nn::LlamaConfig tiny_backbone(std::int64_t vocab = 300) {
   c.num_layers = 2;
   c.num_heads = 4;
   c.num_kv_heads = 2;
+  return c;
+}
+
+// A PolicyConfig preset shrunk to 16×16 images and the tiny backbone (trains in seconds).
+// Continuous heads: [4, 2] chunks (a twist [v, ω] per step); json: the preset's H = 1, D = 2.
+inline PolicyConfig tiny_policy_config(const std::string& head) {
+  PolicyConfig c = PolicyConfig::preset(head);
+  c.image_size = 16;
+  c.vit.image_size = 16;
+  c.vit.patch_size = 8;
+  c.vit.hidden_size = 32;
+  c.vit.num_layers = 1;
+  c.vit.num_heads = 2;
+  c.vit.intermediate_size = 64;
+  c.backbone = tiny_backbone(300);
+  c.max_instruction_tokens = 16;
+  c.expert.hidden_size = 32;
+  c.expert.intermediate_size = 64;
+  if (head != "json") {
+    c.chunk_size = 4;
+    c.action_dim = 2;
+  }
   return c;
 }
 

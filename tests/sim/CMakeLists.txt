@@ -2,6 +2,8 @@
 # datasets and recorders (module data, which sits on top of sim) in sim_data_tests.
 file(GLOB sim_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 file(GLOB data_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/data_*_test.cpp)
+# The QA dataset suite tests vla_data too (its scene facts half lives in scene_qa_test).
+list(APPEND data_tests ${CMAKE_CURRENT_SOURCE_DIR}/qa_dataset_test.cpp)
 list(REMOVE_ITEM sim_tests ${data_tests})
 vla_add_test(sim_tests MODULE sim SOURCES ${sim_tests} LIBS vla_sim)
 if(TARGET vla_data AND data_tests)

@@ -38,33 +38,6 @@ AttentionOptions LlamaConfig::attention() const {
   return a;
 }
 
-void to_json(nlohmann::json& j, const LlamaConfig& c) {
-  j = {{"vocab_size", c.vocab_size},
-       {"hidden_size", c.hidden_size},
-       {"intermediate_size", c.intermediate_size},
-       {"num_hidden_layers", c.num_layers},
-       {"num_attention_heads", c.num_heads},
-       {"num_key_value_heads", c.num_kv_heads},
-       {"head_dim", c.head_dim},
-       {"rms_norm_eps", c.rms_norm_eps},
-       {"rope_theta", c.rope_theta},
-       {"tie_word_embeddings", c.tie_word_embeddings}};
-}
-
-void from_json(const nlohmann::json& j, LlamaConfig& c) {
-  LlamaConfig d;
-  c.vocab_size = j.value("vocab_size", d.vocab_size);
-  c.hidden_size = j.value("hidden_size", d.hidden_size);
-  c.intermediate_size = j.value("intermediate_size", d.intermediate_size);
-  c.num_layers = j.value("num_hidden_layers", d.num_layers);
-  c.num_heads = j.value("num_attention_heads", d.num_heads);
-  c.num_kv_heads = j.value("num_key_value_heads", d.num_kv_heads);
-  c.head_dim = j.value("head_dim", d.head_dim);
-  c.rms_norm_eps = j.value("rms_norm_eps", d.rms_norm_eps);
-  c.rope_theta = j.value("rope_theta", d.rope_theta);
-  c.tie_word_embeddings = j.value("tie_word_embeddings", d.tie_word_embeddings);
-}
-
 RMSNormImpl::RMSNormImpl(std::int64_t dim, double eps) : eps_(eps) {
   weight = register_parameter("weight", torch::ones({dim}));
 }

@@ -12,7 +12,6 @@
 #include <torch/torch.h>
 
 #include <cstdint>
-#include <nlohmann/json.hpp>
 
 #include "vla/nn/attention.h"
 #include "vla/nn/linear.h"
@@ -31,11 +30,23 @@ struct LlamaConfig {
   double rope_theta = 10000.0;
   bool tie_word_embeddings = true;
 
+  // Keys follow the Hugging Face config.json names so outside configs map over directly.
+  template <class V>
+  void visit(V& v) {
+    v("vocab_size", vocab_size);
+    v("hidden_size", hidden_size);
+    v("intermediate_size", intermediate_size);
+    v("num_hidden_layers", num_layers);
+    v("num_attention_heads", num_heads);
+    v("num_key_value_heads", num_kv_heads);
+    v("head_dim", head_dim);
+    v("rms_norm_eps", rms_norm_eps);
+    v("rope_theta", rope_theta);
+    v("tie_word_embeddings", tie_word_embeddings);
+  }
   void validate() const;  // throws kBadConfig naming the field
   AttentionOptions attention() const;
 };
-void to_json(nlohmann::json& j, const LlamaConfig& c);
-void from_json(const nlohmann::json& j, LlamaConfig& c);
 
 class RMSNormImpl : public torch::nn::Module {
  public:

@@ -40,11 +40,14 @@ bool under(const std::string& path, const std::string& prefix) {
 }  // namespace
 
 void LoraConfig::validate() const {
-  if (rank <= 0) throw_bad_config("lora.rank must be positive, got " + std::to_string(rank));
+  if (rank < 0)
+    throw_bad_config("lora.rank must be >= 0 (0 = no adapters), got " + std::to_string(rank));
+  if (rank == 0) return;  // disabled: the other fields are not used
   if (alpha <= 0) throw_bad_config("lora.alpha must be positive");
   if (dropout < 0.0 || dropout >= 1.0) throw_bad_config("lora.dropout must be in [0, 1)");
   if (num_experts <= 0) throw_bad_config("lora.num_experts must be >= 1");
   if (target_modules.empty()) throw_bad_config("lora.target_modules is empty");
+  parse_lora_bias(bias);
 }
 
 LoraBias parse_lora_bias(const std::string& name) {
@@ -96,6 +99,8 @@ bool matches_target(const std::string& path, const std::vector<std::string>& pat
 std::vector<std::string> apply_lora(torch::nn::Module& root, const LoraConfig& config,
                                     std::uint64_t seed) {
   config.validate();
+  if (!config.enabled()) throw_bad_config("lora.rank is 0 (adapters disabled): nothing to apply");
+  const LoraBias bias_mode = parse_lora_bias(config.bias);
   torch::manual_seed(seed);  // adapter A initialisation is reproducible
   std::vector<std::string> adapted;
   std::set<const torch::nn::Module*> adapted_modules;
@@ -120,8 +125,8 @@ std::vector<std::string> apply_lora(torch::nn::Module& root, const LoraConfig& c
       const bool adapter = name.rfind("lora_", 0) == 0;
       const bool bias = name == "bias";
       bool train = adapter;
-      if (bias && config.bias == LoraBias::kAll) train = true;
-      if (bias && config.bias == LoraBias::kLoraOnly && is_adapted) train = true;
+      if (bias && bias_mode == LoraBias::kAll) train = true;
+      if (bias && bias_mode == LoraBias::kLoraOnly && is_adapted) train = true;
       param.value().set_requires_grad(train);
     }
   }

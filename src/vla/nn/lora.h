@@ -28,12 +28,28 @@ namespace vla::nn {
 enum class LoraBias { kNone, kAll, kLoraOnly };  // which bias terms train alongside adapters
 
 struct LoraConfig {
-  std::int64_t rank = 16;  // r, typically 4..64
-  double alpha = 32.0;     // lora_alpha, usually 2 r
-  double dropout = 0.0;    // lora_dropout
-  LoraBias bias = LoraBias::kNone;
+  std::int64_t rank = 16;     // r, typically 4..64; 0 = no adapters (see disabled())
+  double alpha = 32.0;        // lora_alpha, usually 2 r
+  double dropout = 0.0;       // lora_dropout
+  std::string bias = "none";  // "none" | "all" | "lora_only" (parse_lora_bias)
   std::vector<std::string> target_modules = {"q_proj", "v_proj"};
   std::int64_t num_experts = 1;  // > 1: MoE-LoRA with a per-token scale head
+
+  bool enabled() const { return rank > 0; }
+  static LoraConfig disabled() {
+    LoraConfig c;
+    c.rank = 0;
+    return c;
+  }
+  template <class V>
+  void visit(V& v) {
+    v("rank", rank);
+    v("alpha", alpha);
+    v("dropout", dropout);
+    v("bias", bias);
+    v("target_modules", target_modules);
+    v("num_experts", num_experts);
+  }
 
   void validate() const;  // throws kBadConfig naming the bad field
 };

@@ -18,23 +18,6 @@ void ResNetConfig::validate() const {
   }
 }
 
-void to_json(nlohmann::json& j, const ResNetConfig& c) {
-  j = {{"image_size", c.image_size},
-       {"channels", c.channels},
-       {"widths", c.widths},
-       {"blocks_per_stage", c.blocks_per_stage},
-       {"groups", c.groups}};
-}
-
-void from_json(const nlohmann::json& j, ResNetConfig& c) {
-  ResNetConfig d;
-  c.image_size = j.value("image_size", d.image_size);
-  c.channels = j.value("channels", d.channels);
-  c.widths = j.value("widths", d.widths);
-  c.blocks_per_stage = j.value("blocks_per_stage", d.blocks_per_stage);
-  c.groups = j.value("groups", d.groups);
-}
-
 namespace {
 torch::nn::Conv2d conv3x3(std::int64_t in, std::int64_t out, std::int64_t stride) {
   return torch::nn::Conv2d(

@@ -6,7 +6,6 @@
 #include <torch/torch.h>
 
 #include <cstdint>
-#include <nlohmann/json.hpp>
 #include <vector>
 
 namespace vla::nn {
@@ -17,13 +16,19 @@ struct ResNetConfig {
   std::vector<std::int64_t> widths = {32, 64, 128};  // one stage each, stride 2 per stage
   std::int64_t blocks_per_stage = 1;
   std::int64_t groups = 8;  // GroupNorm groups (must divide every width)
+  template <class V>
+  void visit(V& v) {
+    v("image_size", image_size);
+    v("channels", channels);
+    v("widths", widths);
+    v("blocks_per_stage", blocks_per_stage);
+    v("groups", groups);
+  }
   void validate() const;
   std::int64_t output_dim() const { return widths.back(); }
   // The stem halves the image and every stage halves it again.
   std::int64_t grid() const { return image_size >> (1 + widths.size()); }
 };
-void to_json(nlohmann::json& j, const ResNetConfig& c);
-void from_json(const nlohmann::json& j, ResNetConfig& c);
 
 class BasicBlockImpl : public torch::nn::Module {
  public:

@@ -25,29 +25,6 @@ void VitConfig::validate() const {
   }
 }
 
-void to_json(nlohmann::json& j, const VitConfig& c) {
-  j = {{"image_size", c.image_size},
-       {"patch_size", c.patch_size},
-       {"channels", c.channels},
-       {"hidden_size", c.hidden_size},
-       {"num_layers", c.num_layers},
-       {"num_heads", c.num_heads},
-       {"intermediate_size", c.intermediate_size},
-       {"positions", c.positions}};
-}
-
-void from_json(const nlohmann::json& j, VitConfig& c) {
-  VitConfig d;
-  c.image_size = j.value("image_size", d.image_size);
-  c.patch_size = j.value("patch_size", d.patch_size);
-  c.channels = j.value("channels", d.channels);
-  c.hidden_size = j.value("hidden_size", d.hidden_size);
-  c.num_layers = j.value("num_layers", d.num_layers);
-  c.num_heads = j.value("num_heads", d.num_heads);
-  c.intermediate_size = j.value("intermediate_size", d.intermediate_size);
-  c.positions = j.value("positions", d.positions);
-}
-
 torch::Tensor sinusoidal_positions_2d(std::int64_t grid, std::int64_t dim) {
   const std::int64_t quarter = dim / 4;
   torch::Tensor omega = 1.0 / torch::pow(10000.0, torch::arange(quarter, torch::kFloat) / quarter);

@@ -9,7 +9,6 @@
 #include <torch/torch.h>
 
 #include <cstdint>
-#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -29,10 +28,19 @@ struct VitConfig {
   std::string positions = "learned";  // "learned" | "sinusoidal"
 
   std::int64_t num_patches() const { return (image_size / patch_size) * (image_size / patch_size); }
+  template <class V>
+  void visit(V& v) {
+    v("image_size", image_size);
+    v("patch_size", patch_size);
+    v("channels", channels);
+    v("hidden_size", hidden_size);
+    v("num_layers", num_layers);
+    v("num_heads", num_heads);
+    v("intermediate_size", intermediate_size);
+    v("positions", positions);
+  }
   void validate() const;
 };
-void to_json(nlohmann::json& j, const VitConfig& c);
-void from_json(const nlohmann::json& j, VitConfig& c);
 
 // Fixed 2-D sine/cosine positions [grid*grid, dim] (MAE style: half the channels per axis).
 torch::Tensor sinusoidal_positions_2d(std::int64_t grid, std::int64_t dim);

@@ -4,6 +4,7 @@
 
 #include <set>
 
+#include "vla/core/config_json.h"
 #include "vla/core/error.h"
 #include "vla/core/file_io.h"
 #include "vla/core/image.h"
@@ -14,6 +15,7 @@
 #include "vla/nn/vit.h"
 #include "vla/policy/heads/json_head.h"
 #include "vla/policy/heads/registry.h"
+#include "vla/policy/text_decoding.h"
 #include "vla/text/hf_tokenizer.h"
 
 namespace vla::policy {
@@ -47,6 +49,7 @@ PolicyModelImpl::PolicyModelImpl(const PolicyConfig& c,
   }
   backbone = register_module("backbone", nn::LlamaForCausalLM(c.backbone));
   head = register_module("head", make_head(c, std::move(tokenizer)));
+  answer_begin = register_parameter("answer_begin", torch::randn({w}) * 0.02);
   action_normalizer =
       register_module("action_normalizer",
                       Normalizer(c.action_dim, parse_norm_mode(c.resolved_action_normalization())));
@@ -65,10 +68,13 @@ std::shared_ptr<Policy> Policy::create(PolicyConfig config, const std::string& t
     throw_invalid_argument(
         "policy: this config reads instructions or writes commands; give it a tokenizer.json");
   }
+  config.action_normalization = config.resolved_action_normalization();
   config.validate();
   p->config_ = config;
+  p->config_.lora = nn::LoraConfig::disabled();  // enable_lora records it again
   torch::manual_seed(seed);
   p->model_ = PolicyModel(p->config_, p->tokenizer_);
+  if (config.lora.enabled()) p->enable_lora(config.lora, seed);
   return p;
 }
 
@@ -207,6 +213,36 @@ torch::Tensor Policy::loss(const PolicyBatch& batch) const {
   return model_->head->loss(ctx, model_->action_normalizer->normalize(batch.actions));
 }
 
+PolicyBatch Policy::make_text_batch(const std::vector<Observation>& observations,
+                                    const std::vector<std::string>& answers) const {
+  if (!tokenizer_) throw_invalid_argument("text training needs a policy with a tokenizer");
+  if (answers.size() != observations.size())
+    throw_invalid_argument("make_text_batch: one answer per observation");
+  PolicyBatch batch = make_batch(observations);
+  batch.answer_ids = encode_text_targets(*tokenizer_, answers, newline_token(*tokenizer_));
+  return batch;
+}
+
+torch::Tensor Policy::text_loss(const PolicyBatch& batch) const {
+  if (!batch.answer_ids.defined()) throw_invalid_argument("text_loss needs answer_ids");
+  return teacher_forced_loss(encode_prefix(batch), model_->answer_begin, batch.answer_ids);
+}
+
+std::string Policy::answer(const Observation& observation, std::int64_t max_tokens) const {
+  if (!tokenizer_) throw_invalid_argument("answering needs a policy with a tokenizer");
+  torch::NoGradGuard no_grad;
+  HeadContext ctx = encode_prefix(make_batch({observation}));
+  return greedy_text(ctx, model_->answer_begin, *tokenizer_, newline_token(*tokenizer_),
+                     max_tokens);
+}
+
+std::vector<std::string> Policy::enable_lora(const nn::LoraConfig& lora, std::uint64_t seed) {
+  if (config_.lora.enabled()) throw_invalid_argument("policy already has LoRA adapters");
+  auto adapted = nn::apply_lora(*model_, lora, seed);
+  config_.lora = lora;
+  return adapted;
+}
+
 void Policy::fit_normalizers(const torch::Tensor& actions, const torch::Tensor& states) {
   model_->action_normalizer->fit(actions);
   if (states.defined() && model_->state_normalizer) model_->state_normalizer->fit(states);
@@ -245,8 +281,7 @@ std::vector<std::pair<std::string, torch::Tensor>> Policy::state_tensors() const
 
 void Policy::save(const std::filesystem::path& dir) const {
   std::filesystem::create_directories(dir);
-  nlohmann::json cfg = config_;
-  write_file_atomic(dir / "config.json", cfg.dump(2) + "\n");
+  write_file_atomic(dir / "config.json", config::to_json(config_).dump(2) + "\n");
   if (!tokenizer_json_.empty()) write_file_atomic(dir / "tokenizer.json", tokenizer_json_);
   auto tensor_json = [](const torch::Tensor& t) {
     torch::Tensor c = t.to(torch::kDouble).contiguous();
@@ -271,12 +306,14 @@ void Policy::save(const std::filesystem::path& dir) const {
 }
 
 std::shared_ptr<const Policy> Policy::load(const std::filesystem::path& dir) {
-  PolicyConfig config;
+  const std::string config_path = (dir / "config.json").string();
+  nlohmann::json config_json;
   try {
-    from_json(nlohmann::json::parse(read_file(dir / "config.json")), config);
+    config_json = nlohmann::json::parse(read_file(dir / "config.json"));
   } catch (const nlohmann::json::exception& e) {
-    throw_bad_file((dir / "config.json").string() + ": " + e.what());
+    throw_bad_file(config_path + ": " + e.what());
   }
+  const auto config = config::from_json<PolicyConfig>(config_json, config_path);
   std::string tok;
   if (std::filesystem::exists(dir / "tokenizer.json")) tok = read_file(dir / "tokenizer.json");
   auto policy = create(config, tok);

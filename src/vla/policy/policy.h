@@ -43,9 +43,9 @@ namespace vla::policy {
 // A training/inference batch in model units. Images [B, N_cam, 3, S, S] float in [0, 1];
 // state [B, D_s] raw (undefined when state_dim == 0); text_ids [B, T] int64 with text_valid
 // [B, T] bool; actions [B, H, D] raw (continuous heads); command_ids [B, T'] int64 padded −1
-// (JSON head).
+// (JSON head); answer_ids [B, T''] int64 padded −1, newline-terminated (caption / QA text).
 struct PolicyBatch {
-  torch::Tensor images, state, text_ids, text_valid, actions, command_ids;
+  torch::Tensor images, state, text_ids, text_valid, actions, command_ids, answer_ids;
 };
 
 // Per-episode mutable state: the sampling RNG (same seed, same actions).
@@ -69,6 +69,7 @@ class PolicyModelImpl : public torch::nn::Module {
   nn::Linear state_proj{nullptr};
   nn::LlamaForCausalLM backbone{nullptr};
   std::shared_ptr<ActionHead> head;
+  torch::Tensor answer_begin;  // [W] start of a free-text answer (captioning / QA)
   Normalizer action_normalizer{nullptr}, state_normalizer{nullptr};
 };
 TORCH_MODULE(PolicyModel);
@@ -91,6 +92,18 @@ class Policy {
                          const std::vector<std::string>& commands = {}) const;
   HeadContext encode_prefix(const PolicyBatch& batch) const;
   torch::Tensor loss(const PolicyBatch& batch) const;  // scalar, differentiable
+
+  // Vision-language skills of the backbone (VLM pretraining, co-training, forgetting checks):
+  // the observation's instruction is the question, the answer is free text the LM writes after
+  // the prefix. Any head; needs a tokenizer.
+  PolicyBatch make_text_batch(const std::vector<Observation>& observations,
+                              const std::vector<std::string>& answers) const;
+  torch::Tensor text_loss(const PolicyBatch& batch) const;  // scalar, differentiable
+  std::string answer(const Observation& observation, std::int64_t max_tokens = 48) const;
+
+  // Attaches LoRA adapters (freezing everything else) and records them in the config, so
+  // save()/load() round-trip the adapter weights. Returns the adapted layer paths.
+  std::vector<std::string> enable_lora(const nn::LoraConfig& lora, std::uint64_t seed = 0);
   // Fits the action (and state) normalizers to raw samples [N, H, D] / [N, D_s].
   void fit_normalizers(const torch::Tensor& actions, const torch::Tensor& states = {});
 

@@ -6,6 +6,11 @@
 namespace vla::policy {
 
 void PolicyConfig::validate() const {
+  if (format_version > kPolicyFormatVersion) {
+    throw_bad_config("policy format_version " + std::to_string(format_version) +
+                     " is newer than this build reads (" + std::to_string(kPolicyFormatVersion) +
+                     ")");
+  }
   if (cameras.empty() && !use_instruction && state_dim == 0) {
     throw_bad_config("policy has no inputs: set cameras, use_instruction or state_dim");
   }
@@ -40,6 +45,7 @@ void PolicyConfig::validate() const {
   diffusion.validate();
   token.validate();
   json.validate();
+  lora.validate();
 }
 
 std::string PolicyConfig::resolved_action_normalization() const {
@@ -73,63 +79,6 @@ PolicyConfig PolicyConfig::preset(const std::string& head) {
   }
   c.validate();
   return c;
-}
-
-void to_json(nlohmann::json& j, const PolicyConfig& c) {
-  nlohmann::json vit = c.vit, resnet = c.resnet, backbone = c.backbone;
-  j = {{"format_version", kPolicyFormatVersion},
-       {"cameras", c.cameras},
-       {"image_size", c.image_size},
-       {"state_dim", c.state_dim},
-       {"use_instruction", c.use_instruction},
-       {"max_instruction_tokens", c.max_instruction_tokens},
-       {"vision_encoder", c.vision_encoder},
-       {"vit", vit},
-       {"resnet", resnet},
-       {"backbone", backbone},
-       {"head", c.head},
-       {"chunk_size", c.chunk_size},
-       {"action_dim", c.action_dim},
-       {"control_dt_s", c.control_dt_s},
-       {"action_normalization", c.resolved_action_normalization()},
-       {"expert", c.expert},
-       {"flow", c.flow},
-       {"diffusion", c.diffusion},
-       {"token", c.token},
-       {"json", c.json}};
-}
-
-void from_json(const nlohmann::json& j, PolicyConfig& c) {
-  try {
-    const int version = j.value("format_version", kPolicyFormatVersion);
-    if (version > kPolicyFormatVersion) {
-      throw_bad_config("config.json format_version " + std::to_string(version) +
-                       " is newer than this build reads (" + std::to_string(kPolicyFormatVersion) +
-                       ")");
-    }
-    PolicyConfig d;
-    c.cameras = j.value("cameras", d.cameras);
-    c.image_size = j.value("image_size", d.image_size);
-    c.state_dim = j.value("state_dim", d.state_dim);
-    c.use_instruction = j.value("use_instruction", d.use_instruction);
-    c.max_instruction_tokens = j.value("max_instruction_tokens", d.max_instruction_tokens);
-    c.vision_encoder = j.value("vision_encoder", d.vision_encoder);
-    if (j.contains("vit")) c.vit = j["vit"].get<nn::VitConfig>();
-    if (j.contains("resnet")) c.resnet = j["resnet"].get<nn::ResNetConfig>();
-    if (j.contains("backbone")) c.backbone = j["backbone"].get<nn::LlamaConfig>();
-    c.head = j.value("head", d.head);
-    c.chunk_size = j.value("chunk_size", d.chunk_size);
-    c.action_dim = j.value("action_dim", d.action_dim);
-    c.control_dt_s = j.value("control_dt_s", d.control_dt_s);
-    c.action_normalization = j.value("action_normalization", d.action_normalization);
-    if (j.contains("expert")) c.expert = j["expert"].get<ExpertConfig>();
-    if (j.contains("flow")) c.flow = j["flow"].get<FlowConfig>();
-    if (j.contains("diffusion")) c.diffusion = j["diffusion"].get<DiffusionConfig>();
-    if (j.contains("token")) c.token = j["token"].get<TokenConfig>();
-    if (j.contains("json")) c.json = j["json"].get<JsonHeadConfig>();
-  } catch (const nlohmann::json::exception& e) {
-    throw_bad_config(std::string("policy config: ") + e.what());
-  }
 }
 
 }  // namespace vla::policy

@@ -1,14 +1,16 @@
 // PolicyConfig: everything needed to build a Policy's modules, saved as config.json next to the
-// weights. Plain struct with defaults (the default is a small flow-matching VLA that trains on 2
-// CPU cores in minutes; docs/models.md lists parameter counts) and one validate().
+// weights and embedded as `policy:` in training configs. Plain struct with defaults (the default
+// is a small flow-matching VLA that trains on 2 CPU cores in minutes; docs/models.md lists
+// parameter counts), one visit() field list (YAML and JSON through vla/core/config*.h) and one
+// validate().
 #pragma once
 
 #include <cstdint>
-#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "vla/nn/llama.h"
+#include "vla/nn/lora.h"
 #include "vla/nn/resnet.h"
 #include "vla/nn/vit.h"
 #include "vla/policy/heads/action_expert.h"
@@ -22,6 +24,8 @@ namespace vla::policy {
 inline constexpr int kPolicyFormatVersion = 1;
 
 struct PolicyConfig {
+  int format_version = kPolicyFormatVersion;  // of config.json; newer than this build → error
+
   // Inputs.
   std::vector<std::string> cameras = {"front"};  // Observation::images keys, in prefix order
   std::int64_t image_size = 64;                  // images are resized to image_size²
@@ -48,14 +52,40 @@ struct PolicyConfig {
   TokenConfig token;
   JsonHeadConfig json;
 
+  // Adapters (seed 001 Table 4.2): rank 0 = none. Set by Policy::enable_lora (a training stage)
+  // or here; load() re-creates them so adapter weights round-trip.
+  nn::LoraConfig lora = nn::LoraConfig::disabled();
+
+  template <class V>
+  void visit(V& v) {
+    v("format_version", format_version);
+    v("cameras", cameras);
+    v("image_size", image_size);
+    v("state_dim", state_dim);
+    v("use_instruction", use_instruction);
+    v("max_instruction_tokens", max_instruction_tokens);
+    v("vision_encoder", vision_encoder);
+    v("vit", vit);
+    v("resnet", resnet);
+    v("backbone", backbone);
+    v("head", head);
+    v("chunk_size", chunk_size);
+    v("action_dim", action_dim);
+    v("control_dt_s", control_dt_s);
+    v("action_normalization", action_normalization);
+    v("expert", expert);
+    v("flow", flow);
+    v("diffusion", diffusion);
+    v("token", token);
+    v("json", json);
+    v("lora", lora);
+  }
+
   void validate() const;  // throws kBadConfig naming the field
   std::string resolved_action_normalization() const;
 
   // The built-in small configs: "flow", "diffusion", "token", "json" (json: 1-step, 2-D).
   static PolicyConfig preset(const std::string& head);
 };
-
-void to_json(nlohmann::json& j, const PolicyConfig& c);
-void from_json(const nlohmann::json& j, PolicyConfig& c);
 
 }  // namespace vla::policy

@@ -14,19 +14,6 @@ void ExpertConfig::validate() const {
   }
 }
 
-void to_json(nlohmann::json& j, const ExpertConfig& c) {
-  j = {{"hidden_size", c.hidden_size},
-       {"intermediate_size", c.intermediate_size},
-       {"num_layers", c.num_layers}};
-}
-
-void from_json(const nlohmann::json& j, ExpertConfig& c) {
-  ExpertConfig d;
-  c.hidden_size = j.value("hidden_size", d.hidden_size);
-  c.intermediate_size = j.value("intermediate_size", d.intermediate_size);
-  c.num_layers = j.value("num_layers", d.num_layers);
-}
-
 torch::Tensor time_embedding(const torch::Tensor& t, std::int64_t dim) {
   const std::int64_t half = dim / 2;
   torch::Tensor freqs =

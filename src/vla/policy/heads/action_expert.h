@@ -12,7 +12,6 @@
 #include <torch/torch.h>
 
 #include <cstdint>
-#include <nlohmann/json.hpp>
 #include <vector>
 
 #include "vla/nn/linear.h"
@@ -25,10 +24,14 @@ struct ExpertConfig {
   std::int64_t hidden_size = 128;
   std::int64_t intermediate_size = 256;
   std::int64_t num_layers = 0;  // 0 = as many as the backbone
+  template <class V>
+  void visit(V& v) {
+    v("hidden_size", hidden_size);
+    v("intermediate_size", intermediate_size);
+    v("num_layers", num_layers);
+  }
   void validate() const;
 };
-void to_json(nlohmann::json& j, const ExpertConfig& c);
-void from_json(const nlohmann::json& j, ExpertConfig& c);
 
 // Sinusoidal embedding of a scalar time in [0, 1] (scaled ×1000 like DDPM steps): t [B] -> [B,
 // dim].

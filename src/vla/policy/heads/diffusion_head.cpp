@@ -20,24 +20,9 @@ void DiffusionConfig::validate() const {
   }
 }
 
-void to_json(nlohmann::json& j, const DiffusionConfig& c) {
-  j = {{"train_steps", c.train_steps},
-       {"schedule", c.schedule},
-       {"sampler", c.sampler},
-       {"sample_steps", c.sample_steps},
-       {"clip_sample", c.clip_sample}};
-}
-
-void from_json(const nlohmann::json& j, DiffusionConfig& c) {
-  DiffusionConfig d;
-  c.train_steps = j.value("train_steps", d.train_steps);
-  c.schedule = j.value("schedule", d.schedule);
-  c.sampler = j.value("sampler", d.sampler);
-  c.sample_steps = j.value("sample_steps", d.sample_steps);
-  c.clip_sample = j.value("clip_sample", d.clip_sample);
-}
-
 namespace {
+constexpr double kMinSnrGamma = 5.0;
+
 std::vector<double> abar_table(const DiffusionConfig& c) {
   const std::int64_t t_max = c.train_steps;
   std::vector<double> betas(static_cast<std::size_t>(t_max));
@@ -80,22 +65,23 @@ torch::Tensor DiffusionHead::loss(const HeadContext& ctx, const torch::Tensor& x
   torch::Tensor abar = diffusion_alphas_cumprod(config_).index_select(0, t).view({b, 1, 1});
   torch::Tensor eps = torch::randn_like(x0);
   torch::Tensor xt = abar.sqrt() * x0 + (1.0 - abar).sqrt() * eps;
-  torch::Tensor pred = expert_->forward(ctx, xt, t.to(torch::kFloat) / config_.train_steps);
-  return torch::mse_loss(pred, eps);
+  torch::Tensor x0_hat = expert_->forward(ctx, xt, t.to(torch::kFloat) / config_.train_steps);
+  torch::Tensor eps_hat = (xt - abar.sqrt() * x0_hat) / (1.0 - abar).sqrt();
+  // Min-SNR-γ truncation (Hang et al. 2023): the ε error equals √SNR_t·(x̂_0 − x_0), so at the
+  // cleanest steps (cosine 1 − ᾱ_0 ≈ 1e-4, SNR ≈ 1e4) one batch could spike the loss by 10⁴;
+  // weighting by min(1, γ / SNR_t) caps it at γ·|x̂_0 − x_0|² and leaves noisy steps unchanged.
+  torch::Tensor snr = abar / (1.0 - abar);
+  torch::Tensor weight = (kMinSnrGamma / snr).clamp_max(1.0).detach();
+  return (weight * (eps_hat - eps).pow(2)).mean();
 }
 
-torch::Tensor DiffusionHead::predict_eps(const HeadContext& c, const torch::Tensor& x,
-                                         std::int64_t t) {
+std::pair<torch::Tensor, torch::Tensor> DiffusionHead::denoise(const HeadContext& c,
+                                                               const torch::Tensor& x,
+                                                               std::int64_t t) {
   torch::Tensor time = torch::full({x.size(0)}, static_cast<double>(t) / config_.train_steps);
-  return expert_->forward(c, x, time);
-}
-
-std::pair<torch::Tensor, torch::Tensor> DiffusionHead::estimate_x0(const torch::Tensor& x,
-                                                                   const torch::Tensor& eps,
-                                                                   double abar) const {
-  torch::Tensor x0 = (x - std::sqrt(1.0 - abar) * eps) / std::sqrt(abar);
-  if (config_.clip_sample <= 0) return {x0, eps};
-  x0 = x0.clamp(-config_.clip_sample, config_.clip_sample);
+  torch::Tensor x0 = expert_->forward(c, x, time);
+  if (config_.clip_sample > 0) x0 = x0.clamp(-config_.clip_sample, config_.clip_sample);
+  const double abar = abar_[static_cast<std::size_t>(t)];
   return {x0, (x - std::sqrt(abar) * x0) / std::sqrt(1.0 - abar)};
 }
 
@@ -106,10 +92,10 @@ torch::Tensor DiffusionHead::sample(const HeadContext& ctx, std::int64_t n,
   const std::int64_t t_max = config_.train_steps;
   if (config_.sampler == "ddpm") {
     for (std::int64_t t = t_max - 1; t >= 0; --t) {
-      const double abar = abar_[t];
+      const double abar = abar_[static_cast<std::size_t>(t)];
       const double abar_prev = t > 0 ? abar_[t - 1] : 1.0;
       const double beta = 1.0 - abar / abar_prev;
-      auto [x0, eps] = estimate_x0(x, predict_eps(c, x, t), abar);
+      auto [x0, eps] = denoise(c, x, t);
       // Posterior q(x_{t−1} | x_t, x_0) mean and variance.
       torch::Tensor mean = (std::sqrt(abar_prev) * beta / (1.0 - abar)) * x0 +
                            (std::sqrt(1.0 - beta) * (1.0 - abar_prev) / (1.0 - abar)) * x;
@@ -127,9 +113,8 @@ torch::Tensor DiffusionHead::sample(const HeadContext& ctx, std::int64_t n,
   for (std::int64_t i = 0; i < s; ++i) {
     const std::int64_t t = s == 1 ? t_max - 1 : (t_max - 1) - i * (t_max - 1) / (s - 1);
     const std::int64_t t_next = i + 1 < s ? (t_max - 1) - (i + 1) * (t_max - 1) / (s - 1) : -1;
-    const double abar = abar_[t];
-    const double abar_next = t_next >= 0 ? abar_[t_next] : 1.0;
-    auto [x0, eps] = estimate_x0(x, predict_eps(c, x, t), abar);
+    const double abar_next = t_next >= 0 ? abar_[static_cast<std::size_t>(t_next)] : 1.0;
+    auto [x0, eps] = denoise(c, x, t);
     x = std::sqrt(abar_next) * x0 + std::sqrt(1.0 - abar_next) * eps;
   }
   return x;

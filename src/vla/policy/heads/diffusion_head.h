@@ -1,16 +1,22 @@
 // Diffusion action head: DDPM ε-prediction (Octo / GR00T style, seed 000 §3.2).
 //
-// Training: t ~ U{0..T−1}, x_t = √ᾱ_t x_0 + √(1−ᾱ_t) ε; the expert predicts ε (MSE).
+// Training: t ~ U{0..T−1}, x_t = √ᾱ_t x_0 + √(1−ᾱ_t) ε; the loss is DDPM's ε MSE, each sample
+// weighted by min(1, 5 / SNR_t) (Min-SNR-γ, γ = 5) so the near-clean steps cannot spike it.
+// The ε estimate keeps an exact skip from x_t: the expert's output is read as a denoised chunk
+// x̂_0 and ε̂ = (x_t − √ᾱ_t x̂_0) / √(1−ᾱ_t). Why: the expert ends in an RMSNorm, so its raw
+// output cannot grow with its input; as a direct ε regressor it under-shot noise draws in the
+// tails (|ε| ≈ 3.6), and since DDIM is deterministic that bias never washed out: the chunk row
+// drawn there ended at the clip bound (a tiny image+text overfit missed one of four examples at
+// 10, 50 or 100 DDIM steps; DDPM's fresh noise hid it). x̂_0 stays in the bounded data range.
 // Sampling: "ddpm" runs all T ancestral steps; "ddim" runs `sample_steps` deterministic DDIM
 // (η = 0) steps over an evenly spaced subset of the T training steps.
 // Schedules: "cosine" (Nichol & Dhariwal, squaredcos_cap_v2) or "linear" (β from 1e-4 to 0.02,
 // rescaled by 1000 / T so short schedules still end near pure noise).
-// Actions are min/max-normalized to [−1, 1] by default for this head and the x_0 estimate is
-// clipped to ±1 (Diffusion Policy): at the noisiest steps √ᾱ_t is tiny and an unclipped
-// x_0 = (x_t − √(1−ᾱ_t) ε̂) / √ᾱ_t amplifies any error in ε̂ by orders of magnitude.
+// Actions are min/max-normalized to [−1, 1] by default for this head and x̂_0 is clipped to
+// ±clip_sample (Diffusion Policy), ε̂ recomputed from the clipped x̂_0: at the noisiest steps
+// (cosine ᾱ_{T−1} ≈ 2e-7) any x_0 read back from ε̂ would amplify its error by 1/√ᾱ_t.
 #pragma once
 
-#include <nlohmann/json.hpp>
 #include <string>
 
 #include "vla/policy/heads/action_expert.h"
@@ -24,10 +30,16 @@ struct DiffusionConfig {
   std::string sampler = "ddim";     // "ddim" | "ddpm"
   std::int64_t sample_steps = 10;   // DDIM steps (ddpm always uses T)
   double clip_sample = 1.0;         // > 0: clamp the x_0 estimate to ±clip_sample (0 = off)
+  template <class V>
+  void visit(V& v) {
+    v("train_steps", train_steps);
+    v("schedule", schedule);
+    v("sampler", sampler);
+    v("sample_steps", sample_steps);
+    v("clip_sample", clip_sample);
+  }
   void validate() const;
 };
-void to_json(nlohmann::json& j, const DiffusionConfig& c);
-void from_json(const nlohmann::json& j, DiffusionConfig& c);
 
 // ᾱ_t for t = 0..T−1 ([T] float64 → float32).
 torch::Tensor diffusion_alphas_cumprod(const DiffusionConfig& config);
@@ -45,10 +57,9 @@ class DiffusionHead : public ActionHead {
   std::int64_t action_dim() const override { return action_dim_; }
 
  private:
-  torch::Tensor predict_eps(const HeadContext& c, const torch::Tensor& x, std::int64_t t);
-  // x_0 estimate (clipped) and the noise consistent with it.
-  std::pair<torch::Tensor, torch::Tensor> estimate_x0(const torch::Tensor& x,
-                                                      const torch::Tensor& eps, double abar) const;
+  // Expert call at step t: the clipped x̂_0 [B, H, D] and the ε̂ consistent with it and x.
+  std::pair<torch::Tensor, torch::Tensor> denoise(const HeadContext& c, const torch::Tensor& x,
+                                                  std::int64_t t);
 
   DiffusionConfig config_;
   std::int64_t horizon_, action_dim_;

@@ -11,19 +11,6 @@ void FlowConfig::validate() const {
   if (time_scale <= 0 || time_scale > 1) throw_bad_config("head.flow.time_scale must be in (0, 1]");
 }
 
-void to_json(nlohmann::json& j, const FlowConfig& c) {
-  j = {
-      {"steps", c.steps}, {"beta_a", c.beta_a}, {"beta_b", c.beta_b}, {"time_scale", c.time_scale}};
-}
-
-void from_json(const nlohmann::json& j, FlowConfig& c) {
-  FlowConfig d;
-  c.steps = j.value("steps", d.steps);
-  c.beta_a = j.value("beta_a", d.beta_a);
-  c.beta_b = j.value("beta_b", d.beta_b);
-  c.time_scale = j.value("time_scale", d.time_scale);
-}
-
 FlowMatchingHead::FlowMatchingHead(const FlowConfig& config, const ExpertConfig& expert,
                                    const nn::LlamaConfig& backbone, std::int64_t horizon,
                                    std::int64_t action_dim)

@@ -7,8 +7,6 @@
 // Inference: forward Euler from A^0 = ε to τ = 1 with δ = 1 / steps (δ = 0.1, 10 steps).
 #pragma once
 
-#include <nlohmann/json.hpp>
-
 #include "vla/policy/heads/action_expert.h"
 #include "vla/policy/heads/action_head.h"
 
@@ -19,10 +17,15 @@ struct FlowConfig {
   double beta_a = 1.5;
   double beta_b = 1.0;
   double time_scale = 0.999;  // s
+  template <class V>
+  void visit(V& v) {
+    v("steps", steps);
+    v("beta_a", beta_a);
+    v("beta_b", beta_b);
+    v("time_scale", time_scale);
+  }
   void validate() const;
 };
-void to_json(nlohmann::json& j, const FlowConfig& c);
-void from_json(const nlohmann::json& j, FlowConfig& c);
 
 class FlowMatchingHead : public ActionHead {
  public:

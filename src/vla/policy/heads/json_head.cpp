@@ -2,22 +2,13 @@
 
 #include "vla/core/error.h"
 #include "vla/nn/attention_mask.h"
+#include "vla/policy/text_decoding.h"
 
 namespace vla::policy {
 
 void JsonHeadConfig::validate() const {
   if (temperature < 0) throw_bad_config("head.json.temperature must be >= 0");
   if (samples < 1) throw_bad_config("head.json.samples must be >= 1");
-}
-
-void to_json(nlohmann::json& j, const JsonHeadConfig& c) {
-  j = {{"temperature", c.temperature}, {"samples", c.samples}};
-}
-
-void from_json(const nlohmann::json& j, JsonHeadConfig& c) {
-  JsonHeadConfig d;
-  c.temperature = j.value("temperature", d.temperature);
-  c.samples = j.value("samples", d.samples);
 }
 
 JsonCommandHead::JsonCommandHead(const JsonHeadConfig& config, const nn::LlamaConfig& backbone,
@@ -42,35 +33,14 @@ JsonCommandHead::JsonCommandHead(const JsonHeadConfig& config, const nn::LlamaCo
 }
 
 torch::Tensor JsonCommandHead::encode_targets(const std::vector<std::string>& commands) const {
-  std::vector<std::vector<text::TokenId>> ids;
-  std::size_t longest = 0;
   for (const auto& c : commands) {
     if (!grammar_.accepts(c)) throw_invalid_argument("not a canonical JSON command: " + c);
-    ids.push_back(tokenizer_->encode(c, /*parse_special=*/false));
-    longest = std::max(longest, ids.back().size());
   }
-  torch::Tensor out =
-      torch::full({static_cast<std::int64_t>(commands.size()), static_cast<std::int64_t>(longest)},
-                  -1, torch::kLong);
-  for (std::size_t i = 0; i < ids.size(); ++i) {
-    for (std::size_t j = 0; j < ids[i].size(); ++j) out[i][j] = ids[i][j];
-  }
-  return out;
+  return encode_text_targets(*tokenizer_, commands);  // the grammar ends commands: no terminator
 }
 
 torch::Tensor JsonCommandHead::loss(const HeadContext& ctx, const torch::Tensor& targets) {
-  if (ctx.backbone == nullptr)
-    throw_invalid_argument("JSON head needs the backbone in its context");
-  const std::int64_t b = targets.size(0), t = targets.size(1);
-  torch::Tensor prev = ctx.backbone->embed(targets.narrow(1, 0, t - 1).clamp_min(0));
-  torch::Tensor x = torch::cat({begin_.view({1, 1, -1}).expand({b, 1, -1}), prev}, 1);
-  torch::Tensor pos = ctx.suffix_positions(t);
-  torch::Tensor mask = nn::suffix_mask(ctx.prefix_kv.key_valid, t, /*causal=*/true);
-  torch::Tensor logits =
-      ctx.backbone->logits(ctx.backbone->forward_embeds(x, pos, mask, &ctx.prefix_kv, nullptr));
-  return torch::nn::functional::cross_entropy(
-      logits.reshape({b * t, -1}), targets.reshape({-1}),
-      torch::nn::functional::CrossEntropyFuncOptions().ignore_index(-1));
+  return teacher_forced_loss(ctx, begin_, targets);
 }
 
 std::vector<std::string> JsonCommandHead::generate(const HeadContext& ctx, std::int64_t n,

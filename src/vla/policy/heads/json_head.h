@@ -7,7 +7,6 @@
 #pragma once
 
 #include <memory>
-#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -21,10 +20,13 @@ namespace vla::policy {
 struct JsonHeadConfig {
   double temperature = 0.0;  // 0 = greedy
   std::int64_t samples = 1;  // k; > 1 = majority vote over k samples
+  template <class V>
+  void visit(V& v) {
+    v("temperature", temperature);
+    v("samples", samples);
+  }
   void validate() const;
 };
-void to_json(nlohmann::json& j, const JsonHeadConfig& c);
-void from_json(const nlohmann::json& j, JsonHeadConfig& c);
 
 class JsonCommandHead : public ActionHead {
  public:

@@ -10,16 +10,6 @@ void TokenConfig::validate() const {
   if (temperature < 0) throw_bad_config("head.token.temperature must be >= 0");
 }
 
-void to_json(nlohmann::json& j, const TokenConfig& c) {
-  j = {{"bins", c.bins}, {"temperature", c.temperature}};
-}
-
-void from_json(const nlohmann::json& j, TokenConfig& c) {
-  TokenConfig d;
-  c.bins = j.value("bins", d.bins);
-  c.temperature = j.value("temperature", d.temperature);
-}
-
 TokenHead::TokenHead(const TokenConfig& config, const nn::LlamaConfig& backbone,
                      std::int64_t horizon, std::int64_t action_dim)
     : config_(config), horizon_(horizon), action_dim_(action_dim) {

@@ -7,8 +7,6 @@
 // to its centre, so the quantization error is at most 1/K in normalized units.
 #pragma once
 
-#include <nlohmann/json.hpp>
-
 #include "vla/nn/linear.h"
 #include "vla/policy/heads/action_head.h"
 
@@ -17,10 +15,13 @@ namespace vla::policy {
 struct TokenConfig {
   std::int64_t bins = 256;   // K
   double temperature = 1.0;  // sampling temperature; 0 = greedy (argmax)
+  template <class V>
+  void visit(V& v) {
+    v("bins", bins);
+    v("temperature", temperature);
+  }
   void validate() const;
 };
-void to_json(nlohmann::json& j, const TokenConfig& c);
-void from_json(const nlohmann::json& j, TokenConfig& c);
 
 class TokenHead : public ActionHead {
  public:

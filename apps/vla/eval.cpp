@@ -1,0 +1,118 @@
+// `vla eval`: evaluate a policy checkpoint — the seed-001 offline protocol on a frame dataset's
+// test split and/or closed-loop episodes in the nav world — and write report.md, report.html,
+// results.json and the plots into --out. A thin layer over vla::eval.
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "commands.h"
+#include "vla/core/error.h"
+#include "vla/core/progress.h"
+#include "vla/eval/closed_loop.h"
+#include "vla/eval/offline_eval.h"
+#include "vla/eval/report.h"
+#include "vla/policy/policy.h"
+
+namespace vla::app {
+
+void add_eval_command(CLI::App& app) {
+  struct Options {
+    std::string policy, offline, out = "eval_out";
+    int closed_loop = 0;
+    bool held_out = false;
+    std::uint64_t seed = 0;
+    eval::OfflineConfig off;
+    eval::ClosedLoopConfig cl;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* cmd = app.add_subcommand(
+      "eval", "Evaluate a policy: seed-001 offline metrics and/or closed-loop nav episodes");
+  cmd->add_option("--policy", o->policy, "policy checkpoint directory (config.json, ...)")
+      ->required();
+  cmd->add_option("--offline", o->offline,
+                  "frame dataset directory (labels.csv + images/): run the seed-001 protocol on "
+                  "its test split (JSON policies)");
+  cmd->add_option("--closed-loop", o->closed_loop, "closed-loop episodes per target")
+      ->check(CLI::Range(1, 100000));
+  cmd->add_flag("--held-out", o->held_out,
+                "also run every closed-loop episode with a held-out paraphrase");
+  cmd->add_option("--out", o->out, "report directory")->capture_default_str();
+  cmd->add_option("--seed", o->seed, "seed of sampling and unseen layouts")->capture_default_str();
+  cmd->add_option("--samples", o->off.samples, "offline: samples per frame (k)")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  cmd->add_option("--temperature", o->off.temperature,
+                  "offline: sampling temperature (<= 0: the policy's, or 1.0 if it is greedy)");
+  cmd->add_option("--max-frames", o->off.max_frames, "offline: evaluate at most this many frames")
+      ->check(CLI::Range(1, 100000000));
+  cmd->add_option("--max-steps", o->cl.max_steps, "closed loop: step budget (0 = world default)")
+      ->check(CLI::Range(0, 1000000));
+  cmd->add_option("--replan-every", o->cl.replan_every,
+                  "closed loop, twist policies: chunk actions executed before re-planning "
+                  "(0 = the whole chunk)")
+      ->check(CLI::Range(0, 100000));
+  cmd->add_option("--layouts", o->cl.layouts, "closed loop: seen, unseen or both (alternating)")
+      ->check(CLI::IsMember({"both", "seen", "unseen"}))
+      ->capture_default_str();
+  cmd->add_option("--train-seed", o->cl.train_seed,
+                  "closed loop: seed the training episodes were recorded with (seen layouts)")
+      ->capture_default_str();
+  cmd->add_option("--gif-episodes", o->cl.gif_episodes, "closed loop: episodes in the GIF")
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
+  cmd->callback([o] {
+    if (o->offline.empty() && o->closed_loop == 0) {
+      throw CLI::ValidationError("vla eval", "give --offline FRAMES_DIR and/or --closed-loop N");
+    }
+    auto policy = policy::Policy::load(o->policy);
+    eval::EvalRun run;
+    run.policy_dir = o->policy;
+    run.head = policy->config().head;
+    run.seed = o->seed;
+    if (!o->offline.empty()) {
+      o->off.seed = o->seed;
+      std::unique_ptr<ProgressBar> bar;  // made on the first frame, once the split size is known
+      run.offline = eval::run_offline(*policy, o->offline, o->off, [&](int, int total) {
+        if (!bar) bar = std::make_unique<ProgressBar>("offline", total);
+        bar->advance();
+      });
+      if (bar) bar->finish();
+      const auto& r = *run.offline;
+      std::printf(
+          "offline: %zu test frames, JSON validity %.1f%%, category accuracy %.1f%%, mean "
+          "Riemannian distance %.3f\n",
+          r.test_frames, 100.0 * r.json_validity(), 100.0 * r.overall.accuracy(),
+          r.mean_riemannian);
+    }
+    if (o->closed_loop > 0) {
+      o->cl.episodes_per_target = o->closed_loop;
+      o->cl.held_out = o->held_out;
+      o->cl.seed = o->seed;
+      const int total =
+          o->closed_loop * static_cast<int>(o->cl.targets.size()) * (o->held_out ? 2 : 1);
+      ProgressBar bar("episodes", total);
+      int successes = 0;
+      run.closed_loop =
+          eval::run_closed_loop(*policy, o->cl, [&](int done, int, const eval::EpisodeResult& e) {
+            successes += e.success ? 1 : 0;
+            bar.set_field("success%", 100.0 * successes / done);
+            bar.advance();
+          });
+      bar.finish();
+      for (const auto& g : run.closed_loop->groups) {
+        std::printf(
+            "closed loop [%s paraphrases, %s layouts]: success %d/%d (%.1f%%, 95%% CI "
+            "%.1f-%.1f%%), mean steps %.1f, collisions %d, wrong target %d\n",
+            g.paraphrases.c_str(), g.layout.c_str(), g.successes, g.episodes,
+            100.0 * g.success_rate(), 100.0 * g.success_ci.lo, 100.0 * g.success_ci.hi,
+            g.mean_steps, g.collisions, g.wrong_target);
+      }
+    }
+    const auto files = eval::write_report(o->out, run);
+    std::cout << "wrote " << files.size() << " files to " << o->out << " (report.html, "
+              << "report.md, results.json)\n";
+  });
+}
+
+}  // namespace vla::app

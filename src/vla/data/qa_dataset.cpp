@@ -1,0 +1,234 @@
+#include "vla/data/qa_dataset.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <nlohmann/json.hpp>
+
+#include "vla/core/error.h"
+#include "vla/core/file_io.h"
+#include "vla/core/image.h"
+#include "vla/core/rng.h"
+#include "vla/data/csv.h"
+#include "vla/sim/worlds/nav/scene_qa.h"
+
+namespace vla::data {
+namespace {
+
+namespace fs = std::filesystem;
+
+bool plain_file_name(const std::string& name) {
+  return !name.empty() && name != "." && name != ".." &&
+         name.find_first_of("/\\") == std::string::npos;
+}
+
+void check_record(const QaRecord& r, std::size_t index) {
+  const std::string where = "QA record " + std::to_string(index) + ": ";
+  if (!plain_file_name(r.image_file_name)) {
+    throw_invalid_argument(where + "image_file_name '" + r.image_file_name +
+                           "' must be a plain file name");
+  }
+  for (const std::string* f : {&r.image_file_name, &r.question, &r.answer}) {
+    if (f->find_first_of("\r\n") != std::string::npos) {
+      throw_invalid_argument(where + "fields must not contain line breaks");
+    }
+  }
+}
+
+std::string row_text(const QaRecord& r) {
+  return csv_row({r.image_file_name, r.question, r.answer});
+}
+
+// Appends and fsyncs: the rows are on disk before the next scene starts.
+void append_durably(const fs::path& path, const std::string& bytes) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
+  if (fd < 0) throw_io(path.string() + ": cannot open for appending: " + std::strerror(errno));
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const std::string reason = std::strerror(errno);
+      ::close(fd);
+      throw_io(path.string() + ": append failed: " + reason);
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  const bool synced = ::fsync(fd) == 0;
+  ::close(fd);
+  if (!synced) throw_io(path.string() + ": fsync failed");
+}
+
+nlohmann::json recording_json(const QaRecorderOptions& o) {
+  return {{"format", "libvla-qa-1"},
+          {"world", "nav"},
+          {"seed", o.seed},
+          {"questions_per_image", o.questions_per_image},
+          {"held_out_questions", o.held_out_questions},
+          {"image_width", o.env.image_width},
+          {"image_height", o.env.image_height},
+          {"fovy_deg", o.env.fovy_deg},
+          {"centre_band", o.env.centre_band}};
+}
+
+// A resumed run must draw rows from the same options, or the file would mix two datasets.
+void check_or_write_recording(const fs::path& dir, const QaRecorderOptions& options) {
+  const fs::path path = dir / kQaRecordingName;
+  const nlohmann::json wanted = recording_json(options);
+  if (!fs::exists(path)) {
+    if (fs::exists(dir / kQaCsvName)) {
+      throw_bad_file((dir / kQaCsvName).string() + " exists without " + kQaRecordingName +
+                     "; record into an empty folder");
+    }
+    write_file_atomic(path, wanted.dump(2) + "\n");
+    return;
+  }
+  nlohmann::json found;
+  try {
+    found = nlohmann::json::parse(read_file(path));
+  } catch (const nlohmann::json::exception& e) {
+    throw_bad_file(path.string() + ": not valid JSON: " + e.what());
+  }
+  for (const auto& [key, value] : wanted.items()) {
+    if (!found.contains(key) || found[key] != value) {
+      throw_bad_file(path.string() + ": this folder was recorded with " + key + " = " +
+                     (found.contains(key) ? found[key].dump() : "(missing)") + ", not " +
+                     value.dump() + "; use another --out or the same options");
+    }
+  }
+}
+
+// Drops a torn last line (a crash mid-append) and returns the complete rows.
+std::vector<QaRecord> open_rows(const fs::path& csv) {
+  if (!fs::exists(csv) || fs::file_size(csv) == 0) {
+    write_file_atomic(csv, std::string(kQaCsvHeader) + "\n");
+    return {};
+  }
+  const std::string text = read_file(csv);
+  const std::size_t last_newline = text.rfind('\n');
+  if (last_newline == std::string::npos) {  // the header itself was torn
+    write_file_atomic(csv, std::string(kQaCsvHeader) + "\n");
+    return {};
+  }
+  if (last_newline + 1 != text.size()) fs::resize_file(csv, last_newline + 1);
+  return read_qa_csv(csv);
+}
+
+}  // namespace
+
+std::string qa_image_name(int index) {
+  char name[32];
+  std::snprintf(name, sizeof name, "qa_%06d.png", index);
+  return name;
+}
+
+void QaRecorderOptions::validate() const {
+  if (examples < 0) throw_bad_config("qa recorder: examples must be >= 0");
+  if (questions_per_image < 1 || questions_per_image > 16) {
+    throw_bad_config("qa recorder: questions_per_image must be in [1, 16]");
+  }
+  if (!env.render) throw_bad_config("qa recorder: env.render must be true (rows need images)");
+  env.validate();
+}
+
+void write_qa_csv(const fs::path& path, const std::vector<QaRecord>& records) {
+  std::string text = std::string(kQaCsvHeader) + "\n";
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    check_record(records[i], i);
+    text += row_text(records[i]);
+  }
+  write_file_atomic(path, text);
+}
+
+std::vector<QaRecord> read_qa_csv(const fs::path& path) {
+  const std::string text = read_file(path);
+  std::vector<QaRecord> records;
+  std::size_t start = 0;
+  for (std::size_t line = 1; start < text.size(); ++line) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    std::string row = text.substr(start, end - start);
+    start = end + 1;
+    if (!row.empty() && row.back() == '\r') row.pop_back();
+    const std::string at = path.string() + ":" + std::to_string(line) + ": ";
+    // Fields never hold line breaks, so an odd number of quotes is an unterminated field.
+    if (std::count(row.begin(), row.end(), '"') % 2 != 0) {
+      throw_bad_file(at + "unterminated quoted field");
+    }
+    const auto rows = parse_csv(row, at);
+    if (line == 1) {
+      if (rows.size() != 1 ||
+          rows[0] != std::vector<std::string>{"image_file_name", "question", "answer"}) {
+        throw_bad_file(at + "the header must be exactly '" + kQaCsvHeader + "'");
+      }
+      continue;
+    }
+    if (rows.size() != 1 || rows[0].size() != 3) {
+      throw_bad_file(at + "expected 3 fields (image_file_name,question,answer), got " +
+                     std::to_string(rows.empty() ? 0 : rows[0].size()));
+    }
+    QaRecord r{rows[0][0], rows[0][1], rows[0][2]};
+    if (!plain_file_name(r.image_file_name)) {
+      throw_bad_file(at + "image_file_name '" + r.image_file_name +
+                     "' must be a plain file name inside images/");
+    }
+    if (r.question.empty() || r.answer.empty()) {
+      throw_bad_file(at + "question and answer must not be empty");
+    }
+    records.push_back(std::move(r));
+  }
+  if (text.empty()) throw_bad_file(path.string() + ":1: empty file; expected the header");
+  return records;
+}
+
+int record_qa_dataset(const fs::path& dir, const QaRecorderOptions& options) {
+  options.validate();
+  fs::create_directories(dir / kQaImageDir);
+  check_or_write_recording(dir, options);
+  const fs::path csv = dir / kQaCsvName;
+  const std::vector<QaRecord> existing = open_rows(csv);
+  const int q = options.questions_per_image;
+  for (std::size_t i = 0; i < existing.size(); ++i) {
+    const std::string expected = qa_image_name(static_cast<int>(i) / q);
+    if (existing[i].image_file_name != expected) {
+      throw_bad_file(csv.string() + ":" + std::to_string(i + 2) + ": image_file_name '" +
+                     existing[i].image_file_name + "', expected '" + expected +
+                     "' (rows must be in recording order)");
+    }
+  }
+  int rows = static_cast<int>(existing.size());
+  if (rows >= options.examples) return rows;
+
+  sim::nav::NavConfig config = options.env;
+  config.render_depth = false;  // QA rows use the colour image only
+  sim::nav::NavEnv env(config);
+  const auto split = options.held_out_questions ? sim::nav::InstructionSplit::kHeldOut
+                                                : sim::nav::InstructionSplit::kTrain;
+  for (int scene = rows / q; rows < options.examples; ++scene) {
+    const std::uint64_t scene_seed = mix_seed(options.seed, static_cast<std::uint64_t>(scene));
+    sim::nav::sample_qa_scene(env, scene_seed);
+    const sim::nav::SceneFacts facts = sim::nav::scene_facts(env);
+    const auto questions = sim::nav::sample_questions(facts, q, mix_seed(scene_seed, 0x717565),
+                                                      split);  // "que"
+    const std::string image = qa_image_name(scene);
+    // The image first: a row on disk always has its image.
+    write_png(dir / kQaImageDir / image, env.observe().images.at("front"));
+    std::string text;
+    for (int k = rows - scene * q; k < q && scene * q + k < options.examples; ++k) {
+      const QaRecord r{image, questions[static_cast<std::size_t>(k)].question,
+                       questions[static_cast<std::size_t>(k)].answer};
+      check_record(r, static_cast<std::size_t>(scene * q + k));
+      text += row_text(r);
+      ++rows;
+    }
+    append_durably(csv, text);
+    if (options.progress) options.progress(rows, options.examples);
+  }
+  return rows;
+}
+
+}  // namespace vla::data

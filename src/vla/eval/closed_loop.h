@@ -1,0 +1,118 @@
+// Closed-loop evaluation in the nav world: N seeded episodes per target, the policy driving.
+//
+// Interfaces: a JSON-command policy (head "json") sends one command per env step; a continuous
+// policy's chunk rows [v m/s, omega rad/s] are executed as twist steps, re-planning after
+// `replan_every` rows (0 = the whole chunk).
+//
+// An episode ends when the env ends it (its own success test or the step budget), or when the
+// policy stops: a JSON "move 0.0" command, or `stop_hold_steps` consecutive twist actions under
+// the stop speeds. Success = it ended before the budget ran out with the robot within
+// arrival.radius_m of the named target facing it (arrival.h); wrong target = it ended at another
+// target instead.
+//
+// Layouts: every scene (room, furniture, placements, lighting) is drawn from the reset seed.
+// A "seen" layout reuses the seed the episode recorder gave its episode i (mix_seed(train_seed,
+// i), target targets[i % T]), so the policy trained on that very scene; an "unseen" layout uses
+// a seed stream no recorder uses. With layouts = "both", episodes alternate seen/unseen.
+// Paraphrases: "train" samples the instruction from the training paraphrases, "held_out" from
+// the held-out ones (nav/instructions.h); with held_out set every episode runs once per set with
+// the same seed, so the two rows are paired.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "vla/core/image.h"
+#include "vla/eval/arrival.h"
+#include "vla/eval/wilson_interval.h"
+#include "vla/policy/policy.h"
+
+namespace vla::eval {
+
+struct ClosedLoopConfig {
+  int episodes_per_target = 10;
+  std::vector<std::string> targets = {"ball", "medkit", "trash_bin"};
+  std::uint64_t seed = 0;        // unseen layouts and the policy's sampling
+  std::uint64_t train_seed = 0;  // the episode recorder's seed (seen layouts)
+  std::string layouts = "both";  // "both" | "seen" | "unseen"
+  bool held_out = false;         // also run every episode with a held-out paraphrase
+  int max_steps = 0;             // 0 = the world's budget (40 commands / 600 control steps)
+  int replan_every = 0;          // twist: chunk rows executed before re-planning; 0 = all
+  double stop_speed_mps = 0.02;  // twist stop: |v| and |omega| under these ...
+  double stop_yaw_rate_rps = 0.05;
+  int stop_hold_steps = 5;  // ... for this many consecutive control steps
+  ArrivalCriteria arrival;
+  int image_width = 128, image_height = 128;  // front camera
+  int gif_episodes = 3;                       // episodes recorded for the report's GIF
+  int gif_frame_every = 0;                    // 0 = 1 (json) or 5 (twist) steps per frame
+
+  template <class V>
+  void visit(V& v) {
+    v("episodes_per_target", episodes_per_target);
+    v("targets", targets);
+    v("seed", seed);
+    v("train_seed", train_seed);
+    v("layouts", layouts);
+    v("held_out", held_out);
+    v("max_steps", max_steps);
+    v("replan_every", replan_every);
+    v("stop_speed_mps", stop_speed_mps);
+    v("stop_yaw_rate_rps", stop_yaw_rate_rps);
+    v("stop_hold_steps", stop_hold_steps);
+    v("arrival", arrival);
+    v("image_width", image_width);
+    v("image_height", image_height);
+    v("gif_episodes", gif_episodes);
+    v("gif_frame_every", gif_frame_every);
+  }
+  void validate() const;  // throws kBadConfig naming the field
+};
+
+struct EpisodeResult {
+  std::string target, instruction;
+  std::string paraphrases;  // "train" | "held_out"
+  std::string layout;       // "seen" | "unseen"
+  std::string room;
+  std::uint64_t seed = 0;
+  bool success = false;
+  bool stopped = false;    // the policy stopped (or the env ended the episode on arrival)
+  bool truncated = false;  // the step budget ran out
+  bool wrong_target = false;
+  std::string wrong_target_name;
+  int steps = 0;       // env steps: commands (json) or control steps (twist)
+  int collisions = 0;  // steps that ended in contact
+  int rejected = 0;    // actions the env refused (malformed or out of range)
+  double final_distance_m = 0.0, final_bearing_deg = 0.0;
+};
+
+struct GroupStats {
+  std::string paraphrases, layout;  // "all" where not split
+  int episodes = 0, successes = 0;
+  Interval success_ci;  // Wilson, 95%
+  double mean_steps = 0.0, mean_steps_success = 0.0;
+  int collisions = 0, collision_episodes = 0, wrong_target = 0, rejected = 0;
+  double success_rate() const { return episodes > 0 ? double(successes) / episodes : 0.0; }
+  double wrong_target_rate() const { return episodes > 0 ? double(wrong_target) / episodes : 0.0; }
+};
+
+struct ClosedLoopResult {
+  ClosedLoopConfig config;
+  std::string interface;  // "json" | "twist"
+  std::vector<EpisodeResult> episodes;
+  // all/all first, then per paraphrase set, per layout, and each (paraphrases, layout) pair.
+  std::vector<GroupStats> groups;
+  std::vector<Image> gif_frames;  // camera | top-down map, the first gif_episodes episodes
+};
+
+// Aggregates the episodes matching (paraphrases, layout); "all" matches everything.
+GroupStats aggregate(const std::vector<EpisodeResult>& episodes, const std::string& paraphrases,
+                     const std::string& layout);
+
+// `on_episode(done, total, result)` after every episode (progress bars).
+ClosedLoopResult run_closed_loop(
+    const policy::Policy& policy, const ClosedLoopConfig& config,
+    const std::function<void(int, int, const EpisodeResult&)>& on_episode = {});
+
+}  // namespace vla::eval

@@ -1,0 +1,249 @@
+#include "vla/train/example_source.h"
+
+#include <algorithm>
+#include <map>
+
+#include "vla/core/error.h"
+#include "vla/core/image.h"
+#include "vla/data/episode_dataset.h"
+#include "vla/data/frame_dataset.h"
+#include "vla/data/qa_dataset.h"
+#include "vla/data/split.h"
+
+namespace vla::train {
+namespace {
+
+namespace fs = std::filesystem;
+
+// One row of a CSV-with-images set (frames, qa), shared by both halves of the split.
+struct ImageRow {
+  std::string image, prompt, target;
+};
+
+class ImageRowSource : public ExampleSource {
+ public:
+  ImageRowSource(std::string kind, std::string path, fs::path image_dir,
+                 std::shared_ptr<const std::vector<ImageRow>> rows, std::vector<std::size_t> idx,
+                 std::string camera)
+      : ExampleSource(std::move(kind), std::move(path)),
+        image_dir_(std::move(image_dir)),
+        rows_(std::move(rows)),
+        idx_(std::move(idx)),
+        camera_(std::move(camera)) {}
+  std::size_t size() const override { return idx_.size(); }
+  Example get(std::size_t i) const override {
+    const ImageRow& r = (*rows_)[idx_[i]];
+    Example e;
+    Image img = read_png(image_dir_ / r.image);
+    if (img.channels == 4) {  // drop alpha: the policy takes RGB
+      Image rgb(img.width, img.height, 3);
+      for (std::size_t p = 0; p < static_cast<std::size_t>(img.width) * img.height; ++p) {
+        for (int k = 0; k < 3; ++k) rgb.pixels[p * 3 + k] = img.pixels[p * 4 + k];
+      }
+      img = std::move(rgb);
+    } else if (img.channels == 1) {
+      Image rgb(img.width, img.height, 3);
+      for (std::size_t p = 0; p < img.pixels.size(); ++p) {
+        for (int k = 0; k < 3; ++k) rgb.pixels[p * 3 + k] = img.pixels[p];
+      }
+      img = std::move(rgb);
+    }
+    e.observation.images[camera_] = std::move(img);
+    e.observation.instruction = r.prompt;
+    e.text = r.target;
+    return e;
+  }
+  std::vector<std::string> texts() const override {
+    std::vector<std::string> t;
+    for (std::size_t i : idx_) {
+      t.push_back((*rows_)[i].prompt);
+      t.push_back((*rows_)[i].target);
+    }
+    return t;
+  }
+
+ private:
+  fs::path image_dir_;
+  std::shared_ptr<const std::vector<ImageRow>> rows_;
+  std::vector<std::size_t> idx_;
+  std::string camera_;
+};
+
+struct EpisodeStep {
+  std::uint32_t episode, t;
+};
+
+class EpisodeSource : public ExampleSource {
+ public:
+  EpisodeSource(std::string path, std::shared_ptr<const std::vector<data::Episode>> episodes,
+                const std::vector<std::size_t>& episode_idx, SampleSpec spec)
+      : ExampleSource("episodes", std::move(path)),
+        episodes_(std::move(episodes)),
+        spec_(std::move(spec)) {
+    for (std::size_t e : episode_idx) {
+      for (std::size_t t = 0; t < (*episodes_)[e].num_samples(); ++t) {
+        steps_.push_back({static_cast<std::uint32_t>(e), static_cast<std::uint32_t>(t)});
+      }
+    }
+  }
+  std::size_t size() const override { return steps_.size(); }
+  Example get(std::size_t i) const override {
+    const auto [ei, t] = steps_[i];
+    const data::Episode& ep = (*episodes_)[ei];
+    Example e;
+    if (!ep.front.empty()) e.observation.images[spec_.camera] = ep.front[t];
+    e.observation.state = ep.states[t];
+    e.observation.instruction = ep.instruction;
+    if (spec_.continuous) {
+      std::vector<double> unused;
+      action_sample(i, e.actions, unused);
+    } else {
+      e.text = ep.action_texts[t];
+    }
+    return e;
+  }
+  bool action_sample(std::size_t i, std::vector<float>& chunk,
+                     std::vector<double>& state) const override {
+    if (!spec_.continuous) return false;
+    const auto [ei, t] = steps_[i];
+    const data::Episode& ep = (*episodes_)[ei];
+    const auto h = static_cast<std::size_t>(spec_.chunk_size);
+    const auto d = static_cast<std::size_t>(spec_.action_dim);
+    chunk.assign(h * d, 0.0F);
+    const std::size_t n = ep.actions.size();
+    for (std::size_t k = 0; k < h; ++k) {
+      std::size_t row = t + k;
+      if (row >= n) {
+        if (spec_.chunk_pad == "zero") break;  // the rest stays 0: the robot rests after the end
+        row = n - 1;
+      }
+      for (std::size_t j = 0; j < d; ++j) chunk[k * d + j] = static_cast<float>(ep.actions[row][j]);
+    }
+    state = ep.states[t];
+    return true;
+  }
+  std::vector<std::string> texts() const override {
+    std::vector<std::string> out;
+    std::vector<bool> seen(episodes_->size(), false);
+    for (const auto& s : steps_) {
+      const auto& ep = (*episodes_)[s.episode];
+      if (!seen[s.episode]) out.push_back(ep.instruction);
+      seen[s.episode] = true;
+      if (!spec_.continuous) out.push_back(ep.action_texts[s.t]);
+    }
+    return out;
+  }
+
+ private:
+  std::shared_ptr<const std::vector<data::Episode>> episodes_;
+  SampleSpec spec_;
+  std::vector<EpisodeStep> steps_;
+};
+
+void require_dir(const fs::path& dir, const std::string& kind) {
+  if (!fs::is_directory(dir)) {
+    throw_io("data: " + kind + " dataset directory '" + dir.string() +
+             "' does not exist (record one with `vla record`)");
+  }
+}
+
+SplitSources image_rows(const std::string& kind, const DataSourceConfig& source,
+                        const DataConfig& data, const SampleSpec& spec, std::vector<ImageRow> rows,
+                        const fs::path& csv) {
+  const fs::path image_dir = fs::path(source.path) / data::kFrameImageDir;
+  if (rows.empty()) throw_bad_file(csv.string() + ": no rows (the dataset is empty)");
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    if (!fs::exists(image_dir / rows[i].image)) {
+      throw_bad_file(csv.string() + " row " + std::to_string(i + 2) + ": image '" +
+                     (image_dir / rows[i].image).string() + "' does not exist");
+    }
+  }
+  // The split unit is the image: a QA set asks several questions about one scene, and none of
+  // them may train while another is tested. (Frame sets have one row per image.)
+  std::map<std::string, std::size_t> unit_of;
+  std::vector<std::size_t> row_unit;
+  for (const auto& r : rows) {
+    row_unit.push_back(unit_of.emplace(r.image, unit_of.size()).first->second);
+  }
+  const vla::data::Split split =
+      vla::data::split_indices(unit_of.size(), data.test_fraction, data.split_seed);
+  std::vector<bool> is_test(unit_of.size(), false);
+  for (std::size_t u : split.test) is_test[u] = true;
+  std::vector<std::size_t> train_rows, test_rows;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    (is_test[row_unit[i]] ? test_rows : train_rows).push_back(i);
+  }
+  auto shared = std::make_shared<const std::vector<ImageRow>>(std::move(rows));
+  SplitSources out;
+  out.units = unit_of.size();
+  out.train = std::make_shared<ImageRowSource>(kind, source.path, image_dir, shared, train_rows,
+                                               spec.camera);
+  out.test = std::make_shared<ImageRowSource>(kind, source.path, image_dir, shared, test_rows,
+                                              spec.camera);
+  return out;
+}
+
+}  // namespace
+
+SplitSources open_source(const DataSourceConfig& source, const DataConfig& data,
+                         const SampleSpec& spec) {
+  const fs::path dir(source.path);
+  if (source.kind == "frames") {
+    require_dir(dir, "frames");
+    if (spec.continuous) {
+      throw_bad_config("data source '" + source.path +
+                       "' is a frame set (JSON command labels); it needs policy.head: json");
+    }
+    const fs::path csv = dir / data::kFrameCsvName;
+    if (!fs::exists(csv)) throw_bad_file("data: frame set '" + source.path + "' has no labels.csv");
+    std::vector<ImageRow> rows;
+    for (auto& r : data::read_frame_csv(csv)) {
+      rows.push_back({std::move(r.image_file_name), std::move(r.instruction), std::move(r.output)});
+    }
+    return image_rows("frames", source, data, spec, std::move(rows), csv);
+  }
+  if (source.kind == "qa") {
+    require_dir(dir, "qa");
+    const fs::path csv = dir / data::kQaCsvName;
+    if (!fs::exists(csv)) {
+      throw_bad_file("data: QA set '" + source.path + "' has no " + data::kQaCsvName);
+    }
+    std::vector<ImageRow> rows;
+    for (auto& r : data::read_qa_csv(csv)) {
+      rows.push_back({std::move(r.image_file_name), std::move(r.question), std::move(r.answer)});
+    }
+    return image_rows("qa", source, data, spec, std::move(rows), csv);
+  }
+  if (source.kind != "episodes") throw_bad_config("data kind '" + source.kind + "' is unknown");
+  require_dir(dir, "episodes");
+  data::EpisodeReader reader(dir);
+  if (reader.size() == 0) throw_bad_file("data: episode set '" + source.path + "' is empty");
+  auto episodes = std::make_shared<std::vector<data::Episode>>();
+  for (int i = 0; i < reader.size(); ++i) {
+    data::Episode e = reader.read(i);
+    e.depth_mm.clear();  // not a policy input; halves the memory
+    const std::string where = "data: episode " + std::to_string(i) + " of '" + source.path + "'";
+    if (e.num_samples() == 0) throw_bad_file(where + " has no steps");
+    if (spec.continuous) {
+      if (static_cast<std::int64_t>(e.actions[0].size()) != spec.action_dim) {
+        throw_bad_config(where + " has " + std::to_string(e.actions[0].size()) +
+                         "-D actions (interface " + e.action_interface +
+                         ") but policy.action_dim is " + std::to_string(spec.action_dim));
+      }
+    } else if (e.action_texts.size() != e.num_samples()) {
+      throw_bad_config(where + " has no JSON command texts (interface " + e.action_interface +
+                       "); a json head needs episodes recorded with --interface json");
+    }
+    episodes->push_back(std::move(e));
+  }
+  const vla::data::Split split =
+      vla::data::split_indices(episodes->size(), data.test_fraction, data.split_seed);
+  std::shared_ptr<const std::vector<data::Episode>> shared = episodes;
+  SplitSources out;
+  out.units = shared->size();
+  out.train = std::make_shared<EpisodeSource>(source.path, shared, split.train, spec);
+  out.test = std::make_shared<EpisodeSource>(source.path, shared, split.test, spec);
+  return out;
+}
+
+}  // namespace vla::train

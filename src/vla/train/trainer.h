@@ -1,0 +1,71 @@
+// Trainer: runs a TrainConfig's stages on a Policy and writes the run directory (checkpoint.h
+// has the layout).
+//
+// Per optimizer step: grad_accum micro-batches of batch_size from the stage's BatchLoader
+// (background threads), mean loss backward (Policy::loss for frames/episodes, text_loss for qa),
+// global-norm clipping, AdamW with the stage's schedule, optional EMA. Validation loss every
+// eval_every steps and at each stage end (fixed test samples, model in eval mode, a fixed noise
+// seed; the training RNG is left untouched), a checkpoint every checkpoint_every steps and at the
+// end. A stage starts by attaching its LoRA adapters (if any), setting requires_grad from its
+// `trainable` patterns and building a fresh optimizer; frozen tensors are never written.
+//
+// Determinism: the same config and seed give the same weights; a run resumed from a checkpoint
+// continues exactly as the uninterrupted run would (same batches, optimizer moments, RNG).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "vla/nn/lora.h"
+#include "vla/policy/policy.h"
+#include "vla/train/metrics_log.h"
+#include "vla/train/train_config.h"
+
+namespace vla::train {
+
+struct TrainOptions {
+  bool resume = false;                // continue from OUT/checkpoints/latest
+  bool progress = true;               // progress bar and stage lines on stderr
+  std::int64_t stop_after_step = -1;  // stop (with a checkpoint) after this global step
+  std::function<void(const MetricsRecord&)> on_metrics;  // every logged / validation record
+};
+
+struct StageReport {
+  std::string name;
+  std::int64_t steps = 0;
+  nn::ParameterReport parameters;  // at the stage start (Table 5.2: trainable / total)
+  std::vector<std::string> lora_layers;
+};
+
+struct TrainSummary {
+  std::int64_t steps = 0;  // global step reached
+  double first_loss = MetricsRecord::kNone, last_loss = MetricsRecord::kNone;
+  double last_val_loss = MetricsRecord::kNone;
+  std::filesystem::path checkpoint;  // the last one written
+  std::vector<StageReport> stages;   // the stages started in this run
+};
+
+class Trainer {
+ public:
+  // Validates the config, opens and splits every dataset (errors name the file). Nothing is
+  // written until run().
+  Trainer(TrainConfig config, std::filesystem::path out_dir, TrainOptions options = {});
+  ~Trainer();
+  TrainSummary run();
+  // The policy being trained (after run(): the final weights — live, not EMA).
+  std::shared_ptr<policy::Policy> policy() const { return policy_; }
+
+ private:
+  struct Impl;
+  TrainConfig config_;
+  std::filesystem::path out_dir_;
+  TrainOptions options_;
+  std::shared_ptr<policy::Policy> policy_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace vla::train

@@ -1,0 +1,130 @@
+// Policy features beyond the action head: the config's one field list (YAML and config.json),
+// LoRA adapters that survive save/load, and free-text answers (captioning / VQA) trained
+// through the backbone's LM head.
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <filesystem>
+
+#include "test_util.h"
+#include "vla/core/config.h"
+#include "vla/core/config_json.h"
+#include "vla/core/error.h"
+#include "vla/policy/policy.h"
+
+namespace vla::policy {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string& tokenizer_json() {
+  static const std::string json = testing::command_tokenizer_json();
+  return json;
+}
+
+Observation coloured(std::uint8_t r, std::uint8_t g, std::uint8_t b, const std::string& text) {
+  Observation obs;
+  Image img(16, 16, 3);
+  for (int y = 0; y < 16; ++y) {
+    for (int x = 0; x < 16; ++x) {
+      img.at(x, y, 0) = r;
+      img.at(x, y, 1) = g;
+      img.at(x, y, 2) = b;
+    }
+  }
+  obs.images["front"] = img;
+  obs.instruction = text;
+  return obs;
+}
+
+fs::path fresh_dir(const std::string& name) {
+  fs::path dir = fs::path(VLA_TEST_TMP_DIR) / ("policy_lora_text_" + name);
+  fs::remove_all(dir);
+  return dir;
+}
+
+TEST(PolicyConfigBinding, YamlOverridesAndConfigJsonShareOneFieldList) {
+  YAML::Node root = config::parse_yaml(
+      "head: token\nbackbone: {num_hidden_layers: 2}\nlora: {rank: 8, alpha: 16}\n", "p.yaml");
+  config::apply_override(root, "token.bins=64");
+  const auto c = config::from_yaml<PolicyConfig>(root, "p.yaml");
+  EXPECT_EQ(c.head, "token");
+  EXPECT_EQ(c.backbone.num_layers, 2);
+  EXPECT_EQ(c.token.bins, 64);
+  EXPECT_EQ(c.lora.rank, 8);
+  EXPECT_EQ(c.lora.alpha, 16.0);
+  // Through config.json and back: the same effective config.
+  const auto back = config::from_json<PolicyConfig>(config::to_json(c), "config.json");
+  EXPECT_EQ(config::dump(back), config::dump(c));
+
+  try {
+    config::from_yaml<PolicyConfig>(config::parse_yaml("backbone: {num_layers: 2}\n", "p.yaml"),
+                                    "p.yaml");
+    FAIL() << "unknown key accepted";
+  } catch (const Error& e) {
+    // The Hugging Face name is the key; the message names the bad one and the file.
+    EXPECT_NE(std::string(e.what()).find("backbone.num_layers"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("p.yaml"), std::string::npos) << e.what();
+  }
+  nlohmann::json future = config::to_json(c);
+  future["format_version"] = kPolicyFormatVersion + 1;
+  EXPECT_THROW(config::from_json<PolicyConfig>(future, "config.json"), Error);
+}
+
+TEST(PolicyLora, AdaptersRoundTripThroughSaveAndLoad) {
+  auto policy = Policy::create(testing::tiny_policy_config("flow"), tokenizer_json(), 1);
+  nn::LoraConfig lora;
+  lora.rank = 4;
+  lora.alpha = 8;
+  lora.target_modules = {"q_proj", "v_proj", "gate_proj", "up_proj", "down_proj"};
+  const auto adapted = policy->enable_lora(lora, 2);
+  EXPECT_FALSE(adapted.empty());
+  EXPECT_EQ(policy->config().lora.rank, 4);
+  const auto report = policy->parameters();
+  EXPECT_LT(report.trainable, report.total / 4);  // only adapters train
+  {
+    torch::NoGradGuard g;  // non-zero B so the adapters change the output
+    for (auto& p : policy->model()->named_parameters()) {
+      if (p.key().find("lora_B") != std::string::npos) p.value().normal_(0, 0.1);
+    }
+  }
+  const fs::path dir = fresh_dir("lora");
+  policy->save(dir);
+  auto loaded = Policy::load(dir);
+  EXPECT_EQ(loaded->config().lora.rank, 4);
+  EXPECT_EQ(loaded->config().lora.target_modules, lora.target_modules);
+  auto a = policy->state_tensors(), b = loaded->state_tensors();
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].first, b[i].first);
+    EXPECT_TRUE(torch::equal(a[i].second, b[i].second)) << a[i].first;
+  }
+  policy->model()->eval();
+  const Observation obs = coloured(200, 10, 10, "go to the red ball");
+  auto s1 = policy->new_episode(5), s2 = loaded->new_episode(5);
+  EXPECT_TRUE(torch::equal(policy->act(obs, s1).chunk.actions, loaded->act(obs, s2).chunk.actions));
+  EXPECT_THROW(policy->enable_lora(lora), Error);  // once per policy
+}
+
+TEST(PolicyText, LearnsToAnswerQuestionsAboutTheImage) {
+  auto policy = Policy::create(testing::tiny_policy_config("json"), tokenizer_json(), 3);
+  // The answer depends on the image (same question, different colours) and on the question.
+  const std::vector<Observation> obs = {
+      coloured(255, 0, 0, "go to the ball"), coloured(0, 0, 255, "go to the ball"),
+      coloured(255, 0, 0, "find the medical kit"), coloured(0, 0, 255, "find the medical kit")};
+  const std::vector<std::string> answers = {"red ball", "to the ball", "medical kit", "move"};
+  PolicyBatch batch = policy->make_text_batch(obs, answers);
+  ASSERT_TRUE(batch.answer_ids.defined());
+  policy->model()->train();
+  const double before = policy->text_loss(batch).item<double>();
+  testing::train(
+      {policy->model().get()}, 250, 3e-3, [&](int) { return policy->text_loss(batch); }, true);
+  policy->model()->eval();
+  const double after = policy->text_loss(batch).item<double>();
+  EXPECT_LT(after, before / 20) << before << " -> " << after;
+  for (std::size_t i = 0; i < obs.size(); ++i) EXPECT_EQ(policy->answer(obs[i]), answers[i]);
+  EXPECT_THROW(policy->make_text_batch(obs, {"one"}), Error);
+}
+
+}  // namespace
+}  // namespace vla::policy

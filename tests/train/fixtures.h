@@ -1,0 +1,84 @@
+// Shared helpers of the trainer tests: per-test temp directories and tiny datasets recorded with
+// the real recorders (16×16 images, a few frames / short episodes) so each test stays fast.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "vla/core/error.h"
+#include "vla/data/episode_recorder.h"
+#include "vla/data/frame_recorder.h"
+#include "vla/data/qa_dataset.h"
+#include "vla/train/train_config.h"
+
+namespace vla::train::testing {
+
+inline std::filesystem::path fresh_dir(const std::string& name) {
+  const std::filesystem::path dir = std::filesystem::path(VLA_TEST_TMP_DIR) / ("train_" + name);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+// The message of the vla::Error `f` throws, or "<no error>".
+inline std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "<no error>";
+}
+
+inline std::filesystem::path data_file(const std::string& name) {
+  return std::filesystem::path(VLA_TEST_DATA_DIR) / "train" / name;
+}
+
+inline sim::nav::NavConfig tiny_env() {
+  sim::nav::NavConfig env;
+  env.image_width = 16;
+  env.image_height = 16;
+  env.max_twist_steps = 40;  // short episodes: the tests need steps, not successes
+  return env;
+}
+
+// `n` twist episodes (state 5-D, actions [v, ω]).
+inline std::filesystem::path record_twist_episodes(const std::filesystem::path& dir, int n = 5) {
+  data::EpisodeRecorderOptions o;
+  o.episodes = n;
+  o.seed = 11;
+  o.action_interface = sim::ActionInterface::kTwist;
+  o.env = tiny_env();
+  data::record_episodes(dir, o);
+  return dir;
+}
+
+// A seed-001 frame set: 7 frames per target (Table 4.1 proportions), two targets.
+inline std::filesystem::path record_frames(const std::filesystem::path& dir) {
+  data::FrameRecorderOptions o;
+  o.targets = {"ball", "medkit"};
+  o.counts = data::FrameCounts::proportional(7);
+  o.seed = 5;
+  o.env = tiny_env();
+  data::record_frame_dataset(dir, o);
+  return dir;
+}
+
+// A scene QA set: 6 scenes × 3 questions.
+inline std::filesystem::path record_qa(const std::filesystem::path& dir) {
+  data::QaRecorderOptions o;
+  o.examples = 18;
+  o.questions_per_image = 3;
+  o.seed = 2;
+  o.env = tiny_env();
+  data::record_qa_dataset(dir, o);
+  return dir;
+}
+
+inline TrainConfig tiny_config(const std::string& file, std::vector<std::string> overrides) {
+  return load_train_config(data_file(file).string(), overrides);
+}
+
+}  // namespace vla::train::testing

@@ -1,0 +1,300 @@
+// End-to-end trainer runs on tiny recorded datasets: the loss falls, a resumed run equals an
+// uninterrupted one (step, optimizer moments, RNG, weights), frozen tensors stay bit-identical
+// through a head-only stage and a LoRA stage, and bad datasets fail naming the problem.
+#include "vla/train/trainer.h"
+
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "fixtures.h"
+#include "vla/core/error.h"
+#include "vla/core/file_io.h"
+#include "vla/core/safetensors_torch.h"
+#include "vla/data/frame_dataset.h"
+#include "vla/train/checkpoint.h"
+#include "vla/train/example_source.h"
+
+namespace vla::train {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::fresh_dir;
+using testing::tiny_config;
+
+TrainOptions quiet() {
+  TrainOptions o;
+  o.progress = false;
+  return o;
+}
+
+std::map<std::string, torch::Tensor> tensors_of(const fs::path& checkpoint, const char* file) {
+  auto t = safetensors::load(checkpoint / file);
+  for (auto& [n, v] : t) v = v.clone();
+  return t;
+}
+
+void expect_same_tensors(const std::map<std::string, torch::Tensor>& a,
+                         const std::map<std::string, torch::Tensor>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (const auto& [name, t] : a) {
+    ASSERT_TRUE(b.count(name)) << name;
+    EXPECT_TRUE(torch::equal(t, b.at(name))) << name << " differs";
+  }
+}
+
+using testing::error_of;
+
+TEST(Trainer, FlowLossFallsOnTinyEpisodes) {
+  const fs::path dir = fresh_dir("loss_falls");
+  testing::record_twist_episodes(dir / "episodes");
+  TrainConfig c = tiny_config("tiny_flow.yaml", {"data.path=" + (dir / "episodes").string()});
+  Trainer trainer(c, dir / "run", quiet());
+  const TrainSummary s = trainer.run();
+  EXPECT_EQ(s.steps, 100);
+  // Stated factor: the mean loss of steps 91–100 is at most half that of steps 1–10.
+  EXPECT_LT(s.last_loss, 0.5 * s.first_loss) << s.first_loss << " -> " << s.last_loss;
+  EXPECT_TRUE(std::isfinite(s.last_val_loss));
+  // The run directory: metrics, plots, checkpoints with a `latest` pointer, a loadable policy.
+  EXPECT_TRUE(fs::exists(dir / "run" / "metrics.jsonl"));
+  EXPECT_TRUE(fs::exists(dir / "run" / "loss.png"));
+  EXPECT_TRUE(fs::exists(dir / "run" / "lr.png"));
+  const fs::path latest = latest_checkpoint(dir / "run");
+  EXPECT_EQ(latest.filename(), "step_000100");
+  EXPECT_TRUE(fs::exists(latest / "loss.png"));
+  EXPECT_TRUE(fs::exists(dir / "run" / "checkpoints" / "step_000050"));
+  auto policy = policy::Policy::load(latest);
+  EXPECT_EQ(policy->config().head, "flow");
+  int train_lines = 0, val_lines = 0;
+  std::ifstream in(dir / "run" / "metrics.jsonl");
+  for (std::string line; std::getline(in, line);) {
+    const auto j = nlohmann::json::parse(line);
+    if (j.contains("loss")) {
+      ++train_lines;
+      EXPECT_TRUE(j.contains("lr") && j.contains("grad_norm") && j.contains("examples_per_s"));
+    }
+    if (j.contains("val_loss")) ++val_lines;
+  }
+  EXPECT_EQ(train_lines, 10);  // log_every 10
+  EXPECT_EQ(val_lines, 4);     // eval_every 25
+}
+
+TEST(Trainer, ResumeContinuesExactlyLikeAnUninterruptedRun) {
+  const fs::path dir = fresh_dir("resume");
+  testing::record_twist_episodes(dir / "episodes", 3);
+  const std::vector<std::string> set = {"data.path=" + (dir / "episodes").string(),
+                                        "steps=20",
+                                        "checkpoint_every=5",
+                                        "keep_checkpoints=10",
+                                        "eval_every=5",
+                                        "log_every=1",
+                                        "data.augment.shift_px=1",
+                                        "data.augment.brightness=0.1",
+                                        "ema.enabled=true",
+                                        "ema.decay=0.9"};
+  const TrainConfig c = tiny_config("tiny_flow.yaml", set);
+  Trainer(c, dir / "straight", quiet()).run();
+
+  TrainOptions first = quiet();
+  first.stop_after_step = 8;  // between checkpoints: the stop writes its own
+  const TrainSummary part = Trainer(c, dir / "resumed", first).run();
+  EXPECT_EQ(part.steps, 8);
+  const fs::path at8 = latest_checkpoint(dir / "resumed");
+  EXPECT_EQ(at8.filename(), "step_000008");
+  EXPECT_EQ(read_trainer_state(at8).state.step, 8);
+  EXPECT_EQ(read_trainer_state(at8).state.optimizer_steps, 8);
+
+  // A fresh (non-resume) run into a directory with a checkpoint is refused.
+  EXPECT_NE(error_of([&] { Trainer(c, dir / "resumed", quiet()).run(); }).find("--resume"),
+            std::string::npos);
+
+  TrainOptions again = quiet();
+  again.resume = true;
+  const TrainSummary rest = Trainer(c, dir / "resumed", again).run();
+  EXPECT_EQ(rest.steps, 20);
+  // Same step counter, optimizer moments, RNG state, EMA and live weights as the straight run,
+  // at a checkpoint after the resume and at the end.
+  for (const char* step : {"step_000010", "step_000020"}) {
+    const fs::path a = dir / "straight" / "checkpoints" / step;
+    const fs::path b = dir / "resumed" / "checkpoints" / step;
+    SCOPED_TRACE(step);
+    expect_same_tensors(tensors_of(a, "trainer_state.safetensors"),
+                        tensors_of(b, "trainer_state.safetensors"));
+    expect_same_tensors(tensors_of(a, "model.safetensors"), tensors_of(b, "model.safetensors"));
+    EXPECT_EQ(read_trainer_state(a).state.cursor, read_trainer_state(b).state.cursor);
+  }
+  // metrics.jsonl describes one run: the same losses step by step.
+  auto losses = [](const fs::path& run) {
+    std::vector<std::pair<std::int64_t, double>> out;
+    std::ifstream in(run / "metrics.jsonl");
+    for (std::string line; std::getline(in, line);) {
+      const auto j = nlohmann::json::parse(line);
+      out.emplace_back(j.at("step").get<std::int64_t>(),
+                       j.contains("loss") ? j["loss"].get<double>() : j["val_loss"].get<double>());
+    }
+    return out;
+  };
+  EXPECT_EQ(losses(dir / "straight"), losses(dir / "resumed"));
+}
+
+TEST(Trainer, StageFreezingLeavesFrozenTensorsBitIdentical) {
+  const fs::path dir = fresh_dir("freeze");
+  testing::record_frames(dir / "frames");
+  const TrainConfig c = tiny_config(
+      "tiny_json.yaml",
+      {"data.path=" + (dir / "frames").string(), "checkpoint_every=1", "keep_checkpoints=20"});
+  const TrainSummary s = Trainer(c, dir / "run", quiet()).run();
+  ASSERT_EQ(s.stages.size(), 2u);
+  EXPECT_LT(s.stages[0].parameters.trainable, s.stages[0].parameters.total);
+  EXPECT_GT(s.stages[1].parameters.adapter, 0);
+  EXPECT_EQ(s.stages[1].parameters.trainable, s.stages[1].parameters.adapter);  // bias: none
+  EXPECT_FALSE(s.stages[1].lora_layers.empty());
+  const fs::path ck = dir / "run" / "checkpoints";
+  const auto at1 = tensors_of(ck / "step_000001", "model.safetensors");
+  const auto at4 = tensors_of(ck / "step_000004", "model.safetensors");  // end of stage 1
+  const auto at8 = tensors_of(ck / "step_000008", "model.safetensors");  // end of stage 2
+  int trained = 0;
+  for (const auto& [name, t] : at1) {
+    const bool stage1 = name.rfind("projector.", 0) == 0 || name.rfind("head.", 0) == 0;
+    if (stage1) {
+      trained += torch::equal(t, at4.at(name)) ? 0 : 1;
+    } else {
+      EXPECT_TRUE(torch::equal(t, at4.at(name))) << name << " changed while frozen in stage 1";
+    }
+  }
+  EXPECT_GT(trained, 0);
+  int adapters = 0;
+  for (const auto& [name, t] : at8) {
+    if (name.find("lora_") != std::string::npos) {
+      ++adapters;
+      continue;
+    }
+    ASSERT_TRUE(at4.count(name)) << name;
+    EXPECT_TRUE(torch::equal(t, at4.at(name))) << name << " changed while frozen in stage 2";
+  }
+  EXPECT_GT(adapters, 0);
+  // The LoRA checkpoint loads as a policy with its adapters.
+  EXPECT_GT(policy::Policy::load(ck / "step_000008")->parameters().adapter, 0);
+}
+
+TEST(Trainer, QaStageTrainsTheTextLossAndSplitsByImage) {
+  const fs::path dir = fresh_dir("qa");
+  testing::record_qa(dir / "qa");
+  testing::record_frames(dir / "frames");
+  // Stage 1 on QA only (text loss), stage 2 a frames + QA co-training mix.
+  const TrainConfig c = tiny_config(
+      "tiny_json.yaml",
+      {"data.path=" + (dir / "frames").string(), "stages[0].trainable=[]",
+       "stages[0].data=[{kind: qa, path: " + (dir / "qa").string() + "}]",
+       "stages[1].data=[{kind: frames, path: " + (dir / "frames").string() +
+           ", weight: 1}, {kind: qa, path: " + (dir / "qa").string() + ", weight: 1}]"});
+  const TrainSummary s = Trainer(c, dir / "run", quiet()).run();
+  EXPECT_EQ(s.steps, 8);
+  EXPECT_TRUE(std::isfinite(s.last_loss));
+  EXPECT_TRUE(std::isfinite(s.last_val_loss));
+  EXPECT_EQ(s.stages[0].parameters.trainable, s.stages[0].parameters.total);  // [] = everything
+  // Every question about one scene falls on the same side of the split.
+  DataConfig data;
+  SampleSpec spec;
+  spec.continuous = false;
+  const SplitSources q = open_source({"qa", (dir / "qa").string(), 1.0}, data, spec);
+  EXPECT_EQ(q.units, 6u);
+  std::set<std::string> train_questions_images, test_images;
+  auto image_key = [](const Example& e) {
+    const Image& img = e.observation.images.at("front");
+    return std::string(img.pixels.begin(), img.pixels.end());
+  };
+  for (std::size_t i = 0; i < q.train->size(); ++i) {
+    train_questions_images.insert(image_key(q.train->get(i)));
+  }
+  for (std::size_t i = 0; i < q.test->size(); ++i) test_images.insert(image_key(q.test->get(i)));
+  EXPECT_EQ(test_images.size(), 1u);  // round(6 · 0.2) scenes
+  EXPECT_EQ(q.test->size(), 3u);      // with all three of their questions
+  for (const auto& img : test_images) EXPECT_EQ(train_questions_images.count(img), 0u);
+}
+
+TEST(Trainer, BadDatasetsAndPatternsFailNamingTheProblem) {
+  const fs::path dir = fresh_dir("bad_data");
+  const std::string missing = (dir / "nowhere").string();
+  EXPECT_NE(error_of([&] {
+              Trainer(tiny_config("tiny_flow.yaml", {"data.path=" + missing}), dir / "r1", quiet());
+            }).find(missing),
+            std::string::npos);
+  // A frame set whose CSV has the wrong header.
+  fs::create_directories(dir / "frames" / "images");
+  write_file_atomic(dir / "frames" / "labels.csv", "image,text\na.png,go\n");
+  const std::string header = error_of([&] {
+    Trainer(tiny_config("tiny_json.yaml", {"data.path=" + (dir / "frames").string()}), dir / "r2",
+            quiet());
+  });
+  EXPECT_NE(header.find("labels.csv"), std::string::npos) << header;
+  // A row naming an image that is not there.
+  data::write_frame_csv(dir / "frames" / "labels.csv", {{"gone.png", "go", "{}"}});
+  const std::string image = error_of([&] {
+    Trainer(tiny_config("tiny_json.yaml", {"data.path=" + (dir / "frames").string()}), dir / "r3",
+            quiet());
+  });
+  EXPECT_NE(image.find("gone.png"), std::string::npos) << image;
+  // Frame labels are JSON commands: a continuous head cannot use them.
+  const std::string head = error_of([&] {
+    Trainer(tiny_config("tiny_flow.yaml",
+                        {"data.path=" + (dir / "frames").string(), "data.kind=frames"}),
+            dir / "r4", quiet());
+  });
+  EXPECT_NE(head.find("policy.head: json"), std::string::npos) << head;
+  // Episodes whose actions do not have policy.action_dim values.
+  testing::record_twist_episodes(dir / "episodes", 2);
+  const std::string dim = error_of([&] {
+    Trainer(tiny_config("tiny_flow.yaml",
+                        {"data.path=" + (dir / "episodes").string(), "policy.action_dim=3"}),
+            dir / "r5", quiet());
+  });
+  EXPECT_NE(dim.find("action_dim"), std::string::npos) << dim;
+  // A trainable pattern that selects nothing.
+  const std::string pattern = error_of([&] {
+    Trainer(tiny_config("tiny_flow.yaml", {"data.path=" + (dir / "episodes").string(),
+                                           "stages=[{name: a, steps: 1, trainable: [decoder]}]"}),
+            dir / "r6", quiet())
+        .run();
+  });
+  EXPECT_NE(pattern.find("stages[0].trainable[0]"), std::string::npos) << pattern;
+}
+
+TEST(Trainer, EpisodeSplitIsByEpisodeAndChunksPadWithZeros) {
+  const fs::path dir = fresh_dir("episode_split");
+  testing::record_twist_episodes(dir / "episodes", 5);
+  DataConfig data;
+  SampleSpec spec;
+  spec.chunk_size = 200;  // longer than any episode: the tail must be padding
+  spec.action_dim = 2;
+  const SplitSources s = open_source({"episodes", (dir / "episodes").string(), 1.0}, data, spec);
+  EXPECT_EQ(s.units, 5u);
+  // One of five episodes is held out whole: the halves share no instruction+state start.
+  std::vector<float> chunk;
+  std::vector<double> state;
+  ASSERT_TRUE(s.train->action_sample(0, chunk, state));
+  EXPECT_EQ(chunk.size(), 400u);
+  EXPECT_EQ(chunk[398], 0.0F);
+  EXPECT_EQ(chunk[399], 0.0F);
+  std::set<std::vector<double>> train_starts, test_starts;
+  for (std::size_t i = 0; i < s.train->size(); ++i) {
+    s.train->action_sample(i, chunk, state);
+    train_starts.insert(state);
+  }
+  for (std::size_t i = 0; i < s.test->size(); ++i) {
+    s.test->action_sample(i, chunk, state);
+    EXPECT_EQ(train_starts.count(state), 0u) << "a test step also appears in training";
+  }
+  EXPECT_GT(s.test->size(), 0u);
+  // Split twice: the same halves.
+  const SplitSources again =
+      open_source({"episodes", (dir / "episodes").string(), 1.0}, data, spec);
+  EXPECT_EQ(again.train->size(), s.train->size());
+  EXPECT_EQ(again.test->size(), s.test->size());
+}
+
+}  // namespace
+}  // namespace vla::train
