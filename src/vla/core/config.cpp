@@ -20,24 +20,28 @@ YAML::Node load_yaml_file(const std::filesystem::path& path) {
 
 namespace {
 
-// Walks (creating maps as needed) to the parent of the last key and assigns the value there.
-void set_path(YAML::Node node, const std::vector<std::string>& parts, std::size_t index,
-              const YAML::Node& value, const std::string& full_key) {
-  if (!node.IsMap() && !node.IsNull()) {
-    std::string where;
-    for (std::size_t i = 0; i < index; ++i) where += (i ? "." : "") + parts[i];
-    throw_bad_config("--set " + full_key + ": '" + where + "' is not a mapping");
+// One dotted key segment: a mapping key and the list indices after it ("stages[1]").
+struct KeySegment {
+  std::string name;
+  std::vector<std::size_t> indices;
+};
+
+KeySegment parse_segment(std::string part, const std::string& key) {
+  KeySegment seg;
+  while (!part.empty() && part.back() == ']') {
+    const auto open = part.rfind('[');
+    if (open == std::string::npos) throw_bad_config("--set " + key + ": unbalanced ']'");
+    try {
+      seg.indices.insert(seg.indices.begin(),
+                         std::stoul(part.substr(open + 1, part.size() - open - 2)));
+    } catch (const std::exception&) {
+      throw_bad_config("--set " + key + ": '" + part + "' has a bad list index");
+    }
+    part.resize(open);
   }
-  if (index + 1 == parts.size()) {
-    node[parts[index]] = value;
-    return;
-  }
-  YAML::Node child = node[parts[index]];
-  if (!child.IsDefined() || child.IsNull()) {
-    node[parts[index]] = YAML::Node(YAML::NodeType::Map);
-    child = node[parts[index]];
-  }
-  set_path(child, parts, index + 1, value, full_key);
+  if (part.empty()) throw_bad_config("--set: empty key segment in '" + key + "'");
+  seg.name = std::move(part);
+  return seg;
 }
 
 }  // namespace
@@ -60,7 +64,42 @@ void apply_override(YAML::Node& root, std::string_view assignment) {
   }
   const YAML::Node value = parse_yaml(std::string(assignment.substr(eq + 1)), "--set " + key);
   if (!root.IsDefined() || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
-  set_path(root, parts, 0, value, key);
+  // Walks mappings (creating them as needed) and existing list elements to the last key.
+  // YAML::Node's operator= writes through to the node it refers to, so moving along the path
+  // uses reset().
+  YAML::Node node = root;
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    const KeySegment seg = parse_segment(parts[i], key);
+    const bool last = i + 1 == parts.size();
+    if (!node.IsMap() && !node.IsNull()) {
+      std::string where;
+      for (std::size_t k = 0; k < i; ++k) where += (k ? "." : "") + parts[k];
+      throw_bad_config("--set " + key + ": '" + where + "' is not a mapping");
+    }
+    if (last && seg.indices.empty()) {
+      node[seg.name] = value;
+      return;
+    }
+    YAML::Node child = node[seg.name];
+    if (seg.indices.empty() && (!child.IsDefined() || child.IsNull())) {
+      node[seg.name] = YAML::Node(YAML::NodeType::Map);
+      child.reset(node[seg.name]);
+    }
+    for (std::size_t j = 0; j < seg.indices.size(); ++j) {
+      const std::size_t index = seg.indices[j];
+      if (!child.IsSequence() || index >= child.size()) {
+        throw_bad_config("--set " + key + ": '" + parts[i] + "' has no element [" +
+                         std::to_string(index) + "] (the config file must define it)");
+      }
+      if (last && j + 1 == seg.indices.size()) {
+        child[index] = value;
+        return;
+      }
+      const YAML::Node element = child[index];
+      child.reset(element);
+    }
+    node.reset(child);
+  }
 }
 
 namespace detail {

@@ -38,6 +38,7 @@ YAML::Node parse_yaml(const std::string& text, const std::string& source_name);
 YAML::Node load_yaml_file(const std::filesystem::path& path);
 
 // Applies "a.b.c=value" to `root` (value parsed as YAML: 3, 2e-4, true, [1, 2], text).
+// A segment may index a list the file already defines: "stages[1].lora.rank=8".
 void apply_override(YAML::Node& root, std::string_view assignment);
 
 namespace detail {

@@ -112,74 +112,8 @@ std::int64_t TrainConfig::total_steps() const {
   return n;
 }
 
-namespace {
-
-// "stages[1].lora.rank=8": core's apply_override walks mappings only, so keys that index a list
-// are applied here (the list element must exist; mappings are created as needed).
-void apply_indexed_override(YAML::Node& root, const std::string& assignment) {
-  const auto eq = assignment.find('=');
-  const std::string key = assignment.substr(0, eq);
-  const YAML::Node value = config::parse_yaml(assignment.substr(eq + 1), "--set " + key);
-  YAML::Node node = root;
-  std::size_t start = 0;
-  while (true) {
-    const auto dot = key.find('.', start);
-    std::string part =
-        key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
-    std::vector<std::size_t> indices;
-    while (!part.empty() && part.back() == ']') {
-      const auto open = part.rfind('[');
-      if (open == std::string::npos) throw_bad_config("--set " + key + ": unbalanced ']'");
-      try {
-        indices.insert(indices.begin(), std::stoul(part.substr(open + 1, part.size() - open - 2)));
-      } catch (const std::exception&) {
-        throw_bad_config("--set " + key + ": '" + part + "' has a bad list index");
-      }
-      part.resize(open);
-    }
-    const bool last = dot == std::string::npos;
-    if (!node.IsMap() && !node.IsNull()) {
-      throw_bad_config("--set " + key + ": '" + part + "' is not inside a mapping");
-    }
-    if (last && indices.empty()) {
-      node[part] = value;
-      return;
-    }
-    YAML::Node child = node[part];
-    for (std::size_t i = 0; i < indices.size(); ++i) {
-      if (!child.IsSequence() || indices[i] >= child.size()) {
-        throw_bad_config("--set " + key + ": '" + part + "' has no element [" +
-                         std::to_string(indices[i]) + "] (the config file must define it)");
-      }
-      if (last && i + 1 == indices.size()) {
-        child[indices[i]] = value;
-        return;
-      }
-      const YAML::Node element = child[indices[i]];
-      child.reset(element);  // YAML::Node's operator= would overwrite the list with its element
-    }
-    if (!last && !child.IsDefined()) {
-      node[part] = YAML::Node(YAML::NodeType::Map);
-      child.reset(node[part]);
-    }
-    node.reset(child);
-    start = dot + 1;
-  }
-}
-
-}  // namespace
-
 TrainConfig load_train_config(const std::string& path, const std::vector<std::string>& overrides) {
-  YAML::Node root = path.empty() ? YAML::Node(YAML::NodeType::Map) : config::load_yaml_file(path);
-  for (const auto& assignment : overrides) {
-    const auto eq = assignment.find('=');
-    if (eq != std::string::npos && assignment.substr(0, eq).find('[') != std::string::npos) {
-      apply_indexed_override(root, assignment);
-    } else {
-      config::apply_override(root, assignment);
-    }
-  }
-  return config::from_yaml<TrainConfig>(root, path.empty() ? std::string("<defaults>") : path);
+  return config::load<TrainConfig>(path, overrides);
 }
 
 }  // namespace vla::train
