@@ -36,11 +36,11 @@ fuzz-test: setup
 
 test: unit-test fuzz-test
 
+# The main job: the nav world driven by the shipped trained policy (models/nav_demo), behind
+# the web UI and the API on 127.0.0.1 (PORT, default 8000). Ctrl-C stops it.
+PORT ?= 8000
 demo: build
-	mkdir -p out
-	$(BUILD)/bin/vla info
-	$(BUILD)/bin/vla render --out out/smoke.png
-	@echo "demo: wrote out/smoke.png"
+	$(BUILD)/bin/vla serve --task nav --checkpoint models/nav_demo --port $(PORT)
 
 bench: build
 	@for b in $(BUILD)/bench/*_bench; do [ -x "$$b" ] && "$$b"; done

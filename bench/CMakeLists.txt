@@ -15,3 +15,17 @@ if(TARGET vla_policy AND TARGET vla_text)
   vla_use_torch_pch(policy_bench)
   add_dependencies(benchmarks policy_bench)
 endif()
+
+if(TARGET vla_runtime)
+  add_executable(runtime_bench runtime_bench.cpp)
+  target_link_libraries(runtime_bench PRIVATE vla_runtime vla_text benchmark::benchmark vla_warnings)
+  vla_use_torch_pch(runtime_bench)
+  add_dependencies(benchmarks runtime_bench)
+endif()
+
+if(TARGET vla_serve)  # /v1/act requests/s and p99 at 1, 4, 16 loopback clients
+  add_executable(serve_bench serve_bench.cpp)
+  target_link_libraries(serve_bench PRIVATE vla_serve vla_text benchmark::benchmark vla_warnings)
+  vla_use_torch_pch(serve_bench)
+  add_dependencies(benchmarks serve_bench)
+endif()

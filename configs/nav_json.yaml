@@ -49,8 +49,11 @@ stages:
     data:
       - {kind: qa, path: data/nav_qa, weight: 1.0}
   - name: lora
-    steps: 1000
-    trainable: [head]  # + the JSON head's start embedding (128 values) beside the adapters
+    steps: 1500
+    # Beside the adapters: the JSON head's start embedding (128 values) and the (tied) token
+    # embeddings. A pretrained VLM has seen JSON; this one has not, so the rows of the command
+    # tokens were never trained — the usual PEFT answer for new tokens (modules_to_save).
+    trainable: [head, backbone.model.embed_tokens]
     lora:
       rank: 16
       alpha: 32

@@ -9,6 +9,7 @@ void add_all_commands(CLI::App& app) {
   add_record_command(app);
   add_train_command(app);
   add_eval_command(app);
+  add_serve_command(app);
 }
 
 }  // namespace vla::app

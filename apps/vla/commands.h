@@ -13,6 +13,7 @@ void add_sim_command(CLI::App& app);
 void add_record_command(CLI::App& app);
 void add_train_command(CLI::App& app);
 void add_eval_command(CLI::App& app);
+void add_serve_command(CLI::App& app);
 
 // Registers every built-in subcommand on `app`.
 void add_all_commands(CLI::App& app);

@@ -18,16 +18,18 @@ namespace vla::app {
 
 void add_eval_command(CLI::App& app) {
   struct Options {
-    std::string policy, offline, out = "eval_out";
+    std::string policy, offline, qa, out = "eval_out";
     int closed_loop = 0;
     bool held_out = false;
     std::uint64_t seed = 0;
     eval::OfflineConfig off;
     eval::ClosedLoopConfig cl;
+    eval::QaEvalConfig qa_config;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
-      "eval", "Evaluate a policy: seed-001 offline metrics and/or closed-loop nav episodes");
+      "eval",
+      "Evaluate a policy: seed-001 offline metrics, closed-loop nav episodes and/or visual QA");
   cmd->add_option("--policy", o->policy, "policy checkpoint directory (config.json, ...)")
       ->required();
   cmd->add_option("--offline", o->offline,
@@ -58,12 +60,18 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--train-seed", o->cl.train_seed,
                   "closed loop: seed the training episodes were recorded with (seen layouts)")
       ->capture_default_str();
+  cmd->add_option("--qa", o->qa,
+                  "QA set directory (qa.csv + images): exact-match accuracy of the backbone's "
+                  "answers (stage-1 skill, before/after fine-tuning)");
+  cmd->add_option("--max-qa", o->qa_config.max_rows, "QA: evaluate at most this many rows")
+      ->check(CLI::Range(0, 100000000));
   cmd->add_option("--gif-episodes", o->cl.gif_episodes, "closed loop: episodes in the GIF")
       ->check(CLI::Range(0, 1000))
       ->capture_default_str();
   cmd->callback([o] {
-    if (o->offline.empty() && o->closed_loop == 0) {
-      throw CLI::ValidationError("vla eval", "give --offline FRAMES_DIR and/or --closed-loop N");
+    if (o->offline.empty() && o->closed_loop == 0 && o->qa.empty()) {
+      throw CLI::ValidationError("vla eval",
+                                 "give --offline FRAMES_DIR, --closed-loop N and/or --qa QA_DIR");
     }
     auto policy = policy::Policy::load(o->policy);
     eval::EvalRun run;
@@ -84,6 +92,16 @@ void add_eval_command(CLI::App& app) {
           "Riemannian distance %.3f\n",
           r.test_frames, 100.0 * r.json_validity(), 100.0 * r.overall.accuracy(),
           r.mean_riemannian);
+    }
+    if (!o->qa.empty()) {
+      std::unique_ptr<ProgressBar> bar;
+      run.qa = eval::run_qa_eval(*policy, o->qa, o->qa_config, [&](int, int total) {
+        if (!bar) bar = std::make_unique<ProgressBar>("qa", total);
+        bar->advance();
+      });
+      if (bar) bar->finish();
+      std::printf("qa: %d rows, exact-match accuracy %.1f%%\n", run.qa->overall.n,
+                  100.0 * run.qa->overall.accuracy());
     }
     if (o->closed_loop > 0) {
       o->cl.episodes_per_target = o->closed_loop;

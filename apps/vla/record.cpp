@@ -25,6 +25,7 @@ void add_record_command(CLI::App& app) {
     std::string interface = "json";
     int width = 128, height = 128;
     bool held_out = false;
+    data::ExpertNoise noise;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
@@ -50,6 +51,15 @@ void add_record_command(CLI::App& app) {
   cmd->add_option("--seed", o->seed, "base seed")->capture_default_str();
   cmd->add_option("--interface", o->interface, "episode action interface: json or twist")
       ->check(CLI::IsMember({"json", "twist"}))
+      ->capture_default_str();
+  cmd->add_option("--perturb", o->noise.fraction,
+                  "twist episodes: share perturbed by bursts of noise on the executed twist while "
+                  "the expert's label is kept (DART-style recovery data)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--perturb-omega", o->noise.omega_std_rps,
+                  "perturbation: std of the yaw-rate offset, rad/s")
+      ->check(CLI::Range(0.0, 10.0))
       ->capture_default_str();
   cmd->add_option("--width", o->width, "camera width")->check(CLI::Range(8, 1024));
   cmd->add_option("--height", o->height, "camera height")->check(CLI::Range(8, 1024));
@@ -79,6 +89,7 @@ void add_record_command(CLI::App& app) {
       options.episodes = o->episodes;
       options.seed = o->seed;
       options.action_interface = sim::parse_action_interface(o->interface);
+      options.noise = o->noise;
       ProgressBar bar("episodes", o->episodes);
       int successes = 0;
       options.on_episode = [&](int, const data::Episode& e) {

@@ -110,3 +110,21 @@ TEST(Image, EncodeRejectsInconsistentBuffers) {
 }
 
 }  // namespace
+
+namespace vla {
+namespace {
+
+TEST(ImageToRgb, ReplicatesGrayAndDropsAlpha) {
+  Image gray(2, 1, 1);
+  gray.pixels = {10, 200};
+  EXPECT_EQ(to_rgb(gray).pixels, (std::vector<std::uint8_t>{10, 10, 10, 200, 200, 200}));
+  Image rgba(2, 1, 4);
+  rgba.pixels = {1, 2, 3, 4, 5, 6, 7, 8};
+  const Image rgb = to_rgb(rgba);
+  EXPECT_EQ(rgb.channels, 3);
+  EXPECT_EQ(rgb.pixels, (std::vector<std::uint8_t>{1, 2, 3, 5, 6, 7}));
+  EXPECT_EQ(to_rgb(rgb).pixels, rgb.pixels);
+}
+
+}  // namespace
+}  // namespace vla

@@ -142,6 +142,17 @@ Image decode_jpeg(const std::string& bytes, const std::string& source_name) {
   return image;
 }
 
+Image to_rgb(Image image) {
+  if (image.channels == 3) return image;
+  const int c = image.channels;
+  Image rgb(image.width, image.height, 3);
+  const std::size_t n = static_cast<std::size_t>(image.width) * image.height;
+  for (std::size_t p = 0; p < n; ++p) {
+    for (int k = 0; k < 3; ++k) rgb.pixels[p * 3 + k] = image.pixels[p * c + (c >= 3 ? k : 0)];
+  }
+  return rgb;
+}
+
 Image resize(const Image& image, int width, int height) {
   check_layout(image, "resize");
   if (width <= 0 || height <= 0) {

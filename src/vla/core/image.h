@@ -46,6 +46,10 @@ Image decode_jpeg(const std::string& bytes, const std::string& source_name = "<m
 // Bilinear resize (area-averaging when shrinking by more than 2x would alias less; see .cpp).
 Image resize(const Image& image, int width, int height);
 
+// Three channels: gray is replicated, alpha dropped; RGB comes back unchanged. Policies take
+// RGB, while PNGs from users and tools are often gray or RGBA.
+Image to_rgb(Image image);
+
 // Flips rows in place: OpenGL read-backs come bottom-up.
 void flip_vertical(Image& image);
 

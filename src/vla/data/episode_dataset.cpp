@@ -142,6 +142,8 @@ void Episode::validate() const {
   if (!depth_mm.empty() && depth_mm.size() != t) bad("depth_mm must be empty or one per step");
   if (!action_texts.empty() && action_texts.size() != t)
     bad("action_texts must be empty or one per step");
+  if (!timestamps.empty() && timestamps.size() != t)
+    bad("timestamps must be empty or one per step");
   for (std::size_t i = 1; i < t; ++i) {
     if (states[i].size() != states[0].size() || actions[i].size() != actions[0].size()) {
       bad("state/action width changes at step " + std::to_string(i));
@@ -227,6 +229,10 @@ void EpisodeWriter::append(const Episode& e) {
       for (const auto& s : e.action_texts) texts.push_back(s.c_str());
       write_dataset(demo, "actions_text", type, {t}, texts.data());
     }
+    if (!e.timestamps.empty()) {
+      write_dataset(demo, "timestamps", H5T_NATIVE_DOUBLE, {t}, e.timestamps.data());
+    }
+    if (!e.metadata.empty()) write_string_attr(demo, "metadata", e.metadata);
     write_string_attr(demo, "instruction", e.instruction);
     write_string_attr(demo, "target", e.target);
     write_string_attr(demo, "action_interface", e.action_interface);
@@ -290,6 +296,7 @@ Episode EpisodeReader::read(int index) const {
   e.action_interface = read_string_attr(demo, "action_interface");
   e.seed = read_scalar_attr<std::uint64_t>(demo, "seed", H5T_NATIVE_UINT64);
   e.success = read_scalar_attr<std::uint8_t>(demo, "success", H5T_NATIVE_UINT8) != 0;
+  if (H5Aexists(demo, "metadata") > 0) e.metadata = read_string_attr(demo, "metadata");
   H5 obs(H5Gopen2(demo, "obs", H5P_DEFAULT), H5Gclose, where + "/obs");
   e.states = read_matrix(obs, "state");
   e.actions = read_matrix(demo, "actions");
@@ -305,6 +312,15 @@ Episode EpisodeReader::read(int index) const {
     if (t)
       check(H5Dread(dones, H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, e.dones.data()),
             "dones");
+  }
+  if (H5Lexists(demo, "timestamps", H5P_DEFAULT) > 0) {
+    H5 set(H5Dopen2(demo, "timestamps", H5P_DEFAULT), H5Dclose, "timestamps");
+    if (dataset_dims(set) != std::vector<hsize_t>{t})
+      throw_bad_file(where + "/timestamps must be [T]");
+    e.timestamps.resize(t);
+    if (t)
+      check(H5Dread(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, e.timestamps.data()),
+            "timestamps");
   }
   if (H5Lexists(obs, "front", H5P_DEFAULT) > 0) {
     H5 set(H5Dopen2(obs, "front", H5P_DEFAULT), H5Dclose, "front");

@@ -9,7 +9,9 @@
 //                                     /data/demo_<i>/actions       float64 [T, D_a]
 //                                     /data/demo_<i>/actions_text  string [T] (JSON commands)
 //                                     /data/demo_<i>/rewards, dones
-//                                     attrs: instruction, seed, success, target, num_samples
+//                                     /data/demo_<i>/timestamps    float64 [T] (optional, s)
+//                                     attrs: instruction, seed, success, target, num_samples,
+//                                     metadata (optional JSON text, e.g. runtime interventions)
 //
 // Crash safety: each episode file is written under a temporary name, fsynced and renamed, and
 // the index is rebuilt the same way after each episode. A SIGKILL at any moment leaves every
@@ -43,6 +45,8 @@ struct Episode {
   std::vector<std::string> action_texts;             // [T] or empty
   std::vector<double> rewards;                       // [T]
   std::vector<std::uint8_t> dones;                   // [T]
+  std::vector<double> timestamps;                    // [T] seconds, or empty (deployed runs)
+  std::string metadata;                              // JSON text, or empty (deployed runs)
 
   std::size_t num_samples() const { return actions.size(); }
   // Throws vla::Error (invalid argument) when the per-step arrays disagree in length or shape.

@@ -3,13 +3,29 @@
 #include <algorithm>
 #include <cmath>
 
+#include "vla/core/error.h"
 #include "vla/core/rng.h"
 #include "vla/sim/worlds/nav/nav_expert.h"
 
 namespace vla::data {
 
+void ExpertNoise::validate() const {
+  auto bad = [](const std::string& what) {
+    throw Error(ErrorCategory::kBadConfig, "expert noise: " + what);
+  };
+  if (!(fraction >= 0.0 && fraction <= 1.0)) bad("fraction must be in [0, 1]");
+  if (!(burst_prob >= 0.0 && burst_prob <= 1.0)) bad("burst_prob must be in [0, 1]");
+  if (burst_steps < 1) bad("burst_steps must be >= 1");
+  if (!(v_std_mps >= 0.0) || !(omega_std_rps >= 0.0)) bad("v_std_mps, omega_std_rps must be >= 0");
+}
+
 Episode run_expert_episode(sim::nav::NavEnv& env, std::uint64_t seed, const std::string& target,
-                           sim::ActionInterface interface) {
+                           sim::ActionInterface interface, const ExpertNoise& noise,
+                           std::optional<std::uint64_t> noise_seed) {
+  const bool perturbed = noise_seed.has_value() && interface == sim::ActionInterface::kTwist;
+  Rng noise_rng(noise_seed.value_or(0));
+  int burst_left = 0;
+  sim::Twist offset;
   sim::TaskSpec task;
   task.target = target;
   task.action_interface = interface;
@@ -41,8 +57,24 @@ Episode run_expert_episode(sim::nav::NavEnv& env, std::uint64_t seed, const std:
       r = env.step(sim::Action::command(e.action_texts.back()));
     } else {
       const sim::Twist t = sim::nav::twist_expert(env);
-      e.actions.push_back({t.v, t.omega});
-      r = env.step(sim::Action::twist(t.v, t.omega));
+      e.actions.push_back({t.v, t.omega});  // the label: always the expert's own choice
+      sim::Twist executed = t;
+      if (perturbed) {
+        if (burst_left == 0 && noise_rng.bernoulli(noise.burst_prob)) {
+          burst_left = noise.burst_steps;
+          offset = {noise_rng.normal(0.0, noise.v_std_mps),
+                    noise_rng.normal(0.0, noise.omega_std_rps)};
+        }
+        if (burst_left > 0) {
+          --burst_left;
+          // The env's drive controller still enforces the velocity and acceleration limits.
+          const auto& limits = env.config().drive;
+          executed.v = std::clamp(t.v + offset.v, -limits.max_speed_mps, limits.max_speed_mps);
+          executed.omega =
+              std::clamp(t.omega + offset.omega, -limits.max_yaw_rate_rps, limits.max_yaw_rate_rps);
+        }
+      }
+      r = env.step(sim::Action::twist(executed.v, executed.omega));
     }
     e.rewards.push_back(r.reward);
     e.dones.push_back(r.done ? 1 : 0);
@@ -65,15 +97,28 @@ int record_episodes(const std::filesystem::path& dir, const EpisodeRecorderOptio
                                {"image_height", options.env.image_height},
                                {"physics_hz", options.env.physics_hz},
                                {"control_hz", options.env.control_hz},
-                               {"stop_radius_m", options.env.stop_radius_m}}}};
+                               {"stop_radius_m", options.env.stop_radius_m}}},
+                             {"expert_noise",
+                              {{"fraction", options.noise.fraction},
+                               {"burst_prob", options.noise.burst_prob},
+                               {"burst_steps", options.noise.burst_steps},
+                               {"v_std_mps", options.noise.v_std_mps},
+                               {"omega_std_rps", options.noise.omega_std_rps}}}};
+  options.noise.validate();
   EpisodeWriter writer(dir, env_args);
   if (writer.num_episodes() >= options.episodes) return writer.num_episodes();
   sim::nav::NavEnv env(options.env);
   for (int i = writer.num_episodes(); i < options.episodes; ++i) {
     const std::string& target =
         options.targets[static_cast<std::size_t>(i) % options.targets.size()];
-    const Episode e = run_expert_episode(env, mix_seed(options.seed, static_cast<std::uint64_t>(i)),
-                                         target, options.action_interface);
+    const std::uint64_t seed = mix_seed(options.seed, static_cast<std::uint64_t>(i));
+    // The perturbation draw has its own stream, so a clean episode i is the same episode with
+    // or without noise enabled for the dataset.
+    const std::uint64_t noise_seed = mix_seed(seed, 0xda27);
+    const bool perturbed = Rng(noise_seed).uniform() < options.noise.fraction;
+    const Episode e = run_expert_episode(
+        env, seed, target, options.action_interface, options.noise,
+        perturbed ? std::optional<std::uint64_t>(mix_seed(noise_seed, 1)) : std::nullopt);
     writer.append(e);
     if (options.on_episode) options.on_episode(i, e);
   }

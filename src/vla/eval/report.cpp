@@ -137,6 +137,26 @@ nlohmann::json results_json(const EvalRun& run) {
                       {"policy", run.policy_dir},
                       {"head", run.head},
                       {"seed", run.seed}};
+  if (run.qa) {
+    const QaEvalResult& q = *run.qa;
+    nlohmann::json kinds = nlohmann::json::object();
+    for (const auto& [kind, a] : q.per_kind) {
+      kinds[kind] = {{"rows", a.n}, {"correct", a.correct}, {"accuracy", a.accuracy()}};
+    }
+    nlohmann::json samples = nlohmann::json::array();
+    for (const auto& x : q.samples) {
+      samples.push_back({{"image", x.image_file_name},
+                         {"question", x.question},
+                         {"answer", x.answer},
+                         {"prediction", x.prediction},
+                         {"correct", x.correct}});
+    }
+    j["qa"] = {{"qa_dir", q.qa_dir.string()},
+               {"rows", q.overall.n},
+               {"exact_match_accuracy", q.overall.accuracy()},
+               {"per_kind", kinds},
+               {"samples", samples}};
+  }
   if (run.offline) {
     const OfflineResult& o = *run.offline;
     nlohmann::json cats = nlohmann::json::object();
@@ -211,7 +231,10 @@ std::vector<std::filesystem::path> write_report(const std::filesystem::path& out
     write_file_atomic(out_dir / name, bytes);
     written.push_back(out_dir / name);
   };
-  put("results.json", results_json(run).dump(2) + "\n");
+  // Model-written text (QA answers) may be invalid UTF-8: such bytes become U+FFFD rather than
+  // losing the whole report.
+  put("results.json",
+      results_json(run).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
 
   std::vector<std::pair<std::string, std::string>> images;  // file, caption
   auto png = [&](const std::string& name, const Image& img, const std::string& caption) {
@@ -260,6 +283,22 @@ std::vector<std::filesystem::path> write_report(const std::filesystem::path& out
       html << "<figure><img src=\"" << file << "\"><figcaption>" << html_escape(caption)
            << "</figcaption></figure>\n";
     }
+  }
+
+  if (run.qa) {
+    const QaEvalResult& q = *run.qa;
+    Table t{{"question kind", "rows", "exact match"}, {}};
+    for (const auto& [kind, a] : q.per_kind) {
+      t.rows.push_back({kind, std::to_string(a.n), pct(a.accuracy())});
+    }
+    t.rows.push_back({"all", std::to_string(q.overall.n), pct(q.overall.accuracy())});
+    md << "## Visual question answering\n\nQA set: `" << q.qa_dir.string()
+       << "`, greedy answers, exact match after normalisation.\n\n"
+       << t.markdown() << "\n";
+    html << "<h2>Visual question answering</h2>\n<p>QA set: <code>"
+         << html_escape(q.qa_dir.string())
+         << "</code>, greedy answers, exact match after normalisation.</p>\n"
+         << t.html();
   }
 
   if (run.offline) {

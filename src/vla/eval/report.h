@@ -18,6 +18,7 @@
 
 #include "vla/eval/closed_loop.h"
 #include "vla/eval/offline_eval.h"
+#include "vla/eval/qa_eval.h"
 
 namespace vla::eval {
 
@@ -27,6 +28,7 @@ struct EvalRun {
   std::uint64_t seed = 0;
   std::optional<OfflineResult> offline;
   std::optional<ClosedLoopResult> closed_loop;
+  std::optional<QaEvalResult> qa;
 };
 
 nlohmann::json results_json(const EvalRun& run);

@@ -34,20 +34,7 @@ class ImageRowSource : public ExampleSource {
   Example get(std::size_t i) const override {
     const ImageRow& r = (*rows_)[idx_[i]];
     Example e;
-    Image img = read_png(image_dir_ / r.image);
-    if (img.channels == 4) {  // drop alpha: the policy takes RGB
-      Image rgb(img.width, img.height, 3);
-      for (std::size_t p = 0; p < static_cast<std::size_t>(img.width) * img.height; ++p) {
-        for (int k = 0; k < 3; ++k) rgb.pixels[p * 3 + k] = img.pixels[p * 4 + k];
-      }
-      img = std::move(rgb);
-    } else if (img.channels == 1) {
-      Image rgb(img.width, img.height, 3);
-      for (std::size_t p = 0; p < img.pixels.size(); ++p) {
-        for (int k = 0; k < 3; ++k) rgb.pixels[p * 3 + k] = img.pixels[p];
-      }
-      img = std::move(rgb);
-    }
+    Image img = to_rgb(read_png(image_dir_ / r.image));  // the policy takes RGB
     e.observation.images[camera_] = std::move(img);
     e.observation.instruction = r.prompt;
     e.text = r.target;

@@ -1,0 +1,126 @@
+// `vla serve`: the deployed system — the nav simulator driven by a policy through the runtime
+// (50 Hz control, safety layer), behind the web UI, the REST API and the openpi-compatible
+// policy WebSocket. Thin: parse flags, build the session and the server, wait for a signal.
+#include <pthread.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "vla/core/config.h"
+#include "vla/core/error.h"
+#include "vla/core/log.h"
+#include "vla/runtime/policy_source.h"
+#include "vla/runtime/runtime_config.h"
+#include "vla/runtime/session.h"
+#include "vla/serve/server.h"
+
+namespace vla::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+// models/nav_demo from the working directory (`make demo` runs in the repository), else next to
+// the build tree the binary lives in (build/bin/vla → models/nav_demo).
+fs::path default_checkpoint() {
+  const fs::path relative = "models/nav_demo";
+  if (fs::exists(relative / "config.json")) return relative;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    for (fs::path dir = exe.parent_path(); !dir.empty() && dir != dir.root_path();
+         dir = dir.parent_path()) {
+      if (fs::exists(dir / relative / "config.json")) return dir / relative;
+    }
+  }
+  return relative;
+}
+
+}  // namespace
+
+void add_serve_command(CLI::App& app) {
+  struct Options {
+    std::string host = "127.0.0.1";
+    int port = 8000;
+    std::string task = "nav";
+    std::string checkpoint;
+    std::string token;
+    std::uint64_t seed = 0;
+    std::string target = "medkit";
+    std::string episode_log;
+    std::vector<std::string> overrides;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* cmd = app.add_subcommand(
+      "serve", "Drive the simulated robot with a policy behind a web UI, REST and WebSocket API");
+  cmd->add_option("--host", o->host, "bind address (non-loopback needs --token)")
+      ->capture_default_str();
+  cmd->add_option("--port", o->port, "TCP port (0 = any free port)")
+      ->check(CLI::Range(0, 65535))
+      ->capture_default_str();
+  cmd->add_option("--task", o->task, "world")->check(CLI::IsMember({"nav"}))->capture_default_str();
+  cmd->add_option("--checkpoint", o->checkpoint,
+                  "policy checkpoint directory (default: models/nav_demo)");
+  cmd->add_option("--token", o->token,
+                  "token required on /v1/ endpoints and WebSockets (Authorization: Bearer T)");
+  cmd->add_option("--seed", o->seed, "layout seed of the first episode")->capture_default_str();
+  cmd->add_option("--target", o->target, "target of the first episode")
+      ->check(CLI::IsMember({"ball", "medkit", "trash_bin"}))
+      ->capture_default_str();
+  cmd->add_option("--episode-log", o->episode_log, "directory to log deployed episodes to (HDF5)");
+  cmd->add_option("--set", o->overrides,
+                  "override a runtime config key: --set executor.control_hz=50 (repeatable)");
+  cmd->callback([o] {
+    // Block the stop signals before any thread starts, so that every thread inherits the mask
+    // and only sigwait() below receives them.
+    sigset_t stop_signals;
+    sigemptyset(&stop_signals);
+    sigaddset(&stop_signals, SIGINT);
+    sigaddset(&stop_signals, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+
+    runtime::RuntimeConfig runtime_config = config::load<runtime::RuntimeConfig>("", o->overrides);
+    runtime_config.world = o->task;
+    runtime_config.seed = o->seed;
+    runtime_config.target = o->target;
+    runtime_config.episode_log_dir = o->episode_log;
+    runtime_config.validate();
+
+    serve::ServerConfig server_config;
+    server_config.host = o->host;
+    server_config.port = o->port;
+    server_config.token = o->token;
+    server_config.validate();  // refuse a public bind without a token before loading anything
+
+    const fs::path checkpoint =
+        o->checkpoint.empty() ? default_checkpoint() : fs::path(o->checkpoint);
+    if (!fs::exists(checkpoint / "config.json")) {
+      throw_invalid_argument("no policy checkpoint at '" + checkpoint.string() +
+                             "' (config.json missing): pass --checkpoint DIR, e.g. a run's "
+                             "checkpoints/latest from `vla train`");
+    }
+    log::info("serve: loading policy from {}", checkpoint.string());
+    std::shared_ptr<runtime::ActionSource> source = runtime::load_policy_source(checkpoint);
+    std::shared_ptr<runtime::Session> session = runtime::make_sim_session(runtime_config, source);
+    serve::Server server(server_config, source, session);
+    server.start();
+    std::cout << "vla serve: " << server.url(/*with_token=*/true) << std::endl;
+    std::cout << "vla serve: policy WebSocket ws://" << o->host << ":" << server.port()
+              << "/ (openpi protocol); Ctrl-C stops" << std::endl;
+
+    int signal = 0;
+    sigwait(&stop_signals, &signal);
+    log::info("serve: {} received, stopping", signal == SIGINT ? "SIGINT" : "SIGTERM");
+    server.stop();
+    session.reset();  // stops the robot and writes the logged episode
+    pthread_sigmask(SIG_UNBLOCK, &stop_signals, nullptr);
+    std::cout << "vla serve: stopped" << std::endl;
+  });
+}
+
+}  // namespace vla::app

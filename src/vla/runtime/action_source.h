@@ -1,0 +1,60 @@
+// ActionSource: whatever produces actions from an observation — a local Policy (policy_source.h),
+// later a remote policy server. The executor and the server only talk to this interface, so
+// they never include torch.
+//
+// Contract: info() is constant for the source's lifetime. infer() is thread-safe (several
+// threads may call it at once), deterministic for a given (observation, seed), and throws
+// vla::Error (kInvalidArgument) naming what is wrong in the observation (a missing camera, a
+// wrong image size or state length, a bad instruction) before doing any expensive work.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "vla/core/observation.h"
+
+namespace vla::runtime {
+
+struct ActionRequest {
+  Observation observation;
+  std::uint64_t sequence = 0;  // echoed in the reply; the scheduler discards replies older
+                               // than the newest one it executes
+  std::uint64_t seed = 0;      // sampling seed of this call (same seed, same actions)
+};
+
+struct ActionReply {
+  std::uint64_t sequence = 0;
+  std::vector<std::vector<double>> actions;  // [H][D] robot units (SI, radians), unnormalized
+  double dt_s = 0.1;                         // spacing of consecutive rows, seconds
+  std::string command_text;  // JSON-command policies: the seed-001 command (actions then hold
+                             // the command's (distance m, signed angle rad) signature)
+  double latency_s = 0.0;    // wall time infer() took
+};
+
+struct ActionSourceInfo {
+  std::string head;  // "flow" | "diffusion" | "token" | "json" | ...
+  int horizon = 0;   // H
+  int action_dim = 0;
+  double dt_s = 0.1;
+  std::vector<std::string> cameras;       // Observation::images keys the source needs
+  int image_width = 0, image_height = 0;  // what it resizes to (any size is accepted)
+  int state_dim = 0;                      // 0 = no proprioception input
+  bool json_commands = false;             // replies carry command_text
+};
+
+class ActionSource {
+ public:
+  virtual ~ActionSource() = default;
+  virtual ActionSourceInfo info() const = 0;
+  virtual ActionReply infer(const ActionRequest& request) = 0;
+};
+
+// The instruction rules every entry point shares (session, /v1/act, policy source): non-empty,
+// at most kMaxInstructionBytes bytes, valid UTF-8, no NUL. Throws vla::Error
+// (kInvalidArgument) saying which rule failed.
+inline constexpr std::size_t kMaxInstructionBytes = 512;
+void validate_instruction(std::string_view instruction);
+
+}  // namespace vla::runtime

@@ -1,0 +1,110 @@
+// The module's only torch translation unit: Policy::act behind the torch-free ActionSource.
+#include "vla/runtime/policy_source.h"
+
+#include <chrono>
+#include <cmath>
+
+#include "vla/core/error.h"
+#include "vla/policy/policy.h"
+
+namespace vla::runtime {
+namespace {
+
+constexpr int kMinImageSide = 8;
+constexpr int kMaxImageSide = 4096;
+
+class PolicySource : public ActionSource {
+ public:
+  explicit PolicySource(std::shared_ptr<const policy::Policy> policy) : policy_(std::move(policy)) {
+    const policy::PolicyConfig& c = policy_->config();
+    info_.head = c.head;
+    info_.json_commands = c.head == "json";
+    // The JSON head answers one command; its chunk row is the (distance, angle) signature.
+    info_.horizon = info_.json_commands ? 1 : static_cast<int>(c.chunk_size);
+    info_.action_dim = info_.json_commands ? 2 : static_cast<int>(c.action_dim);
+    info_.dt_s = c.control_dt_s;
+    info_.cameras = c.cameras;
+    info_.image_width = info_.image_height = static_cast<int>(c.image_size);
+    info_.state_dim = static_cast<int>(c.state_dim);
+  }
+
+  ActionSourceInfo info() const override { return info_; }
+
+  ActionReply infer(const ActionRequest& request) override {
+    validate(request.observation);
+    const auto t0 = std::chrono::steady_clock::now();
+    policy::EpisodeState state = policy_->new_episode(request.seed);
+    policy::PolicyOutput out = policy_->act(request.observation, state);
+    ActionReply reply;
+    reply.sequence = request.sequence;
+    reply.dt_s = out.chunk.dt_s;
+    reply.command_text = out.command_text;
+    const torch::Tensor a = out.chunk.actions.to(torch::kDouble).contiguous();
+    const auto h = a.size(0), d = a.size(1);
+    const double* p = a.data_ptr<double>();
+    reply.actions.assign(static_cast<std::size_t>(h), std::vector<double>(d));
+    for (std::int64_t i = 0; i < h; ++i) {
+      std::copy(p + i * d, p + (i + 1) * d, reply.actions[static_cast<std::size_t>(i)].begin());
+    }
+    reply.latency_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return reply;
+  }
+
+ private:
+  // Everything Policy::act would trip over, checked up front with messages for API clients.
+  void validate(const Observation& obs) const {
+    for (const std::string& cam : info_.cameras) {
+      auto it = obs.images.find(cam);
+      if (it == obs.images.end()) {
+        throw_invalid_argument("observation has no image from camera '" + cam +
+                               "' (the policy reads " + std::to_string(info_.cameras.size()) +
+                               " camera(s))");
+      }
+      const Image& im = it->second;
+      if (im.channels != 3) {
+        throw_invalid_argument("image '" + cam + "' must be RGB (3 channels), got " +
+                               std::to_string(im.channels));
+      }
+      if (im.width < kMinImageSide || im.height < kMinImageSide || im.width > kMaxImageSide ||
+          im.height > kMaxImageSide) {
+        throw_invalid_argument("image '" + cam + "' is " + std::to_string(im.width) + "x" +
+                               std::to_string(im.height) + "; each side must be in [" +
+                               std::to_string(kMinImageSide) + ", " +
+                               std::to_string(kMaxImageSide) + "]");
+      }
+      if (im.pixels.size() != static_cast<std::size_t>(im.width) * im.height * im.channels) {
+        throw_invalid_argument("image '" + cam + "' has " + std::to_string(im.pixels.size()) +
+                               " bytes, expected width*height*3");
+      }
+    }
+    if (info_.state_dim > 0) {
+      if (static_cast<int>(obs.state.size()) != info_.state_dim) {
+        throw_invalid_argument("observation state has " + std::to_string(obs.state.size()) +
+                               " values, the policy expects " + std::to_string(info_.state_dim));
+      }
+      for (double x : obs.state) {
+        if (!std::isfinite(x)) throw_invalid_argument("observation state must be finite");
+      }
+    }
+    if (policy_->config().use_instruction) validate_instruction(obs.instruction);
+  }
+
+  std::shared_ptr<const policy::Policy> policy_;
+  ActionSourceInfo info_;
+};
+
+}  // namespace
+
+std::shared_ptr<ActionSource> make_policy_source(std::shared_ptr<const policy::Policy> policy) {
+  if (!policy) throw_invalid_argument("make_policy_source: policy is null");
+  if (policy->model()->is_training()) {
+    throw_invalid_argument("make_policy_source: the policy must be in eval mode (model()->eval())");
+  }
+  return std::make_shared<PolicySource>(std::move(policy));
+}
+
+std::shared_ptr<ActionSource> load_policy_source(const std::filesystem::path& dir) {
+  return make_policy_source(policy::Policy::load(dir));
+}
+
+}  // namespace vla::runtime

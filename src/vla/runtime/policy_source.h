@@ -1,0 +1,28 @@
+// A libvla Policy as an ActionSource. Torch-free header (the Policy is only forward-declared):
+// the server and the executor include it without compiling torch; policy_source.cpp is the
+// module's only torch translation unit.
+//
+// Each infer() makes a fresh EpisodeState from the request's seed, so replies depend only on
+// (observation, seed) and calls from several threads never share state. The observation is
+// validated before any tensor is built: every camera the policy reads present and RGB with
+// sides in [8, 4096], state of the policy's length with finite values, instruction per
+// validate_instruction(). Violations throw vla::Error (kInvalidArgument) naming the field.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+
+#include "vla/runtime/action_source.h"
+
+namespace vla::policy {
+class Policy;
+}
+
+namespace vla::runtime {
+
+// Throws vla::Error (invalid argument) when `policy` is null or still in training mode.
+std::shared_ptr<ActionSource> make_policy_source(std::shared_ptr<const policy::Policy> policy);
+// Policy::load(dir) + make_policy_source.
+std::shared_ptr<ActionSource> load_policy_source(const std::filesystem::path& dir);
+
+}  // namespace vla::runtime

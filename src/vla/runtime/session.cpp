@@ -1,0 +1,316 @@
+#include "vla/runtime/session.h"
+
+#include <chrono>
+
+#include "vla/core/config_json.h"
+#include "vla/core/error.h"
+#include "vla/core/log.h"
+#include "vla/runtime/sim_robot.h"
+
+namespace vla::runtime {
+namespace {
+
+nlohmann::json percentiles_json(const Percentiles& p) {
+  return {{"p50", p.p50}, {"p99", p.p99}, {"max", p.max}, {"mean", p.mean}, {"count", p.count}};
+}
+
+nlohmann::json counters_json(const SafetyCounters& c) {
+  return {{"non_finite", c.non_finite},
+          {"position_clamp", c.position_clamp},
+          {"velocity_clamp", c.velocity_clamp},
+          {"acceleration_clamp", c.acceleration_clamp},
+          {"step_clamp", c.step_clamp},
+          {"workspace", c.workspace},
+          {"stale", c.stale},
+          {"estop", c.estop},
+          {"collision", c.collision},
+          {"fall", c.fall},
+          {"command_clamp", c.command_clamp},
+          {"command_refused", c.command_refused},
+          {"total", c.total()}};
+}
+
+}  // namespace
+
+std::string to_string(SessionState state) {
+  switch (state) {
+    case SessionState::kIdle:
+      return "idle";
+    case SessionState::kRunning:
+      return "running";
+    case SessionState::kEstopped:
+      return "estopped";
+    case SessionState::kDone:
+      return "done";
+  }
+  return "?";
+}
+
+nlohmann::json to_json(const SessionStatus& s) {
+  nlohmann::json j;
+  j["state"] = to_string(s.state);
+  j["instruction"] = s.instruction;
+  j["episode"] = s.episode;
+  j["seed"] = s.seed;
+  j["target"] = s.target;
+  j["steps"] = s.steps;
+  j["success"] = s.success;
+  j["frame_id"] = s.frame_id;
+  j["episodes_logged"] = s.episodes_logged;
+  const RobotStatus& r = s.robot;
+  j["robot"] = {{"time_s", r.time_s},
+                {"state", r.state},
+                {"position", r.position},
+                {"velocity", r.velocity},
+                {"collision", r.collision},
+                {"fallen", r.fallen},
+                {"episode_done", r.episode_done},
+                {"success", r.success},
+                {"steps", r.steps}};
+  const ExecutorStatus& e = s.executor;
+  j["executor"] = {{"running", e.running},
+                   {"json_commands", e.json_commands},
+                   {"episode_done", e.episode_done},
+                   {"inference_paused", e.inference_paused},
+                   {"control_ticks", e.control_ticks},
+                   {"inference_calls", e.inference_calls},
+                   {"inference_errors", e.inference_errors},
+                   {"last_error", e.last_error},
+                   {"current_sequence", e.current_sequence},
+                   {"chunks_accepted", e.chunks_accepted},
+                   {"replies_discarded", e.replies_discarded},
+                   {"chunks_rejected", e.chunks_rejected},
+                   {"stopped", e.stopped},
+                   {"stop_reason", e.stop_reason},
+                   {"last_action", e.last_action}};
+  j["chunk"] = {{"sequence", e.current_sequence},
+                {"start_s", e.current_chunk_start_s},
+                {"actions", e.current_chunk}};
+  j["command"] = e.current_command;
+  const LoopStatsSnapshot& c = e.control;
+  j["loop"] = {{"target_period_s", c.target_period_s},
+               {"ticks", c.ticks},
+               {"overruns", c.overruns},
+               {"rate_hz", c.rate_hz},
+               {"period_s", percentiles_json(c.period_s)},
+               {"jitter_s", percentiles_json(c.jitter_s)},
+               {"observation_to_action_s", percentiles_json(c.latency_s)}};
+  j["inference_latency_s"] = percentiles_json(e.inference_latency_s);
+  nlohmann::json recent = nlohmann::json::array();
+  for (const auto& i : s.safety.recent) {
+    recent.push_back({{"time_s", i.time_s},
+                      {"last_s", i.last_s},
+                      {"kind", to_string(i.kind)},
+                      {"reason", i.reason},
+                      {"count", i.count}});
+  }
+  j["safety"] = {{"latched", s.safety.latched},
+                 {"latch_reason", s.safety.latch_reason},
+                 {"stale", s.safety.stale},
+                 {"counters", counters_json(s.safety.counters)},
+                 {"recent", recent}};
+  j["source"] = {{"head", s.source.head},
+                 {"horizon", s.source.horizon},
+                 {"action_dim", s.source.action_dim},
+                 {"dt_s", s.source.dt_s},
+                 {"cameras", s.source.cameras},
+                 {"image_width", s.source.image_width},
+                 {"image_height", s.source.image_height},
+                 {"state_dim", s.source.state_dim},
+                 {"json_commands", s.source.json_commands}};
+  return j;
+}
+
+Session::Session(RuntimeConfig config, std::shared_ptr<Robot> robot,
+                 std::shared_ptr<ActionSource> source)
+    : config_(std::move(config)), robot_(std::move(robot)), source_(std::move(source)) {
+  config_.validate();
+  if (!robot_ || !source_) throw_invalid_argument("session: robot and action source are required");
+  info_ = source_->info();
+  robot_->reset(config_.seed, config_.target);
+  executor_ = std::make_unique<Executor>(robot_, source_, config_.executor, config_.safety,
+                                         config_.scheduler);
+  executor_->set_tick_observer([this](const TickRecord& t) { on_tick(t); });
+  executor_->new_episode();
+  if (!config_.episode_log_dir.empty()) {
+    nlohmann::json env_args = {{"env_name", config_.world},
+                               {"source", "vla runtime"},
+                               {"policy_head", info_.head},
+                               {"runtime", config::to_json(config_)}};
+    log_ = std::make_unique<EpisodeLog>(config_.episode_log_dir, std::move(env_args));
+  }
+  episode_ = 1;
+  seed_ = config_.seed;
+  target_ = config_.target;
+  episode_start_s_ = executor_->now_s();
+  frame_thread_ = std::thread([this] { frame_loop(); });
+}
+
+Session::~Session() {
+  {
+    std::lock_guard lock(frame_mutex_);
+    frames_stop_ = true;
+  }
+  frame_wake_.notify_all();
+  if (frame_thread_.joinable()) frame_thread_.join();
+  std::lock_guard lock(mutex_);
+  executor_->stop();
+  try {
+    finish_episode_locked();
+  } catch (const std::exception& e) {
+    log::error("session: writing the last episode failed: {}", e.what());
+  }
+}
+
+std::string Session::camera_name() const {
+  return info_.cameras.empty() ? std::string("front") : info_.cameras.front();
+}
+
+void Session::frame_loop() {
+  const auto period = std::chrono::duration<double>(1.0 / config_.frame_hz);
+  auto next = std::chrono::steady_clock::now();
+  for (;;) {
+    {
+      std::unique_lock lock(frame_mutex_);
+      next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
+      const auto now = std::chrono::steady_clock::now();
+      if (next < now) next = now;  // fell behind: no burst
+      if (frame_wake_.wait_until(lock, next, [this] { return frames_stop_; })) return;
+    }
+    try {
+      Observation obs = robot_->observe();
+      auto it = obs.images.find(camera_name());
+      if (it == obs.images.end() && !obs.images.empty()) it = obs.images.begin();
+      if (it != obs.images.end()) {
+        std::lock_guard lock(frame_mutex_);
+        frame_ = std::move(it->second);
+        ++frame_id_;
+      }
+      if (episode_over_.exchange(false)) {
+        std::lock_guard lock(mutex_);
+        finish_episode_locked();
+      }
+    } catch (const std::exception& e) {
+      log::error("session: camera frame failed: {}", e.what());
+    }
+  }
+}
+
+void Session::on_tick(const TickRecord& tick) {
+  const std::int64_t n = ++ticks_;
+  if (tick.robot.episode_done) episode_over_ = true;
+  if (!log_ || (n % config_.log_every != 0 && !tick.robot.episode_done)) return;
+  LoggedStep step;
+  step.time_s = tick.time_s;
+  step.robot_time_s = tick.robot.time_s;
+  step.state = tick.robot.state;
+  step.action = tick.action;
+  step.action_text = tick.command;
+  step.reward = tick.robot.success ? 1.0 : 0.0;
+  step.done = tick.robot.episode_done;
+  {
+    std::lock_guard lock(frame_mutex_);
+    if (frame_) step.frame = *frame_;
+  }
+  log_->record(std::move(step));
+}
+
+void Session::finish_episode_locked() {
+  if (!log_ || !log_->active()) return;
+  for (const Intervention& i : executor_->safety().snapshot().recent) {
+    if (i.last_s >= episode_start_s_) log_->record_intervention(i);
+  }
+  log_->end(robot_->status().success);
+}
+
+void Session::set_instruction(const std::string& text) {
+  validate_instruction(text);
+  std::lock_guard lock(mutex_);
+  if (robot_->status().episode_done) {
+    throw_invalid_argument("the episode is over; start a new episode before a new instruction");
+  }
+  instruction_ = text;
+  executor_->set_instruction(text);
+  if (log_) {
+    if (!log_->active()) {
+      log_->begin(seed_, target_, info_.json_commands ? "json" : "twist",
+                  info_.json_commands ? 2 : info_.action_dim);
+    }
+    log_->set_instruction(text, executor_->now_s());
+  }
+  if (!executor_->running()) executor_->start();
+  started_ = true;
+}
+
+void Session::estop(const std::string& reason) {
+  executor_->safety().estop(reason.empty() ? std::string("operator e-stop") : reason,
+                            executor_->now_s());
+}
+
+void Session::reset_estop() {
+  executor_->safety().reset_estop(executor_->now_s());
+}
+
+void Session::new_episode(std::uint64_t seed, const std::string& target) {
+  std::lock_guard lock(mutex_);
+  const std::string next_target = target.empty() ? target_ : target;
+  executor_->stop();
+  finish_episode_locked();
+  robot_->reset(seed, next_target);  // throws on an unknown target: the old episode stays
+  executor_->new_episode();
+  episode_over_ = false;
+  instruction_.clear();
+  started_ = false;
+  ++episode_;
+  seed_ = seed;
+  target_ = next_target;
+  episode_start_s_ = executor_->now_s();
+}
+
+SessionStatus Session::status() const {
+  SessionStatus s;
+  {
+    std::lock_guard lock(mutex_);
+    s.instruction = instruction_;
+    s.episode = episode_;
+    s.seed = seed_;
+    s.target = target_;
+    s.state = started_ ? SessionState::kRunning : SessionState::kIdle;
+  }
+  s.robot = robot_->status();
+  s.executor = executor_->status();
+  s.safety = executor_->safety().snapshot();
+  s.source = info_;
+  s.steps = s.robot.steps;
+  s.success = s.robot.success;
+  if (s.robot.episode_done) {
+    s.state = SessionState::kDone;
+  } else if (s.safety.latched) {
+    s.state = SessionState::kEstopped;
+  }
+  {
+    std::lock_guard lock(frame_mutex_);
+    s.frame_id = frame_id_;
+  }
+  s.episodes_logged = log_ ? log_->episodes_written() : 0;
+  return s;
+}
+
+std::optional<Image> Session::latest_frame(std::uint64_t* frame_id) const {
+  std::lock_guard lock(frame_mutex_);
+  if (frame_id != nullptr) *frame_id = frame_id_;
+  return frame_;
+}
+
+nlohmann::json Session::scene() const {
+  return robot_->scene();
+}
+
+std::unique_ptr<Session> make_sim_session(const RuntimeConfig& config,
+                                          std::shared_ptr<ActionSource> source) {
+  config.validate();
+  auto robot = std::make_shared<SimRobot>(config.robot, config.seed, config.target);
+  return std::make_unique<Session>(config, std::move(robot), std::move(source));
+}
+
+}  // namespace vla::runtime

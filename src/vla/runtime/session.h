@@ -1,0 +1,117 @@
+// Session: the facade the server (and `vla serve`) uses — owns a Robot, an ActionSource and the
+// Executor, plus the camera stream and the episode log.
+//
+// States: idle (no instruction yet, or a new episode) → running (set_instruction) → done (the
+// robot reports the episode over) ; estopped whenever the safety layer is latched (e-stop,
+// collision, fall, workspace) until reset_estop(). Camera frames are rendered by the session's
+// own thread at frame_hz, whatever the number of viewers; latest_frame() hands out the newest.
+// Every method is thread-safe (concurrent HTTP handlers); none blocks for longer than a stop of
+// the executor (new_episode) or one frame copy.
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include "vla/core/image.h"
+#include "vla/runtime/action_source.h"
+#include "vla/runtime/episode_log.h"
+#include "vla/runtime/executor.h"
+#include "vla/runtime/robot.h"
+#include "vla/runtime/runtime_config.h"
+#include "vla/runtime/safety.h"
+
+namespace vla::runtime {
+
+enum class SessionState { kIdle, kRunning, kEstopped, kDone };
+std::string to_string(SessionState state);  // "idle" | "running" | "estopped" | "done"
+
+struct SessionStatus {
+  SessionState state = SessionState::kIdle;
+  std::string instruction;
+  std::int64_t episode = 0;  // episodes started in this session, from 1
+  std::uint64_t seed = 0;
+  std::string target;
+  int steps = 0;  // robot control periods this episode
+  bool success = false;
+  RobotStatus robot;
+  ExecutorStatus executor;  // chunk / command, loop stats, inference latency
+  SafetySnapshot safety;    // counters, recent interventions, latch
+  ActionSourceInfo source;
+  std::uint64_t frame_id = 0;
+  int episodes_logged = 0;
+};
+nlohmann::json to_json(const SessionStatus& status);
+
+class Session {
+ public:
+  // Validates `config`; resets the robot to (config.seed, config.target).
+  Session(RuntimeConfig config, std::shared_ptr<Robot> robot, std::shared_ptr<ActionSource> source);
+  ~Session();
+  Session(const Session&) = delete;
+  Session& operator=(const Session&) = delete;
+
+  // Validated (validate_instruction; vla::Error otherwise). Starts the episode or changes the
+  // running one's instruction. Throws vla::Error (invalid argument) when the episode is done.
+  void set_instruction(const std::string& text);
+  void estop(const std::string& reason);
+  void reset_estop();
+  // Stops the executor, writes the logged episode, resets the robot; back to idle. The e-stop
+  // latch stays as it was. `target` empty = keep the current one.
+  void new_episode(std::uint64_t seed, const std::string& target = "");
+
+  SessionStatus status() const;
+  // The newest camera frame and its id (ids grow by one per rendered frame); nullopt before
+  // the first frame.
+  std::optional<Image> latest_frame(std::uint64_t* frame_id = nullptr) const;
+  nlohmann::json scene() const;
+
+  std::shared_ptr<ActionSource> source() const { return source_; }
+  std::shared_ptr<Robot> robot() const { return robot_; }
+  const RuntimeConfig& config() const { return config_; }
+
+ private:
+  void frame_loop();
+  void on_tick(const TickRecord& tick);
+  void finish_episode_locked();
+  std::string camera_name() const;
+
+  RuntimeConfig config_;
+  std::shared_ptr<Robot> robot_;
+  std::shared_ptr<ActionSource> source_;
+  ActionSourceInfo info_;
+  std::unique_ptr<Executor> executor_;
+  std::unique_ptr<EpisodeLog> log_;
+
+  mutable std::mutex mutex_;  // session state below
+  std::string instruction_;
+  std::int64_t episode_ = 0;
+  std::uint64_t seed_ = 0;
+  std::string target_;
+  bool started_ = false;
+  double episode_start_s_ = 0.0;  // executor clock
+
+  // Touched by the control thread's tick observer, which must never take mutex_ (stop() joins
+  // that thread while holding it).
+  std::atomic<std::int64_t> ticks_{0};
+  std::atomic<bool> episode_over_{false};  // the robot reported done; the frame thread logs it
+
+  mutable std::mutex frame_mutex_;
+  std::condition_variable frame_wake_;
+  std::optional<Image> frame_;
+  std::uint64_t frame_id_ = 0;
+  bool frames_stop_ = false;
+  std::thread frame_thread_;
+};
+
+// A Session over the nav simulator (SimRobot built from config.robot).
+std::unique_ptr<Session> make_sim_session(const RuntimeConfig& config,
+                                          std::shared_ptr<ActionSource> source);
+
+}  // namespace vla::runtime

@@ -1,0 +1,73 @@
+#include "vla/serve/act_request.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "vla/core/error.h"
+#include "vla/serve/base64.h"
+#include "vla/serve/json_body.h"
+#include "vla/serve/policy_protocol.h"
+
+namespace vla::serve {
+
+runtime::ActionRequest parse_act_request(const std::string& body,
+                                         const runtime::ActionSourceInfo& info,
+                                         const ImageLimits& limits) {
+  const nlohmann::json j =
+      parse_json_object(body, {"images", "instruction", "state", "seed", "sequence"});
+  runtime::ActionRequest request;
+  Observation& obs = request.observation;
+
+  const auto images = j.find("images");
+  if (images == j.end() || !images->is_object()) {
+    throw_invalid_argument("field 'images' must be an object of camera name → base64 image");
+  }
+  for (const auto& [camera, value] : images->items()) {
+    if (std::find(info.cameras.begin(), info.cameras.end(), camera) == info.cameras.end()) {
+      std::string list;
+      for (const auto& c : info.cameras) list += (list.empty() ? "" : ", ") + c;
+      throw_invalid_argument("images: camera '" + camera +
+                             "' is not read by this policy (it reads: " + list + ")");
+    }
+    const std::string what = "images." + camera;
+    if (!value.is_string()) throw_invalid_argument(what + " must be a base64 string");
+    obs.images[camera] = decode_uploaded_image(
+        base64_decode(value.get_ref<const std::string&>(), what), what, limits);
+  }
+  for (const auto& camera : info.cameras) {
+    if (!obs.images.count(camera)) {
+      throw_invalid_argument("images: camera '" + camera + "' is missing");
+    }
+  }
+
+  obs.instruction = string_field(j, "instruction");
+  runtime::validate_instruction(obs.instruction);
+
+  if (const auto state = j.find("state"); state != j.end() && !state->is_null()) {
+    if (!state->is_array()) throw_invalid_argument("field 'state' must be an array of numbers");
+    for (const auto& v : *state) {
+      if (!v.is_number()) throw_invalid_argument("field 'state' must be an array of numbers");
+      obs.state.push_back(v.get<double>());
+    }
+  }
+  check_state_size(obs.state, info, "state");
+  request.seed = uint_field(j, "seed", 0);
+  request.sequence = uint_field(j, "sequence", 0);
+  return request;
+}
+
+nlohmann::json act_reply_json(const runtime::ActionReply& reply) {
+  nlohmann::json out = {{"sequence", reply.sequence},
+                        {"actions", reply.actions},
+                        {"horizon", reply.actions.size()},
+                        {"action_dim", reply.actions.empty() ? 0 : reply.actions.front().size()},
+                        {"dt_s", reply.dt_s},
+                        {"latency_ms", reply.latency_s * 1e3}};
+  if (!reply.command_text.empty()) {
+    out["command_text"] = reply.command_text;
+    out["command"] = nlohmann::json::parse(reply.command_text, nullptr, /*allow_exceptions=*/false);
+  }
+  return out;
+}
+
+}  // namespace vla::serve

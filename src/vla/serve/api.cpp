@@ -1,0 +1,161 @@
+#include "vla/serve/api.h"
+
+#include "vla/core/error.h"
+#include "vla/serve/act_request.h"
+#include "vla/serve/json_body.h"
+#include "vla/serve/policy_protocol.h"
+#include "vla/serve/web_assets.h"
+
+namespace vla::serve {
+
+namespace {
+
+// Thrown when a session endpoint is called on a server without a session; mapped to 404.
+struct NoSession {};
+
+Response ok(nlohmann::json j) {
+  return json_response(j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+}
+
+Response with_session(const std::function<Response()>& body) {
+  try {
+    return body();
+  } catch (const NoSession&) {
+    return error_response(404, "this server runs without a robot session (policy server only)");
+  }
+}
+
+}  // namespace
+
+Api::Api(std::shared_ptr<runtime::ActionSource> source, std::shared_ptr<runtime::Session> session,
+         Metrics& metrics, ImageLimits image_limits)
+    : source_(std::move(source)),
+      session_(std::move(session)),
+      info_(source_->info()),
+      metrics_(metrics),
+      image_limits_(image_limits),
+      started_(std::chrono::steady_clock::now()) {
+  if (session_) {
+    std::weak_ptr<runtime::Session> weak = session_;
+    metrics_.add_gauge_source("vla_session", [weak]() -> nlohmann::json {
+      auto s = weak.lock();
+      if (!s) return nlohmann::json::object();
+      nlohmann::json j = runtime::to_json(s->status());
+      j.erase("source");  // constants, not gauges
+      return j;
+    });
+  }
+}
+
+runtime::Session& Api::session() const {
+  if (!session_) throw NoSession{};
+  return *session_;
+}
+
+Router Api::make_router() const {
+  Router r;
+  for (const WebAsset& asset : web_assets()) {
+    const WebAsset* a = &asset;
+    const Handler serve_asset = [a](const Request&) {
+      Response res;
+      res.content_type = std::string(a->content_type);
+      res.body = std::string(a->bytes);
+      res.headers["Cache-Control"] = "no-cache";
+      return res;
+    };
+    r.add({"GET", std::string(asset.path), serve_asset, false, false});
+    if (asset.path == "/index.html") r.add({"GET", "/", serve_asset, false, false});
+  }
+  r.add({"GET", "/healthz", [](const Request&) { return ok({{"status", "ok"}}); }, false, false});
+  r.add({"GET", "/metrics",
+         [this](const Request&) {
+           Response res;
+           res.content_type = "text/plain; version=0.0.4; charset=utf-8";
+           res.body = metrics_.render();
+           return res;
+         },
+         false, false});
+  const auto bind = [this](Response (Api::*f)(const Request&) const) {
+    return [this, f](const Request& req) { return (this->*f)(req); };
+  };
+  r.add({"POST", "/v1/act", bind(&Api::act), true, true});
+  r.add({"POST", "/v1/instruction", bind(&Api::instruction), false, true});
+  r.add({"POST", "/v1/estop", bind(&Api::estop), false, true});
+  r.add({"POST", "/v1/reset", bind(&Api::reset), false, true});
+  r.add({"POST", "/v1/episode", bind(&Api::episode), true, true});
+  r.add({"GET", "/v1/status", bind(&Api::status), false, true});
+  r.add({"GET", "/v1/scene", bind(&Api::scene), false, true});
+  r.add({"GET", "/v1/info", bind(&Api::info), false, true});
+  return r;
+}
+
+Response Api::act(const Request& request) const {
+  const runtime::ActionRequest parsed = parse_act_request(request.body, info_, image_limits_);
+  runtime::ActionReply reply = source_->infer(parsed);
+  reply.sequence = parsed.sequence;
+  metrics_.observe("vla_act_infer_seconds", "", reply.latency_s);
+  return ok(act_reply_json(reply));
+}
+
+Response Api::instruction(const Request& request) const {
+  return with_session([&] {
+    const nlohmann::json j = parse_json_object(request.body, {"instruction"});
+    const std::string text = string_field(j, "instruction");
+    session().set_instruction(text);
+    return ok({{"ok", true}, {"instruction", text}});
+  });
+}
+
+Response Api::estop(const Request& request) const {
+  return with_session([&] {
+    const nlohmann::json j = parse_json_object(request.body, {"reason"}, /*empty_ok=*/true);
+    std::string reason = string_field(j, "reason", "operator e-stop (HTTP)");
+    if (reason.size() > 200) throw_invalid_argument("field 'reason' is longer than 200 bytes");
+    session().estop(reason);
+    return ok({{"ok", true}, {"estopped", true}});
+  });
+}
+
+Response Api::reset(const Request& request) const {
+  return with_session([&] {
+    parse_json_object(request.body, {}, /*empty_ok=*/true);
+    session().reset_estop();
+    return ok({{"ok", true}, {"estopped", false}});
+  });
+}
+
+Response Api::episode(const Request& request) const {
+  return with_session([&] {
+    const nlohmann::json j =
+        parse_json_object(request.body, {"seed", "target", "instruction"}, /*empty_ok=*/true);
+    runtime::Session& s = session();
+    const std::uint64_t seed = uint_field(j, "seed", s.status().seed + 1);
+    const std::string target = string_field(j, "target");
+    const std::string instruction = string_field(j, "instruction");
+    if (!instruction.empty()) runtime::validate_instruction(instruction);
+    s.new_episode(seed, target);
+    if (!instruction.empty()) s.set_instruction(instruction);
+    const runtime::SessionStatus st = s.status();
+    return ok({{"ok", true}, {"episode", st.episode}, {"seed", st.seed}, {"target", st.target}});
+  });
+}
+
+Response Api::status(const Request&) const {
+  return with_session([&] {
+    nlohmann::json j = runtime::to_json(session().status());
+    j["server"] = {
+        {"uptime_s",
+         std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count()}};
+    return ok(std::move(j));
+  });
+}
+
+Response Api::scene(const Request&) const {
+  return with_session([&] { return ok(session().scene()); });
+}
+
+Response Api::info(const Request&) const {
+  return ok(policy_metadata(info_));
+}
+
+}  // namespace vla::serve

@@ -1,0 +1,212 @@
+// Executor with real threads: random chunk streams through the safety layer onto a recording
+// robot, NaN chunks, inference failures and pauses (stale timeout), e-stop latching and late
+// replies. Timing bounds are generous (a loaded 2-core machine); exact timing is covered on an
+// injected clock in safety_test.
+#include "vla/runtime/executor.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <thread>
+
+#include "test_robot.h"
+#include "vla/runtime/sim_robot.h"
+
+namespace vla::runtime {
+namespace {
+
+using testing::RecordingRobot;
+using testing::ScriptedSource;
+using testing::test_limits;
+using testing::wait_for;
+
+constexpr double kPeriod = 0.02;
+
+struct Rig {
+  std::shared_ptr<RecordingRobot> robot = std::make_shared<RecordingRobot>(test_limits(), kPeriod);
+  std::shared_ptr<ScriptedSource> source;
+  std::unique_ptr<Executor> executor;
+
+  explicit Rig(int horizon = 8, double dt = 0.1, SchedulerConfig sched = SchedulerConfig{}) {
+    source = std::make_shared<ScriptedSource>(horizon, 3, dt);
+    executor = std::make_unique<Executor>(robot, source, ExecutorConfig{}, SafetyConfig{}, sched);
+    executor->set_instruction("go to the red ball");
+  }
+};
+
+TEST(Executor, RandomStreamsNeverExceedLimitsAtTheRobot) {
+  for (const char* mode : {"ensemble", "crossfade", "none"}) {
+    SchedulerConfig sched;
+    sched.blend = mode;
+    Rig rig(8, 0.1, sched);
+    rig.source->nan_every_ = 5;
+    rig.executor->start();
+    ASSERT_TRUE(wait_for([&] { return rig.robot->applied().size() >= 40; }, 8.0)) << mode;
+    rig.executor->stop();
+    EXPECT_TRUE(rig.robot->violations().empty()) << mode << ": " << rig.robot->violations()[0];
+    const ExecutorStatus st = rig.executor->status();
+    EXPECT_FALSE(st.running);
+    EXPECT_GT(st.chunks_accepted, 1) << mode;
+    EXPECT_GT(rig.executor->safety().snapshot().counters.velocity_clamp +
+                  rig.executor->safety().snapshot().counters.step_clamp,
+              0);
+  }
+}
+
+TEST(Executor, NanChunksNeverReachTheRobot) {
+  Rig rig;
+  rig.source->nan_every_ = 2;
+  rig.source->inf_every_ = 3;
+  rig.executor->start();
+  ASSERT_TRUE(wait_for([&] { return rig.executor->status().chunks_rejected >= 3; }, 8.0));
+  rig.executor->stop();
+  for (const auto& a : rig.robot->applied()) {
+    for (double x : a) ASSERT_TRUE(std::isfinite(x));
+  }
+  EXPECT_TRUE(rig.robot->violations().empty());
+  EXPECT_GE(rig.executor->safety().snapshot().counters.non_finite, 3);
+}
+
+// Pausing inference (or inference dying) mid-chunk: the last chunk still has seconds of actions,
+// but the robot must stop within the stale timeout (0.5 s) + one control period of it.
+void expect_stop_after_inference_ends(Rig& rig, const std::function<void()>& end_inference) {
+  rig.executor->start();
+  ASSERT_TRUE(wait_for([&] { return rig.robot->applied().size() >= 20; }, 8.0));
+  end_inference();
+  // Let an in-flight request land, then note when the last chunk was produced.
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  const auto last_reply = rig.source->last_reply();
+  std::this_thread::sleep_for(std::chrono::milliseconds(1200));
+  rig.executor->stop();
+  const auto applies = rig.robot->apply_times();
+  ASSERT_FALSE(applies.empty());
+  const double last_apply_after_reply =
+      std::chrono::duration<double>(applies.back() - last_reply).count();
+  // Generous slack for a loaded machine; the exact bound is checked on an injected clock.
+  EXPECT_LE(last_apply_after_reply, 0.5 + kPeriod + 0.35);
+  bool stopped_after = false;
+  for (const auto& t : rig.robot->stop_times()) stopped_after = stopped_after || t > applies.back();
+  EXPECT_TRUE(stopped_after);
+  const SafetySnapshot s = rig.executor->safety().snapshot();
+  EXPECT_GE(s.counters.stale, 1);
+}
+
+TEST(Executor, PausedInferenceStopsTheRobotAfterTheStaleTimeout) {
+  Rig rig(100, 0.1);  // 10 s chunks: only the timeout can stop it
+  expect_stop_after_inference_ends(rig, [&] { rig.executor->set_inference_paused(true); });
+  EXPECT_TRUE(rig.executor->status().inference_paused);
+}
+
+TEST(Executor, FailingInferenceIsCaughtAndStopsTheRobot) {
+  Rig rig(100, 0.1);
+  expect_stop_after_inference_ends(rig, [&] { rig.source->fail_after_ = rig.source->calls(); });
+  const ExecutorStatus st = rig.executor->status();
+  EXPECT_GT(st.inference_errors, 0);
+  EXPECT_NE(st.last_error.find("scripted inference failure"), std::string::npos);
+}
+
+TEST(Executor, EstopLatchesUntilReset) {
+  Rig rig;
+  rig.executor->start();
+  ASSERT_TRUE(wait_for([&] { return rig.robot->applied().size() >= 10; }, 8.0));
+  rig.executor->safety().estop("test", rig.executor->now_s());
+  const std::size_t applied_at_estop = rig.robot->applied().size();
+  std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  // At most the tick that was already past its safety check may still land.
+  EXPECT_LE(rig.robot->applied().size(), applied_at_estop + 1);
+  EXPECT_TRUE(rig.executor->safety().latched());
+  rig.executor->safety().reset_estop(rig.executor->now_s());
+  EXPECT_TRUE(wait_for([&] { return rig.robot->applied().size() > applied_at_estop + 5; }, 8.0));
+  rig.executor->stop();
+  EXPECT_TRUE(rig.robot->violations().empty());
+}
+
+TEST(Executor, LateRepliesAreDiscarded) {
+  Rig rig;
+  rig.source->fixed_sequence_ = 1;  // every reply claims to answer request 1
+  rig.executor->start();
+  ASSERT_TRUE(wait_for([&] { return rig.executor->status().replies_discarded >= 3; }, 8.0));
+  rig.executor->stop();
+  const ExecutorStatus st = rig.executor->status();
+  EXPECT_EQ(st.chunks_accepted, 1);
+  EXPECT_EQ(st.current_sequence, 1u);
+}
+
+TEST(Executor, CollisionFromTheRobotStopsIt) {
+  Rig rig;
+  rig.executor->start();
+  ASSERT_TRUE(wait_for([&] { return rig.robot->applied().size() >= 10; }, 8.0));
+  rig.robot->set_collision(true);
+  ASSERT_TRUE(wait_for([&] { return rig.executor->safety().latched(); }, 8.0));
+  const std::size_t n = rig.robot->applied().size();
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  rig.executor->stop();
+  EXPECT_EQ(rig.robot->applied().size(), n);
+  EXPECT_EQ(rig.executor->safety().snapshot().counters.collision, 1);
+}
+
+TEST(Executor, StartsAndStopsCleanly) {
+  Rig rig;
+  for (int i = 0; i < 3; ++i) {
+    rig.executor->start();
+    rig.executor->start();  // idempotent
+    std::this_thread::sleep_for(std::chrono::milliseconds(60));
+    rig.executor->stop();
+    rig.executor->stop();
+    EXPECT_FALSE(rig.executor->running());
+  }
+  EXPECT_THROW(rig.executor->set_instruction(std::string("\xff\xfe")), Error);
+  EXPECT_THROW(rig.executor->set_instruction(""), Error);
+  // Mismatched action width is refused up front.
+  auto wide = std::make_shared<ScriptedSource>(4, 5, 0.1);
+  EXPECT_THROW(Executor(rig.robot, wide), Error);
+}
+
+// A JSON-command source: always the same rotation.
+class RotateSource : public ActionSource {
+ public:
+  ActionSourceInfo info() const override {
+    ActionSourceInfo i;
+    i.head = "json";
+    i.horizon = 1;
+    i.action_dim = 2;
+    i.json_commands = true;
+    return i;
+  }
+  ActionReply infer(const ActionRequest& r) override {
+    ++calls;
+    ActionReply reply;
+    reply.sequence = r.sequence;
+    reply.actions = {{0.0, 0.52}};
+    reply.command_text = R"({"action": "rotate", "params": {"angle": 30, "is_clockwise": false}})";
+    return reply;
+  }
+  std::atomic<int> calls{0};
+};
+
+TEST(Executor, JsonCommandsRunOnTheSimRobotAndStopOnEstop) {
+  SimRobotConfig cfg;
+  cfg.image_width = cfg.image_height = 16;
+  auto robot = std::make_shared<SimRobot>(cfg, 1, "ball");
+  auto source = std::make_shared<RotateSource>();
+  Executor ex(robot, source);
+  ex.set_instruction("turn around");
+  const double yaw0 = robot->status().state[2];
+  ex.start();
+  // One 30° turn takes about half a second of real time (paced at 50 Hz).
+  ASSERT_TRUE(wait_for([&] { return source->calls >= 2; }, 10.0));
+  ex.safety().estop("stop the test", ex.now_s());
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const double yaw_at_stop = robot->status().state[2];
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_NEAR(robot->status().state[2], yaw_at_stop, 0.05);  // no more turning once latched
+  ex.stop();
+  EXPECT_GT(std::abs(std::remainder(yaw_at_stop - yaw0, 6.283185307179586)), 0.3);
+  const ExecutorStatus st = ex.status();
+  EXPECT_TRUE(st.json_commands);
+  EXPECT_NE(st.current_command.find("rotate"), std::string::npos);
+  EXPECT_GT(st.control.ticks, 10);
+}
+
+}  // namespace
+}  // namespace vla::runtime

@@ -1,0 +1,149 @@
+// SimRobot: the nav world as a Robot — twists move it, collisions stop it (and latch the safety
+// layer), JSON commands run period by period and can be aborted.
+#include "vla/runtime/sim_robot.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "vla/core/error.h"
+#include "vla/runtime/safety.h"
+
+namespace vla::runtime {
+namespace {
+
+SimRobotConfig small_config() {
+  SimRobotConfig c;
+  c.image_width = 32;
+  c.image_height = 32;
+  return c;
+}
+
+TEST(SimRobot, ATwistMovesItAlongItsHeading) {
+  SimRobot robot(small_config(), 3, "ball");
+  const RobotStatus before = robot.status();
+  ASSERT_EQ(before.state.size(), 5u);
+  for (int i = 0; i < 25; ++i) robot.apply({0.2, 0.0});  // 0.5 s at 50 Hz
+  const RobotStatus after = robot.status();
+  EXPECT_NEAR(after.time_s - before.time_s, 0.5, 1e-6);
+  EXPECT_EQ(after.steps, 25);
+  const double yaw = before.state[2];
+  const double dx = after.position[0] - before.position[0];
+  const double dy = after.position[1] - before.position[1];
+  const double forward = dx * std::cos(yaw) + dy * std::sin(yaw);
+  if (!after.collision) {
+    EXPECT_GT(forward, 0.05);  // accelerating at 1 m/s² toward 0.2 m/s
+    EXPECT_LT(forward, 0.11);
+    EXPECT_NEAR(after.velocity[0], 0.2, 1e-6);
+  }
+  // Turning in place changes only the heading.
+  for (int i = 0; i < 50; ++i) robot.apply({0.0, 1.0});
+  EXPECT_GT(std::abs(robot.status().state[2] - after.state[2]), 0.3);
+  EXPECT_THROW(robot.apply({0.1}), Error);
+  EXPECT_THROW(robot.apply({0.1, std::nan("")}), Error);
+}
+
+TEST(SimRobot, ObserveRendersTheFrontCamera) {
+  SimRobot robot(small_config(), 1, "medkit");
+  const Observation obs = robot.observe();
+  ASSERT_TRUE(obs.images.count("front"));
+  EXPECT_EQ(obs.images.at("front").width, 32);
+  EXPECT_EQ(obs.images.at("front").channels, 3);
+  EXPECT_EQ(obs.state.size(), 5u);
+  EXPECT_FALSE(obs.instruction.empty());
+}
+
+TEST(SimRobot, ACollisionHaltsTheBaseAndLatchesTheSafetyLayer) {
+  // Full speed ahead until something is hit; some seed's heading meets a wall or furniture.
+  bool collided = false;
+  for (std::uint64_t seed = 0; seed < 6 && !collided; ++seed) {
+    SimRobot robot(small_config(), seed, "trash_bin");
+    SafetyLayer safety(robot.limits(), robot.control_period_s());
+    safety.restart(robot.hold_action(), 0.0);
+    for (int i = 0; i < 800; ++i) {
+      const double t = i * robot.control_period_s();
+      safety.mark_fresh(t);
+      const SafetyDecision d = safety.filter(std::vector<double>{0.5, 0.0}, robot.status(), t);
+      if (d.stop) {
+        robot.stop();
+      } else {
+        robot.apply(d.action);
+      }
+      const RobotStatus st = robot.status();
+      if (st.episode_done) break;
+      if (st.collision) {
+        collided = true;
+        EXPECT_NEAR(st.velocity[0], 0.0, 1e-9);  // the drive halted at once
+        const SafetyDecision next = safety.filter(std::vector<double>{0.5, 0.0}, st, t + 0.02);
+        EXPECT_TRUE(next.stop);
+        EXPECT_TRUE(safety.latched());
+        EXPECT_EQ(safety.snapshot().counters.collision, 1);
+        break;
+      }
+    }
+  }
+  EXPECT_TRUE(collided);
+}
+
+TEST(SimRobot, JsonCommandsRunToCompletionPeriodByPeriod) {
+  SimRobot robot(small_config(), 2, "ball");
+  const double yaw0 = robot.status().state[2];
+  int ticks = 0;
+  CommandOutcome out = robot.execute_command(
+      R"({"action": "rotate", "params": {"angle": 90, "is_clockwise": false}})",
+      [&](const RobotStatus&) {
+        ++ticks;
+        return true;
+      });
+  ASSERT_TRUE(out.executed) << out.reason;
+  EXPECT_TRUE(out.completed) << out.reason;
+  EXPECT_GT(ticks, 10);
+  EXPECT_GT(out.duration_s, 0.5);
+  const double turned = std::remainder(robot.status().state[2] - yaw0, 2 * std::numbers::pi);
+  EXPECT_NEAR(turned, std::numbers::pi / 2, 0.03);
+  EXPECT_NEAR(robot.status().velocity[1], 0.0, 1e-6);
+
+  // Aborted by the tick callback: the robot ends at rest.
+  int n = 0;
+  out = robot.execute_command(
+      R"({"action": "rotate", "params": {"angle": 180, "is_clockwise": true}})",
+      [&](const RobotStatus&) { return ++n < 5; });
+  EXPECT_TRUE(out.aborted);
+  EXPECT_FALSE(out.completed);
+  EXPECT_NEAR(robot.status().velocity[1], 0.0, 1e-6);
+
+  out = robot.execute_command("{\"action\": \"fly\"}", {});
+  EXPECT_FALSE(out.executed);
+  EXPECT_FALSE(out.reason.empty());
+
+  // "move 0": the policy says it has arrived; the episode is over.
+  out = robot.execute_command(R"({"action": "move", "params": {"distance": 0}})", {});
+  EXPECT_TRUE(out.executed);
+  EXPECT_TRUE(robot.status().episode_done);
+}
+
+TEST(SimRobot, LimitsAndSceneDescribeTheEpisode) {
+  SimRobot robot(small_config(), 4, "medkit");
+  const ActionLimits l = robot.limits();
+  ASSERT_EQ(l.dim(), 2);
+  EXPECT_DOUBLE_EQ(l.max[0], 0.5);
+  EXPECT_DOUBLE_EQ(l.max_velocity[0], 1.0);
+  const RobotStatus st = robot.status();
+  EXPECT_GE(st.position[0], l.workspace_min[0]);
+  EXPECT_LE(st.position[0], l.workspace_max[0]);
+  const nlohmann::json scene = robot.scene();
+  EXPECT_EQ(scene["world"], "nav");
+  EXPECT_EQ(scene["target"], "medkit");
+  bool goal = false;
+  for (const auto& o : scene["objects"]) goal = goal || o["goal"].get<bool>();
+  EXPECT_TRUE(goal);
+  EXPECT_NEAR(scene["pose"]["x"].get<double>(), st.position[0], 1e-9);
+  EXPECT_FALSE(robot.map_image(10.0).empty());
+  robot.reset(5, "ball");
+  EXPECT_EQ(robot.status().steps, 0);
+  EXPECT_THROW(robot.reset(5, "unicorn"), Error);
+}
+
+}  // namespace
+}  // namespace vla::runtime

@@ -1,0 +1,66 @@
+# Server suites (label serve):
+#   serve_tests        — the Beast-free parts: codecs, the openpi mapping, router, access, metrics
+#   serve_server_tests — a real Server over a real Session (SimRobot + a tiny Policy saved to a
+#                        temp dir), driven by the suite's own Beast client (test_client.cpp)
+#   serve_browser_e2e  — tests/web/e2e.mjs in headless Chromium (only when node, chromium and
+#                        web/node_modules exist; see tests/web/README.md)
+vla_add_test(serve_tests MODULE serve
+  SOURCES codec_test.cpp protocol_decode_test.cpp http_parts_test.cpp
+  LIBS vla_serve)
+# The fixture (tiny policy + server), compiled once for the suite and the checkpoint writer;
+# tiny_policy.cpp is the suite's only torch translation unit.
+add_library(serve_test_fixture OBJECT tiny_policy.cpp)
+target_link_libraries(serve_test_fixture PUBLIC vla_serve vla_text vla_torch PRIVATE vla_warnings)
+target_compile_definitions(serve_test_fixture PRIVATE VLA_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+vla_use_torch_pch(serve_test_fixture)
+vla_add_test(serve_server_tests MODULE serve
+  SOURCES api_test.cpp protocol_test.cpp test_client.cpp
+  LIBS serve_test_fixture vla_serve vla_text)
+
+# The tiny checkpoint writer (browser test, trying `vla serve` before a trained policy exists).
+add_executable(serve_tiny_policy make_tiny_policy.cpp)
+target_link_libraries(serve_tiny_policy PRIVATE serve_test_fixture vla_warnings)
+
+# Browser end to end: needs node, chromium and `npm ci` in web/ (scripts/setup does all three).
+find_program(VLA_NODE node)
+find_program(VLA_CHROMIUM NAMES chromium chromium-browser)
+set(playwright_dir ${PROJECT_SOURCE_DIR}/web/node_modules/playwright-core)
+if(VLA_NODE AND VLA_CHROMIUM AND EXISTS ${playwright_dir} AND TARGET vla)
+  set(e2e_dir ${CMAKE_CURRENT_BINARY_DIR}/e2e)
+  # The checkpoint: VLA_E2E_CHECKPOINT, else models/nav_demo when present, else a tiny untrained
+  # policy written by serve_tiny_policy. Reaching the target is demanded only with
+  # VLA_E2E_EXPECT_SUCCESS=ON (for a checkpoint known to succeed on the seed and target below);
+  # otherwise the test checks that the episode runs, frames arrive and the picture changes.
+  set(VLA_E2E_CHECKPOINT "" CACHE PATH "checkpoint for the browser end-to-end test")
+  option(VLA_E2E_EXPECT_SUCCESS "browser test: the robot must reach the target" OFF)
+  set(e2e_expect)
+  if(VLA_E2E_EXPECT_SUCCESS)
+    set(e2e_expect --expect-success)
+  endif()
+  set(e2e_needs_policy OFF)
+  if(VLA_E2E_CHECKPOINT)
+    set(e2e_checkpoint ${VLA_E2E_CHECKPOINT})
+  elseif(EXISTS ${PROJECT_SOURCE_DIR}/models/nav_demo/config.json)
+    set(e2e_checkpoint ${PROJECT_SOURCE_DIR}/models/nav_demo)
+  else()
+    set(e2e_checkpoint ${e2e_dir}/tiny_policy)
+    set(e2e_needs_policy ON)
+    add_test(NAME serve_browser_e2e_policy COMMAND serve_tiny_policy ${e2e_checkpoint})
+    set_tests_properties(serve_browser_e2e_policy PROPERTIES
+      LABELS serve FIXTURES_SETUP serve_e2e_policy)
+  endif()
+  add_test(NAME serve_browser_e2e
+           COMMAND ${VLA_NODE} ${PROJECT_SOURCE_DIR}/tests/web/e2e.mjs
+                   --vla $<TARGET_FILE:vla> --chromium ${VLA_CHROMIUM}
+                   --checkpoint ${e2e_checkpoint} --out ${e2e_dir}
+                   --instruction "find the medical kit" --target medkit --seed 3 ${e2e_expect})
+  set_tests_properties(serve_browser_e2e PROPERTIES
+    LABELS "serve;browser" TIMEOUT 120
+    ENVIRONMENT "PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1")
+  if(e2e_needs_policy)
+    set_tests_properties(serve_browser_e2e PROPERTIES FIXTURES_REQUIRED serve_e2e_policy)
+  endif()
+else()
+  message(STATUS "serve: browser end-to-end test skipped (needs node, chromium and "
+                 "web/node_modules: run scripts/setup)")
+endif()

@@ -1,0 +1,42 @@
+// Shared setup of the server tests: a tiny untrained Policy saved to a temporary checkpoint
+// directory and loaded back through runtime::load_policy_source, a real runtime::Session over the
+// real SimRobot, and a serve::Server on a free loopback port. No mocks anywhere.
+// Torch-free header (tiny_policy.cpp is the suite's torch translation unit).
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "vla/runtime/action_source.h"
+#include "vla/runtime/session.h"
+#include "vla/serve/server.h"
+#include "vla/serve/server_config.h"
+
+namespace vla::serve::testing {
+
+// A tiny untrained policy: ViT on 16×16 "front" images, a 2-layer backbone, and either a flow
+// head emitting [4, 2] twist chunks ([v m/s, omega rad/s]) or the JSON-command head.
+void write_tiny_policy(const std::filesystem::path& dir, const std::string& head = "flow",
+                       std::uint64_t seed = 0);
+
+// The tiny policy of this test process, written once (per process: ctest runs tests in parallel).
+std::filesystem::path tiny_policy_dir(const std::string& head = "flow");
+
+struct ServeFixture {
+  std::shared_ptr<runtime::ActionSource> source;
+  std::shared_ptr<runtime::Session> session;  // null with `with_session = false`
+  std::unique_ptr<Server> server;
+  int port = 0;
+  ~ServeFixture();
+};
+
+// Starts a server on 127.0.0.1, port 0 (any free port), unless `config` says otherwise.
+std::unique_ptr<ServeFixture> start_server(ServerConfig config = ServerConfig{},
+                                           bool with_session = true,
+                                           const std::string& head = "flow");
+
+// A PNG of a w×h RGB gradient, base64-encoded (for /v1/act bodies).
+std::string png_base64(int width = 32, int height = 32, int shade = 0);
+
+}  // namespace vla::serve::testing

@@ -1,0 +1,179 @@
+// Browser end-to-end test of `vla serve` (run by CTest as serve_browser_e2e):
+//   starts `vla serve` on a free port, opens the UI in headless Chromium (Debian's, through
+//   playwright-core — no browser is ever downloaded), checks that camera frames arrive and the
+//   picture changes, types an instruction, and waits until the episode runs (steps increase) or,
+//   with --expect-success (a trained checkpoint), until the status reports success within the
+//   step budget. Saves a screenshot to OUT/e2e.png either way. Exits non-zero on failure.
+//
+//   node tests/web/e2e.mjs --vla build/bin/vla --chromium /usr/bin/chromium \
+//        --checkpoint models/nav_demo --out build/e2e --instruction "find the medical kit" \
+//        --target medkit --seed 3 [--expect-success] [--timeout-s 90]
+import { spawn } from "node:child_process";
+import { createRequire } from "node:module";
+import fs from "node:fs";
+import os from "node:os";
+import path from "node:path";
+import { fileURLToPath } from "node:url";
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+// playwright-core lives in web/node_modules (installed by `npm ci` in web/).
+const require = createRequire(path.join(here, "..", "..", "web", "package.json"));
+process.env.PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD = "1";
+const { chromium } = require("playwright-core");
+
+function parseArgs(argv) {
+  const args = {
+    vla: "build/bin/vla", chromium: "/usr/bin/chromium", checkpoint: "", out: "e2e-out",
+    instruction: "find the medical kit", target: "medkit", seed: "3", expectSuccess: false,
+    timeoutS: 90,
+  };
+  for (let i = 2; i < argv.length; i++) {
+    const key = argv[i];
+    const value = () => argv[++i];
+    if (key === "--vla") args.vla = value();
+    else if (key === "--chromium") args.chromium = value();
+    else if (key === "--checkpoint") args.checkpoint = value();
+    else if (key === "--out") args.out = value();
+    else if (key === "--instruction") args.instruction = value();
+    else if (key === "--target") args.target = value();
+    else if (key === "--seed") args.seed = value();
+    else if (key === "--expect-success") args.expectSuccess = true;
+    else if (key === "--timeout-s") args.timeoutS = Number(value());
+    else throw new Error(`unknown argument ${key}`);
+  }
+  return args;
+}
+
+const log = (...m) => console.log("[e2e]", ...m);
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+
+// Starts `vla serve --port 0` and resolves with its URL once it prints it.
+function startServer(args) {
+  const serveArgs = ["serve", "--port", "0", "--seed", args.seed, "--target", args.target];
+  if (args.checkpoint) serveArgs.push("--checkpoint", args.checkpoint);
+  log("starting", args.vla, serveArgs.join(" "));
+  const child = spawn(args.vla, serveArgs, { stdio: ["ignore", "pipe", "pipe"] });
+  const url = new Promise((resolve, reject) => {
+    let out = "";
+    const timer = setTimeout(() => reject(new Error("vla serve printed no URL within 60 s")), 60000);
+    child.stdout.on("data", (chunk) => {
+      out += chunk;
+      const m = out.match(/vla serve: (http:\/\/\S+)/);
+      if (m) { clearTimeout(timer); resolve(m[1]); }
+    });
+    child.stderr.on("data", (chunk) => process.stderr.write(chunk));
+    child.on("exit", (code) => { clearTimeout(timer); reject(new Error(`vla serve exited early (${code})`)); });
+  });
+  return { child, url };
+}
+
+// Waits for `predicate()` (async) to return truthy, polling; throws `what` on timeout.
+async function waitFor(predicate, timeoutMs, what) {
+  const until = Date.now() + timeoutMs;
+  for (;;) {
+    const value = await predicate();
+    if (value) return value;
+    if (Date.now() > until) throw new Error(`timed out waiting for ${what}`);
+    await sleep(200);
+  }
+}
+
+async function main() {
+  const args = parseArgs(process.argv);
+  fs.mkdirSync(args.out, { recursive: true });
+  const server = startServer(args);
+  const profile = fs.mkdtempSync(path.join(os.tmpdir(), "vla-e2e-chromium-"));
+  let context = null;
+  let failed = null;
+  try {
+    const url = await server.url;
+    log("server at", url);
+    context = await chromium.launchPersistentContext(profile, {
+      executablePath: args.chromium,
+      headless: true,
+      args: ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
+             "--disable-component-update", "--disable-sync", "--no-first-run"],
+      viewport: { width: 1280, height: 1000 },
+    });
+    const page = context.pages()[0] || (await context.newPage());
+    page.on("console", (m) => { if (m.type() === "error") log("page error:", m.text()); });
+    await page.goto(url);
+
+    // Camera frames arrive.
+    const frames = () => page.$eval("#camera", (img) => Number(img.dataset.frames || 0));
+    await waitFor(async () => (await frames()) >= 3, 30000, "3 camera frames");
+    log("camera frames:", await frames());
+
+    // A digest of the picture on screen, to see it change as the robot moves.
+    const digest = () => page.$eval("#camera", (img) => {
+      if (!img.naturalWidth) return "";
+      const c = document.createElement("canvas");
+      c.width = img.naturalWidth; c.height = img.naturalHeight;
+      const ctx = c.getContext("2d");
+      ctx.drawImage(img, 0, 0);
+      const d = ctx.getImageData(0, 0, c.width, c.height).data;
+      let h = 0;
+      for (let i = 0; i < d.length; i += 7) h = (h * 31 + d[i]) >>> 0;
+      return String(h);
+    });
+    const before = await digest();
+
+    // Type the instruction and send it.
+    const steps = async () => Number(await page.textContent("#steps"));
+    const steps0 = await steps();
+    await page.fill("#instruction", args.instruction);
+    await page.click("#send");
+    await waitFor(async () => (await page.textContent("#current-instruction")) === args.instruction,
+      10000, "the status to show the instruction");
+    log("instruction sent:", args.instruction);
+
+    if (args.expectSuccess) {
+      await waitFor(async () => (await page.getAttribute("#success", "data-success")) === "true",
+        args.timeoutS * 1000, `success on "${args.instruction}"`);
+      log("success after", await steps(), "steps");
+    } else {
+      // An untrained policy: the episode must run (steps increase, frames keep arriving).
+      const framesBefore = await frames();
+      await waitFor(async () => (await steps()) >= steps0 + 25, args.timeoutS * 1000, "25 control steps");
+      await waitFor(async () => (await frames()) >= framesBefore + 5, 20000, "5 more camera frames");
+      log("episode running:", await steps(), "steps,", await frames(), "frames, state",
+        await page.textContent("#state"));
+    }
+    await waitFor(async () => (await digest()) !== before, 20000, "the camera picture to change");
+    await sleep(600);  // let the map and status catch up before the picture
+  } catch (e) {
+    failed = e;
+  }
+  try {
+    if (context) {
+      const page = context.pages()[0];
+      if (page) {
+        const shot = path.join(args.out, "e2e.png");
+        await page.screenshot({ path: shot, fullPage: true });
+        log("screenshot:", shot);
+      }
+      await context.close();
+    }
+  } catch (e) {
+    log("screenshot failed:", e.message);
+  }
+  fs.rmSync(profile, { recursive: true, force: true });
+
+  // SIGINT must stop the server cleanly.
+  const exited = new Promise((resolve) => server.child.on("exit", (code, signal) => resolve({ code, signal })));
+  server.child.kill("SIGINT");
+  const result = await Promise.race([exited, sleep(15000).then(() => null)]);
+  if (!result) {
+    server.child.kill("SIGKILL");
+    failed = failed || new Error("vla serve did not stop within 15 s of SIGINT");
+  } else if (result.code !== 0 && !failed) {
+    failed = new Error(`vla serve exited with ${result.code ?? result.signal} after SIGINT`);
+  }
+  if (failed) {
+    console.error("[e2e] FAILED:", failed.message);
+    process.exit(1);
+  }
+  log("passed");
+}
+
+main().catch((e) => { console.error("[e2e] FAILED:", e); process.exit(1); });

@@ -1,0 +1,267 @@
+// libvla robot console: polls /v1/status and /v1/scene, shows the camera from the /v1/camera
+// WebSocket (JPEG frames), and sends instructions and e-stop / reset / new-episode commands.
+// Plain browser JavaScript, no build step, no network beyond this server.
+"use strict";
+
+const $ = (id) => document.getElementById(id);
+
+// The token (when the server needs one) comes from the URL fragment "#token=…" — fragments are
+// never sent to the server or logged — or from the token form; it is kept for this tab only.
+function readToken() {
+  const match = location.hash.match(/token=([^&]+)/);
+  if (match) {
+    sessionStorage.setItem("vla-token", decodeURIComponent(match[1]));
+    history.replaceState(null, "", location.pathname);
+  }
+  return sessionStorage.getItem("vla-token") || "";
+}
+let token = readToken();
+
+function setMessage(text, isError = false) {
+  const m = $("message");
+  m.textContent = text;
+  m.style.color = isError ? "var(--danger)" : "";
+}
+
+async function api(method, path, body) {
+  const headers = {};
+  if (token) headers["Authorization"] = "Bearer " + token;
+  if (body !== undefined) headers["Content-Type"] = "application/json";
+  const res = await fetch(path, {
+    method, headers, body: body === undefined ? undefined : JSON.stringify(body), cache: "no-store",
+  });
+  if (res.status === 401 || res.status === 403) $("token-form").hidden = false;
+  const data = await res.json().catch(() => ({}));
+  if (!res.ok) throw new Error(data.error || `${method} ${path}: HTTP ${res.status}`);
+  return data;
+}
+
+// ---- camera ---------------------------------------------------------------------------------
+const camera = { frames: 0, url: null, socket: null, times: [] };
+
+function connectCamera() {
+  const scheme = location.protocol === "https:" ? "wss:" : "ws:";
+  const query = token ? "?token=" + encodeURIComponent(token) : "";
+  const socket = new WebSocket(`${scheme}//${location.host}/v1/camera${query}`);
+  socket.binaryType = "blob";
+  camera.socket = socket;
+  socket.onmessage = (event) => {
+    const url = URL.createObjectURL(event.data);
+    const img = $("camera");
+    img.onload = () => { if (camera.url && camera.url !== url) URL.revokeObjectURL(camera.url); camera.url = url; };
+    img.src = url;
+    camera.frames += 1;
+    img.dataset.frames = String(camera.frames);
+    const now = performance.now();
+    camera.times.push(now);
+    while (camera.times.length && now - camera.times[0] > 2000) camera.times.shift();
+    const fps = camera.times.length / 2;
+    $("frame-info").textContent = `${camera.frames} frames · ${fps.toFixed(1)} fps`;
+  };
+  socket.onclose = () => setTimeout(connectCamera, 1000);
+}
+
+// ---- status -----------------------------------------------------------------------------------
+function fmt(x, digits = 2) {
+  return typeof x === "number" && isFinite(x) ? x.toFixed(digits) : "—";
+}
+
+function showAction(status) {
+  if (status.command) {
+    let text = status.command;
+    try { text = JSON.stringify(JSON.parse(status.command), null, 2); } catch (e) { /* as is */ }
+    $("action").textContent = text;
+    return;
+  }
+  const chunk = (status.chunk && status.chunk.actions) || [];
+  if (!chunk.length) { $("action").textContent = "—"; return; }
+  const rows = chunk.map((row, i) => `${String(i).padStart(2)}  ` + row.map((v) => fmt(v, 3).padStart(7)).join(" "));
+  const head = status.source && status.source.head ? `head ${status.source.head}, ` : "";
+  $("action").textContent = `${head}chunk #${status.chunk.sequence} [${chunk.length} × ${chunk[0].length}]\n` + rows.join("\n");
+}
+
+function showSafety(safety) {
+  const latched = !!safety.latched;
+  const pill = $("safety-state");
+  pill.dataset.state = latched ? "latched" : (safety.stale ? "warn" : "ok");
+  pill.textContent = latched ? `e-stop: ${safety.latch_reason || "latched"}` : (safety.stale ? "stopped (stale)" : "ok");
+  const counters = safety.counters || {};
+  $("safety-counters").replaceChildren(...Object.entries(counters).filter(([, v]) => typeof v === "number").map(([k, v]) => {
+    const span = document.createElement("span");
+    span.className = "counter";
+    span.append(`${k.replace(/_/g, " ")} `);
+    const b = document.createElement("b");
+    b.textContent = String(v);
+    span.append(b);
+    return span;
+  }));
+  const recent = (safety.recent || []).slice(-12).reverse();
+  $("interventions").replaceChildren(...recent.map((r) => {
+    const li = document.createElement("li");
+    const count = r.count > 1 ? ` ×${r.count}` : "";
+    li.textContent = `${fmt(r.time_s, 1)} s · ${r.kind}${count}: ${r.reason || ""}`;
+    return li;
+  }));
+}
+
+function showStatus(s) {
+  $("state").textContent = s.state || "—";
+  $("state").dataset.state = s.state || "";
+  $("episode-number").textContent = s.episode ?? "—";
+  $("target").textContent = s.target || "—";
+  $("steps").textContent = String(s.steps ?? 0);
+  $("success").textContent = s.success ? "yes" : "no";
+  $("success").dataset.success = s.success ? "true" : "false";
+  $("current-instruction").textContent = s.instruction || "—";
+  const ex = s.executor || {};
+  const control = s.loop || {};
+  const jitter = control.jitter_s || {};
+  $("loop").textContent = control.rate_hz
+    ? `${fmt(control.rate_hz, 1)} Hz · jitter p99 ${fmt((jitter.p99 || 0) * 1e3, 1)} ms · overruns ${control.overruns ?? 0}`
+    : "—";
+  const lat = s.inference_latency_s || {};
+  $("inference").textContent = ex.inference_calls
+    ? `${ex.inference_calls} calls · p50 ${fmt((lat.p50 || 0) * 1e3, 1)} ms` + (ex.inference_errors ? ` · ${ex.inference_errors} errors` : "")
+    : "—";
+  showAction(s);
+  showSafety(s.safety || {});
+}
+
+async function pollStatus() {
+  try {
+    showStatus(await api("GET", "/v1/status"));
+    $("connection").dataset.state = "online";
+    $("connection").textContent = "online";
+  } catch (e) {
+    $("connection").dataset.state = "offline";
+    $("connection").textContent = "offline";
+  }
+  setTimeout(pollStatus, 250);
+}
+
+// ---- map --------------------------------------------------------------------------------------
+// Scene coordinates are metres in the world frame (x right, y up); the canvas flips y.
+function pointOf(p) {
+  if (Array.isArray(p)) return { x: p[0], y: p[1], yaw: p[2] };
+  return p || {};
+}
+
+function rectOf(r) {
+  return r && r.x0 !== undefined ? { x0: r.x0, x1: r.x1, y0: r.y0, y1: r.y1 } : null;
+}
+
+// The room of this episode, with a margin so the walls around it show.
+function sceneBounds(scene) {
+  const room = rectOf(scene.room && scene.room.bounds) || rectOf(scene.ward);
+  if (room) return { x0: room.x0 - 0.5, x1: room.x1 + 0.5, y0: room.y0 - 0.5, y1: room.y1 + 0.5 };
+  const pts = [...(scene.path || []).map(pointOf), ...(scene.objects || []).map(pointOf), pointOf(scene.pose)];
+  const xs = pts.map((p) => p.x).filter(isFinite), ys = pts.map((p) => p.y).filter(isFinite);
+  if (!xs.length) return { x0: -5, x1: 5, y0: -5, y1: 5 };
+  return { x0: Math.min(...xs) - 1, x1: Math.max(...xs) + 1, y0: Math.min(...ys) - 1, y1: Math.max(...ys) + 1 };
+}
+
+const objectColours = { ball: "#dc2626", medkit: "#16a34a", trash_bin: "#475569" };
+
+function drawScene(scene) {
+  const canvas = $("map");
+  const ctx = canvas.getContext("2d");
+  const b = sceneBounds(scene);
+  const pad = 16;
+  const scale = Math.min((canvas.width - 2 * pad) / (b.x1 - b.x0), (canvas.height - 2 * pad) / (b.y1 - b.y0));
+  const X = (x) => pad + (x - b.x0) * scale;
+  const Y = (y) => canvas.height - pad - (y - b.y0) * scale;
+  ctx.clearRect(0, 0, canvas.width, canvas.height);
+  ctx.save();
+  ctx.beginPath(); ctx.rect(pad, pad, canvas.width - 2 * pad, canvas.height - 2 * pad); ctx.clip();
+  const room = rectOf(scene.room && scene.room.bounds);
+  if (room) {
+    ctx.fillStyle = "#ffffff";
+    ctx.fillRect(X(room.x0), Y(room.y1), (room.x1 - room.x0) * scale, (room.y1 - room.y0) * scale);
+  }
+  ctx.fillStyle = "#475569";
+  for (const w of scene.walls || []) {
+    ctx.fillRect(X(w.cx - w.hx), Y(w.cy + w.hy), 2 * w.hx * scale, 2 * w.hy * scale);
+  }
+  ctx.restore();
+
+  for (const o of scene.objects || []) {
+    if (o.present === false) continue;
+    const p = pointOf(o);
+    const isTarget = o.goal === true || o.name === scene.target;
+    const isItem = o.name in objectColours;
+    ctx.fillStyle = objectColours[o.name] || "#cbd5e1";
+    ctx.save();
+    ctx.translate(X(p.x), Y(p.y));
+    ctx.rotate(-(p.yaw || 0));
+    if (o.circle || o.radius) {
+      const r = (o.radius || o.half_x || 0.15) * scale;
+      ctx.beginPath(); ctx.arc(0, 0, Math.max(r, 3), 0, 2 * Math.PI); ctx.fill();
+    } else {
+      const hx = (o.half_x || 0.15) * scale, hy = (o.half_y || 0.15) * scale;
+      ctx.fillRect(-hx, -hy, 2 * hx, 2 * hy);
+    }
+    ctx.restore();
+    if (isTarget) {
+      ctx.strokeStyle = "#f59e0b"; ctx.lineWidth = 2;
+      ctx.beginPath(); ctx.arc(X(p.x), Y(p.y), 12, 0, 2 * Math.PI); ctx.stroke();
+    }
+    if (isItem) {
+      ctx.fillStyle = "#334155"; ctx.font = "11px system-ui";
+      ctx.fillText(o.name.replace(/_/g, " "), X(p.x) + 10, Y(p.y) - 10);
+    }
+  }
+
+  const path = (scene.path || []).map(pointOf);
+  if (path.length > 1) {
+    ctx.strokeStyle = "#2563eb"; ctx.lineWidth = 2; ctx.beginPath();
+    path.forEach((p, i) => (i ? ctx.lineTo(X(p.x), Y(p.y)) : ctx.moveTo(X(p.x), Y(p.y))));
+    ctx.stroke();
+  }
+
+  const r = pointOf(scene.pose || path[path.length - 1]);
+  if (isFinite(r.x)) {
+    const yaw = r.yaw || 0;
+    ctx.fillStyle = "#1d4ed8";
+    ctx.beginPath(); ctx.arc(X(r.x), Y(r.y), 7, 0, 2 * Math.PI); ctx.fill();
+    ctx.strokeStyle = "#1d4ed8"; ctx.lineWidth = 2; ctx.beginPath();
+    ctx.moveTo(X(r.x), Y(r.y));
+    ctx.lineTo(X(r.x + 0.6 * Math.cos(yaw)), Y(r.y + 0.6 * Math.sin(yaw)));
+    ctx.stroke();
+    $("map-info").textContent = `robot (${fmt(r.x)}, ${fmt(r.y)}) m, ${fmt(yaw * 180 / Math.PI, 0)}°`;
+  }
+}
+
+async function pollScene() {
+  try { drawScene(await api("GET", "/v1/scene")); } catch (e) { /* shown by the status poll */ }
+  setTimeout(pollScene, 500);
+}
+
+// ---- controls ---------------------------------------------------------------------------------
+function action(label, method, path, bodyFn) {
+  return async (event) => {
+    if (event) event.preventDefault();
+    try {
+      await api(method, path, bodyFn ? bodyFn() : {});
+      setMessage(label);
+    } catch (e) {
+      setMessage(e.message, true);
+    }
+  };
+}
+
+$("instruction-form").addEventListener("submit", action("instruction sent", "POST", "/v1/instruction",
+  () => ({ instruction: $("instruction").value.trim() })));
+$("estop").addEventListener("click", action("e-stop engaged", "POST", "/v1/estop", () => ({ reason: "operator e-stop (web UI)" })));
+$("reset").addEventListener("click", action("e-stop released", "POST", "/v1/reset"));
+$("episode").addEventListener("click", action("new episode", "POST", "/v1/episode"));
+$("token-form").addEventListener("submit", (event) => {
+  event.preventDefault();
+  token = $("token").value.trim();
+  sessionStorage.setItem("vla-token", token);
+  $("token-form").hidden = true;
+  if (camera.socket) camera.socket.close();
+});
+
+connectCamera();
+pollStatus();
+pollScene();
