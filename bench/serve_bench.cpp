@@ -83,6 +83,10 @@ struct Fixture {
       j["images"][camera] = vla::serve::base64_encode(vla::encode_png(image));
     }
     j["instruction"] = "find the medical kit";
+    // Policies with proprioception (nav_demo: x, y, yaw, v, omega) need a state of that length,
+    // or every request is a 400 and the bench measures only the error path.
+    const int state_dim = source->info().state_dim;
+    if (state_dim > 0) j["state"] = std::vector<double>(static_cast<std::size_t>(state_dim), 0.0);
     body = j.dump();
   }
 };
