@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "vla/core/config_json.h"
 #include "vla/core/error.h"
 #include "vla/core/rng.h"
 #include "vla/sim/worlds/nav/nav_expert.h"
@@ -88,6 +89,7 @@ Episode run_expert_episode(sim::nav::NavEnv& env, std::uint64_t seed, const std:
 }
 
 int record_episodes(const std::filesystem::path& dir, const EpisodeRecorderOptions& options) {
+  options.noise.validate();
   nlohmann::json env_args = {{"env_name", "nav"},
                              {"action_interface", sim::to_string(options.action_interface)},
                              {"seed", options.seed},
@@ -98,13 +100,7 @@ int record_episodes(const std::filesystem::path& dir, const EpisodeRecorderOptio
                                {"physics_hz", options.env.physics_hz},
                                {"control_hz", options.env.control_hz},
                                {"stop_radius_m", options.env.stop_radius_m}}},
-                             {"expert_noise",
-                              {{"fraction", options.noise.fraction},
-                               {"burst_prob", options.noise.burst_prob},
-                               {"burst_steps", options.noise.burst_steps},
-                               {"v_std_mps", options.noise.v_std_mps},
-                               {"omega_std_rps", options.noise.omega_std_rps}}}};
-  options.noise.validate();
+                             {"expert_noise", config::to_json(options.noise)}};
   EpisodeWriter writer(dir, env_args);
   if (writer.num_episodes() >= options.episodes) return writer.num_episodes();
   sim::nav::NavEnv env(options.env);

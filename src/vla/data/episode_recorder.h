@@ -28,7 +28,15 @@ struct ExpertNoise {
   int burst_steps = 6;         // control steps a burst lasts (its offset is held)
   double v_std_mps = 0.15;     // offset added to the executed forward speed
   double omega_std_rps = 0.8;  // offset added to the executed yaw rate
-  void validate() const;       // throws vla::Error (bad config) naming the field
+  template <class V>
+  void visit(V& v) {
+    v("fraction", fraction);
+    v("burst_prob", burst_prob);
+    v("burst_steps", burst_steps);
+    v("v_std_mps", v_std_mps);
+    v("omega_std_rps", omega_std_rps);
+  }
+  void validate() const;  // throws vla::Error (bad config) naming the field
 };
 
 struct EpisodeRecorderOptions {
