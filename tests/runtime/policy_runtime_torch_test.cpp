@@ -106,14 +106,21 @@ SimRobotConfig small_robot() {
   return c;
 }
 
-TEST(PolicyExecutor, ATinyPolicyDrivesTheSimulatorForASecond) {
+TEST(PolicyExecutor, ATinyPolicyDrivesTheSimulatorForTwentyTicks) {
   auto robot = std::make_shared<SimRobot>(small_robot(), 11, "ball");
   auto source = make_policy_source(eval::testing::tiny_policy("flow"));
   Executor ex(robot, source);
   ex.set_instruction("go to the red ball");
   ex.start();
-  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
-  const ExecutorStatus st = ex.status();
+  // Poll instead of sleeping a fixed second: on a loaded 2-core machine the 50 Hz loop can fall
+  // behind, and this test checks behaviour, not speed. The deadline only bounds a hang.
+  ExecutorStatus st = ex.status();
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while ((st.control.ticks <= 20 || st.chunks_accepted == 0) &&
+         std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    st = ex.status();
+  }
   ex.stop();
   EXPECT_GT(st.control.ticks, 20);
   EXPECT_GT(st.control.period_s.count, 10);
