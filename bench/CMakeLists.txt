@@ -29,3 +29,16 @@ if(TARGET vla_serve)  # /v1/act requests/s and p99 at 1, 4, 16 loopback clients
   vla_use_torch_pch(serve_bench)
   add_dependencies(benchmarks serve_bench)
 endif()
+
+if(TARGET vla_ros2)  # ROS 2 bridge on loopback: camera-to-command latency, image throughput
+  add_executable(ros2_bench ros2_bench.cpp)
+  target_link_libraries(ros2_bench PRIVATE vla_ros2 vla_warnings)
+  add_dependencies(benchmarks ros2_bench)
+endif()
+
+if(TARGET vla_bench_harness)  # the policy half of `vla bench` without the simulator/app
+  add_executable(perf_suite perf_suite.cpp)
+  target_link_libraries(perf_suite PRIVATE vla_bench_harness vla_warnings)
+  vla_use_torch_pch(perf_suite)
+  add_dependencies(benchmarks perf_suite)
+endif()

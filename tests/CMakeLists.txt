@@ -4,3 +4,7 @@ foreach(module IN LISTS VLA_MODULES ITEMS cli lint)
     add_subdirectory(${module})
   endif()
 endforeach()
+# Not a module: benchmark correctness checks, built with the harness `vla bench` uses.
+if(TARGET vla_bench_harness AND TARGET vla)
+  add_subdirectory(bench)
+endif()

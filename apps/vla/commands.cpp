@@ -10,6 +10,10 @@ void add_all_commands(CLI::App& app) {
   add_train_command(app);
   add_eval_command(app);
   add_serve_command(app);
+#ifdef VLA_HAVE_ROS2
+  add_ros2_sim_command(app);
+#endif
+  add_bench_command(app);
 }
 
 }  // namespace vla::app

@@ -10,6 +10,8 @@
 #include "vla/data/episode_recorder.h"
 #include "vla/data/frame_recorder.h"
 #include "vla/data/qa_dataset.h"
+#include "vla/data/tabletop_recorder.h"
+#include "vla/sim/worlds/tabletop/tabletop_instructions.h"
 
 namespace vla::app {
 
@@ -26,12 +28,18 @@ void add_record_command(CLI::App& app) {
     int width = 128, height = 128;
     bool held_out = false;
     data::ExpertNoise noise;
+    std::vector<std::string> families;  // tabletop
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
       "record",
       "Record a frame dataset (CSV + PNG), expert episodes (HDF5) and/or scene QA (CSV + PNG)");
-  cmd->add_option("--task", o->task, "world")->check(CLI::IsMember({"nav"}))->capture_default_str();
+  cmd->add_option("--task", o->task, "world")
+      ->check(CLI::IsMember({"nav", "tabletop"}))
+      ->capture_default_str();
+  cmd->add_option("--family", o->families,
+                  "tabletop: task families, cycled over episodes (default: all six)")
+      ->check(CLI::IsMember(sim::tabletop::task_families()));
   cmd->add_option("--out", o->out, "output directory")->required();
   cmd->add_option("--frames", o->frames,
                   "frame dataset size over all three targets, in Table 4.1 proportions "
@@ -66,6 +74,28 @@ void add_record_command(CLI::App& app) {
   cmd->add_flag("--held-out", o->held_out,
                 "frame instructions and QA questions from the held-out paraphrases");
   cmd->callback([o] {
+    if (o->task == "tabletop") {
+      // Tabletop records expert episodes only (joint targets + both delta spaces, every
+      // camera, annotations, the bell family's sound).
+      data::TabletopRecorderOptions options;
+      options.env.image_width = o->width;
+      options.env.image_height = o->height;
+      options.episodes = o->episodes > 0 ? o->episodes : 10;
+      options.seed = o->seed;
+      options.families = o->families.empty() ? sim::tabletop::task_families() : o->families;
+      ProgressBar bar("episodes", options.episodes);
+      int successes = 0;
+      options.on_episode = [&](int, const data::Episode& e) {
+        successes += e.success ? 1 : 0;
+        bar.set_field("success", successes);
+        bar.advance();
+      };
+      const int total = data::record_tabletop_episodes(o->out, options);
+      bar.finish();
+      std::cout << "episodes in " << o->out << "/" << data::kEpisodeIndexName << ": " << total
+                << " (" << successes << " new successes)\n";
+      return;
+    }
     sim::nav::NavConfig env;
     env.image_width = o->width;
     env.image_height = o->height;

@@ -19,6 +19,9 @@
 #include "vla/runtime/runtime_config.h"
 #include "vla/runtime/session.h"
 #include "vla/serve/server.h"
+#ifdef VLA_HAVE_ROS2
+#include "vla/ros2/ros2_session.h"
+#endif
 
 namespace vla::app {
 namespace {
@@ -54,6 +57,9 @@ void add_serve_command(CLI::App& app) {
     std::string target = "medkit";
     std::string episode_log;
     std::vector<std::string> overrides;
+    std::string robot = "sim";
+    int ros_domain = 0;
+    std::vector<std::string> ros_overrides;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
@@ -75,6 +81,15 @@ void add_serve_command(CLI::App& app) {
   cmd->add_option("--episode-log", o->episode_log, "directory to log deployed episodes to (HDF5)");
   cmd->add_option("--set", o->overrides,
                   "override a runtime config key: --set executor.control_hz=50 (repeatable)");
+  cmd->add_option("--robot", o->robot, "sim (the nav simulator, in-process) or ros2 (over DDS)")
+      ->check(CLI::IsMember({"sim", "ros2"}))
+      ->capture_default_str();
+  cmd->add_option("--ros-domain", o->ros_domain, "ROS 2 domain id (--robot ros2)")
+      ->check(CLI::Range(0, 232))
+      ->capture_default_str();
+  cmd->add_option("--ros-set", o->ros_overrides,
+                  "ROS 2 robot key (--robot ros2): --ros-set image_topic=/cam/image_raw, "
+                  "stale_timeout_s=0.5 (repeatable; docs/ros2.md)");
   cmd->callback([o] {
     // Block the stop signals before any thread starts, so that every thread inherits the mask
     // and only sigwait() below receives them.
@@ -106,7 +121,18 @@ void add_serve_command(CLI::App& app) {
     }
     log::info("serve: loading policy from {}", checkpoint.string());
     std::shared_ptr<runtime::ActionSource> source = runtime::load_policy_source(checkpoint);
-    std::shared_ptr<runtime::Session> session = runtime::make_sim_session(runtime_config, source);
+    std::shared_ptr<runtime::Session> session;
+    if (o->robot == "ros2") {
+#ifdef VLA_HAVE_ROS2
+      auto ros = config::load<ros2::Ros2RobotConfig>("", o->ros_overrides);
+      ros.domain_id = o->ros_domain;
+      session = ros2::make_ros2_session(runtime_config, ros, source);
+#else
+      throw_invalid_argument("--robot ros2: this vla was built without the ros2 module");
+#endif
+    } else {
+      session = runtime::make_sim_session(runtime_config, source);
+    }
     serve::Server server(server_config, source, session);
     server.start();
     std::cout << "vla serve: " << server.url(/*with_token=*/true) << std::endl;

@@ -1,5 +1,6 @@
 // `vla sim`: run the scripted expert in a world and look at it — per-step log, saved camera
-// frames, a top-down map with the path, and a GIF; or measure the expert over many seeds.
+// frames, a top-down map with the path (nav), a GIF and the sound track as WAV (tabletop); or
+// measure the expert over many seeds.
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -7,6 +8,7 @@
 #include <string>
 
 #include "commands.h"
+#include "vla/audio/wav.h"
 #include "vla/core/error.h"
 #include "vla/core/image.h"
 #include "vla/core/rng.h"
@@ -15,6 +17,9 @@
 #include "vla/sim/worlds/nav/nav_expert.h"
 #include "vla/sim/worlds/nav/nav_model.h"
 #include "vla/sim/worlds/nav/top_down_map.h"
+#include "vla/sim/worlds/tabletop/tabletop_env.h"
+#include "vla/sim/worlds/tabletop/tabletop_expert.h"
+#include "vla/sim/worlds/tabletop/tabletop_instructions.h"
 
 namespace vla::app {
 namespace {
@@ -47,6 +52,123 @@ sim::StepResult expert_step(NavEnv& env) {
   return env.step(sim::Action::twist(t.v, t.omega));
 }
 
+// Left and right images side by side (same height).
+Image hstack(const Image& a, const Image& b) {
+  Image out(a.width + b.width, a.height, 3);
+  for (int y = 0; y < out.height; ++y) {
+    std::copy(a.row(y), a.row(y) + a.width * 3, out.row(y));
+    std::copy(b.row(y), b.row(y) + b.width * 3, out.row(y) + a.width * 3);
+  }
+  return out;
+}
+
+struct TabletopRun {
+  std::uint64_t seed = 0;
+  std::string family = "pick_place";
+  std::string save_frames;
+  int width = 128, height = 128;
+  int evaluate = 0;
+  bool wrist = false;
+  bool quiet = false;
+};
+
+sim::StepResult tabletop_step(sim::tabletop::TabletopEnv& env,
+                              sim::tabletop::TabletopExpert& expert) {
+  return env.step(sim::Action::vector(expert.act(env).joint_position()));
+}
+
+// `vla sim --task tabletop`: one expert episode with frames, GIF and WAV, or the success rate
+// over many seeds.
+void run_tabletop(const TabletopRun& o) {
+  namespace tt = sim::tabletop;
+  tt::TabletopConfig config;
+  config.image_width = o.width;
+  config.image_height = o.height;
+  config.wrist_camera = o.wrist;
+  sim::TaskSpec task;
+  task.target = o.family;
+  task.action_interface = sim::ActionInterface::kJointPosition;
+  if (o.evaluate > 0) {
+    config.render = false;
+    tt::TabletopEnv env(config);
+    int successes = 0;
+    long long steps = 0;
+    const auto start = std::chrono::steady_clock::now();
+    for (int i = 0; i < o.evaluate; ++i) {
+      const std::uint64_t seed = o.seed + static_cast<std::uint64_t>(i);
+      env.reset(seed, task);
+      tt::TabletopExpert expert;
+      expert.reset(env);
+      sim::StepResult r;
+      do r = tabletop_step(env, expert);
+      while (!r.done);
+      steps += env.steps();
+      if (r.info.value("success", false)) {
+        ++successes;
+      } else if (!o.quiet) {
+        std::cout << "seed " << seed << " (" << o.family << ") failed after " << env.steps()
+                  << " steps: \"" << env.task().instruction << "\"\n";
+      }
+    }
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::printf("expert (%s): %d/%d successes (%.1f%%), mean steps %.1f, %.1f s\n",
+                o.family.c_str(), successes, o.evaluate, 100.0 * successes / o.evaluate,
+                static_cast<double>(steps) / o.evaluate, seconds);
+    return;
+  }
+  tt::TabletopEnv env(config);
+  Observation obs = env.reset(o.seed, task);
+  tt::TabletopExpert expert;
+  expert.reset(env);
+  std::cout << "seed " << o.seed << ", family " << o.family << ": \"" << env.task().instruction
+            << "\"\n";
+  for (const auto& s : env.active_steps()) {
+    std::cout << "  step " << s.verb << (s.object.empty() ? "" : " " + s.object)
+              << (s.target.empty() ? "" : " -> " + s.target) << "\n";
+  }
+  if (env.tabletop_task().requires_bell) {
+    std::cout << (env.bell_episode() ? "  bell at " + std::to_string(env.bell_time_s()) + " s"
+                                     : std::string("  no bell: the arm must stay still"))
+              << "\n";
+  }
+  const bool save = !o.save_frames.empty();
+  const fs::path dir = o.save_frames;
+  if (save) fs::create_directories(dir);
+  std::unique_ptr<sim::GifWriter> gif;
+  auto save_frame = [&](int i, const Observation& frame) {
+    if (!save) return;
+    for (const auto& [name, image] : frame.images) {
+      write_png(dir / numbered(name.c_str(), i), image);
+    }
+    const Image both = hstack(frame.images.at("overhead"), frame.images.at("front"));
+    write_png(dir / numbered("frame", i), both);
+    if (!gif) gif = std::make_unique<sim::GifWriter>(both.width, both.height, 10);
+    gif->add_frame(both);
+  };
+  save_frame(0, obs);
+  sim::StepResult r;
+  int i = 0;
+  do {
+    r = tabletop_step(env, expert);
+    ++i;
+    if (!o.quiet && i % 10 == 0) {
+      std::cout << "step " << i << ": t = " << r.info.value("time_s", 0.0) << " s, steps done "
+                << r.info["steps_done"].dump() << "\n";
+    }
+    save_frame(i, r.observation);
+  } while (!r.done);
+  std::cout << (r.info.value("success", false) ? "success" : "failure") << " after " << i
+            << " steps, " << r.info.value("time_s", 0.0) << " s simulated\n";
+  if (save) {
+    gif->write(dir / "episode.gif");
+    const AudioClip track = env.episode_audio();
+    if (!track.empty()) audio::write_wav((dir / "episode.wav").string(), track);
+    std::cout << "wrote " << gif->frames() << " frames" << (track.empty() ? "" : " and episode.wav")
+              << " to " << dir.string() << "\n";
+  }
+}
+
 }  // namespace
 
 void add_sim_command(CLI::App& app) {
@@ -59,10 +181,20 @@ void add_sim_command(CLI::App& app) {
     int width = 128, height = 128;
     int evaluate = 0;
     bool quiet = false;
+    std::string family = "pick_place";
+    bool wrist = false;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand("sim", "Run the scripted expert in a simulated world");
-  cmd->add_option("--task", o->task, "world")->check(CLI::IsMember({"nav"}))->capture_default_str();
+  cmd->add_option("--task", o->task, "world")
+      ->check(CLI::IsMember({"nav", "tabletop"}))
+      ->capture_default_str();
+  cmd->add_option("--family", o->family,
+                  "tabletop task family: pick_place, attribute, relational, two_step, context, "
+                  "bell")
+      ->check(CLI::IsMember(sim::tabletop::task_families()))
+      ->capture_default_str();
+  cmd->add_flag("--wrist", o->wrist, "tabletop: also render the wrist camera");
   cmd->add_option("--seed", o->seed, "episode seed")->capture_default_str();
   cmd->add_option("--target", o->target, "ball, medkit or trash_bin (default: by seed)")
       ->check(CLI::IsMember({"ball", "medkit", "trash_bin"}));
@@ -79,6 +211,11 @@ void add_sim_command(CLI::App& app) {
       ->check(CLI::Range(1, 100000));
   cmd->add_flag("--quiet", o->quiet, "no per-step lines");
   cmd->callback([o] {
+    if (o->task == "tabletop") {
+      run_tabletop(TabletopRun{o->seed, o->family, o->save_frames, o->width, o->height, o->evaluate,
+                               o->wrist, o->quiet});
+      return;
+    }
     const sim::ActionInterface interface = sim::parse_action_interface(o->interface);
     const char* targets[] = {"ball", "medkit", "trash_bin"};
     sim::nav::NavConfig config;

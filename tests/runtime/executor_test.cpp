@@ -193,8 +193,12 @@ TEST(Executor, JsonCommandsRunOnTheSimRobotAndStopOnEstop) {
   ex.set_instruction("turn around");
   const double yaw0 = robot->status().state[2];
   ex.start();
-  // One 30° turn takes about half a second of real time (paced at 50 Hz).
-  ASSERT_TRUE(wait_for([&] { return source->calls >= 2; }, 10.0));
+  // One 30° turn takes about half a second of real time (paced at 50 Hz). Wait for the turn
+  // itself, not for a call count: the next command may be requested before this one ends.
+  auto turned = [&] {
+    return std::abs(std::remainder(robot->status().state[2] - yaw0, 6.283185307179586));
+  };
+  ASSERT_TRUE(wait_for([&] { return turned() > 0.3; }, 10.0));
   ex.safety().estop("stop the test", ex.now_s());
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   const double yaw_at_stop = robot->status().state[2];

@@ -155,6 +155,27 @@ void Episode::validate() const {
     }
   }
   if (!depth_mm.empty() && front.empty()) bad("depth needs the front images (for its size)");
+  for (const auto& [name, images] : cameras) {
+    if (name.empty() || name == "state" || (name == "front" && !front.empty())) {
+      bad("camera name '" + name + "' clashes with another obs dataset");
+    }
+    if (images.size() != t) bad("camera " + name + " must have one image per step");
+    for (const Image& im : images) {
+      if (im.width != images[0].width || im.height != images[0].height || im.channels != 3) {
+        bad("camera " + name + " images must all be RGB of one size");
+      }
+    }
+  }
+  for (const auto& [name, rows] : extra_actions) {
+    if (name.rfind("actions_", 0) != 0 || name == "actions_text") {
+      bad("extra action '" + name + "' must be named actions_<space>");
+    }
+    if (rows.size() != t) bad(name + " must have one entry per step");
+    for (const auto& r : rows) {
+      if (r.size() != rows[0].size()) bad(name + " width changes");
+    }
+  }
+  if (!audio.empty() && audio_sample_rate_hz <= 0) bad("audio_sample_rate_hz must be > 0");
   for (const auto& d : depth_mm) {
     if (d.size() != static_cast<std::size_t>(front[0].width) * front[0].height) {
       bad("depth_mm entries must be width*height of the front images");
@@ -232,6 +253,33 @@ void EpisodeWriter::append(const Episode& e) {
     if (!e.timestamps.empty()) {
       write_dataset(demo, "timestamps", H5T_NATIVE_DOUBLE, {t}, e.timestamps.data());
     }
+    for (const auto& [name, images] : e.cameras) {
+      const hsize_t h = images[0].height, w = images[0].width;
+      std::vector<std::uint8_t> flat;
+      flat.reserve(t * h * w * 3);
+      for (const Image& im : images) flat.insert(flat.end(), im.pixels.begin(), im.pixels.end());
+      write_dataset(obs, name.c_str(), H5T_NATIVE_UINT8, {t, h, w, 3}, flat.data());
+    }
+    for (const auto& [name, rows] : e.extra_actions) {
+      const hsize_t d = t ? rows[0].size() : 0;
+      write_dataset(demo, name.c_str(), H5T_NATIVE_DOUBLE, {t, d}, flatten(rows).data());
+    }
+    if (!e.audio.empty()) {
+      // One chunk per second of sound (per-step chunks would be tiny).
+      const hsize_t n = e.audio.size();
+      H5 space(H5Screate_simple(1, &n, nullptr), H5Sclose, "audio");
+      H5 props(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, "dcpl");
+      const hsize_t chunk = std::min<hsize_t>(n, static_cast<hsize_t>(e.audio_sample_rate_hz));
+      check(H5Pset_chunk(props, 1, &chunk), "H5Pset_chunk");
+      check(H5Pset_deflate(props, 4), "H5Pset_deflate");
+      H5 set(H5Dcreate2(demo, "audio", H5T_NATIVE_FLOAT, space, H5P_DEFAULT, props, H5P_DEFAULT),
+             H5Dclose, "audio");
+      check(H5Dwrite(set, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, e.audio.data()),
+            "audio");
+      write_scalar_attr<std::int64_t>(set, "sample_rate_hz", H5T_NATIVE_INT64,
+                                      e.audio_sample_rate_hz);
+    }
+    if (!e.annotations.empty()) write_string_attr(demo, "annotations", e.annotations);
     if (!e.metadata.empty()) write_string_attr(demo, "metadata", e.metadata);
     write_string_attr(demo, "instruction", e.instruction);
     write_string_attr(demo, "target", e.target);
@@ -297,6 +345,7 @@ Episode EpisodeReader::read(int index) const {
   e.seed = read_scalar_attr<std::uint64_t>(demo, "seed", H5T_NATIVE_UINT64);
   e.success = read_scalar_attr<std::uint8_t>(demo, "success", H5T_NATIVE_UINT8) != 0;
   if (H5Aexists(demo, "metadata") > 0) e.metadata = read_string_attr(demo, "metadata");
+  if (H5Aexists(demo, "annotations") > 0) e.annotations = read_string_attr(demo, "annotations");
   H5 obs(H5Gopen2(demo, "obs", H5P_DEFAULT), H5Gclose, where + "/obs");
   e.states = read_matrix(obs, "state");
   e.actions = read_matrix(demo, "actions");
@@ -347,6 +396,51 @@ Episode EpisodeReader::read(int index) const {
         e.depth_mm.emplace_back(depth.begin() + i * pixels, depth.begin() + (i + 1) * pixels);
       }
     }
+  }
+  // Extra cameras and action spaces: every other [T, H, W, 3] obs dataset, every actions_<x>.
+  auto names_in = [](hid_t group) {
+    std::vector<std::string> names;
+    H5G_info_t info;
+    H5Gget_info(group, &info);
+    for (hsize_t i = 0; i < info.nlinks; ++i) {
+      const ssize_t len =
+          H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
+      std::string name(static_cast<std::size_t>(std::max<ssize_t>(len, 0)), '\0');
+      H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(), name.size() + 1,
+                         H5P_DEFAULT);
+      names.push_back(name);
+    }
+    return names;
+  };
+  for (const std::string& name : names_in(obs)) {
+    if (name == "front" || name == "front_depth" || name == "state") continue;
+    H5 set(H5Dopen2(obs, name.c_str(), H5P_DEFAULT), H5Dclose, name);
+    const auto dims = dataset_dims(set);
+    if (dims.size() != 4 || dims[3] != 3 || dims[0] != t) continue;
+    std::vector<std::uint8_t> flat(dims[0] * dims[1] * dims[2] * 3);
+    if (!flat.empty())
+      check(H5Dread(set, H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, flat.data()), name);
+    const std::size_t frame = dims[1] * dims[2] * 3;
+    auto& images = e.cameras[name];
+    for (hsize_t i = 0; i < dims[0]; ++i) {
+      Image im(static_cast<int>(dims[2]), static_cast<int>(dims[1]), 3);
+      std::copy(flat.begin() + i * frame, flat.begin() + (i + 1) * frame, im.pixels.begin());
+      images.push_back(std::move(im));
+    }
+  }
+  for (const std::string& name : names_in(demo)) {
+    if (name.rfind("actions_", 0) != 0 || name == "actions_text") continue;
+    e.extra_actions[name] = read_matrix(demo, name.c_str());
+  }
+  if (H5Lexists(demo, "audio", H5P_DEFAULT) > 0) {
+    H5 set(H5Dopen2(demo, "audio", H5P_DEFAULT), H5Dclose, "audio");
+    const auto dims = dataset_dims(set);
+    if (dims.size() != 1) throw_bad_file(where + "/audio must be [N]");
+    e.audio.resize(dims[0]);
+    if (!e.audio.empty())
+      check(H5Dread(set, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, e.audio.data()), "audio");
+    e.audio_sample_rate_hz =
+        static_cast<int>(read_scalar_attr<std::int64_t>(set, "sample_rate_hz", H5T_NATIVE_INT64));
   }
   if (H5Lexists(demo, "actions_text", H5P_DEFAULT) > 0) {
     H5 set(H5Dopen2(demo, "actions_text", H5P_DEFAULT), H5Dclose, "actions_text");

@@ -10,6 +10,8 @@
 //                                     /data/demo_<i>/actions_text  string [T] (JSON commands)
 //                                     /data/demo_<i>/rewards, dones
 //                                     /data/demo_<i>/timestamps    float64 [T] (optional, s)
+//                                     /data/demo_<i>/actions_<space> float64 [T, D] (optional)
+//                                     /data/demo_<i>/audio         float32 [N] (optional track)
 //                                     attrs: instruction, seed, success, target, num_samples,
 //                                     metadata (optional JSON text, e.g. runtime interventions)
 //
@@ -21,6 +23,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -47,6 +50,13 @@ struct Episode {
   std::vector<std::uint8_t> dones;                   // [T]
   std::vector<double> timestamps;                    // [T] seconds, or empty (deployed runs)
   std::string metadata;                              // JSON text, or empty (deployed runs)
+  // Arm worlds (all optional, empty for nav):
+  std::map<std::string, std::vector<Image>> cameras;  // obs/<name> [T] RGB, e.g. "overhead"
+  // More action spaces for the same steps: <name> [T][D], e.g. "actions_ee_delta".
+  std::map<std::string, std::vector<std::vector<double>>> extra_actions;
+  std::vector<float> audio;  // the episode's whole sound track, mono (dataset "audio")
+  int audio_sample_rate_hz = 16000;
+  std::string annotations;  // JSON text (attr "annotations"): caption, QA, rewrites, context
 
   std::size_t num_samples() const { return actions.size(); }
   // Throws vla::Error (invalid argument) when the per-step arrays disagree in length or shape.

@@ -249,25 +249,32 @@ void Policy::fit_normalizers(const torch::Tensor& actions, const torch::Tensor& 
 }
 
 PolicyOutput Policy::act(const Observation& obs, EpisodeState& state) const {
-  torch::NoGradGuard no_grad;
   const bool was_training = model_->is_training();
   if (was_training)
     throw_invalid_argument("Policy::act needs the model in eval mode (call model()->eval())");
-  PolicyBatch batch = make_batch({obs});
-  HeadContext ctx = encode_prefix(batch);
   PolicyOutput out;
+  torch::Tensor actions;
+  {
+    // InferenceMode, not just NoGradGuard: no version counters or autograd metadata on the
+    // intermediate tensors. Its tensors may not be modified outside such a scope, so the one
+    // result leaves as an ordinary tensor (cloned below).
+    c10::InferenceMode inference;
+    PolicyBatch batch = make_batch({obs});
+    HeadContext ctx = encode_prefix(batch);
+    if (auto* json = dynamic_cast<JsonCommandHead*>(model_->head.get())) {
+      auto [cmd, text] = json->decide(ctx, state.generator);
+      auto [d, a] = cmd.signature();
+      out.command = cmd;
+      out.command_text = text;
+      actions = torch::tensor({static_cast<float>(d), static_cast<float>(a)}).view({1, 2});
+    } else {
+      torch::Tensor a = model_->head->sample(ctx, 1, state.generator);  // [1, H, D] normalized
+      actions = model_->action_normalizer->unnormalize(a[0]);
+    }
+  }
+  out.chunk.actions = actions.clone(at::MemoryFormat::Contiguous);
   out.chunk.start_s = obs.time_s;
   out.chunk.dt_s = config_.control_dt_s;
-  if (auto* json = dynamic_cast<JsonCommandHead*>(model_->head.get())) {
-    auto [cmd, text] = json->decide(ctx, state.generator);
-    auto [d, a] = cmd.signature();
-    out.chunk.actions = torch::tensor({static_cast<float>(d), static_cast<float>(a)}).view({1, 2});
-    out.command = cmd;
-    out.command_text = text;
-  } else {
-    torch::Tensor a = model_->head->sample(ctx, 1, state.generator);  // [1, H, D] normalized
-    out.chunk.actions = model_->action_normalizer->unnormalize(a[0]).contiguous();
-  }
   ++state.calls;
   return out;
 }

@@ -5,13 +5,29 @@
 namespace vla::sim {
 
 std::string to_string(ActionInterface interface) {
-  return interface == ActionInterface::kJsonCommand ? "json" : "twist";
+  switch (interface) {
+    case ActionInterface::kJsonCommand:
+      return "json";
+    case ActionInterface::kTwist:
+      return "twist";
+    case ActionInterface::kJointPosition:
+      return "joint_position";
+    case ActionInterface::kJointDelta:
+      return "joint_delta";
+    case ActionInterface::kEndEffectorDelta:
+      return "ee_delta";
+  }
+  return "?";
 }
 
 ActionInterface parse_action_interface(const std::string& name) {
-  if (name == "json") return ActionInterface::kJsonCommand;
-  if (name == "twist") return ActionInterface::kTwist;
-  throw_invalid_argument("unknown action interface '" + name + "'; known: json, twist");
+  for (ActionInterface i :
+       {ActionInterface::kJsonCommand, ActionInterface::kTwist, ActionInterface::kJointPosition,
+        ActionInterface::kJointDelta, ActionInterface::kEndEffectorDelta}) {
+    if (to_string(i) == name) return i;
+  }
+  throw_invalid_argument("unknown action interface '" + name +
+                         "'; known: json, twist, joint_position, joint_delta, ee_delta");
 }
 
 }  // namespace vla::sim

@@ -14,14 +14,21 @@
 
 namespace vla::sim {
 
-// How a policy drives the robot. Chosen per task.
+// How a policy drives the robot. Chosen per task; a world rejects interfaces it does not
+// support at reset (the arm worlds take the joint and end-effector ones, nav the first two).
 enum class ActionInterface {
   kJsonCommand,  // seed-001 text command: {"action": "move"|"rotate", "params": {...}}
   kTwist,        // continuous body twist [v (m/s, forward), omega (rad/s, CCW)] per control step
+  // Arms, per control step; the last value is the gripper command s in [0, 1] (1 = fully open):
+  kJointPosition,  // [q_1 .. q_n] joint-position targets (rad), then s
+  kJointDelta,     // seed 000's q̇ = [Δq_1 .. Δq_n, s]: targets relative to the measured joints
+  kEndEffectorDelta,  // [Δx, Δy, Δz (m), Δrx, Δry, Δrz (rad, rotation vector), s], world frame,
+                      // relative to the measured grasp-point pose; the world solves the IK
 };
 
+// "json", "twist", "joint_position", "joint_delta", "ee_delta".
 std::string to_string(ActionInterface interface);
-// "json" or "twist"; throws vla::Error (invalid argument) listing both.
+// Inverse of to_string; throws vla::Error (invalid argument) listing the known names.
 ActionInterface parse_action_interface(const std::string& name);
 
 // What to do in an episode.
@@ -36,10 +43,11 @@ struct TaskSpec {
 // One action. Exactly one field is used, according to the task's action interface.
 struct Action {
   std::string text;            // kJsonCommand: the JSON command text
-  std::vector<double> values;  // kTwist: [v m/s, omega rad/s]
+  std::vector<double> values;  // kTwist: [v m/s, omega rad/s]; arm interfaces: see above
 
   static Action command(std::string json) { return Action{std::move(json), {}}; }
   static Action twist(double v, double omega) { return Action{{}, {v, omega}}; }
+  static Action vector(std::vector<double> values) { return Action{{}, std::move(values)}; }
 };
 
 struct StepResult {

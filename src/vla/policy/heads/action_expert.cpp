@@ -44,8 +44,24 @@ ActionExpertImpl::ActionExpertImpl(const ExpertConfig& config, const nn::LlamaCo
   step_embed_ = register_parameter("step_embed", torch::randn({horizon, w}) * 0.02);
 }
 
+ActionExpertImpl::Prepared ActionExpertImpl::prepare(const HeadContext& ctx,
+                                                     std::int64_t horizon) const {
+  Prepared p;
+  p.positions = ctx.suffix_positions(horizon);
+  p.mask = nn::suffix_mask(ctx.prefix_kv.key_valid, horizon, /*causal=*/false);
+  const std::int64_t half = config_.hidden_size / 2;
+  p.freqs = torch::exp(-std::log(10000.0) * torch::arange(half, torch::kFloat) /
+                       static_cast<double>(half));
+  return p;
+}
+
 torch::Tensor ActionExpertImpl::forward(const HeadContext& ctx, const torch::Tensor& actions,
                                         const torch::Tensor& time) {
+  return forward(ctx, actions, time, prepare(ctx, actions.size(1)));
+}
+
+torch::Tensor ActionExpertImpl::forward(const HeadContext& ctx, const torch::Tensor& actions,
+                                        const torch::Tensor& time, const Prepared& prepared) {
   const std::int64_t b = actions.size(0), h = actions.size(1);
   if (h != horizon_) {
     throw_invalid_argument("action expert: chunk has " + std::to_string(h) + " steps, expected " +
@@ -58,16 +74,18 @@ torch::Tensor ActionExpertImpl::forward(const HeadContext& ctx, const torch::Ten
   }
   // π0: fuse action and time per token with an MLP (swish) rather than adding them.
   torch::Tensor a = action_in_proj_->forward(actions);
-  torch::Tensor te = time_embedding(time, config_.hidden_size).unsqueeze(1).expand({b, h, -1});
+  // Same values as time_embedding(time, hidden_size), with the frequencies precomputed.
+  torch::Tensor ang = (time.to(torch::kFloat) * 1000.0).unsqueeze(-1) * prepared.freqs;
+  torch::Tensor te =
+      torch::cat({torch::sin(ang), torch::cos(ang)}, -1).unsqueeze(1).expand({b, h, -1});
   torch::Tensor x =
       time_mlp_out_->forward(torch::silu(time_mlp_in_->forward(torch::cat({a, te}, -1)))) +
       step_embed_;
-  torch::Tensor pos = ctx.suffix_positions(h);
-  torch::Tensor mask = nn::suffix_mask(ctx.prefix_kv.key_valid, h, /*causal=*/false);
   const std::int64_t le = static_cast<std::int64_t>(layers_.size());
   for (std::int64_t i = 0; i < le; ++i) {
     const auto& past = ctx.prefix_kv.layers[static_cast<std::size_t>(i * backbone_layers_ / le)];
-    x = layers_[static_cast<std::size_t>(i)]->forward(x, pos, &past, mask, nullptr);
+    x = layers_[static_cast<std::size_t>(i)]->forward(x, prepared.positions, &past, prepared.mask,
+                                                      nullptr);
   }
   return action_out_proj_->forward(norm_->forward(x));
 }

@@ -46,6 +46,15 @@ class ActionExpertImpl : public torch::nn::Module {
   torch::Tensor forward(const HeadContext& context, const torch::Tensor& actions,
                         const torch::Tensor& time);
 
+  // What every step of one chunk shares (RoPE positions, the suffix mask, the time-embedding
+  // frequencies): computed once per chunk by the samplers instead of once per step.
+  struct Prepared {
+    torch::Tensor positions, mask, freqs;
+  };
+  Prepared prepare(const HeadContext& context, std::int64_t horizon) const;
+  torch::Tensor forward(const HeadContext& context, const torch::Tensor& actions,
+                        const torch::Tensor& time, const Prepared& prepared);
+
  private:
   ExpertConfig config_;
   std::int64_t backbone_layers_;

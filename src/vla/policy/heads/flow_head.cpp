@@ -37,12 +37,33 @@ torch::Tensor FlowMatchingHead::loss(const HeadContext& ctx, const torch::Tensor
   return torch::mse_loss(v, actions - eps);
 }
 
-torch::Tensor FlowMatchingHead::integrate(const HeadContext& ctx, torch::Tensor a) {
+torch::Tensor FlowMatchingHead::velocity(const HeadContext& ctx, const torch::Tensor& a,
+                                         const torch::Tensor& tau) {
+  return expert_->forward(ctx, a, tau);
+}
+
+void FlowMatchingHead::euler_update(torch::Tensor& a, const torch::Tensor& v, double dt) {
+  if (a.scalar_type() == torch::kFloat && v.scalar_type() == torch::kFloat && a.is_contiguous() &&
+      v.is_contiguous() && a.numel() == v.numel() && !a.requires_grad() && !v.requires_grad()) {
+    // A plain loop: the dispatcher's in-place add costs more than these few values.
+    float* pa = a.data_ptr<float>();
+    const float* pv = v.data_ptr<float>();
+    const auto d = static_cast<float>(dt);
+    for (std::int64_t i = 0, n = a.numel(); i < n; ++i) pa[i] += d * pv[i];
+    return;
+  }
+  a = a + dt * v;
+}
+
+torch::Tensor FlowMatchingHead::integrate(const HeadContext& ctx, torch::Tensor noise) {
   const double dt = 1.0 / static_cast<double>(config_.steps);
-  const std::int64_t n = a.size(0);
+  const std::int64_t n = noise.size(0);
+  torch::Tensor a = noise.to(torch::kFloat).contiguous().clone();  // the one action buffer
+  torch::Tensor tau = torch::empty({n}, torch::kFloat);
+  const ActionExpertImpl::Prepared prepared = expert_->prepare(ctx, horizon_);
   for (std::int64_t k = 0; k < config_.steps; ++k) {
-    torch::Tensor tau = torch::full({n}, static_cast<double>(k) * dt);
-    a = a + dt * expert_->forward(ctx, a, tau);
+    tau.fill_(static_cast<double>(k) * dt);
+    euler_update(a, expert_->forward(ctx, a, tau, prepared), dt);
   }
   return a;
 }

@@ -41,8 +41,15 @@ class FlowMatchingHead : public ActionHead {
 
   // τ draws of the training distribution ([n] in (0, s]); public so the choice is testable.
   torch::Tensor sample_time(std::int64_t n) const;
-  // The Euler integration on an expanded context, from given noise (for per-step timing).
+  // The Euler integration on an expanded context, from given noise (for per-step timing). The
+  // noise is not modified. Per step it runs one expert forward and an in-place update: the
+  // action and time buffers are allocated once per chunk, the RoPE positions and the mask too.
   torch::Tensor integrate(const HeadContext& expanded, torch::Tensor noise);
+  // One expert evaluation: velocity [n, H, D] at actions a [n, H, D] and times tau [n].
+  torch::Tensor velocity(const HeadContext& expanded, const torch::Tensor& a,
+                         const torch::Tensor& tau);
+  // a += dt · v in place, allocation-free for contiguous float tensors (the hot loop's update).
+  static void euler_update(torch::Tensor& a, const torch::Tensor& v, double dt);
 
  private:
   FlowConfig config_;

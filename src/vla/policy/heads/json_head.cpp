@@ -119,4 +119,36 @@ std::pair<JsonCommand, std::string> JsonCommandHead::decide(
   return {*cmds[*best], texts[*best]};
 }
 
+std::string JsonCommandHead::generate_recompute(const std::function<HeadContext()>& encode) {
+  std::vector<text::TokenId> out;
+  std::int64_t state = 0;  // grammar start
+  const std::int64_t max_steps = 256;
+  for (std::int64_t step = 0; step < max_steps; ++step) {
+    HeadContext ctx = encode();
+    if (ctx.backbone == nullptr || ctx.batch() != 1)
+      throw_invalid_argument("JSON head: generate_recompute needs a batch-1 context");
+    std::vector<std::int64_t> ids(out.begin(), out.end());
+    torch::Tensor x = begin_.view({1, 1, -1});
+    if (!ids.empty()) {
+      torch::Tensor t = torch::tensor(ids, torch::kLong).view({1, -1});
+      x = torch::cat({x, ctx.backbone->embed(t)}, 1);
+    }
+    const std::int64_t n = x.size(1);
+    torch::Tensor h = ctx.backbone->forward_embeds(
+        x, ctx.suffix_positions(n), nn::suffix_mask(ctx.prefix_kv.key_valid, n, true),
+        &ctx.prefix_kv, nullptr);
+    torch::Tensor logits = ctx.backbone->logits(h.select(1, n - 1));  // [1, V]
+    logits = logits.masked_fill(allowed_[state].logical_not().unsqueeze(0),
+                                -std::numeric_limits<float>::infinity());
+    const std::int64_t tok = logits.argmax(-1).item<std::int64_t>();
+    const std::int64_t next = next_state_[state][tok].item<std::int64_t>();
+    if (next < 0)
+      throw Error(ErrorCategory::kInternal, "grammar mask let a rejected token through");
+    out.push_back(static_cast<text::TokenId>(tok));
+    if (grammar_.accepting(static_cast<int>(next))) break;
+    state = next;
+  }
+  return tokenizer_->decode(out);
+}
+
 }  // namespace vla::policy

@@ -6,6 +6,7 @@
 // Greedy (temperature 0) or temperature sampling; k samples + majority vote (seed 001 §4.5).
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -45,6 +46,10 @@ class JsonCommandHead : public ActionHead {
   // n constrained texts from a batch-1 context; temperature 0 = greedy.
   std::vector<std::string> generate(const HeadContext& context, std::int64_t n, double temperature,
                                     c10::optional<at::Generator> generator);
+  // Greedy constrained decoding without a KV cache: before every token the prefix is encoded
+  // again (`encode` returns a fresh batch-1 context) and the whole suffix so far is re-run. The
+  // baseline the cached generate() is measured against; same text as generate(ctx, 1, 0, {}).
+  std::string generate_recompute(const std::function<HeadContext()>& encode);
   // k samples + majority vote: the chosen command and its text.
   std::pair<JsonCommand, std::string> decide(const HeadContext& context,
                                              c10::optional<at::Generator> generator);

@@ -96,4 +96,22 @@ torch::Tensor TokenHead::sample(const HeadContext& ctx, std::int64_t n,
   return detokenize(torch::stack(out, 1)).view({n, horizon_, action_dim_});
 }
 
+torch::Tensor TokenHead::sample_recompute(const std::function<HeadContext()>& encode) {
+  const std::int64_t total = horizon_ * action_dim_;
+  torch::Tensor bins = torch::zeros({1, total}, torch::kLong);
+  for (std::int64_t j = 0; j < total; ++j) {
+    HeadContext ctx = encode();
+    if (ctx.backbone == nullptr || ctx.batch() != 1)
+      throw_invalid_argument(
+          "token head: sample_recompute needs a batch-1 context with its backbone");
+    const std::int64_t n = j + 1;  // inputs: begin + the j tokens decoded so far
+    torch::Tensor pos = ctx.suffix_positions(n);
+    torch::Tensor mask = nn::suffix_mask(ctx.prefix_kv.key_valid, n, /*causal=*/true);
+    torch::Tensor h = ctx.backbone->forward_embeds(embed_inputs(bins.narrow(1, 0, n)), pos, mask,
+                                                   &ctx.prefix_kv, nullptr);
+    bins[0][j] = action_lm_head_->forward(h.select(1, j)).argmax(-1).item<std::int64_t>();
+  }
+  return detokenize(bins).view({1, horizon_, action_dim_});
+}
+
 }  // namespace vla::policy

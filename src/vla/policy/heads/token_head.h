@@ -7,6 +7,8 @@
 // to its centre, so the quantization error is at most 1/K in normalized units.
 #pragma once
 
+#include <functional>
+
 #include "vla/nn/linear.h"
 #include "vla/policy/heads/action_head.h"
 
@@ -34,6 +36,12 @@ class TokenHead : public ActionHead {
   std::string kind() const override { return "token"; }
   std::int64_t horizon() const override { return horizon_; }
   std::int64_t action_dim() const override { return action_dim_; }
+
+  // Greedy decoding without a KV cache: before every token the prefix is encoded again
+  // (`encode` returns a fresh batch-1 context) and the whole suffix so far is re-run. The
+  // baseline that the cached sample() is measured against (`vla bench`); at temperature 0 it
+  // yields the same bins as sample(). -> [1, H, D] normalized actions.
+  torch::Tensor sample_recompute(const std::function<HeadContext()>& encode);
 
   // Normalized actions [..] -> bin ids (int64), and bin ids -> bin centres.
   torch::Tensor tokenize(const torch::Tensor& actions) const;

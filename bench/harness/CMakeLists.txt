@@ -1,0 +1,11 @@
+# vla_bench_harness: what `vla bench` and tests/bench share — dumping a policy and its exact
+# inputs for the Python reference, running that reference, FLOP counts, latency statistics.
+# Added from apps/vla/CMakeLists.txt (before tests/ and bench/) so both can link it.
+add_library(vla_bench_harness STATIC reference_case.cpp python_reference.cpp flops.cpp stats.cpp
+            fixtures.cpp suite.cpp)
+target_include_directories(vla_bench_harness PUBLIC ${PROJECT_SOURCE_DIR}/bench)
+target_link_libraries(vla_bench_harness PUBLIC vla_policy vla_text vla_core_torch
+                      PRIVATE vla_warnings)
+target_compile_definitions(vla_bench_harness PRIVATE
+  VLA_BENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+vla_use_torch_pch(vla_bench_harness)

@@ -1,0 +1,86 @@
+#include "harness/fixtures.h"
+
+#include <vector>
+
+#include "vla/policy/json_command.h"
+#include "vla/text/bpe_trainer.h"
+
+namespace vla::bench {
+
+std::string source_dir() {
+  return VLA_BENCH_SOURCE_DIR;
+}
+
+const std::string& bench_tokenizer_json() {
+  static const std::string json = [] {
+    std::vector<std::string> corpus;
+    for (int i = 0; i < 50; ++i) {
+      corpus.push_back(
+          policy::JsonCommand{policy::JsonCommand::Kind::kMove, 0.1 * i, 0, false}.to_json_text());
+      corpus.push_back(
+          policy::JsonCommand{policy::JsonCommand::Kind::kRotate, 0, 10.0 * (i % 3 + 1), i % 2 == 0}
+              .to_json_text());
+      corpus.push_back("go to the medical kit and stop next to it");
+      corpus.push_back("drive to the red ball");
+    }
+    text::BpeTrainerConfig cfg;
+    cfg.vocab_size = 512;
+    cfg.special_tokens = {"<|endoftext|>"};
+    return text::train_bpe_tokenizer_json(corpus, cfg);
+  }();
+  return json;
+}
+
+policy::PolicyConfig tiny_config(const std::string& head) {
+  policy::PolicyConfig c;
+  c.head = head;
+  c.image_size = 32;
+  c.state_dim = head == "json" ? 0 : 3;
+  c.vit.patch_size = 8;
+  c.vit.hidden_size = 32;
+  c.vit.num_layers = 1;
+  c.vit.num_heads = 2;
+  c.vit.intermediate_size = 64;
+  c.backbone.hidden_size = 64;
+  c.backbone.intermediate_size = 128;
+  c.backbone.num_layers = 2;
+  c.backbone.num_heads = 4;
+  c.backbone.num_kv_heads = 2;
+  c.expert.hidden_size = 48;
+  c.expert.intermediate_size = 96;
+  c.chunk_size = head == "json" ? 1 : 4;
+  c.action_dim = 2;
+  c.flow.steps = 10;
+  c.diffusion.sample_steps = 5;
+  c.token.temperature = 0.0;
+  c.json.samples = 1;
+  c.json.temperature = 0.0;
+  c.validate();
+  return c;
+}
+
+Observation bench_observation(const policy::PolicyConfig& c) {
+  Observation obs;
+  Image img(static_cast<int>(c.image_size), static_cast<int>(c.image_size), 3);
+  for (std::size_t i = 0; i < img.pixels.size(); ++i)
+    img.pixels[i] = static_cast<std::uint8_t>((i * 31 + i / 7) & 0xff);
+  for (const auto& cam : c.cameras) obs.images[cam] = img;
+  for (std::int64_t i = 0; i < c.state_dim; ++i)
+    obs.state.push_back(0.1 * static_cast<double>(i + 1));
+  obs.instruction = "go to the medical kit";
+  return obs;
+}
+
+std::shared_ptr<policy::Policy> make_bench_policy(const policy::PolicyConfig& config,
+                                                  std::uint64_t seed) {
+  auto p = policy::Policy::create(config, bench_tokenizer_json(), seed);
+  torch::manual_seed(static_cast<std::int64_t>(seed) + 7);
+  torch::Tensor actions = torch::randn({64, config.chunk_size, config.action_dim}) * 0.5 + 0.2;
+  torch::Tensor states =
+      config.state_dim > 0 ? torch::randn({64, config.state_dim}) * 2.0 + 1.0 : torch::Tensor();
+  p->fit_normalizers(actions, states);
+  p->model()->eval();
+  return p;
+}
+
+}  // namespace vla::bench

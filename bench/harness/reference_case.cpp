@@ -1,0 +1,50 @@
+#include "harness/reference_case.h"
+
+#include <ATen/CPUGeneratorImpl.h>
+
+#include "vla/core/error.h"
+#include "vla/core/safetensors_torch.h"
+
+namespace vla::bench {
+
+ReferenceCase write_reference_case(const policy::Policy& policy, const Observation& observation,
+                                   std::uint64_t seed, const std::filesystem::path& dir) {
+  const auto& c = policy.config();
+  if (c.head != "flow" && !(c.head == "token" && c.token.temperature <= 0)) {
+    throw_invalid_argument("reference case: head '" + c.head +
+                           "' is not deterministic here (use flow, or token with temperature 0)");
+  }
+  torch::NoGradGuard no_grad;
+  std::filesystem::create_directories(dir);
+  ReferenceCase rc{dir / "model", dir / "inputs.safetensors", {}};
+  policy.save(rc.model_dir);
+
+  auto episode = policy.new_episode(seed);
+  rc.actions = policy.act(observation, episode).chunk.actions.clone();
+
+  // The flow head's first draw from the episode generator is its noise (FlowMatchingHead::sample
+  // at batch 1): replay it from a generator with the same seed.
+  auto replay = at::detail::createCPUGenerator(seed);
+  torch::Tensor noise = torch::randn({1, c.chunk_size, c.action_dim}, replay, torch::kFloat);
+
+  policy::PolicyBatch batch = policy.make_batch({observation});
+  policy::HeadContext ctx = policy.encode_prefix(batch);
+  safetensors::NamedTensors t;
+  if (batch.images.defined()) t.emplace_back("images", batch.images);
+  if (batch.state.defined()) t.emplace_back("state", batch.state);
+  if (batch.text_ids.defined()) {
+    t.emplace_back("text_ids", batch.text_ids);
+    t.emplace_back("text_valid", batch.text_valid);
+  }
+  t.emplace_back("noise", noise);
+  t.emplace_back("expected_actions", rc.actions);
+  for (std::size_t i = 0; i < ctx.prefix_kv.layers.size(); ++i) {
+    const std::string p = "expected_kv." + std::to_string(i);
+    t.emplace_back(p + ".key", ctx.prefix_kv.layers[i].key);
+    t.emplace_back(p + ".value", ctx.prefix_kv.layers[i].value);
+  }
+  safetensors::save(rc.inputs, t, {{"format", "libvla-reference-inputs"}});
+  return rc;
+}
+
+}  // namespace vla::bench

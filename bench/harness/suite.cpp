@@ -1,0 +1,359 @@
+#include "harness/suite.h"
+
+#include <ATen/CPUGeneratorImpl.h>
+#include <dlfcn.h>
+#include <torch/torch.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <vector>
+
+#include "harness/fixtures.h"
+#include "harness/flops.h"
+#include "harness/python_reference.h"
+#include "harness/reference_case.h"
+#include "harness/stats.h"
+#include "vla/core/config.h"
+#include "vla/policy/heads/flow_head.h"
+#include "vla/policy/heads/json_head.h"
+#include "vla/policy/heads/token_head.h"
+#include "vla/policy/json_command.h"
+
+namespace vla::bench {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using policy::Policy;
+using policy::PolicyConfig;
+
+json latency_json(const Latency& l) {
+  return {{"p50_ms", l.p50_ms}, {"p99_ms", l.p99_ms}, {"mean_ms", l.mean_ms}, {"n", l.n}};
+}
+
+double safe_ratio(double a, double b) {
+  return b > 0 ? a / b : 0.0;
+}
+
+const char* config_file(const std::string& head) {
+  if (head == "flow") return "nav_flow.yaml";
+  if (head == "diffusion") return "nav_diffusion.yaml";
+  if (head == "token") return "nav_tokens.yaml";
+  return "nav_json.yaml";
+}
+
+// The decode count behind a head's per-step time: Euler / DDIM steps, action tokens, or the
+// command's tokens (× samples).
+double head_steps(const Policy& p, const policy::PolicyOutput& out) {
+  const auto& c = p.config();
+  if (c.head == "flow") return static_cast<double>(c.flow.steps);
+  if (c.head == "diffusion") {
+    return static_cast<double>(c.diffusion.sampler == "ddpm" ? c.diffusion.train_steps
+                                                             : c.diffusion.sample_steps);
+  }
+  if (c.head == "token") return static_cast<double>(c.chunk_size * c.action_dim);
+  const auto toks = p.tokenizer()->encode(out.command_text, false).size();
+  return static_cast<double>(std::max<std::size_t>(toks, 1) *
+                             static_cast<std::size_t>(c.json.samples));
+}
+
+}  // namespace
+
+SuitePolicy load_suite_policy(const std::string& head, bool quick, const std::string& configs_dir,
+                              const std::string& demo_dir) {
+  if (quick) return {make_bench_policy(tiny_config(head)), "tiny (random)", 2};
+  const fs::path file = fs::path(configs_dir) / config_file(head);
+  const YAML::Node root = config::load_yaml_file(file);
+  PolicyConfig c = config::from_yaml<PolicyConfig>(root["policy"], file.string() + ": policy");
+  const std::int64_t batch = root["batch_size"] ? root["batch_size"].as<std::int64_t>() : 16;
+  if (head == "token") c.token.temperature = 0.0;  // greedy: cached vs recompute comparable
+  if (head == "flow" && fs::exists(fs::path(demo_dir) / "model.safetensors")) {
+    return {policy::Policy::load(demo_dir), demo_dir + " (trained)", batch};
+  }
+  return {make_bench_policy(c), file.string() + " (random)", batch};
+}
+
+void run_policy_suite(const std::map<std::string, SuitePolicy>& policies, const SuiteOptions& o,
+                      json& j) {
+  j["sgemm"] = measure_sgemm(o.quick);
+  const double peak = j["sgemm"]["gflops"].get<double>();
+  j["policies"] = json::object();
+  for (const auto& [head, p] : policies) j["policies"][head] = bench_policy(p, peak, o.iters);
+  j["decoding"] = json::object();
+  for (const char* head : {"token", "json"})
+    if (policies.count(head)) j["decoding"][head] = bench_decoding(policies.at(head), o.iters);
+  j["training"] = json::object();
+  for (const auto& [head, p] : policies) j["training"][head] = bench_training(p, o.quick ? 2 : 10);
+  bool parity_ok = true;
+  j["python"] = bench_python(policies, j["policies"], o, &parity_ok);
+  if (j["python"].contains("flow") && j["python"]["flow"].contains("python_train")) {
+    auto& t = j["training"]["flow"];
+    t["python_samples_per_s"] = j["python"]["flow"]["python_train"]["samples_per_s"];
+    t["ratio"] = safe_ratio(t["samples_per_s"].get<double>(),
+                            t["python_samples_per_s"].get<double>());  // > 1: libvla faster
+  }
+  if (policies.count("flow"))
+    j["inference_mode"] = bench_inference_mode(policies.at("flow"), o.iters);
+  if (!o.quick && policies.count("flow"))
+    j["threads_sweep"] = bench_threads(policies.at("flow"), o.iters);
+  j["parity_ok"] = parity_ok;
+}
+
+// The sgemm peak this process reaches: best of several N×N torch::mm.
+json measure_sgemm(bool quick) {
+  const std::int64_t n = quick ? 256 : 1024;
+  torch::Tensor a = torch::randn({n, n}), b = torch::randn({n, n});
+  torch::Tensor c = torch::empty({n, n});
+  Latency l = time_calls([&] { torch::mm_out(c, a, b); }, quick ? 5 : 10, 2);
+  const double flops = 2.0 * static_cast<double>(n * n * n);
+  return {{"n", n}, {"best_ms", l.min_ms}, {"gflops", flops / (l.min_ms * 1e6)}};
+}
+
+json bench_policy(const SuitePolicy& bp, double peak_gflops, int iters) {
+  const Policy& p = *bp.policy;
+  const auto& c = p.config();
+  Observation obs = bench_observation(c);
+  auto episode = p.new_episode(0);
+  policy::PolicyOutput last;
+  Latency act = time_calls([&] { last = p.act(obs, episode); }, iters, 2);
+  torch::InferenceMode guard;
+  policy::PolicyBatch batch = p.make_batch({obs});
+  Latency make = time_calls([&] { p.make_batch({obs}); }, iters, 1);
+  policy::HeadContext ctx;
+  Latency prefix = time_calls([&] { ctx = p.encode_prefix(batch); }, iters, 1);
+  auto gen = at::detail::createCPUGenerator(1);
+  Latency head_l;
+  if (auto* json_head = dynamic_cast<policy::JsonCommandHead*>(p.model()->head.get())) {
+    head_l = time_calls([&] { json_head->decide(ctx, gen); }, iters, 1);
+  } else {
+    head_l = time_calls([&] { p.model()->head->sample(ctx, 1, gen); }, iters, 1);
+  }
+  const double steps = head_steps(p, last);
+  const std::int64_t prefix_tokens = ctx.length();
+  json r = {{"config", bp.source},
+            {"params_M", static_cast<double>(p.parameters().total) / 1e6},
+            {"prefix_tokens", prefix_tokens},
+            {"act", latency_json(act)},
+            {"make_batch", latency_json(make)},
+            {"prefix", latency_json(prefix)},
+            {"head", latency_json(head_l)},
+            {"steps", steps},
+            {"step_ms", head_l.p50_ms / steps}};
+  if (c.head != "json") {
+    // One chunk of H actions must come in well under H control periods at 50 Hz.
+    const double budget_ms = static_cast<double>(c.chunk_size) * 1e3 / kControlHz;
+    r["realtime"] = {{"chunk_budget_ms", budget_ms}, {"margin", safe_ratio(budget_ms, act.p50_ms)}};
+  }
+  // Achieved GFLOP/s: the prefill (vision + backbone), the backbone alone, one expert step.
+  const FlopCount f = flop_count(c, prefix_tokens);
+  torch::Tensor x = torch::randn({1, prefix_tokens, c.backbone.hidden_size});
+  torch::Tensor pos = torch::arange(prefix_tokens, torch::kLong).unsqueeze(0);
+  torch::Tensor mask = torch::ones({1, prefix_tokens, prefix_tokens}, torch::kBool);
+  nn::KVCache kv;
+  Latency backbone = time_calls(
+      [&] { p.model()->backbone->forward_embeds(x, pos, mask, nullptr, &kv); }, iters, 1);
+  json g = {{"prefill_flop", f.prefill()},
+            {"backbone_flop", f.backbone},
+            {"prefill", f.prefill() / (prefix.p50_ms * 1e6)},
+            {"backbone", f.backbone / (backbone.p50_ms * 1e6)},
+            {"backbone_ms", backbone.p50_ms},
+            {"peak", peak_gflops}};
+  g["prefill_peak_fraction"] = safe_ratio(g["prefill"].get<double>(), peak_gflops);
+  g["backbone_peak_fraction"] = safe_ratio(g["backbone"].get<double>(), peak_gflops);
+  if (f.expert_step > 0) {
+    g["expert_step_flop"] = f.expert_step;
+    g["expert"] = f.expert_step / (r["step_ms"].get<double>() * 1e6);
+    g["expert_peak_fraction"] = safe_ratio(g["expert"].get<double>(), peak_gflops);
+  }
+  r["gflops"] = g;
+  if (c.head == "flow" || c.head == "diffusion") {
+    // The prefix KV cache is encoded once per chunk; re-encoding it every step would cost
+    // steps × prefix on top of the expert steps.
+    const double once = prefix.p50_ms + head_l.p50_ms;
+    const double per_step = steps * prefix.p50_ms + head_l.p50_ms;
+    r["prefix_reuse"] = {{"once_ms", once},
+                         {"recompute_estimate_ms", per_step},
+                         {"ratio", safe_ratio(per_step, once)}};
+  }
+  if (auto* flow = dynamic_cast<policy::FlowMatchingHead*>(p.model()->head.get())) {
+    // Before/after of the per-step setup: the loop as it was (positions, mask and frequencies
+    // rebuilt every step, a new action tensor per update) against integrate().
+    torch::Tensor noise = torch::randn({1, c.chunk_size, c.action_dim});
+    const double dt = 1.0 / static_cast<double>(c.flow.steps);
+    Latency legacy = time_calls(
+        [&] {
+          torch::Tensor a = noise;
+          for (std::int64_t k = 0; k < c.flow.steps; ++k)
+            a = a + dt * flow->velocity(ctx, a, torch::full({1}, static_cast<double>(k) * dt));
+        },
+        iters, 1);
+    Latency now = time_calls([&] { flow->integrate(ctx, noise); }, iters, 1);
+    r["integrate"] = {{"per_step_setup_ms", legacy.p50_ms},
+                      {"per_chunk_setup_ms", now.p50_ms},
+                      {"ratio", safe_ratio(legacy.p50_ms, now.p50_ms)}};
+  }
+  return r;
+}
+
+// act() under NoGradGuard (as before) vs under InferenceMode (as now), same work.
+json bench_inference_mode(const SuitePolicy& bp, int iters) {
+  const Policy& p = *bp.policy;
+  Observation obs = bench_observation(p.config());
+  auto gen = at::detail::createCPUGenerator(0);
+  auto body = [&] {
+    policy::HeadContext ctx = p.encode_prefix(p.make_batch({obs}));
+    return p.model()->head->sample(ctx, 1, gen);
+  };
+  Latency no_grad = time_calls(
+      [&] {
+        torch::NoGradGuard g;
+        body();
+      },
+      iters, 2);
+  Latency inference = time_calls(
+      [&] {
+        c10::InferenceMode g;
+        body();
+      },
+      iters, 2);
+  return {{"no_grad_ms", no_grad.p50_ms},
+          {"inference_mode_ms", inference.p50_ms},
+          {"ratio", safe_ratio(no_grad.p50_ms, inference.p50_ms)}};
+}
+
+// KV-cached decoding against re-encoding the prefix and the suffix before every token.
+json bench_decoding(const SuitePolicy& bp, int iters) {
+  const Policy& p = *bp.policy;
+  Observation obs = bench_observation(p.config());
+  torch::InferenceMode guard;
+  policy::PolicyBatch batch = p.make_batch({obs});
+  auto encode = [&] { return p.encode_prefix(batch); };
+  const int slow_iters = std::max(2, iters / 5);
+  json r;
+  if (auto* token = dynamic_cast<policy::TokenHead*>(p.model()->head.get())) {
+    torch::Tensor cached, slow;
+    auto gen = at::detail::createCPUGenerator(0);
+    Latency a = time_calls([&] { cached = token->sample(encode(), 1, gen); }, iters, 1);
+    Latency b = time_calls([&] { slow = token->sample_recompute(encode); }, slow_iters, 1);
+    r = {{"cached_ms", a.p50_ms},
+         {"recompute_ms", b.p50_ms},
+         {"tokens", cached.numel()},
+         {"same_output", torch::equal(cached, slow)}};
+  } else if (auto* js = dynamic_cast<policy::JsonCommandHead*>(p.model()->head.get())) {
+    std::string cached, slow;
+    Latency a = time_calls([&] { cached = js->generate(encode(), 1, 0.0, {})[0]; }, iters, 1);
+    Latency b = time_calls([&] { slow = js->generate_recompute(encode); }, slow_iters, 1);
+    r = {{"cached_ms", a.p50_ms},
+         {"recompute_ms", b.p50_ms},
+         {"tokens", p.tokenizer()->encode(cached, false).size()},
+         {"same_output", cached == slow}};
+  }
+  r["ratio"] = safe_ratio(r["recompute_ms"].get<double>(), r["cached_ms"].get<double>());
+  return r;
+}
+
+// One optimizer step (loss, backward, clip 1.0, AdamW) on a synthetic batch of the config's size;
+// data loading is not included (the Trainer overlaps it on background threads).
+json bench_training(const SuitePolicy& bp, int iters) {
+  const PolicyConfig& c = bp.policy->config();
+  const std::string& head = c.head;
+  std::shared_ptr<Policy> p = make_bench_policy(c, 9);
+  p->model()->train();
+  const std::int64_t b = bp.batch_size;
+  Observation obs = bench_observation(c);
+  std::vector<Observation> observations(static_cast<std::size_t>(b), obs);
+  std::vector<torch::Tensor> actions;
+  std::vector<std::string> commands;
+  torch::manual_seed(3);
+  for (std::int64_t i = 0; i < b; ++i) {
+    if (head == "json") {
+      commands.push_back(
+          policy::JsonCommand{policy::JsonCommand::Kind::kMove, 0.5, 0, false}.to_json_text());
+    } else {
+      actions.push_back(torch::randn({c.chunk_size, c.action_dim}));
+    }
+  }
+  policy::PolicyBatch batch = p->make_batch(observations, actions, commands);
+  std::vector<torch::Tensor> params;
+  for (auto& t : p->model()->parameters())
+    if (t.requires_grad()) params.push_back(t);
+  torch::optim::AdamW opt(params, torch::optim::AdamWOptions(1e-4).weight_decay(0.01));
+  Latency l = time_calls(
+      [&] {
+        opt.zero_grad();
+        p->loss(batch).backward();
+        torch::nn::utils::clip_grad_norm_(params, 1.0);
+        opt.step();
+      },
+      iters, 1);
+  return {{"batch", b},
+          {"step", latency_json(l)},
+          {"samples_per_s", static_cast<double>(b) * 1e3 / l.mean_ms}};
+}
+
+// Intra-op threads × OpenBLAS threads for the flow act() (OpenBLAS found through dlsym).
+json bench_threads(const SuitePolicy& bp, int iters) {
+  using SetBlas = void (*)(int);
+  auto set_blas = reinterpret_cast<SetBlas>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
+  const int saved = torch::get_num_threads();
+  json out = json::array();
+  Observation obs = bench_observation(bp.policy->config());
+  auto episode = bp.policy->new_episode(0);
+  for (int intra : {1, 2}) {
+    for (int blas : {1, 2}) {
+      if (set_blas == nullptr && blas != 1) continue;
+      torch::set_num_threads(intra);
+      if (set_blas != nullptr) set_blas(blas);
+      Latency l = time_calls([&] { bp.policy->act(obs, episode); }, iters, 2);
+      out.push_back({{"intra_op", intra}, {"blas", set_blas ? blas : 0}, {"act", latency_json(l)}});
+    }
+  }
+  torch::set_num_threads(saved);
+  if (set_blas != nullptr) set_blas(1);
+  return out;
+}
+
+json bench_python(const std::map<std::string, SuitePolicy>& policies, const json& cpp,
+                  const SuiteOptions& o, bool* parity_ok) {
+  std::string why;
+  if (!o.python) return {{"skipped", "--no-python"}};
+  if (!python_has_torch(&why)) return {{"skipped", why}};
+  const fs::path dir = fs::temp_directory_path() / ("vla_bench_" + std::to_string(::getpid()));
+  json out;
+  for (const char* head : {"flow", "token"}) {
+    const auto& bp = policies.at(head);
+    const auto& c = bp.policy->config();
+    auto rc = write_reference_case(*bp.policy, bench_observation(c), 5, dir / head);
+    ReferenceOptions ro;
+    ro.threads = o.threads;
+    ro.iters = o.iters;
+    if (std::string(head) == "flow") {
+      ro.train_batch = static_cast<int>(bp.batch_size);
+      ro.train_iters = o.quick ? 2 : 10;
+    }
+    json py = run_python_reference(rc, ro);
+    const double diff = py.value("max_abs_diff", 1e9);
+    const bool ok = diff < kParityTolerance && py.value("kv_max_abs_diff", 1e9) < kParityTolerance;
+    *parity_ok = *parity_ok && ok;
+    const double cpp_act = cpp[head]["act"]["p50_ms"].get<double>();
+    const double py_act = py["act"]["p50_ms"].get<double>();
+    json r = {{"parity_max_abs_diff", diff},
+              {"parity_kv_max_abs_diff", py.value("kv_max_abs_diff", 1e9)},
+              {"parity_ok", ok},
+              {"cpp_act_p50_ms", cpp_act},
+              {"python_act_p50_ms", py_act},
+              {"ratio", safe_ratio(cpp_act, py_act)},  // < 1: libvla is faster
+              {"cpp_prefix_p50_ms", cpp[head]["prefix"]["p50_ms"]},
+              {"python_prefix_p50_ms", py["prefix"]["p50_ms"]},
+              {"prefix_ratio", safe_ratio(cpp[head]["prefix"]["p50_ms"].get<double>(),
+                                          py["prefix"]["p50_ms"].get<double>())}};
+    if (py.contains("train")) r["python_train"] = py["train"];
+    out[head] = r;
+  }
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+  return out;
+}
+
+}  // namespace vla::bench

@@ -1,0 +1,42 @@
+#include "vla/audio/sound.h"
+
+#include <array>
+#include <utility>
+
+#include "vla/core/error.h"
+
+namespace vla::audio {
+namespace {
+
+constexpr std::array<std::pair<SoundKind, const char*>, 5> kNames = {{
+    {SoundKind::kBell, "bell"},
+    {SoundKind::kPiano, "piano"},
+    {SoundKind::kBark, "bark"},
+    {SoundKind::kClap, "clap"},
+    {SoundKind::kBabble, "babble"},
+}};
+
+}  // namespace
+
+std::string to_string(SoundKind kind) {
+  for (const auto& [k, name] : kNames) {
+    if (k == kind) return name;
+  }
+  throw Error(ErrorCategory::kInternal,
+              "audio: unknown SoundKind value " + std::to_string(static_cast<int>(kind)));
+}
+
+SoundKind parse_sound_kind(const std::string& name) {
+  std::string known;
+  for (const auto& [k, n] : kNames) {
+    if (name == n) return k;
+    known += known.empty() ? n : std::string(", ") + n;
+  }
+  throw_invalid_argument("audio: unknown sound kind '" + name + "' (known: " + known + ")");
+}
+
+bool is_distractor(SoundKind kind) {
+  return kind != SoundKind::kBell;
+}
+
+}  // namespace vla::audio

@@ -1,0 +1,83 @@
+#include "vla/data/tabletop_recorder.h"
+
+#include "vla/core/error.h"
+#include "vla/core/rng.h"
+#include "vla/sim/worlds/tabletop/tabletop_expert.h"
+#include "vla/sim/worlds/tabletop/tabletop_task_source.h"
+
+namespace vla::data {
+
+Episode run_tabletop_episode(sim::tabletop::TabletopEnv& env, std::uint64_t seed,
+                             const std::string& family) {
+  sim::TaskSpec task;
+  task.target = family;
+  task.action_interface = sim::ActionInterface::kJointPosition;
+  Observation obs = env.reset(seed, task);
+  sim::tabletop::TabletopExpert expert;
+  expert.reset(env);
+  Episode e;
+  e.instruction = env.task().instruction;
+  e.seed = seed;
+  e.target = family;
+  e.action_interface = sim::to_string(sim::ActionInterface::kJointPosition);
+  e.annotations = sim::tabletop::annotation_json(env.scene(), env.tabletop_task(), seed).dump();
+  auto& joint_delta = e.extra_actions["actions_joint_delta"];
+  auto& ee_delta = e.extra_actions["actions_ee_delta"];
+  while (true) {
+    // The observation the action was chosen from is stored with it (robomimic convention).
+    // "front" keeps nav's obs/front slot (Episode::front); the others go by name.
+    for (const auto& [name, image] : obs.images) {
+      (name == "front" ? e.front : e.cameras[name]).push_back(image);
+    }
+    e.states.push_back(obs.state);
+    e.timestamps.push_back(obs.time_s);
+    const sim::tabletop::ExpertAction a = expert.act(env);
+    e.actions.push_back(a.joint_position());
+    joint_delta.push_back(env.joint_delta_action(a.target, a.gripper));
+    ee_delta.push_back(env.ee_delta_action(a.target, a.gripper));
+    sim::StepResult r = env.step(sim::Action::vector(e.actions.back()));
+    e.rewards.push_back(r.reward);
+    e.dones.push_back(r.done ? 1 : 0);
+    obs = std::move(r.observation);
+    if (r.done) {
+      e.success = r.info.value("success", false);
+      break;
+    }
+  }
+  const AudioClip track = env.episode_audio();
+  e.audio = track.samples;
+  e.audio_sample_rate_hz = track.sample_rate_hz;
+  return e;
+}
+
+int record_tabletop_episodes(const std::filesystem::path& dir,
+                             const TabletopRecorderOptions& options) {
+  if (options.families.empty()) throw_invalid_argument("tabletop recorder: no task families");
+  options.env.validate();
+  nlohmann::json env_args = {{"env_name", "tabletop"},
+                             {"action_interface", "joint_position"},
+                             {"extra_action_spaces", {"joint_delta", "ee_delta"}},
+                             {"seed", options.seed},
+                             {"families", options.families},
+                             {"env_kwargs",
+                              {{"image_width", options.env.image_width},
+                               {"image_height", options.env.image_height},
+                               {"wrist_camera", options.env.wrist_camera},
+                               {"physics_hz", options.env.physics_hz},
+                               {"control_hz", options.env.control_hz},
+                               {"bell_episode_s", options.env.bell_episode_s}}}};
+  EpisodeWriter writer(dir, env_args);
+  if (writer.num_episodes() >= options.episodes) return writer.num_episodes();
+  sim::tabletop::TabletopEnv env(options.env);
+  for (int i = writer.num_episodes(); i < options.episodes; ++i) {
+    const std::string& family =
+        options.families[static_cast<std::size_t>(i) % options.families.size()];
+    const std::uint64_t seed = mix_seed(options.seed, static_cast<std::uint64_t>(i));
+    const Episode e = run_tabletop_episode(env, seed, family);
+    writer.append(e);
+    if (options.on_episode) options.on_episode(i, e);
+  }
+  return writer.num_episodes();
+}
+
+}  // namespace vla::data

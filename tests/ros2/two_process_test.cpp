@@ -1,0 +1,125 @@
+// Two processes over DDS, as deployed: `vla ros2-sim --task nav` (the robot) and
+// `vla serve --robot ros2` with the trained policy models/nav_demo (the brain). The test sends
+// the instruction over the ROS 2 instruction topic, waits for the episode to end (success or
+// the step budget), and checks that the commands serve logged are the ones the simulator
+// received over the wire.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <thread>
+
+#include "ros2_test_util.h"
+#include "std_msgs/msg/StringPubSubTypes.h"
+#include "vla/data/episode_dataset.h"
+#include "vla/ros2/dds.h"
+
+namespace vla::ros2 {
+namespace {
+
+namespace fs = std::filesystem;
+
+// `command` through /bin/sh, output to `log`; returns the pid.
+pid_t spawn(const std::string& command, const fs::path& log) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const std::string line = "exec " + command + " >" + log.string() + " 2>&1";
+    execl("/bin/sh", "sh", "-c", line.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  return pid;
+}
+
+// Exit status, or -1 if it is still running after `timeout_s` (then it is killed).
+int wait_exit(pid_t pid, double timeout_s) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  int status = 0;
+  while (waitpid(pid, &status, WNOHANG) == 0) {
+    if (std::chrono::steady_clock::now() > end) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      return -1;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+TEST(Ros2TwoProcess, SimAndServeCompleteANavEpisodeOverDds) {
+  const fs::path dir = fs::path(VLA_TEST_TMP_DIR) / "two_process";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const int domain = testing::random_domain();
+  const std::string vla = VLA_BINARY;
+  const std::string common =
+      " --ros-domain " + std::to_string(domain) + " --seed 3 --target medkit";
+  const pid_t sim = spawn(vla + " ros2-sim --task nav --episodes 1 --set robot.max_steps=300" +
+                              " --command-log " + (dir / "sim_commands.jsonl").string() + common,
+                          dir / "sim.out");
+  const pid_t serve = spawn(vla + " serve --robot ros2 --port 0 --checkpoint " + VLA_NAV_DEMO +
+                                " --episode-log " + (dir / "episodes").string() + common,
+                            dir / "serve.out");
+
+  // The instruction goes over ROS 2, once serve's robot has subscribed (torch and the policy
+  // load first).
+  auto node = std::make_shared<Participant>(ParticipantOptions{domain, true, "operator"});
+  Writer<std_msgs::msg::StringPubSubType> instruction(node, "vla/instruction", default_qos());
+  const bool matched = instruction.wait_matched(1, std::chrono::seconds(60));
+  if (matched) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));  // its session is up
+    std_msgs::msg::String text;
+    text.data("find the medical kit");
+    instruction.publish(text);
+  }
+  const int sim_exit = matched ? wait_exit(sim, 60.0) : wait_exit(sim, 0.0);
+  kill(serve, SIGTERM);
+  const int serve_exit = wait_exit(serve, 30.0);
+  ASSERT_TRUE(matched) << "serve never subscribed to rt/vla/instruction\n"
+                       << read_text(dir / "serve.out");
+  ASSERT_EQ(sim_exit, 0) << read_text(dir / "sim.out");
+  EXPECT_EQ(serve_exit, 0) << read_text(dir / "serve.out");
+
+  // The sim's summary: the episode ended, driven by cmd_vel from the other process.
+  const std::string sim_out = read_text(dir / "sim.out");
+  const auto summary = nlohmann::json::parse(sim_out.substr(sim_out.rfind('{')));
+  EXPECT_EQ(summary["episodes_done"], 1) << sim_out;
+  EXPECT_GT(summary["cmd_vel"].get<int>(), 50) << sim_out;
+
+  // Every twist the sim received, exactly as it came off the wire.
+  std::set<std::pair<double, double>> received;
+  std::ifstream log(dir / "sim_commands.jsonl");
+  for (std::string line; std::getline(log, line);) {
+    const auto j = nlohmann::json::parse(line);
+    if (j["type"] == "cmd_vel") received.emplace(j["v"].get<double>(), j["omega"].get<double>());
+  }
+  ASSERT_GT(received.size(), 10u);
+
+  // serve's episode log: the actions it sent, which the sim must have received.
+  data::EpisodeReader reader(dir / "episodes");
+  ASSERT_GE(reader.size(), 1);
+  const data::Episode episode = reader.read(0);
+  EXPECT_EQ(episode.instruction, "find the medical kit");
+  int moving = 0, found = 0;
+  for (const auto& a : episode.actions) {
+    if (a.size() != 2 || (a[0] == 0.0 && a[1] == 0.0)) continue;
+    ++moving;
+    if (received.count({a[0], a[1]}) > 0) ++found;
+  }
+  ASSERT_GT(moving, 5) << "the policy never moved the robot";
+  // A logged action reaches the sim unless the robot's stale check replaced it by a stop.
+  EXPECT_GE(found, moving * 9 / 10) << found << " of " << moving;
+}
+
+}  // namespace
+}  // namespace vla::ros2

@@ -1,0 +1,214 @@
+#include "vla/sim/worlds/tabletop/tabletop_env.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "vla/core/error.h"
+#include "vla/core/image.h"
+#include "vla/core/rng.h"
+#include "vla/sim/registry.h"
+#include "vla/sim/worlds/tabletop/tabletop_expert.h"
+#include "vla/sim/worlds/tabletop/tabletop_layout.h"
+
+namespace vla::sim::tabletop {
+namespace {
+
+TabletopConfig small_config(bool render = true) {
+  TabletopConfig c;
+  c.image_width = 48;
+  c.image_height = 48;
+  c.render = render;
+  return c;
+}
+
+TaskSpec family(const std::string& name) {
+  TaskSpec t;
+  t.target = name;
+  t.action_interface = ActionInterface::kJointPosition;
+  return t;
+}
+
+TEST(TabletopScene, SampledScenesAreDeterministicReachableAndApart) {
+  for (std::uint64_t seed = 0; seed < 60; ++seed) {
+    const TabletopScene a = sample_scene(seed), b = sample_scene(seed);
+    ASSERT_EQ(a.objects.size(), b.objects.size());
+    for (const char* name : {"bin", "bowl", "tape", "sponge", "cube_0", "cube_1", "cylinder_0"}) {
+      EXPECT_GE(a.index_of(name), 0) << name << " seed " << seed;
+    }
+    for (std::size_t i = 0; i < a.objects.size(); ++i) {
+      const TabletopObject& o = a.objects[i];
+      EXPECT_EQ(o.position, b.objects[i].position);
+      EXPECT_TRUE(reach_region().contains(o.position[0], o.position[1])) << o.name;
+      for (std::size_t j = 0; j < i; ++j) {
+        const TabletopObject& p = a.objects[j];
+        EXPECT_GT(std::hypot(o.position[0] - p.position[0], o.position[1] - p.position[1]),
+                  footprint_radius(o) + footprint_radius(p))
+            << o.name << " overlaps " << p.name << " in seed " << seed;
+      }
+    }
+  }
+}
+
+TEST(TabletopIk, ReachesRandomReachableTargetsWithin5mm) {
+  TabletopEnv env(small_config(false));
+  env.reset(1, family("pick_place"));
+  Rng rng(42);
+  int solved = 0;
+  for (int i = 0; i < 60; ++i) {
+    const double r = rng.uniform(0.2, 0.44), bearing = rng.uniform(-1.0, 1.0);
+    Pose target;
+    target.pos = {r * std::cos(bearing), r * std::sin(bearing), rng.uniform(0.02, 0.25)};
+    target.mat = top_down(bearing + std::numbers::pi / 2 + rng.uniform(-1.2, 1.2));
+    const IkResult result = env.ik().solve(target, env.home());
+    const Pose reached = env.ik().forward(result.q);
+    const double err = std::hypot(reached.pos[0] - target.pos[0], reached.pos[1] - target.pos[1],
+                                  reached.pos[2] - target.pos[2]);
+    EXPECT_LT(err, 0.005) << "target " << target.pos[0] << ", " << target.pos[1] << ", "
+                          << target.pos[2];
+    if (result.converged) ++solved;
+    for (int j = 0; j < kArmJoints; ++j) {
+      EXPECT_GE(result.q[j], arm_spec().lower[j]);
+      EXPECT_LE(result.q[j], arm_spec().upper[j]);
+    }
+  }
+  EXPECT_GE(solved, 57);
+}
+
+TEST(TabletopEnv, SameSeedAndActionsGiveIdenticalImagesAndStates) {
+  std::vector<std::string> pngs[2];
+  std::vector<std::vector<double>> states[2];
+  for (int run = 0; run < 2; ++run) {
+    TabletopEnv env(small_config());
+    Observation obs = env.reset(7, family("pick_place"));
+    TabletopExpert expert;
+    expert.reset(env);
+    for (int i = 0; i < 6; ++i) {
+      pngs[run].push_back(encode_png(obs.images.at("overhead")));
+      pngs[run].push_back(encode_png(obs.images.at("front")));
+      states[run].push_back(obs.state);
+      obs = env.step(Action::vector(expert.act(env).joint_position())).observation;
+    }
+  }
+  EXPECT_EQ(pngs[0], pngs[1]);
+  EXPECT_EQ(states[0], states[1]);
+  EXPECT_NE(pngs[0][0], pngs[0][10]);  // the arm moved
+  TabletopEnv other(small_config());
+  const Observation o = other.reset(8, family("pick_place"));
+  EXPECT_NE(encode_png(o.images.at("overhead")), pngs[0][0]);
+}
+
+TEST(TabletopEnv, ObservationLayout) {
+  TabletopConfig c = small_config();
+  c.wrist_camera = true;
+  TabletopEnv env(c);
+  const Observation obs = env.reset(3, family("two_step"));
+  ASSERT_EQ(obs.state.size(), 7u);
+  EXPECT_NEAR(obs.state[6], arm_spec().max_opening, 1e-3);
+  for (const char* cam : {"overhead", "front", "wrist"}) {
+    ASSERT_TRUE(obs.images.count(cam)) << cam;
+    EXPECT_EQ(obs.images.at(cam).width, 48);
+  }
+  EXPECT_FALSE(obs.instruction.empty());
+  EXPECT_TRUE(obs.audio.empty());
+  EXPECT_EQ(env.control_hz(), 10.0);
+}
+
+TEST(TabletopEnv, NonFiniteActionsAreRejectedAndLimitsClamped) {
+  TabletopEnv env(small_config(false));
+  const Observation start = env.reset(2, family("pick_place"));
+  std::vector<double> bad = start.state;
+  bad[2] = std::nan("");
+  StepResult r = env.step(Action::vector(bad));
+  EXPECT_TRUE(r.info.value("rejected", false));
+  EXPECT_NE(r.info.value("reason", std::string()).find("finite"), std::string::npos);
+  EXPECT_EQ(r.observation.state, start.state);
+  r = env.step(Action::vector({0.1, 0.2}));
+  EXPECT_TRUE(r.info.value("rejected", false));
+  EXPECT_EQ(r.observation.state, start.state);
+
+  // Beyond the limits: clamped to the limit (and to the per-step jump limit), executed.
+  std::vector<double> far = start.state;
+  far[0] = 50.0;
+  far[6] = 3.0;
+  r = env.step(Action::vector(far));
+  EXPECT_FALSE(r.info.value("rejected", true));
+  EXPECT_TRUE(r.info.value("clamped", false));
+  EXPECT_GT(r.observation.state[0], start.state[0] + 0.2);
+  EXPECT_LT(r.observation.state[0], start.state[0] + env.config().max_target_step_rad + 0.05);
+  for (int i = 0; i < 40; ++i) r = env.step(Action::vector(far));
+  EXPECT_LE(r.observation.state[0], arm_spec().upper[0] + 0.01);
+  EXPECT_GT(r.observation.state[0], arm_spec().upper[0] - 0.05);
+}
+
+TEST(TabletopEnv, ActionInterfacesAgreeOnTheJointTarget) {
+  // The same expert target sent as joint position, joint delta and end-effector delta ends in
+  // (nearly) the same joints.
+  std::vector<std::vector<double>> finals;
+  for (ActionInterface i : {ActionInterface::kJointPosition, ActionInterface::kJointDelta,
+                            ActionInterface::kEndEffectorDelta}) {
+    TabletopEnv env(small_config(false));
+    TaskSpec t = family("pick_place");
+    t.action_interface = i;
+    env.reset(4, t);
+    TabletopExpert expert;
+    expert.reset(env);
+    Observation obs;
+    for (int k = 0; k < 15; ++k) {
+      const ExpertAction a = expert.act(env);
+      std::vector<double> v = a.joint_position();
+      if (i == ActionInterface::kJointDelta) v = env.joint_delta_action(a.target, a.gripper);
+      if (i == ActionInterface::kEndEffectorDelta) v = env.ee_delta_action(a.target, a.gripper);
+      obs = env.step(Action::vector(v)).observation;
+    }
+    finals.push_back(obs.state);
+  }
+  for (int j = 0; j < kArmJoints; ++j) {
+    EXPECT_NEAR(finals[1][j], finals[0][j], 1e-6);
+    EXPECT_NEAR(finals[2][j], finals[0][j], 0.02);
+  }
+}
+
+TEST(TabletopEnv, RejectsUnknownFamiliesAndNonArmInterfaces) {
+  TabletopEnv env(small_config(false));
+  EXPECT_THROW(env.reset(0, family("juggle")), vla::Error);
+  TaskSpec t = family("pick_place");
+  t.action_interface = ActionInterface::kTwist;
+  EXPECT_THROW(env.reset(0, t), vla::Error);
+  TabletopConfig c;
+  c.control_hz = 60;
+  EXPECT_THROW(TabletopEnv{c}, vla::Error);
+  c.control_hz = 30;
+  c.physics_hz = 500;  // not a whole multiple
+  EXPECT_THROW(TabletopEnv{c}, vla::Error);
+}
+
+TEST(TabletopEnv, RegistryMakesTabletop) {
+  auto env = make_env("tabletop");
+  ASSERT_NE(env, nullptr);
+  EXPECT_EQ(env->physics_hz(), 500.0);
+}
+
+TEST(TabletopEnv, StayTaskSucceedsOnlyIfTheArmKeepsStill) {
+  TabletopConfig c = small_config(false);
+  c.stay_s = 1.0;
+  TabletopEnv env(c);
+  TabletopTask stay{"custom", {TaskStep{"stay", "", "", {1, 0}, 0}}, "do nothing", false};
+  Observation obs = env.reset(5, stay);
+  std::vector<double> hold = obs.state;
+  hold[6] = 1.0;  // keep the gripper open
+  StepResult r;
+  for (int i = 0; i < 10 && !r.done; ++i) r = env.step(Action::vector(hold));
+  EXPECT_TRUE(r.done);
+  EXPECT_TRUE(r.info.value("success", false));
+  env.reset(5, stay);
+  std::vector<double> moved = hold;
+  moved[0] += 0.3;
+  r = env.step(Action::vector(moved));
+  EXPECT_TRUE(r.done);
+  EXPECT_FALSE(r.info.value("success", true));
+}
+
+}  // namespace
+}  // namespace vla::sim::tabletop
