@@ -4,7 +4,12 @@ BUILD ?= build
 FUZZ_BUILD ?= build-fuzz
 JOBS ?= $(shell nproc)
 FUZZ_SECONDS ?= 60
-CMAKE_FLAGS ?=
+# No debug info in Makefile builds (same -O2 code as RelWithDebInfo): with -g a torch source
+# compiled in 18.0 s into a 10 MB object, with -g0 in 11.2 s into 97 KB, which keeps `make test`
+# inside its time budget. For a debuggable build: make CMAKE_FLAGS=-DCMAKE_BUILD_TYPE=RelWithDebInfo
+# (plain cmake keeps RelWithDebInfo as its default).
+CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_FLAGS_RELEASE=-O2 -DNDEBUG" \
+  "-DCMAKE_C_FLAGS_RELEASE=-O2 -DNDEBUG"
 # ccache must ignore the precompiled header's timestamps or it never hits.
 export CCACHE_SLOPPINESS = pch_defines,time_macros,include_file_mtime,include_file_ctime
 export CCACHE_DIR ?= $(CURDIR)/.cache/ccache
