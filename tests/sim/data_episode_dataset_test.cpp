@@ -242,5 +242,18 @@ TEST(EpisodeRecorder, RejectsBadNoiseSettings) {
   }
 }
 
+TEST(EpisodeRecorder, RejectsAnEmptyTargetListBeforeWritingAnything) {
+  EpisodeRecorderOptions options;
+  options.targets.clear();
+  const fs::path dir = fresh_dir("episodes_no_targets");
+  try {
+    record_episodes(dir, options);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no task names"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir / kEpisodeDirName));
+}
+
 }  // namespace
 }  // namespace vla::data

@@ -6,6 +6,7 @@
 #include "vla/core/config_json.h"
 #include "vla/core/error.h"
 #include "vla/core/rng.h"
+#include "vla/data/resumable_recording.h"
 #include "vla/sim/worlds/nav/nav_expert.h"
 
 namespace vla::data {
@@ -101,24 +102,23 @@ int record_episodes(const std::filesystem::path& dir, const EpisodeRecorderOptio
                                {"control_hz", options.env.control_hz},
                                {"stop_radius_m", options.env.stop_radius_m}}},
                              {"expert_noise", config::to_json(options.noise)}};
-  EpisodeWriter writer(dir, env_args);
-  if (writer.num_episodes() >= options.episodes) return writer.num_episodes();
-  sim::nav::NavEnv env(options.env);
-  for (int i = writer.num_episodes(); i < options.episodes; ++i) {
-    const std::string& target =
-        options.targets[static_cast<std::size_t>(i) % options.targets.size()];
-    const std::uint64_t seed = mix_seed(options.seed, static_cast<std::uint64_t>(i));
+  std::optional<sim::nav::NavEnv> env;  // built on the first missing episode
+  ResumableRecording recording;
+  recording.episodes = options.episodes;
+  recording.seed = options.seed;
+  recording.names = options.targets;
+  recording.on_episode = options.on_episode;
+  recording.run = [&](const EpisodeSlot& slot) {
+    if (!env) env.emplace(options.env);
     // The perturbation draw has its own stream, so a clean episode i is the same episode with
     // or without noise enabled for the dataset.
-    const std::uint64_t noise_seed = mix_seed(seed, 0xda27);
+    const std::uint64_t noise_seed = mix_seed(slot.seed, 0xda27);
     const bool perturbed = Rng(noise_seed).uniform() < options.noise.fraction;
-    const Episode e = run_expert_episode(
-        env, seed, target, options.action_interface, options.noise,
+    return run_expert_episode(
+        *env, slot.seed, slot.task, options.action_interface, options.noise,
         perturbed ? std::optional<std::uint64_t>(mix_seed(noise_seed, 1)) : std::nullopt);
-    writer.append(e);
-    if (options.on_episode) options.on_episode(i, e);
-  }
-  return writer.num_episodes();
+  };
+  return record_resumable(dir, env_args, recording);
 }
 
 }  // namespace vla::data

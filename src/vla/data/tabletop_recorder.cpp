@@ -1,7 +1,9 @@
 #include "vla/data/tabletop_recorder.h"
 
+#include <optional>
+
 #include "vla/core/error.h"
-#include "vla/core/rng.h"
+#include "vla/data/resumable_recording.h"
 #include "vla/sim/worlds/tabletop/tabletop_expert.h"
 #include "vla/sim/worlds/tabletop/tabletop_task_source.h"
 
@@ -66,18 +68,17 @@ int record_tabletop_episodes(const std::filesystem::path& dir,
                                {"physics_hz", options.env.physics_hz},
                                {"control_hz", options.env.control_hz},
                                {"bell_episode_s", options.env.bell_episode_s}}}};
-  EpisodeWriter writer(dir, env_args);
-  if (writer.num_episodes() >= options.episodes) return writer.num_episodes();
-  sim::tabletop::TabletopEnv env(options.env);
-  for (int i = writer.num_episodes(); i < options.episodes; ++i) {
-    const std::string& family =
-        options.families[static_cast<std::size_t>(i) % options.families.size()];
-    const std::uint64_t seed = mix_seed(options.seed, static_cast<std::uint64_t>(i));
-    const Episode e = run_tabletop_episode(env, seed, family);
-    writer.append(e);
-    if (options.on_episode) options.on_episode(i, e);
-  }
-  return writer.num_episodes();
+  std::optional<sim::tabletop::TabletopEnv> env;  // built on the first missing episode
+  ResumableRecording recording;
+  recording.episodes = options.episodes;
+  recording.seed = options.seed;
+  recording.names = options.families;
+  recording.on_episode = options.on_episode;
+  recording.run = [&](const EpisodeSlot& slot) {
+    if (!env) env.emplace(options.env);
+    return run_tabletop_episode(*env, slot.seed, slot.task);
+  };
+  return record_resumable(dir, env_args, recording);
 }
 
 }  // namespace vla::data
