@@ -39,8 +39,8 @@ bool run_episode(TabletopEnv& env, std::uint64_t seed, const std::string& family
   return r.info.value("success", false);
 }
 
-// `needed` of 20: 19 (95 %) everywhere except two_step, whose stacks of a tape roll or a
-// cylinder on a narrower base sometimes topple (93 % over 200 seeds, docs/tabletop.md).
+// At least 19 of 20 (95 %) per family, as issue 8 asks (docs/tabletop.md has the 200-seed
+// figures).
 void expect_family_success(const std::string& family, std::uint64_t first_seed, int needed = 19) {
   TabletopEnv env(fast_config());
   int successes = 0;
@@ -65,7 +65,7 @@ TEST(TabletopExpert, RelationalSucceedsOn20Seeds) {
   expect_family_success("relational", 300);
 }
 TEST(TabletopExpert, TwoStepSucceedsOn20Seeds) {
-  expect_family_success("two_step", 400, 18);
+  expect_family_success("two_step", 400);
 }
 TEST(TabletopExpert, ContextSucceedsOn20Seeds) {
   expect_family_success("context", 500);

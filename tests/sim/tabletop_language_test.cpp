@@ -14,7 +14,9 @@
 #include "vla/core/rng.h"
 #include "vla/sim/worlds/tabletop/tabletop_annotations.h"
 #include "vla/sim/worlds/tabletop/tabletop_instructions.h"
+#include "vla/sim/worlds/tabletop/tabletop_layout.h"
 #include "vla/sim/worlds/tabletop/tabletop_reference.h"
+#include "vla/sim/worlds/tabletop/tabletop_task_source.h"
 #include "vla/sim/worlds/tabletop/tabletop_tasks.h"
 
 namespace vla::sim::tabletop {
@@ -340,12 +342,13 @@ std::string answer(const std::vector<QaPair>& qa, const std::string& question) {
 
 TEST(TabletopAnnotations, AnswersAreCorrectOnAConstructedScene) {
   TabletopScene s;
-  s.objects = {object("bowl", kBowl, "white", 0.45, 0.0, 0.15, 0.05),
-               object("bin", kBin, "black", 0.45, -0.30, 0.18, 0.10),
-               object("cube_0", kCube, "red", 0.40, 0.25),
-               object("cube_1", kCube, "green", 0.47, -0.31),  // inside the bin
-               object("cube_2", kCube, "blue", 0.70, 0.15),
-               object("cyl_0", kCylinder, "red", 0.25, 0.05, 0.04, 0.08)};
+  // Inside the arm's reach (arm_workspace(): x 0.09..0.46, y -0.41..0.41, thirds for layout).
+  s.objects = {object("bowl", kBowl, "white", 0.32, 0.0, 0.13, 0.045),
+               object("bin", kBin, "black", 0.30, -0.25, 0.16, 0.075),
+               object("cube_0", kCube, "red", 0.28, 0.22),
+               object("cube_1", kCube, "green", 0.31, -0.26),  // inside the bin
+               object("cube_2", kCube, "blue", 0.45, 0.16),
+               object("cyl_0", kCylinder, "red", 0.17, 0.05, 0.04, 0.08)};
   const std::vector<QaPair> qa = scene_questions(s);
   EXPECT_EQ(answer(qa, "How many cubes are there?"), "3");
   EXPECT_EQ(answer(qa, "How many cylinders are there?"), "1");
@@ -358,6 +361,11 @@ TEST(TabletopAnnotations, AnswersAreCorrectOnAConstructedScene) {
   EXPECT_EQ(answer(qa, "Where is the green cube?"), "in the bin");
   EXPECT_EQ(answer(qa, "Where is the red cube?"), "on the left");
   EXPECT_EQ(answer(qa, "Where is the cylinder?"), "in the middle, near the robot");
+  EXPECT_EQ(layout_phrase(s, 4), "on the left, far from the robot");  // the blue cube
+  // A box wider than the reach (the old default) would put the farthest cube in the middle.
+  EXPECT_EQ(layout_phrase(s, 4, Workspace{0.15, 0.75, -0.40, 0.40}), "on the left");
+  EXPECT_EQ(category_of([&] { layout_phrase(s, 4, Workspace{}); }),
+            ErrorCategory::kInvalidArgument);
   EXPECT_EQ(answer(qa, "What colour is the cylinder?"), "red");
   EXPECT_EQ(answer(qa, "What is to the left of the bowl?"),
             "a red cube, a blue cube and a red cylinder");
@@ -370,6 +378,25 @@ TEST(TabletopAnnotations, AnswersAreCorrectOnAConstructedScene) {
   EXPECT_NE(cap.find("a red cube on the left"), std::string::npos) << cap;
   EXPECT_NE(cap.find("a green cube in the bin"), std::string::npos) << cap;
   EXPECT_NE(cap.find("The bowl is in the centre of the table"), std::string::npos) << cap;
+}
+
+// The world's scenes (sample_scene) and annotation_json use the arm's workspace, so real
+// episodes get every layout word, "far from the robot" included.
+TEST(TabletopAnnotations, WorldScenesUseEveryLayoutWord) {
+  std::map<std::string, int> seen;
+  for (std::uint64_t seed = 0; seed < 30; ++seed) {
+    const TabletopScene scene = sample_scene(seed);
+    const std::string caption_text =
+        annotation_json(scene, make_task(scene, "pick_place", seed, false), seed)["caption"];
+    EXPECT_EQ(caption_text, caption(scene));
+    for (const char* word :
+         {"near the robot", "far from the robot", "on the left", "on the right"}) {
+      if (caption_text.find(word) != std::string::npos) ++seen[word];
+    }
+  }
+  for (const char* word : {"near the robot", "far from the robot", "on the left", "on the right"}) {
+    EXPECT_GE(seen[word], 3) << word;
+  }
 }
 
 TEST(TabletopAnnotations, EveryEpisodeGetsAllFourTypesDeterministically) {

@@ -161,24 +161,11 @@ const std::vector<std::string> kTrashBin = {
     "Navigate to the closest waste bin.",
 };
 
-struct Splits {
-  std::vector<std::string> all, train, held_out;
-};
-
-Splits make_splits(const std::vector<std::string>& all) {
-  Splits s;
-  s.all = all;
-  for (std::size_t i = 0; i < all.size(); ++i) {
-    (is_held_out_index(i) ? s.held_out : s.train).push_back(all[i]);
-  }
-  return s;
-}
-
-const Splits& splits_for(const std::string& target) {
-  static const std::map<std::string, Splits> table = {
-      {"ball", make_splits(kBall)},
-      {"medkit", make_splits(kMedkit)},
-      {"trash_bin", make_splits(kTrashBin)},
+const ParaphraseSplits& splits_for(const std::string& target) {
+  static const std::map<std::string, ParaphraseSplits> table = {
+      {"ball", make_paraphrase_splits(kBall)},
+      {"medkit", make_paraphrase_splits(kMedkit)},
+      {"trash_bin", make_paraphrase_splits(kTrashBin)},
   };
   const auto it = table.find(target);
   if (it == table.end()) {
@@ -190,21 +177,8 @@ const Splits& splits_for(const std::string& target) {
 
 }  // namespace
 
-bool is_held_out_index(std::size_t index) {
-  return index % 4 == 3;
-}
-
 const std::vector<std::string>& instructions(const std::string& target, InstructionSplit split) {
-  const Splits& s = splits_for(target);
-  switch (split) {
-    case InstructionSplit::kTrain:
-      return s.train;
-    case InstructionSplit::kHeldOut:
-      return s.held_out;
-    case InstructionSplit::kAll:
-      break;
-  }
-  return s.all;
+  return splits_for(target).get(split);
 }
 
 const std::string& sample_instruction(const std::string& target, InstructionSplit split,

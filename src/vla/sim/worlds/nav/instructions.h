@@ -9,14 +9,17 @@
 #include <string>
 #include <vector>
 
+#include "vla/sim/paraphrase_split.h"
+
 namespace vla::sim::nav {
 
-enum class InstructionSplit { kTrain, kHeldOut, kAll };
+// The shared split (paraphrase_split.h: every fourth paraphrase is held out).
+using sim::InstructionSplit;
+using sim::is_held_out_index;
 
 // Paraphrases for `target` ("ball", "medkit", "trash_bin") in the given split, in list order.
 const std::vector<std::string>& instructions(const std::string& target,
                                              InstructionSplit split = InstructionSplit::kAll);
-bool is_held_out_index(std::size_t index);
 
 // A deterministic choice from the split.
 const std::string& sample_instruction(const std::string& target, InstructionSplit split,

@@ -221,6 +221,11 @@ void add_size_questions(const TabletopScene& scene, std::vector<QaPair>& out) {
 std::string layout_phrase(const TabletopScene& scene, int index, const Workspace& ws) {
   const int c = container_of(scene, index);
   if (c >= 0) return "in the " + noun(at(scene, c).kind);
+  if (!(ws.x_max > ws.x_min && ws.y_max > ws.y_min)) {
+    throw_invalid_argument(
+        "tabletop layout_phrase: the workspace is empty (x_min < x_max and "
+        "y_min < y_max expected)");
+  }
   const TabletopObject& o = at(scene, index);
   const double fy = (o.position[1] - ws.y_min) / (ws.y_max - ws.y_min);
   const double fx = (o.position[0] - ws.x_min) / (ws.x_max - ws.x_min);

@@ -7,8 +7,9 @@
 //    tabletop_reference.h, so answers are correct by construction; a question whose answer would
 //    depend on a borderline position (within kRelationMargin / kDistanceGap / kBignessRatio) is
 //    not asked.
-//  * Layout words split the Workspace into thirds: y → "on the left" / "in the middle" / "on the
-//    right" (robot's view, left = +y), x → "near the robot" / (nothing) / "far from the robot".
+//  * Layout words split the Workspace (default: arm_workspace(), the reachable part of the table)
+//    into thirds: y → "on the left" / "in the middle" / "on the right" (robot's view, left = +y),
+//    x → "near the robot" / (nothing) / "far from the robot".
 //  * Answers are short, lower case and canonical: digits for counts, "yes"/"no", a colour name,
 //    "a red cube and a blue tape roll" / "nothing" for lists, "the red cube" for one object,
 //    "on the left, near the robot" / "in the bin" for places.
@@ -44,13 +45,15 @@ struct SceneAnnotations {
 };
 
 // "on the left, near the robot", "in the centre of the table", "in the bin".
-std::string layout_phrase(const TabletopScene& scene, int index, const Workspace& ws = {});
+std::string layout_phrase(const TabletopScene& scene, int index,
+                          const Workspace& ws = arm_workspace());
 
 // "On the table there are 4 objects: a red cube on the left, near the robot; …. The bin is …"
-std::string caption(const TabletopScene& scene, const Workspace& ws = {});
+std::string caption(const TabletopScene& scene, const Workspace& ws = arm_workspace());
 
 // Every question the scene supports, in a fixed order (see the header comment for answers).
-std::vector<QaPair> scene_questions(const TabletopScene& scene, const Workspace& ws = {});
+std::vector<QaPair> scene_questions(const TabletopScene& scene,
+                                    const Workspace& ws = arm_workspace());
 
 // Up to `count` distinct re-phrasings of the task (synonyms, attribute, relational and negated
 // references, other templates), none equal to task.instruction. Throws vla::Error (invalid
@@ -65,8 +68,8 @@ std::string context_instruction(const TabletopScene& scene, const TabletopTask& 
 
 // caption + kQaPerEpisode questions (a "task" question first, then types in a seeded rotation)
 // + rewrite_commands + context_instruction. Pass the TaskOptions::workspace the task was
-// sampled with, so layout words fit the world's table.
+// sampled with (both default to arm_workspace()), so layout words fit the world's table.
 SceneAnnotations annotate(const TabletopScene& scene, const TabletopTask& task, std::uint64_t seed,
-                          const Workspace& ws = {});
+                          const Workspace& ws = arm_workspace());
 
 }  // namespace vla::sim::tabletop

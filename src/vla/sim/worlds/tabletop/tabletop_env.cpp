@@ -121,7 +121,7 @@ void TabletopEnv::build_world(std::uint64_t seed) {
   ids_->front = model_->camera_id(kFrontCamera);
   ids_->wrist = model_->camera_id(kWristCamera);
   for (const auto& o : scene_.objects) ids_->object_body.push_back(model_->body_id(o.name));
-  for (const char* g : {kFingerLeftGeom, kFingerRightGeom, "palm", "wrist_body"}) {
+  for (const char* g : {kFingerLeftGeom, kFingerRightGeom, kPalmGeom, kWristGeom}) {
     ids_->gripper_geoms.push_back(model_->geom_id(g));
   }
   if (config_.render) {

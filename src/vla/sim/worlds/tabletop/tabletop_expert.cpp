@@ -13,10 +13,6 @@ constexpr double kPi = std::numbers::pi;
 constexpr double kMinGraspZ = 0.019;  // fingertips 4 mm above the table
 constexpr double kApproachClearance = 0.07;
 
-double wrap(double a) {
-  return std::remainder(a, 2 * kPi);
-}
-
 double min_jerk(double t) {
   return t * t * t * (10 - 15 * t + 6 * t * t);
 }
@@ -102,6 +98,52 @@ void TabletopExpert::plan_step(std::size_t step, std::size_t at) {
   phases_.insert(phases_.begin() + static_cast<std::ptrdiff_t>(at), add.begin(), add.end());
 }
 
+void TabletopExpert::plan_drop(std::size_t step_index, const TabletopEnv& env) {
+  const TaskStep& step = steps_[step_index];
+  const ObjectState t = env.object_state(step.target);
+  const TabletopObject& held = *env.object_state(step.object).spec;
+  drop_xy_ = {t.pos[0], t.pos[1]};
+  drop_yaw_ = grasp_yaw_;
+  if (t.spec->graspable()) return;  // a stack: over the base's centre
+  // A container that holds (or will hold) two objects: each goes into its own half, so the
+  // second is not set down on top of the first (two cubes do not fit the bowl otherwise). The
+  // halves lie across the bearing, the axis the arm reaches most easily.
+  double ux = 0.0, uy = 0.0;
+  int inside = 0;
+  for (const TabletopObject& other : env.scene().objects) {
+    if (!other.graspable() || other.name == step.object) continue;
+    const ObjectState o = env.object_state(other.name);
+    if (std::hypot(o.pos[0] - t.pos[0], o.pos[1] - t.pos[1]) < t.spec->size_m / 2 &&
+        o.pos[2] < t.pos[2] + t.spec->height_m / 2) {
+      ux += t.pos[0] - o.pos[0];
+      uy += t.pos[1] - o.pos[1];
+      ++inside;
+    }
+  }
+  bool later = false;
+  for (std::size_t k = step_index + 1; k < steps_.size(); ++k) {
+    later = later || (steps_[k].verb == "pick_place" && steps_[k].target == step.target);
+  }
+  const double bearing = std::atan2(t.pos[1], t.pos[0]);
+  if (inside > 0 && std::hypot(ux, uy) > 1e-3) {
+    const double n = std::hypot(ux, uy);
+    ux /= n;
+    uy /= n;
+  } else if (inside > 0 || later) {
+    ux = -std::sin(bearing);
+    uy = std::cos(bearing);
+  } else {
+    return;  // alone: the centre
+  }
+  const double wall = t.spec->kind == kBin ? kBinWall : kBowlWall;
+  const double slot = std::max(0.0, t.spec->size_m / 2 - wall - footprint_radius(held) - 0.005);
+  drop_xy_ = {t.pos[0] + slot * ux, t.pos[1] + slot * uy};
+  // Faces parallel to the split (a cube modulo 90°, a sponge modulo 180°) pack side by side.
+  const double along = std::atan2(uy, ux);
+  if (held.kind == kCube) drop_yaw_ += std::remainder(along - grasp_yaw_, kPi / 2);
+  if (held.kind == kSponge) drop_yaw_ += std::remainder(along - grasp_yaw_, kPi);
+}
+
 Pose TabletopExpert::goal_for(const Phase& phase, const TabletopEnv& env) {
   const TaskStep& step = steps_[phase.step];
   Pose goal = last_goal_;
@@ -130,27 +172,32 @@ Pose TabletopExpert::goal_for(const Phase& phase, const TabletopEnv& env) {
       goal.pos[2] = options_.carry_height_m;
       break;
     case Move::kCarry: {
-      const ObjectState t = env.object_state(step.target);
-      goal.pos = {t.pos[0], t.pos[1], options_.carry_height_m};
+      plan_drop(phase.step, env);
+      goal.pos = {drop_xy_[0], drop_xy_[1], options_.carry_height_m};
+      goal.mat = top_down(drop_yaw_);
       break;
     }
     case Move::kLower: {
       const ObjectState t = env.object_state(step.target);
+      const TabletopObject& held = *object().spec;
       const double top = t.pos[2] + t.spec->height_m / 2;
       const double floor = t.pos[2] - t.spec->height_m / 2;
       double bottom = top + 0.006;                       // stack
       if (t.spec->kind == kBin) bottom = top + 0.015;    // drop over the rim
       if (t.spec->kind == kBowl) bottom = floor + 0.02;  // set it down inside
-      // Whatever already lies in the container or on the base is stood on, not pushed into.
+      // Whatever already lies under the drop point (in the container or on the base) is stood
+      // on, not pushed into.
       for (const TabletopObject& other : env.scene().objects) {
         if (!other.graspable() || other.name == step.object || other.name == step.target) continue;
         const ObjectState o = env.object_state(other.name);
-        if (std::hypot(o.pos[0] - t.pos[0], o.pos[1] - t.pos[1]) < t.spec->size_m / 2 &&
+        const double reach = t.spec->graspable() ? t.spec->size_m / 2
+                                                 : footprint_radius(held) + footprint_radius(other);
+        if (std::hypot(o.pos[0] - drop_xy_[0], o.pos[1] - drop_xy_[1]) < reach &&
             o.pos[2] > floor) {
           bottom = std::max(bottom, o.pos[2] + other.height_m / 2 + 0.01);
         }
       }
-      goal.pos = {t.pos[0], t.pos[1], bottom + grasp_offset_};
+      goal.pos = {drop_xy_[0], drop_xy_[1], bottom + grasp_offset_};
       break;
     }
     case Move::kRetreat:

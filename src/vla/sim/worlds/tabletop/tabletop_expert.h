@@ -4,14 +4,16 @@
 // Each step becomes a sequence of Cartesian moves of the grasp point — pick: approach above
 // the object, descend, close, lift (then a grasp check: the object rose with the gripper
 // touching it, else open and retry, at most 3 attempts); place: carry above the container or
-// stack base, lower, open, retreat; push: above the start point behind the object, descend,
-// slide along push_dir by push_m + 3.5 cm, rise; stay: hold the home pose. A move is a straight
-// line with minimum-jerk timing (orientation slerped), turned into joint targets at every
-// control tick by the damped-least-squares IK seeded with the previous target, so the joint
-// trajectories are smooth. Bell episodes: hold still until the bell starts (the expert hears
-// the ground-truth track) plus a reaction time, then act.
+// stack base, lower, open, retreat (a container that gets two objects takes each in its own
+// half, across the bearing, a cube's faces turned parallel to the split); push: above the start
+// point behind the object, descend, slide along push_dir by push_m + 3.5 cm, rise; stay: hold the
+// home pose. A move is a straight line with minimum-jerk timing (orientation slerped), turned into
+// joint targets at every control tick by the damped-least-squares IK seeded with the previous
+// target, so the joint trajectories are smooth. Bell episodes: hold still until the bell starts
+// (the expert hears the ground-truth track) plus a reaction time, then act.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <vector>
 
@@ -72,6 +74,8 @@ class TabletopExpert {
   void begin_phase(const TabletopEnv& env);
   void plan_step(std::size_t step, std::size_t insert_at);
   Pose goal_for(const Phase& phase, const TabletopEnv& env);
+  // Where (and at which tool yaw) step `step` lets go of its object: drop_xy_, drop_yaw_.
+  void plan_drop(std::size_t step, const TabletopEnv& env);
 
   ExpertOptions options_;
   std::vector<TaskStep> steps_;
@@ -83,6 +87,8 @@ class TabletopExpert {
   double grip_from_ = 1.0, grip_to_ = 1.0, gripper_ = 1.0;
   JointVector seed_{};
   double grasp_yaw_ = 0.0;
+  std::array<double, 2> drop_xy_{};  // release point over the container or base (world, m)
+  double drop_yaw_ = 0.0;
   double grasp_offset_ = 0.0;  // grasp point height above the held object's bottom
   double lift_start_z_ = 0.0;
   double wait_until_s_ = -1.0;

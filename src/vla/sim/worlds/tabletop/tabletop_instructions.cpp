@@ -325,24 +325,14 @@ const std::vector<std::string> kBell = {
 const std::vector<std::string> kFamilies = {"pick_place", "attribute", "relational",
                                             "two_step",   "context",   "bell"};
 
-struct Splits {
-  std::vector<std::string> all, train, held_out;
-};
-
-Splits make_splits(const std::vector<std::string>& all) {
-  Splits s;
-  s.all = all;
-  for (std::size_t i = 0; i < all.size(); ++i) {
-    (is_held_out_index(i) ? s.held_out : s.train).push_back(all[i]);
-  }
-  return s;
-}
-
-const Splits& splits_for(const std::string& family) {
-  static const std::map<std::string, Splits> table = {
-      {"pick_place", make_splits(kPickPlace)},  {"attribute", make_splits(kAttribute)},
-      {"relational", make_splits(kRelational)}, {"two_step", make_splits(kTwoStep)},
-      {"context", make_splits(kContext)},       {"bell", make_splits(kBell)},
+const ParaphraseSplits& splits_for(const std::string& family) {
+  static const std::map<std::string, ParaphraseSplits> table = {
+      {"pick_place", make_paraphrase_splits(kPickPlace)},
+      {"attribute", make_paraphrase_splits(kAttribute)},
+      {"relational", make_paraphrase_splits(kRelational)},
+      {"two_step", make_paraphrase_splits(kTwoStep)},
+      {"context", make_paraphrase_splits(kContext)},
+      {"bell", make_paraphrase_splits(kBell)},
   };
   check_family(family);
   return table.at(family);
@@ -362,22 +352,9 @@ void check_family(const std::string& family) {
                          "'; known: pick_place, attribute, relational, two_step, context, bell");
 }
 
-bool is_held_out_index(std::size_t index) {
-  return index % 4 == 3;
-}
-
 const std::vector<std::string>& paraphrase_templates(const std::string& family,
                                                      InstructionSplit split) {
-  const Splits& s = splits_for(family);
-  switch (split) {
-    case InstructionSplit::kTrain:
-      return s.train;
-    case InstructionSplit::kHeldOut:
-      return s.held_out;
-    case InstructionSplit::kAll:
-      break;
-  }
-  return s.all;
+  return splits_for(family).get(split);
 }
 
 std::string fill_template(const std::string& text, const std::map<std::string, std::string>& slots,

@@ -19,16 +19,19 @@
 #include <string>
 #include <vector>
 
+#include "vla/sim/paraphrase_split.h"
+
 namespace vla::sim::tabletop {
 
-enum class InstructionSplit { kTrain, kHeldOut, kAll };
+// The shared split (paraphrase_split.h: every fourth template is held out).
+using sim::InstructionSplit;
+using sim::is_held_out_index;
 
 // {"pick_place", "attribute", "relational", "two_step", "context", "bell"}.
 const std::vector<std::string>& task_families();
 // Throws vla::Error (invalid argument) naming the known families.
 void check_family(const std::string& family);
 
-bool is_held_out_index(std::size_t index);
 // The family's templates in the split, in list order. Throws vla::Error for an unknown family.
 const std::vector<std::string>& paraphrase_templates(
     const std::string& family, InstructionSplit split = InstructionSplit::kAll);

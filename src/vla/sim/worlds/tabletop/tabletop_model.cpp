@@ -44,6 +44,27 @@ std::string look_at(const std::array<double, 3>& eye, const std::array<double, 3
 // A visual-only geom: never collides, no mass.
 const char* kVisual = " contype=\"0\" conaffinity=\"0\" group=\"1\" density=\"0\"";
 
+// An upright cylinder (cylinder, tape roll). MuJoCo 2.2 collides a cylinder with a box through
+// the general convex collider, one contact point at a time, so a cylinder standing on a cube or
+// on the bin floor rocks, slides and can be flung off (mujoco issue #420). The cylinder geom
+// therefore stops above its bottom face and two square feet, inscribed in that face at 0° and
+// 45° (no mass), carry it: box-box and box-plane contacts are multi-point, so it stands on an
+// octagonal support like the real flat face. The feet are 8 mm thick: with 2 mm feet, tape rolls
+// dropped into the bin were sometimes shot out of it sideways.
+void round_body(std::ostringstream& out, const std::string& g, const TabletopObject& o,
+                const std::string& colour, int density) {
+  const double r = o.size_m / 2, h = o.height_m / 2, foot = 0.004;
+  out << g << "body\" type=\"cylinder\" size=\"" << num(r) << " " << num(h - foot)
+      << "\" pos=\"0 0 " << num(foot) << "\" rgba=\"" << colour << "\" density=\"" << density
+      << "\"/>\n";
+  const double a = 0.98 * r / std::numbers::sqrt2;  // just inside the round face
+  for (int k = 0; k < 2; ++k) {
+    out << g << "foot" << k << "\" type=\"box\" size=\"" << vec(a, a, foot) << "\" pos=\"0 0 "
+        << num(-h + foot) << "\" euler=\"0 0 " << num(k * kPi / 4) << "\" rgba=\"" << colour
+        << "\" density=\"0\"/>\n";
+  }
+}
+
 void object_body(std::ostringstream& out, const TabletopObject& o) {
   out << "    <body name=\"" << o.name << "\" pos=\""
       << vec(o.position[0], o.position[1], o.position[2]) << "\" quat=\""
@@ -56,14 +77,12 @@ void object_body(std::ostringstream& out, const TabletopObject& o) {
     out << g << "body\" type=\"box\" size=\"" << vec(o.size_m / 2, o.size_m / 2, h) << "\" rgba=\""
         << colour << "\" density=\"500\"/>\n";
   } else if (o.kind == kCylinder) {
-    out << g << "body\" type=\"cylinder\" size=\"" << num(o.size_m / 2) << " " << num(h)
-        << "\" rgba=\"" << colour << "\" density=\"500\"/>\n";
+    round_body(out, g, o, colour, 500);
   } else if (o.kind == kTape) {
     // Collides as a solid short cylinder; the cardboard core and the dark hole make it read
     // as a roll of tape from above and from the side.
     const double r = o.size_m / 2;
-    out << g << "body\" type=\"cylinder\" size=\"" << num(r) << " " << num(h) << "\" rgba=\""
-        << colour << "\" density=\"400\"/>\n";
+    round_body(out, g, o, colour, 400);
     out << "      <geom type=\"cylinder\" size=\"" << num(0.62 * r) << " " << num(h + 0.0008)
         << "\" rgba=\"0.76 0.62 0.42 1\"" << kVisual << "/>\n";
     out << "      <geom type=\"cylinder\" size=\"" << num(0.52 * r) << " " << num(h + 0.0015)
@@ -154,7 +173,7 @@ void arm(std::ostringstream& out) {
          "0.0001\"/>\n";
   out << "                <geom type=\"cylinder\" size=\"0.026 0.026\" zaxis=\"0 1 0\"" << dark
       << kVisual << "/>\n";
-  out << "                <geom name=\"wrist_body\" type=\"capsule\" fromto=\"0 0 0 0 0 "
+  out << "                <geom name=\"" << kWristGeom << "\" type=\"capsule\" fromto=\"0 0 0 0 0 "
       << num(a.wrist) << "\" size=\"0.02\"" << link << "/>\n";
   out << "                <body name=\"link6\" pos=\"0 0 " << num(a.wrist)
       << "\">\n                  ";
@@ -162,8 +181,9 @@ void arm(std::ostringstream& out) {
   const double palm_z = 0.038, finger_base = 0.05;
   out << "                  <inertial pos=\"0 0 0.03\" mass=\"0.2\" diaginertia=\"0.0003 0.0003 "
          "0.0002\"/>\n";
-  out << "                  <geom name=\"palm\" type=\"box\" size=\"0.016 0.054 0.012\" pos=\"0 0 "
-      << num(palm_z) << "\"" << dark << "/>\n";
+  out << "                  <geom name=\"" << kPalmGeom
+      << "\" type=\"box\" size=\"0.016 0.054 0.012\" pos=\"0 0 " << num(palm_z) << "\"" << dark
+      << "/>\n";
   out << "                  <geom type=\"cylinder\" size=\"0.024 0.013\" pos=\"0 0 0.013\"" << link
       << kVisual << "/>\n";
   out << "                  <site name=\"" << kTcpSite << "\" pos=\"0 0 " << num(a.tcp)

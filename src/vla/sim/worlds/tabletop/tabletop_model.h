@@ -40,6 +40,8 @@ inline constexpr const char* kFingerLeftJoint = "finger_left";
 inline constexpr const char* kFingerRightJoint = "finger_right";
 inline constexpr const char* kFingerLeftGeom = "finger_left_pad";
 inline constexpr const char* kFingerRightGeom = "finger_right_pad";
+inline constexpr const char* kPalmGeom = "palm";         // collides, with the pads
+inline constexpr const char* kWristGeom = "wrist_body";  // and this wrist link
 inline constexpr const char* kTableGeom = "table_top";
 // Actuators: "motor_<joint name>" for the arm, "finger_left_servo"/"finger_right_servo".
 std::string arm_motor_name(int joint);

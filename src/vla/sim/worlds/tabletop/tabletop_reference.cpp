@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "vla/core/error.h"
+#include "vla/sim/worlds/tabletop/tabletop_layout.h"
 
 namespace vla::sim::tabletop {
 namespace {
@@ -122,6 +123,17 @@ std::string pick(const std::vector<std::string>& words, int style) {
 }
 
 }  // namespace
+
+Workspace arm_workspace() {
+  // The bounding box of the annular sector r0..r1, |bearing| <= max_bearing (< 90°).
+  const ReachRegion& reach = reach_region();
+  Workspace w;
+  w.x_min = reach.r0 * std::cos(reach.max_bearing);
+  w.x_max = reach.r1;
+  w.y_max = reach.r1 * std::sin(reach.max_bearing);
+  w.y_min = -w.y_max;
+  return w;
+}
 
 Reference make_reference(const std::string& category, const std::string& colour) {
   Reference r;

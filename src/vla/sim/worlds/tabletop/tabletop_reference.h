@@ -63,9 +63,12 @@ Reference make_reference(const std::string& category, const std::string& colour 
 // The part of the table where objects are placed (robot frame, metres). Layout words ("on the
 // left", "near the robot") split it into thirds; push targets must stay inside it.
 struct Workspace {
-  double x_min = 0.15, x_max = 0.75;
-  double y_min = -0.40, y_max = 0.40;
+  double x_min = 0.0, x_max = 0.0;
+  double y_min = 0.0, y_max = 0.0;
 };
+// The arm's workspace, the default everywhere: the box around the reach region object centres
+// are sampled in (tabletop_layout.h), so "near"/"far"/"left"/"right" split the reachable table.
+Workspace arm_workspace();
 
 bool in_category(const TabletopObject& object, const std::string& category);
 bool is_container(const TabletopObject& object);

@@ -1,11 +1,8 @@
 #include "vla/sim/worlds/tabletop/tabletop_task_source.h"
 
-#include <cmath>
-
 #include "vla/core/rng.h"
 #include "vla/sim/worlds/tabletop/tabletop_annotations.h"
 #include "vla/sim/worlds/tabletop/tabletop_instructions.h"
-#include "vla/sim/worlds/tabletop/tabletop_layout.h"
 #include "vla/sim/worlds/tabletop/tabletop_tasks.h"
 
 namespace vla::sim::tabletop {
@@ -63,20 +60,15 @@ TabletopTask make_task(const TabletopScene& scene, const std::string& family, st
                        bool held_out) {
   check_family(family);
   if (!kUseLanguageSampler) return basic_task(scene, family, seed);
-  // The language side's workspace box, fitted to the arm's reach region.
-  const ReachRegion& reach = reach_region();
-  TaskOptions options;
-  options.workspace.x_min = reach.r0 * std::cos(reach.max_bearing);
-  options.workspace.x_max = reach.r1;
-  options.workspace.y_min = -reach.r1 * std::sin(reach.max_bearing);
-  options.workspace.y_max = reach.r1 * std::sin(reach.max_bearing);
+  TaskOptions options;  // workspace: arm_workspace(), fitted to the arm's reach region
   return sample_task(scene, family, mix_seed(seed, 0x7461736B),  // "task"
                      held_out ? InstructionSplit::kHeldOut : InstructionSplit::kTrain, options);
 }
 
 nlohmann::json annotation_json(const TabletopScene& scene, const TabletopTask& task,
                                std::uint64_t seed) {
-  const SceneAnnotations a = annotate(scene, task, mix_seed(seed, 0x616E6E6F));  // "anno"
+  const SceneAnnotations a =
+      annotate(scene, task, mix_seed(seed, 0x616E6E6F), arm_workspace());  // "anno"
   nlohmann::json qa = nlohmann::json::array();
   for (const QaPair& p : a.qa) {
     qa.push_back({{"question", p.question}, {"answer", p.answer}, {"type", p.type}});

@@ -24,7 +24,7 @@
 namespace vla::sim::tabletop {
 
 struct TaskOptions {
-  Workspace workspace;  // pushes must end inside it (and layout words use it)
+  Workspace workspace = arm_workspace();  // pushes must end inside it (layout words use it)
   // When set, also required of a push's end point: (x, y, footprint radius) → reachable.
   std::function<bool(double, double, double)> push_end_ok;
   double push_m = 0.08;       // push distance (TaskStep::push_m)
