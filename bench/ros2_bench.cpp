@@ -5,23 +5,34 @@
 //                sent → twist received (two DDS hops), p50/p99 over 1000 frames at 128×128.
 //   throughput — A publishes Images as fast as it can for 3 s (sensor-data QoS: best effort,
 //                keep last 5); B counts what arrives: frames/s and MB/s at 128×128 and 640×480.
-// Usage: ros2_bench [--domain N] (default 150; N+1 and N+2 too). Figures go to docs/ros2.md.
+//   tabletop   — `vla ros2-sim --task tabletop` in-process (TabletopBridge, unpaced): the arm
+//   sweeps
+//                its pan joint while overhead + front (128×128) are rendered and published every
+//                control step; a subscriber counts frames/s, raw and as CompressedImage png.
+// Usage: ros2_bench [--domain N] [--tabletop] (domains N .. N+4, default 150; --tabletop runs
+// only the tabletop part). Figures go to docs/ros2.md.
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "geometry_msgs/msg/TwistPubSubTypes.h"
+#include "sensor_msgs/msg/CompressedImagePubSubTypes.h"
 #include "sensor_msgs/msg/ImagePubSubTypes.h"
+#include "trajectory_msgs/msg/JointTrajectoryPubSubTypes.h"
 #include "vla/ros2/convert.h"
 #include "vla/ros2/dds.h"
+#include "vla/ros2/tabletop_bridge.h"
+#include "vla/sim/worlds/tabletop/tabletop_layout.h"
 
 using namespace vla;
 using namespace vla::ros2;
@@ -135,6 +146,60 @@ void throughput(int domain, int w, int h) {
               sent / 3.0, received / 3.0, received / 3.0 * mb);
 }
 
+// Frames/s the tabletop bridge publishes with two 128×128 cameras while the arm moves.
+void tabletop(int domain, const std::string& compressed) {
+  namespace tt = vla::sim::tabletop;
+  TabletopBridgeConfig config;
+  config.domain_id = domain;
+  config.real_time_factor = 1000.0;  // as fast as the world steps
+  config.camera_hz = 1000.0;         // every period's frames
+  config.raw_images = compressed.empty();
+  config.compressed = compressed;
+  TabletopBridge bridge(config, tt::TabletopConfig{}, 0, "pick_place");
+  auto p = std::make_shared<Participant>(ParticipantOptions{domain, true, "viewer"});
+  std::atomic<long> frames{0};
+  std::vector<std::unique_ptr<Reader<sensor_msgs::msg::ImagePubSubType>>> raw;
+  std::vector<std::unique_ptr<Reader<sensor_msgs::msg::CompressedImagePubSubType>>> packed;
+  for (const std::string topic : {"overhead/image_raw", "front/image_raw"}) {
+    if (compressed.empty()) {
+      raw.push_back(std::make_unique<Reader<sensor_msgs::msg::ImagePubSubType>>(
+          p, topic, sensor_data_qos(), [&](const auto&) { ++frames; }));
+    } else {
+      packed.push_back(std::make_unique<Reader<sensor_msgs::msg::CompressedImagePubSubType>>(
+          p, topic + "/compressed", sensor_data_qos(), [&](const auto&) { ++frames; }));
+    }
+  }
+  Writer<trajectory_msgs::msg::JointTrajectoryPubSubType> arm(p, "joint_trajectory", default_qos());
+  bridge.start();
+  arm.wait_matched(1, std::chrono::seconds(20));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  trajectory_msgs::msg::JointTrajectory sweep;
+  sweep.joint_names(TabletopBridge::joint_names());
+  for (int k = 1; k <= 3000; ++k) {  // 300 s of sim time: longer than any run here
+    trajectory_msgs::msg::JointTrajectoryPoint pt;
+    std::vector<double> q(tt::arm_spec().home.begin(), tt::arm_spec().home.end());
+    q[0] = 0.5 * std::sin(0.05 * k);
+    q.push_back(tt::arm_spec().max_opening);
+    pt.positions(q);
+    builtin_interfaces::msg::Duration d;
+    d.sec(k / 10);
+    d.nanosec(static_cast<std::uint32_t>((k % 10) * 100000000));
+    pt.time_from_start(d);
+    sweep.points().push_back(pt);
+  }
+  arm.publish(sweep);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  const long f0 = frames.load();
+  const auto s0 = bridge.stats().steps;
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  const long f1 = frames.load();
+  const auto s1 = bridge.stats().steps;
+  bridge.stop();
+  std::printf("tabletop 2 cameras 128x128 %s: %.1f control steps/s, received %.1f frames/s\n",
+              compressed.empty() ? "raw rgb8" : ("compressed " + compressed).c_str(),
+              (s1 - s0) / 3.0, (f1 - f0) / 3.0);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -145,9 +210,17 @@ int main(int argc, char** argv) {
     return 0;
   }
   int domain = 150;
-  if (argc == 3 && std::strcmp(argv[1], "--domain") == 0) domain = std::atoi(argv[2]);
-  latency(domain);
-  throughput(domain + 1, 128, 128);
-  throughput(domain + 2, 640, 480);
+  bool only_tabletop = false;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--domain") == 0 && i + 1 < argc) domain = std::atoi(argv[++i]);
+    if (std::strcmp(argv[i], "--tabletop") == 0) only_tabletop = true;
+  }
+  if (!only_tabletop) {
+    latency(domain);
+    throughput(domain + 1, 128, 128);
+    throughput(domain + 2, 640, 480);
+  }
+  tabletop(domain + 3, "");
+  tabletop(domain + 4, "png");
   return 0;
 }

@@ -1,10 +1,8 @@
 // `vla serve`: the deployed system — the nav simulator driven by a policy through the runtime
 // (50 Hz control, safety layer), behind the web UI, the REST API and the openpi-compatible
 // policy WebSocket. Thin: parse flags, build the session and the server, wait for a signal.
-#include <pthread.h>
 #include <unistd.h>
 
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -12,6 +10,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "signal_wait.h"
 #include "vla/core/config.h"
 #include "vla/core/error.h"
 #include "vla/core/log.h"
@@ -91,13 +90,7 @@ void add_serve_command(CLI::App& app) {
                   "ROS 2 robot key (--robot ros2): --ros-set image_topic=/cam/image_raw, "
                   "stale_timeout_s=0.5 (repeatable; docs/ros2.md)");
   cmd->callback([o] {
-    // Block the stop signals before any thread starts, so that every thread inherits the mask
-    // and only sigwait() below receives them.
-    sigset_t stop_signals;
-    sigemptyset(&stop_signals);
-    sigaddset(&stop_signals, SIGINT);
-    sigaddset(&stop_signals, SIGTERM);
-    pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+    StopSignals stop_signals;  // before any thread starts
 
     runtime::RuntimeConfig runtime_config = config::load<runtime::RuntimeConfig>("", o->overrides);
     runtime_config.world = o->task;
@@ -139,12 +132,10 @@ void add_serve_command(CLI::App& app) {
     std::cout << "vla serve: policy WebSocket ws://" << o->host << ":" << server.port()
               << "/ (openpi protocol); Ctrl-C stops" << std::endl;
 
-    int signal = 0;
-    sigwait(&stop_signals, &signal);
-    log::info("serve: {} received, stopping", signal == SIGINT ? "SIGINT" : "SIGTERM");
+    const int signal = stop_signals.wait();
+    log::info("serve: {} received, stopping", StopSignals::name(signal));
     server.stop();
     session.reset();  // stops the robot and writes the logged episode
-    pthread_sigmask(SIG_UNBLOCK, &stop_signals, nullptr);
     std::cout << "vla serve: stopped" << std::endl;
   });
 }

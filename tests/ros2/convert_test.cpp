@@ -6,6 +6,8 @@
 
 #include <cmath>
 
+#include "vla/core/error.h"
+
 namespace vla::ros2 {
 namespace {
 
@@ -85,6 +87,28 @@ TEST(Ros2Convert, CompressedPngDecodesAndGarbageIsRefused) {
   EXPECT_FALSE(from_compressed_msg(m).image);
   m.format("tiff");
   EXPECT_FALSE(from_compressed_msg(m).image);
+}
+
+TEST(Ros2Convert, CompressedMessagesRoundTripPngExactlyAndJpegClosely) {
+  const Image image = gradient(32, 24);
+  const auto png = to_compressed_msg(image, "png", 2.5, "front");
+  EXPECT_EQ(png.format(), "png");
+  EXPECT_EQ(png.header().frame_id(), "front");
+  EXPECT_DOUBLE_EQ(to_seconds(png.header().stamp()), 2.5);
+  ImageDecode d = from_compressed_msg(png);
+  ASSERT_TRUE(d.image) << d.error;
+  EXPECT_EQ(*d.image, image);
+  const auto jpeg = to_compressed_msg(image, "jpeg", 0.0, "front", 95);
+  EXPECT_EQ(jpeg.format(), "jpeg");
+  d = from_compressed_msg(jpeg);
+  ASSERT_TRUE(d.image) << d.error;
+  ASSERT_EQ(d.image->pixels.size(), image.pixels.size());
+  double error = 0;
+  for (std::size_t i = 0; i < image.pixels.size(); ++i) {
+    error += std::abs(int(d.image->pixels[i]) - int(image.pixels[i]));
+  }
+  EXPECT_LT(error / static_cast<double>(image.pixels.size()), 8.0);  // lossy, but the picture
+  EXPECT_THROW(to_compressed_msg(image, "tiff", 0.0, ""), Error);
 }
 
 TEST(Ros2Convert, OdometryRoundTripsThePlanarState) {

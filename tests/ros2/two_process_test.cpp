@@ -2,7 +2,9 @@
 // `vla serve --robot ros2` with the trained policy models/nav_demo (the brain). The test sends
 // the instruction over the ROS 2 instruction topic, waits for the episode to end (success or
 // the step budget), and checks that the commands serve logged are the ones the simulator
-// received over the wire.
+// received over the wire. And `vla ros2-sim --task tabletop` driven from this process by the
+// scripted expert's JointTrajectory: a malformed one is refused and logged, the valid one
+// finishes the episode, the process exits with its summary.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -17,6 +19,8 @@
 
 #include "ros2_test_util.h"
 #include "std_msgs/msg/StringPubSubTypes.h"
+#include "tabletop_test_util.h"
+#include "trajectory_msgs/msg/JointTrajectoryPubSubTypes.h"
 #include "vla/data/episode_dataset.h"
 #include "vla/ros2/dds.h"
 
@@ -119,6 +123,40 @@ TEST(Ros2TwoProcess, SimAndServeCompleteANavEpisodeOverDds) {
   ASSERT_GT(moving, 5) << "the policy never moved the robot";
   // A logged action reaches the sim unless the robot's stale check replaced it by a stop.
   EXPECT_GE(found, moving * 9 / 10) << found << " of " << moving;
+}
+
+TEST(Ros2TwoProcess, TabletopSimRunsTheExpertTrajectoryFromAnotherProcess) {
+  const fs::path dir = fs::path(VLA_TEST_TMP_DIR) / "two_process_tabletop";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const testing::ExpertPlan plan = testing::plan_expert(2, "pick_place");
+  ASSERT_TRUE(plan.success);
+  const int domain = testing::random_domain();
+  const pid_t sim = spawn(std::string(VLA_BINARY) +
+                              " ros2-sim --task tabletop --family pick_place --seed 2 --episodes 1"
+                              " --speed 50 --width 32 --height 32 --compressed png --ros-domain " +
+                              std::to_string(domain),
+                          dir / "sim.out");
+  auto node = std::make_shared<Participant>(ParticipantOptions{domain, true, "arm_client"});
+  Writer<trajectory_msgs::msg::JointTrajectoryPubSubType> arm(node, "joint_trajectory",
+                                                              default_qos());
+  const bool matched = arm.wait_matched(1, std::chrono::seconds(60));
+  if (matched) {
+    trajectory_msgs::msg::JointTrajectory bad = testing::expert_trajectory(plan, false);
+    bad.joint_names()[0] = "hip";
+    arm.publish(bad);
+    arm.publish(testing::expert_trajectory(plan, false));
+  }
+  const int sim_exit = wait_exit(sim, matched ? 60.0 : 0.0);
+  const std::string out = read_text(dir / "sim.out");
+  ASSERT_TRUE(matched) << out;
+  ASSERT_EQ(sim_exit, 0) << out;
+  const auto summary = nlohmann::json::parse(out.substr(out.rfind('{')));
+  EXPECT_EQ(summary["episodes_done"], 1) << out;
+  EXPECT_TRUE(summary["success"].get<bool>()) << out;
+  EXPECT_EQ(summary["trajectories"], 1) << out;
+  EXPECT_EQ(summary["trajectories_rejected"], 1) << out;
+  EXPECT_NE(out.find("unknown joint 'hip'"), std::string::npos) << out;
 }
 
 }  // namespace

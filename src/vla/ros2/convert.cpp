@@ -129,6 +129,25 @@ sensor_msgs::msg::Image to_image_msg(const Image& image, double stamp_s,
   return m;
 }
 
+sensor_msgs::msg::CompressedImage to_compressed_msg(const Image& image, const std::string& format,
+                                                    double stamp_s, const std::string& frame_id,
+                                                    int jpeg_quality) {
+  std::string bytes;
+  if (format == "png") {
+    bytes = encode_png(image);
+  } else if (format == "jpeg") {
+    bytes = encode_jpeg(image, jpeg_quality);
+  } else {
+    throw_invalid_argument("CompressedImage format must be 'png' or 'jpeg', got '" + format + "'");
+  }
+  sensor_msgs::msg::CompressedImage m;
+  m.header().stamp(to_time_msg(stamp_s));
+  m.header().frame_id(frame_id);
+  m.format(format);
+  m.data().assign(bytes.begin(), bytes.end());
+  return m;
+}
+
 double yaw_from_quaternion(double x, double y, double z, double w) {
   return std::atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));
 }

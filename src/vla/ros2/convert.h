@@ -35,6 +35,11 @@ ImageDecode from_compressed_msg(const sensor_msgs::msg::CompressedImage& message
 // An RGB (or gray, or RGBA) image as rgb8 / mono8 / rgba8, step = width × channels.
 sensor_msgs::msg::Image to_image_msg(const Image& image, double stamp_s,
                                      const std::string& frame_id);
+// `format` "png" (lossless: decodes to the same pixels) or "jpeg" (quality `jpeg_quality`), the
+// format strings ROS' compressed image_transport writes; throws vla::Error on any other format.
+sensor_msgs::msg::CompressedImage to_compressed_msg(const Image& image, const std::string& format,
+                                                    double stamp_s, const std::string& frame_id,
+                                                    int jpeg_quality = 90);
 
 double yaw_from_quaternion(double x, double y, double z, double w);
 

@@ -71,30 +71,18 @@ class Participant {
   std::map<std::string, fdds::Topic*> topics_;
 };
 
-// A writer of `PubSub::type` on a ROS 2 topic. publish() never blocks for long (best effort
-// drops; reliable keep-last replaces the oldest sample when readers lag).
+// What a Writer and a Reader share: the topic of `PubSub::type` on a ROS 2 topic name (the type
+// registered under its own name — the ROS 2 one — unless overridden), and the number of matched
+// peers, which the entity's listener keeps up to date.
 template <class PubSub>
-class Writer {
+class Endpoint {
  public:
   using Message = typename PubSub::type;
-  Writer(std::shared_ptr<Participant> participant, const std::string& ros_topic,
-         const QosProfile& qos, const std::string& type_name_override = "")
-      : participant_(std::move(participant)) {
-    fdds::TypeSupport type(new PubSub());
-    const std::string type_name =
-        type_name_override.empty() ? type.get_type_name() : type_name_override;
-    fdds::Topic* topic = participant_->topic(dds_topic_name(ros_topic), type, type_name);
-    writer_ = participant_->create_writer(topic, qos, &listener_);
-  }
-  ~Writer() { participant_->delete_writer(writer_); }
-  Writer(const Writer&) = delete;
-  Writer& operator=(const Writer&) = delete;
+  Endpoint(const Endpoint&) = delete;
+  Endpoint& operator=(const Endpoint&) = delete;
 
-  bool publish(const Message& message) {
-    return writer_->write(const_cast<Message*>(&message));  // Fast-DDS 2.x takes void*
-  }
-  int matched() const { return listener_.matched.load(); }
-  // Waits until at least `count` readers matched; false on timeout.
+  int matched() const { return matched_.load(); }
+  // Waits until at least `count` peers matched; false on timeout.
   bool wait_matched(int count, std::chrono::milliseconds timeout) const {
     const auto end = std::chrono::steady_clock::now() + timeout;
     while (matched() < count) {
@@ -104,15 +92,49 @@ class Writer {
     return true;
   }
 
+ protected:
+  Endpoint(std::shared_ptr<Participant> participant, const std::string& ros_topic,
+           const std::string& type_name_override)
+      : participant_(std::move(participant)) {
+    fdds::TypeSupport type(new PubSub());
+    const std::string type_name =
+        type_name_override.empty() ? type.get_type_name() : type_name_override;
+    topic_ = participant_->topic(dds_topic_name(ros_topic), type, type_name);
+  }
+  ~Endpoint() = default;
+
+  std::shared_ptr<Participant> participant_;
+  fdds::Topic* topic_ = nullptr;
+  std::atomic<int> matched_{0};
+};
+
+// A writer of `PubSub::type` on a ROS 2 topic. publish() never blocks for long (best effort
+// drops; reliable keep-last replaces the oldest sample when readers lag).
+template <class PubSub>
+class Writer : public Endpoint<PubSub> {
+ public:
+  using Message = typename PubSub::type;
+  Writer(std::shared_ptr<Participant> participant, const std::string& ros_topic,
+         const QosProfile& qos, const std::string& type_name_override = "")
+      : Endpoint<PubSub>(std::move(participant), ros_topic, type_name_override),
+        listener_(&this->matched_) {
+    writer_ = this->participant_->create_writer(this->topic_, qos, &listener_);
+  }
+  ~Writer() { this->participant_->delete_writer(writer_); }
+
+  bool publish(const Message& message) {
+    return writer_->write(const_cast<Message*>(&message));  // Fast-DDS 2.x takes void*
+  }
+
  private:
   struct Listener : fdds::DataWriterListener {
+    explicit Listener(std::atomic<int>* m) : matched(m) {}
     void on_publication_matched(fdds::DataWriter*,
                                 const fdds::PublicationMatchedStatus& status) override {
-      matched.store(status.current_count);
+      matched->store(status.current_count);
     }
-    std::atomic<int> matched{0};
+    std::atomic<int>* matched;
   };
-  std::shared_ptr<Participant> participant_;
   Listener listener_;
   fdds::DataWriter* writer_ = nullptr;
 };
@@ -120,37 +142,23 @@ class Writer {
 // A reader of `PubSub::type` on a ROS 2 topic; `on_message` runs on Fast-DDS's listener thread
 // for every valid sample, in order.
 template <class PubSub>
-class Reader {
+class Reader : public Endpoint<PubSub> {
  public:
   using Message = typename PubSub::type;
   using Callback = std::function<void(const Message&)>;
   Reader(std::shared_ptr<Participant> participant, const std::string& ros_topic,
          const QosProfile& qos, Callback on_message, const std::string& type_name_override = "")
-      : participant_(std::move(participant)), listener_(std::move(on_message)) {
-    fdds::TypeSupport type(new PubSub());
-    const std::string type_name =
-        type_name_override.empty() ? type.get_type_name() : type_name_override;
-    fdds::Topic* topic = participant_->topic(dds_topic_name(ros_topic), type, type_name);
-    reader_ = participant_->create_reader(topic, qos, &listener_);
+      : Endpoint<PubSub>(std::move(participant), ros_topic, type_name_override),
+        listener_(std::move(on_message), &this->matched_) {
+    reader_ = this->participant_->create_reader(this->topic_, qos, &listener_);
   }
-  ~Reader() { participant_->delete_reader(reader_); }
-  Reader(const Reader&) = delete;
-  Reader& operator=(const Reader&) = delete;
+  ~Reader() { this->participant_->delete_reader(reader_); }
 
-  int matched() const { return listener_.matched.load(); }
-  bool wait_matched(int count, std::chrono::milliseconds timeout) const {
-    const auto end = std::chrono::steady_clock::now() + timeout;
-    while (matched() < count) {
-      if (std::chrono::steady_clock::now() > end) return false;
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-    return true;
-  }
   std::int64_t received() const { return listener_.received.load(); }
 
  private:
   struct Listener : fdds::DataReaderListener {
-    explicit Listener(Callback cb) : callback(std::move(cb)) {}
+    Listener(Callback cb, std::atomic<int>* m) : callback(std::move(cb)), matched(m) {}
     void on_data_available(fdds::DataReader* reader) override {
       fdds::SampleInfo info;
       while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
@@ -161,14 +169,13 @@ class Reader {
     }
     void on_subscription_matched(fdds::DataReader*,
                                  const fdds::SubscriptionMatchedStatus& status) override {
-      matched.store(status.current_count);
+      matched->store(status.current_count);
     }
     Callback callback;
+    std::atomic<int>* matched;
     Message sample;  // reused: its buffers keep their capacity between samples
-    std::atomic<int> matched{0};
     std::atomic<std::int64_t> received{0};
   };
-  std::shared_ptr<Participant> participant_;
   Listener listener_;
   fdds::DataReader* reader_ = nullptr;
 };

@@ -1,4 +1,4 @@
-// SimBridge: the nav simulator (runtime::SimRobot) as a ROS 2 robot — what `vla ros2-sim` runs.
+// SimBridge: the nav simulator (runtime::SimRobot) as a ROS 2 robot (`vla ros2-sim --task nav`).
 //
 // Publishes (sensor-data QoS): camera frames (sensor_msgs/Image, rgb8) at camera_hz, odometry
 // (nav_msgs/Odometry, frame "odom", child "base_link") and /clock (rosgraph_msgs/Clock, the sim's
