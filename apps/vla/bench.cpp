@@ -174,7 +174,7 @@ int run_bench(const Options& o) {
   j["torch_version"] = TORCH_VERSION;
   j["blas"] = detect_blas().name;
   std::map<std::string, bench::SuitePolicy> policies;
-  for (const char* head : {"flow", "diffusion", "token", "json"})
+  for (const char* head : {"flow", "diffusion", "token", "json", "tabletop_flow"})
     policies.emplace(head, bench::load_suite_policy(head, o.quick, o.configs, o.demo));
   bench::run_policy_suite(policies, so, j);
   j["sim"] = bench_sim(o.quick);

@@ -31,34 +31,6 @@ const std::string& bench_tokenizer_json() {
   return json;
 }
 
-policy::PolicyConfig tiny_config(const std::string& head) {
-  policy::PolicyConfig c;
-  c.head = head;
-  c.image_size = 32;
-  c.state_dim = head == "json" ? 0 : 3;
-  c.vit.patch_size = 8;
-  c.vit.hidden_size = 32;
-  c.vit.num_layers = 1;
-  c.vit.num_heads = 2;
-  c.vit.intermediate_size = 64;
-  c.backbone.hidden_size = 64;
-  c.backbone.intermediate_size = 128;
-  c.backbone.num_layers = 2;
-  c.backbone.num_heads = 4;
-  c.backbone.num_kv_heads = 2;
-  c.expert.hidden_size = 48;
-  c.expert.intermediate_size = 96;
-  c.chunk_size = head == "json" ? 1 : 4;
-  c.action_dim = 2;
-  c.flow.steps = 10;
-  c.diffusion.sample_steps = 5;
-  c.token.temperature = 0.0;
-  c.json.samples = 1;
-  c.json.temperature = 0.0;
-  c.validate();
-  return c;
-}
-
 Observation bench_observation(const policy::PolicyConfig& c) {
   Observation obs;
   Image img(static_cast<int>(c.image_size), static_cast<int>(c.image_size), 3);

@@ -7,6 +7,7 @@
 #include <memory>
 #include <string>
 
+#include "harness/tiny_configs.h"
 #include "vla/core/observation.h"
 #include "vla/policy/policy.h"
 
@@ -18,9 +19,7 @@ std::string source_dir();
 // tokenizer.json text (vocab 512), trained once per process on a fixed corpus.
 const std::string& bench_tokenizer_json();
 
-// A tiny config of `head` ("flow", "diffusion", "token", "json"): 32² images, 2-layer 64-wide
-// backbone, chunk 4 × 2 (json: 1 × 2). Token head greedy (temperature 0) so it is deterministic.
-policy::PolicyConfig tiny_config(const std::string& head);
+// tiny_config(head), tiny_tabletop_config(): harness/tiny_configs.h.
 
 // An image per camera (fixed pattern), state 0.1·(i+1), a nav instruction.
 Observation bench_observation(const policy::PolicyConfig& config);

@@ -15,6 +15,7 @@
 #include "harness/reference_case.h"
 #include "harness/stats.h"
 #include "vla/core/config.h"
+#include "vla/nn/blas.h"
 #include "vla/policy/heads/flow_head.h"
 #include "vla/policy/heads/json_head.h"
 #include "vla/policy/heads/token_head.h"
@@ -38,6 +39,7 @@ double safe_ratio(double a, double b) {
 
 const char* config_file(const std::string& head) {
   if (head == "flow") return "nav_flow.yaml";
+  if (head == "tabletop_flow") return "tabletop_flow.yaml";
   if (head == "diffusion") return "nav_diffusion.yaml";
   if (head == "token") return "nav_tokens.yaml";
   return "nav_json.yaml";
@@ -62,10 +64,21 @@ double head_steps(const Policy& p, const policy::PolicyOutput& out) {
 
 SuitePolicy load_suite_policy(const std::string& head, bool quick, const std::string& configs_dir,
                               const std::string& demo_dir) {
+  if (quick && head == "tabletop_flow") {
+    return {make_bench_policy(tiny_tabletop_config()), "tiny tabletop (random, 2 cameras)", 2};
+  }
   if (quick) return {make_bench_policy(tiny_config(head)), "tiny (random)", 2};
   const fs::path file = fs::path(configs_dir) / config_file(head);
   const YAML::Node root = config::load_yaml_file(file);
   PolicyConfig c = config::from_yaml<PolicyConfig>(root["policy"], file.string() + ": policy");
+  if (head == "tabletop_flow") {
+    // Measured as deployed on the arm: both cameras of the world (the policy takes several; the
+    // config lists one because the trainer feeds one, see its header).
+    c.cameras = {"overhead", "front"};
+    c.validate();
+    const std::int64_t batch = root["batch_size"] ? root["batch_size"].as<std::int64_t>() : 16;
+    return {make_bench_policy(c), file.string() + " (random, cameras overhead + front)", batch};
+  }
   const std::int64_t batch = root["batch_size"] ? root["batch_size"].as<std::int64_t>() : 16;
   if (head == "token") c.token.temperature = 0.0;  // greedy: cached vs recompute comparable
   if (head == "flow" && fs::exists(fs::path(demo_dir) / "model.safetensors")) {
@@ -80,6 +93,15 @@ void run_policy_suite(const std::map<std::string, SuitePolicy>& policies, const 
   const double peak = j["sgemm"]["gflops"].get<double>();
   j["policies"] = json::object();
   for (const auto& [head, p] : policies) j["policies"][head] = bench_policy(p, peak, o.iters);
+  if (policies.count("flow")) {
+    const auto& fp = policies.at("flow");
+    j["gemm_shapes"] = measure_gemm_shapes(
+        fp.policy->config(), j["policies"]["flow"]["prefix_tokens"].get<std::int64_t>(), o.quick);
+    for (auto it = j["gemm_shapes"].begin(); it != j["gemm_shapes"].end(); ++it) {
+      if (it.value().is_object())
+        it.value()["peak_fraction"] = safe_ratio(it.value()["gflops"].get<double>(), peak);
+    }
+  }
   j["decoding"] = json::object();
   for (const char* head : {"token", "json"})
     if (policies.count(head)) j["decoding"][head] = bench_decoding(policies.at(head), o.iters);
@@ -87,9 +109,10 @@ void run_policy_suite(const std::map<std::string, SuitePolicy>& policies, const 
   for (const auto& [head, p] : policies) j["training"][head] = bench_training(p, o.quick ? 2 : 10);
   bool parity_ok = true;
   j["python"] = bench_python(policies, j["policies"], o, &parity_ok);
-  if (j["python"].contains("flow") && j["python"]["flow"].contains("python_train")) {
-    auto& t = j["training"]["flow"];
-    t["python_samples_per_s"] = j["python"]["flow"]["python_train"]["samples_per_s"];
+  for (const char* head : {"flow", "tabletop_flow"}) {
+    if (!j["python"].contains(head) || !j["python"][head].contains("python_train")) continue;
+    auto& t = j["training"][head];
+    t["python_samples_per_s"] = j["python"][head]["python_train"]["samples_per_s"];
     t["ratio"] = safe_ratio(t["samples_per_s"].get<double>(),
                             t["python_samples_per_s"].get<double>());  // > 1: libvla faster
   }
@@ -98,6 +121,39 @@ void run_policy_suite(const std::map<std::string, SuitePolicy>& policies, const 
   if (!o.quick && policies.count("flow"))
     j["threads_sweep"] = bench_threads(policies.at("flow"), o.iters);
   j["parity_ok"] = parity_ok;
+}
+
+// GFLOP/s of the backbone's own matrix products at batch 1 (M = prefix tokens), called the way
+// the inference kernel calls them (nn::gemm_rm, straight to BLAS): what the prefill can reach.
+json measure_gemm_shapes(const PolicyConfig& c, std::int64_t m, bool quick) {
+  const auto& b = c.backbone;
+  const nn::AttentionOptions a = b.attention();
+  const std::int64_t dh = a.resolved_head_dim();
+  struct Shape {
+    const char* name;
+    std::int64_t n, k;
+  };
+  const Shape shapes[] = {{"qkv", (b.num_heads + 2 * b.num_kv_heads) * dh, b.hidden_size},
+                          {"o", b.hidden_size, b.num_heads * dh},
+                          {"gate_up", 2 * b.intermediate_size, b.hidden_size},
+                          {"down", b.hidden_size, b.intermediate_size},
+                          {"square_128", 128, 128}};
+  json out = json::object();
+  out["m"] = m;
+  for (const Shape& s : shapes) {
+    std::vector<float> x(static_cast<std::size_t>(m * s.k), 0.5f);
+    std::vector<float> w(static_cast<std::size_t>(s.n * s.k), 0.25f);
+    std::vector<float> y(static_cast<std::size_t>(m * s.n));
+    Latency l = time_calls(
+        [&] {
+          nn::gemm_rm(true, m, s.n, s.k, 1.0f, x.data(), s.k, w.data(), s.k, 0.0f, y.data(), s.n);
+        },
+        quick ? 20 : 200, 10);
+    const double flops = 2.0 * static_cast<double>(m * s.n * s.k);
+    out[s.name] = {
+        {"n", s.n}, {"k", s.k}, {"best_us", l.min_ms * 1e3}, {"gflops", flops / (l.min_ms * 1e6)}};
+  }
+  return out;
 }
 
 // The sgemm peak this process reaches: best of several N×N torch::mm.
@@ -321,14 +377,15 @@ json bench_python(const std::map<std::string, SuitePolicy>& policies, const json
   if (!python_has_torch(&why)) return {{"skipped", why}};
   const fs::path dir = fs::temp_directory_path() / ("vla_bench_" + std::to_string(::getpid()));
   json out;
-  for (const char* head : {"flow", "token"}) {
+  for (const char* head : {"flow", "token", "tabletop_flow"}) {
+    if (policies.count(head) == 0) continue;
     const auto& bp = policies.at(head);
     const auto& c = bp.policy->config();
     auto rc = write_reference_case(*bp.policy, bench_observation(c), 5, dir / head);
     ReferenceOptions ro;
     ro.threads = o.threads;
     ro.iters = o.iters;
-    if (std::string(head) == "flow") {
+    if (c.head == "flow") {
       ro.train_batch = static_cast<int>(bp.batch_size);
       ro.train_iters = o.quick ? 2 : 10;
     }

@@ -31,13 +31,16 @@ struct SuiteOptions {
   bool python = true;  // run the reference (skipped with a reason if torch is missing)
 };
 
-// The policy of `head` ("flow", "diffusion", "token", "json"): quick = tiny_config (random);
-// otherwise the `policy:` and `batch_size` of configs_dir/nav_<head>.yaml with random weights,
-// except flow, which loads demo_dir when it holds a checkpoint. Token decoding is made greedy.
+// The policy of `head` ("flow", "diffusion", "token", "json", or "tabletop_flow"): quick =
+// tiny_config / tiny_tabletop_config (random); otherwise the `policy:` and `batch_size` of
+// configs_dir/nav_<head>.yaml (tabletop_flow.yaml, with both cameras) with random weights, except
+// flow, which loads demo_dir when it holds a checkpoint. Token decoding is made greedy.
 SuitePolicy load_suite_policy(const std::string& head, bool quick, const std::string& configs_dir,
                               const std::string& demo_dir);
 
 nlohmann::json measure_sgemm(bool quick);
+// GFLOP/s of the backbone's projections (qkv, o, gate_up, down) at M = m rows via nn::gemm_rm.
+nlohmann::json measure_gemm_shapes(const policy::PolicyConfig& config, std::int64_t m, bool quick);
 nlohmann::json bench_policy(const SuitePolicy& policy, double peak_gflops, int iters);
 nlohmann::json bench_decoding(const SuitePolicy& policy, int iters);  // token / json heads
 nlohmann::json bench_training(const SuitePolicy& policy, int iters);

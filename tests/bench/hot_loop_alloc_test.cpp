@@ -3,10 +3,11 @@
 // through it (tensor data comes from c10's CPU allocator, but never without a new TensorImpl or
 // StorageImpl, so a zero count means no tensor was created).
 //
-// Claimed allocation-free, asserted zero: the Euler update into the preallocated action buffer
-// (FlowMatchingHead::euler_update). Measured: the refill of the preallocated time buffer. Not
-// allocation-free, measured and printed (RecordProperty): one action-expert forward, which runs
-// eager torch ops that each create their result tensor.
+// Asserted zero: the Euler update into the preallocated action buffer
+// (FlowMatchingHead::euler_update), and one whole denoising step after the chunk's first
+// (FlowMatchingHead::step: the time-buffer refill, the action-expert forward on its inference
+// kernel with the chunk's Prepared workspace, and the update). The first step of a chunk may
+// allocate (the workspace grows to its shapes); it is counted and printed, not asserted.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -19,28 +20,48 @@
 
 namespace {
 std::atomic<long> g_news{0};
+
+void* counted_alloc(std::size_t n) {
+  g_news.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
 }  // namespace
 
-void* operator new(std::size_t n) {
+// Every replaceable form is replaced, so whatever operator new hands out is released by the
+// matching operator delete here (malloc ↔ free), including the nothrow and sized variants the
+// library may pick. noinline keeps gcc from pairing an inlined malloc with a library delete
+// (-Wmismatched-new-delete).
+__attribute__((noinline)) void* operator new(std::size_t n) {
+  return counted_alloc(n);
+}
+__attribute__((noinline)) void* operator new[](std::size_t n) {
+  return counted_alloc(n);
+}
+__attribute__((noinline)) void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
   g_news.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
+  return std::malloc(n == 0 ? 1 : n);
 }
-void* operator new[](std::size_t n) {
+__attribute__((noinline)) void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
   g_news.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
+  return std::malloc(n == 0 ? 1 : n);
 }
-void operator delete(void* p) noexcept {
+__attribute__((noinline)) void operator delete(void* p) noexcept {
   std::free(p);
 }
-void operator delete[](void* p) noexcept {
+__attribute__((noinline)) void operator delete[](void* p) noexcept {
   std::free(p);
 }
-void operator delete(void* p, std::size_t) noexcept {
+__attribute__((noinline)) void operator delete(void* p, std::size_t) noexcept {
   std::free(p);
 }
-void operator delete[](void* p, std::size_t) noexcept {
+__attribute__((noinline)) void operator delete[](void* p, std::size_t) noexcept {
+  std::free(p);
+}
+__attribute__((noinline)) void operator delete(void* p, const std::nothrow_t&) noexcept {
+  std::free(p);
+}
+__attribute__((noinline)) void operator delete[](void* p, const std::nothrow_t&) noexcept {
   std::free(p);
 }
 
@@ -56,7 +77,7 @@ TEST(HotLoopAllocations, EulerUpdateAllocatesNothing) {
   auto ctx = policy->encode_prefix(policy->make_batch({bench_observation(config)}));
   torch::Tensor a = torch::randn({1, config.chunk_size, config.action_dim});
   torch::Tensor tau = torch::zeros({1});
-  torch::Tensor v = flow->velocity(ctx, a, tau);  // warm-up: the expert's first call
+  torch::Tensor v = flow->velocity(ctx, a, tau).clone();
   const torch::Tensor before = a.clone();
 
   const long n0 = g_news.load();
@@ -64,21 +85,42 @@ TEST(HotLoopAllocations, EulerUpdateAllocatesNothing) {
   const long update_news = g_news.load() - n0;
   EXPECT_EQ(update_news, 0) << "the Euler update must reuse its buffers";
   EXPECT_TRUE(torch::allclose(a, before + 0.1 * v));  // it did update: a += 0.1 v
+}
 
-  const long n2 = g_news.load();
-  tau.fill_(0.1);  // the time buffer's refill, measured (a dispatcher call)
-  const long fill_news = g_news.load() - n2;
-  RecordProperty("tau_fill_operator_new_calls", static_cast<int>(fill_news));
-  EXPECT_NEAR(tau.item<double>(), 0.1, 1e-7);
+TEST(HotLoopAllocations, WholeExpertStepAllocatesNothingAfterTheFirst) {
+  auto config = tiny_config("flow");
+  auto policy = make_bench_policy(config, 5);
+  auto* flow = dynamic_cast<policy::FlowMatchingHead*>(policy->model()->head.get());
+  ASSERT_NE(flow, nullptr);
+  torch::InferenceMode guard;
+  auto ctx = policy->encode_prefix(policy->make_batch({bench_observation(config)}));
+  torch::Tensor a = torch::randn({1, config.chunk_size, config.action_dim});
+  torch::Tensor tau = torch::zeros({1});
+  const torch::Tensor start = a.clone();
+  const double dt = 1.0 / static_cast<double>(config.flow.steps);
 
-  const long n1 = g_news.load();
-  flow->velocity(ctx, a, tau);
-  const long expert_news = g_news.load() - n1;
-  RecordProperty("expert_forward_operator_new_calls", static_cast<int>(expert_news));
-  std::printf(
-      "[ info ] operator new calls: Euler update %ld, tau fill %ld, one expert forward %ld\n",
-      update_news, fill_news, expert_news);
-  EXPECT_GT(expert_news, 0);  // eager ops allocate result tensors: reported, not hidden
+  auto prepared = flow->prepare(ctx);
+  ASSERT_TRUE(prepared.kernel) << "the flow expert should run its inference kernel here";
+  const long n0 = g_news.load();
+  flow->step(ctx, a, tau, 0.0, dt, prepared);  // the chunk's first step grows the workspace
+  const long first_news = g_news.load() - n0;
+
+  long step_news = 0;
+  for (int k = 1; k < config.flow.steps; ++k) {
+    const long n1 = g_news.load();
+    flow->step(ctx, a, tau, k * dt, dt, prepared);
+    step_news += g_news.load() - n1;
+  }
+  RecordProperty("first_step_operator_new_calls", static_cast<int>(first_news));
+  std::printf("[ info ] operator new calls: first step %ld, the %ld later steps %ld\n", first_news,
+              static_cast<long>(config.flow.steps - 1), step_news);
+  EXPECT_EQ(step_news, 0) << "an expert step after the first must not allocate";
+  EXPECT_NEAR(tau.item<double>(), (config.flow.steps - 1) * dt, 1e-6);  // the steps did run
+
+  // The counted steps are the real integration: they end where integrate() ends.
+  torch::Tensor reference = flow->integrate(ctx, start);
+  EXPECT_LT((reference - a).abs().max().item<double>(), 1e-6);
+  EXPECT_GT((a - start).abs().max().item<double>(), 1e-4);
 }
 
 }  // namespace

@@ -17,11 +17,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::string& tokenizer_json() {
-  static const std::string json = testing::command_tokenizer_json();
-  return json;
-}
-
 Observation coloured(std::uint8_t r, std::uint8_t g, std::uint8_t b, const std::string& text) {
   Observation obs;
   Image img(16, 16, 3);
@@ -72,7 +67,8 @@ TEST(PolicyConfigBinding, YamlOverridesAndConfigJsonShareOneFieldList) {
 }
 
 TEST(PolicyLora, AdaptersRoundTripThroughSaveAndLoad) {
-  auto policy = Policy::create(testing::tiny_policy_config("flow"), tokenizer_json(), 1);
+  auto policy = Policy::create(testing::tiny_policy_config("flow"),
+                               testing::cached_command_tokenizer_json(), 1);
   nn::LoraConfig lora;
   lora.rank = 4;
   lora.alpha = 8;
@@ -107,7 +103,8 @@ TEST(PolicyLora, AdaptersRoundTripThroughSaveAndLoad) {
 }
 
 TEST(PolicyText, LearnsToAnswerQuestionsAboutTheImage) {
-  auto policy = Policy::create(testing::tiny_policy_config("json"), tokenizer_json(), 3);
+  auto policy = Policy::create(testing::tiny_policy_config("json"),
+                               testing::cached_command_tokenizer_json(), 3);
   // The answer depends on the image (same question, different colours) and on the question.
   const std::vector<Observation> obs = {
       coloured(255, 0, 0, "go to the ball"), coloured(0, 0, 255, "go to the ball"),

@@ -44,11 +44,6 @@ PolicyConfig tiny_config(const std::string& head) {
   return c;
 }
 
-const std::string& tokenizer_json() {
-  static const std::string json = testing::command_tokenizer_json();
-  return json;
-}
-
 struct Example {
   Observation obs;
   torch::Tensor actions;  // [H, D] raw
@@ -88,7 +83,7 @@ std::vector<Example> dataset(const PolicyConfig& c) {
 
 std::shared_ptr<Policy> trained(const std::string& head, int steps) {
   PolicyConfig c = tiny_config(head);
-  auto policy = Policy::create(c, tokenizer_json(), 3);
+  auto policy = Policy::create(c, testing::cached_command_tokenizer_json(), 3);
   auto data = dataset(policy->config());
   std::vector<Observation> obs;
   std::vector<torch::Tensor> acts;
@@ -208,7 +203,7 @@ TEST(PolicyConfigTest, PresetsValidateAndUnknownHeadListsKnownOnes) {
   for (const char* h : {"flow", "diffusion", "token", "json"}) {
     PolicyConfig preset = PolicyConfig::preset(h);
     if (std::string(h) != "json") preset.state_dim = 8;
-    auto p = Policy::create(preset, tokenizer_json());
+    auto p = Policy::create(preset, testing::cached_command_tokenizer_json());
     const auto report = p->parameters();
     // docs/models.md lists these; the defaults must stay trainable on 2 CPU cores.
     std::printf("preset %-9s params %s (%lld)\n", h, report.to_string().c_str(),

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "../../bench/harness/tiny_configs.h"
 #include "vla/nn/attention_mask.h"
 #include "vla/nn/llama.h"
 #include "vla/policy/heads/action_head.h"
@@ -17,38 +18,9 @@
 
 namespace vla::policy::testing {
 
-inline nn::LlamaConfig tiny_backbone(std::int64_t vocab = 300) {
-  nn::LlamaConfig c;
-  c.vocab_size = vocab;
-  c.hidden_size = 32;
-  c.intermediate_size = 64;
-  c.num_layers = 2;
-  c.num_heads = 4;
-  c.num_kv_heads = 2;
-  return c;
-}
-
-// A PolicyConfig preset shrunk to 16×16 images and the tiny backbone (trains in seconds).
-// Continuous heads: [4, 2] chunks (a twist [v, ω] per step); json: the preset's H = 1, D = 2.
-inline PolicyConfig tiny_policy_config(const std::string& head) {
-  PolicyConfig c = PolicyConfig::preset(head);
-  c.image_size = 16;
-  c.vit.image_size = 16;
-  c.vit.patch_size = 8;
-  c.vit.hidden_size = 32;
-  c.vit.num_layers = 1;
-  c.vit.num_heads = 2;
-  c.vit.intermediate_size = 64;
-  c.backbone = tiny_backbone(300);
-  c.max_instruction_tokens = 16;
-  c.expert.hidden_size = 32;
-  c.expert.intermediate_size = 64;
-  if (head != "json") {
-    c.chunk_size = 4;
-    c.action_dim = 2;
-  }
-  return c;
-}
+// The tiny configs live in bench/harness/tiny_configs.h (shared with the benchmark).
+using bench::tiny_backbone;
+using bench::tiny_policy_config;
 
 // A batch-1 context from a fixed random prefix of p tokens (no gradient into the backbone).
 inline HeadContext fixed_context(nn::LlamaForCausalLM& lm, std::int64_t p = 3,
@@ -109,6 +81,12 @@ inline std::string command_tokenizer_json() {
   cfg.vocab_size = 300;
   cfg.special_tokens = {"<|endoftext|>"};
   return text::train_bpe_tokenizer_json(corpus, cfg);
+}
+
+// command_tokenizer_json(), trained once per test binary.
+inline const std::string& cached_command_tokenizer_json() {
+  static const std::string json = command_tokenizer_json();
+  return json;
 }
 
 }  // namespace vla::policy::testing

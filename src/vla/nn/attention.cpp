@@ -27,6 +27,22 @@ AttentionImpl::AttentionImpl(const AttentionOptions& o) : options_(o) {
   k_proj = register_module("k_proj", Linear(o.hidden_size, o.num_kv_heads * dh, o.bias));
   v_proj = register_module("v_proj", Linear(o.hidden_size, o.num_kv_heads * dh, o.bias));
   o_proj = register_module("o_proj", Linear(o.num_heads * dh, o.hidden_size, o.bias));
+  fuse_weights({q_proj.get(), k_proj.get(), v_proj.get()});
+}
+
+void fuse_weights(std::initializer_list<LinearImpl*> linears) {
+  // Parameters keep their identity (set_data), so optimizers, checkpoints and copy_-based
+  // loading see them as before; only their storage becomes one buffer.
+  torch::NoGradGuard no_grad;
+  std::vector<torch::Tensor> parts;
+  for (LinearImpl* l : linears) parts.push_back(l->weight.detach());
+  torch::Tensor fused = torch::cat(parts, 0);
+  std::int64_t row = 0;
+  for (LinearImpl* l : linears) {
+    const std::int64_t n = l->weight.size(0);
+    l->weight.set_data(fused.narrow(0, row, n));
+    row += n;
+  }
 }
 
 torch::Tensor grouped_attention(const torch::Tensor& q, const torch::Tensor& k,

@@ -2,12 +2,15 @@
 // masks, written from matmul/softmax (the C++ frontend's TransformerEncoder lacks PyTorch's fused
 // fast path and was measured slower; see NOTES.md).
 //
-// Parameter names follow Hugging Face: q_proj, k_proj, v_proj, o_proj.
+// Parameter names follow Hugging Face: q_proj, k_proj, v_proj, o_proj. The q/k/v weights are
+// separate parameters (checkpoints keep their names and shapes) but live in three adjacent slices
+// of one [(H + 2 Hkv)·Dh, C] buffer, so the inference kernel projects them with one product.
 #pragma once
 
 #include <torch/torch.h>
 
 #include <cstdint>
+#include <initializer_list>
 #include <vector>
 
 #include "vla/nn/linear.h"
@@ -60,6 +63,10 @@ class AttentionImpl : public torch::nn::Module {
   AttentionOptions options_;
 };
 TORCH_MODULE(Attention);
+
+// Moves the weights of `linears` (same input width) into adjacent rows of one new buffer, in
+// order, keeping their values and their parameter objects.
+void fuse_weights(std::initializer_list<LinearImpl*> linears);
 
 // Scaled dot-product attention with grouped heads: q [B, H, T, Dh], k/v [B, Hkv, S, Dh],
 // mask [B or 1, T, S] bool or undefined -> [B, H, T, Dh]. Fully masked rows give zeros' average

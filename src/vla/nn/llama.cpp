@@ -2,6 +2,7 @@
 
 #include "vla/core/error.h"
 #include "vla/nn/attention_mask.h"
+#include "vla/nn/decoder_kernel.h"
 
 namespace vla::nn {
 
@@ -50,6 +51,7 @@ SwiGluMlpImpl::SwiGluMlpImpl(std::int64_t hidden, std::int64_t intermediate) {
   gate_proj = register_module("gate_proj", Linear(hidden, intermediate, false));
   up_proj = register_module("up_proj", Linear(hidden, intermediate, false));
   down_proj = register_module("down_proj", Linear(intermediate, hidden, false));
+  fuse_weights({gate_proj.get(), up_proj.get()});
 }
 
 torch::Tensor SwiGluMlpImpl::forward(const torch::Tensor& x) {
@@ -113,6 +115,10 @@ torch::Tensor LlamaForCausalLMImpl::forward_embeds(const torch::Tensor& embeds,
     throw_invalid_argument("KV cache has " + std::to_string(past->layers.size()) +
                            " layers, model has " + std::to_string(n));
   }
+  if (torch::Tensor out = forward_embeds_kernel(embeds, positions, mask, past, present);
+      out.defined()) {
+    return out;
+  }
   std::vector<LayerKV> fresh(present ? n : 0);
   torch::Tensor h = embeds;
   for (std::size_t i = 0; i < n; ++i) {
@@ -121,6 +127,74 @@ torch::Tensor LlamaForCausalLMImpl::forward_embeds(const torch::Tensor& embeds,
   }
   if (present != nullptr) present->layers = std::move(fresh);
   return model->norm->forward(h);
+}
+
+torch::Tensor LlamaForCausalLMImpl::forward_embeds_kernel(const torch::Tensor& embeds,
+                                                          const torch::Tensor& positions,
+                                                          const torch::Tensor& mask,
+                                                          const KVCache* past, KVCache* present) {
+  const bool has_past = past != nullptr && !past->layers.empty();
+  if (torch::GradMode::is_enabled() || embeds.scalar_type() != torch::kFloat ||
+      !embeds.device().is_cpu() || embeds.dim() != 3 || !positions.defined() ||
+      positions.dim() != 2 || (mask.defined() && mask.dim() != 3) ||
+      model->norm->weight.scalar_type() != torch::kFloat) {
+    return {};
+  }
+  for (auto& layer : model->layer_list)
+    if (!kernel_supports(*layer)) return {};
+  if (has_past) {
+    for (const auto& kv : past->layers)
+      if (!kv_rows_supported(kv)) return {};
+  }
+  const AttentionOptions a = config_.attention();
+  const std::int64_t b = embeds.size(0), t = embeds.size(1), c = embeds.size(2);
+  const std::int64_t hkv = a.num_kv_heads, dh = a.resolved_head_dim(), half = dh / 2;
+  const std::int64_t s = has_past ? past->length() : 0;
+  if (mask.defined() && (mask.size(1) != t || mask.size(2) != s + t)) {
+    throw_invalid_argument("Attention: mask covers " + std::to_string(mask.size(-1)) +
+                           " keys but there are " + std::to_string(s + t));
+  }
+  torch::Tensor h = embeds.contiguous().clone();  // the kernel works in place
+  const torch::Tensor pos = positions.to(torch::kLong).contiguous();
+  const torch::Tensor m = mask.defined() ? mask.to(torch::kBool).contiguous() : torch::Tensor();
+  // RoPE tables once per call, shared by every layer.
+  std::vector<float> cos(static_cast<std::size_t>(b * t * half)), sin(cos.size());
+  for (std::int64_t r = 0; r < b; ++r) {
+    const std::int64_t pr = pos.size(0) == 1 ? 0 : r;
+    rope_table(pos.data_ptr<std::int64_t>() + pr * t, t, dh, a.rope_theta,
+               cos.data() + r * t * half, sin.data() + r * t * half);
+  }
+  KernelWorkspace ws;
+  std::vector<LayerKV> fresh(present ? model->layer_list.size() : 0);
+  for (std::size_t i = 0; i < model->layer_list.size(); ++i) {
+    LayerKV out;
+    if (present != nullptr) {
+      out.key = torch::empty({b, hkv, s + t, dh}, torch::kFloat);
+      out.value = torch::empty({b, hkv, s + t, dh}, torch::kFloat);
+      if (has_past) {
+        out.key.narrow(2, 0, s).copy_(past->layers[i].key);
+        out.value.narrow(2, 0, s).copy_(past->layers[i].value);
+      }
+    }
+    for (std::int64_t r = 0; r < b; ++r) {
+      const KVRows rows = has_past ? kv_rows(past->layers[i], r) : KVRows{};
+      KVOut kv;
+      if (present != nullptr) {
+        kv = {out.key.data_ptr<float>() + (r * hkv * (s + t) + s) * dh,
+              out.value.data_ptr<float>() + (r * hkv * (s + t) + s) * dh, (s + t) * dh, dh};
+      }
+      const bool* mr = nullptr;
+      if (m.defined()) mr = m.data_ptr<bool>() + (m.size(0) == 1 ? 0 : r) * m.stride(0);
+      decoder_layer_kernel(*model->layer_list[i], h.data_ptr<float>() + r * t * c, t,
+                           cos.data() + r * t * half, sin.data() + r * t * half, rows, mr,
+                           m.defined() ? m.stride(1) : 0, present != nullptr ? &kv : nullptr, ws);
+    }
+    if (present != nullptr) fresh[i] = out;
+  }
+  if (present != nullptr) present->layers = std::move(fresh);
+  rms_norm_rows(h.data_ptr<float>(), b * t, c, model->norm->weight.data_ptr<float>(),
+                model->norm->eps(), h.data_ptr<float>());
+  return h;
 }
 
 torch::Tensor LlamaForCausalLMImpl::forward(const torch::Tensor& ids) {

@@ -52,6 +52,7 @@ class RMSNormImpl : public torch::nn::Module {
  public:
   RMSNormImpl(std::int64_t dim, double eps);
   torch::Tensor forward(const torch::Tensor& x);
+  double eps() const { return eps_; }
   torch::Tensor weight;
 
  private:
@@ -59,7 +60,8 @@ class RMSNormImpl : public torch::nn::Module {
 };
 TORCH_MODULE(RMSNorm);
 
-// SwiGLU: down(silu(gate(x)) * up(x)).
+// SwiGLU: down(silu(gate(x)) * up(x)). gate_proj and up_proj weights are two adjacent slices
+// of one [2I, C] buffer, so the inference kernel (decoder_kernel.h) runs them as one product.
 class SwiGluMlpImpl : public torch::nn::Module {
  public:
   SwiGluMlpImpl(std::int64_t hidden, std::int64_t intermediate);
@@ -99,6 +101,8 @@ class LlamaForCausalLMImpl : public torch::nn::Module {
   // [B or 1, T, S + T] (S = past length). `past` (may be null) holds earlier tokens' keys/values;
   // when `present` is given it receives past + new keys/values per layer (it may be the same
   // object as `past`: the cache then grows in place). Returns final-norm hidden states [B, T, C].
+  // With grad mode off and plain float weights it runs decoder_kernel.h (one BLAS call per
+  // projection, no per-op dispatch); otherwise eager ops (training, adapters).
   torch::Tensor forward_embeds(const torch::Tensor& embeds, const torch::Tensor& positions,
                                const torch::Tensor& mask, const KVCache* past, KVCache* present);
 
@@ -113,6 +117,10 @@ class LlamaForCausalLMImpl : public torch::nn::Module {
   Linear lm_head{nullptr};  // null when tied to embed_tokens
 
  private:
+  // The kernel path of forward_embeds, or an undefined tensor when it does not apply.
+  torch::Tensor forward_embeds_kernel(const torch::Tensor& embeds, const torch::Tensor& positions,
+                                      const torch::Tensor& mask, const KVCache* past,
+                                      KVCache* present);
   LlamaConfig config_;
 };
 TORCH_MODULE(LlamaForCausalLM);

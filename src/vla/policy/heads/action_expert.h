@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "vla/nn/decoder_kernel.h"
 #include "vla/nn/linear.h"
 #include "vla/nn/llama.h"
 #include "vla/policy/heads/action_head.h"
@@ -47,15 +48,31 @@ class ActionExpertImpl : public torch::nn::Module {
                         const torch::Tensor& time);
 
   // What every step of one chunk shares (RoPE positions, the suffix mask, the time-embedding
-  // frequencies): computed once per chunk by the samplers instead of once per step.
+  // frequencies): computed once per chunk by the samplers instead of once per step. With grad
+  // mode off and plain float weights it also holds the inference kernel's state (RoPE tables,
+  // workspace, the output buffer), and forward() then runs decoder_kernel.h: no dispatch and no
+  // allocation per step once the first step has grown the workspace.
   struct Prepared {
     torch::Tensor positions, mask, freqs;
+    bool kernel = false;            // whether forward() may take the kernel path
+    std::int64_t batch = 0;         // context batch the state was built for
+    std::vector<float> cos, sin;    // [B, H, Dh/2] RoPE tables of the action tokens
+    torch::Tensor mask_rows;        // contiguous bool [B or 1, H, P + H]
+    std::vector<float> x, in, hid;  // [H, W], [H, 2W], [H, W] per-row activations
+    nn::KernelWorkspace workspace;
+    torch::Tensor out;  // [B, H, D]: the kernel's result, reused every step
   };
   Prepared prepare(const HeadContext& context, std::int64_t horizon) const;
+  // The returned tensor is prepared.out on the kernel path: valid until the next call with the
+  // same `prepared` (the samplers consume it before that).
   torch::Tensor forward(const HeadContext& context, const torch::Tensor& actions,
-                        const torch::Tensor& time, const Prepared& prepared);
+                        const torch::Tensor& time, Prepared& prepared);
 
  private:
+  bool kernel_supported(const HeadContext& context) const;
+  void forward_kernel(const HeadContext& context, const torch::Tensor& actions,
+                      const torch::Tensor& time, Prepared& prepared);
+
   ExpertConfig config_;
   std::int64_t backbone_layers_;
   std::int64_t horizon_;

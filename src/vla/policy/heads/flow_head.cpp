@@ -55,14 +55,35 @@ void FlowMatchingHead::euler_update(torch::Tensor& a, const torch::Tensor& v, do
   a = a + dt * v;
 }
 
+void FlowMatchingHead::fill_time(torch::Tensor& tau, double value) {
+  if (tau.scalar_type() == torch::kFloat && tau.is_contiguous() && !tau.requires_grad()) {
+    float* p = tau.data_ptr<float>();  // fill_ goes through the dispatcher and allocates
+    for (std::int64_t i = 0, n = tau.numel(); i < n; ++i) p[i] = static_cast<float>(value);
+    return;
+  }
+  tau.fill_(value);
+}
+
+ActionExpertImpl::Prepared FlowMatchingHead::prepare(const HeadContext& expanded) const {
+  return expert_->prepare(expanded, horizon_);
+}
+
+torch::Tensor FlowMatchingHead::step(const HeadContext& expanded, torch::Tensor& a,
+                                     torch::Tensor& tau, double t, double dt,
+                                     ActionExpertImpl::Prepared& prepared) {
+  fill_time(tau, t);
+  euler_update(a, expert_->forward(expanded, a, tau, prepared), dt);
+  return a;
+}
+
 torch::Tensor FlowMatchingHead::integrate(const HeadContext& ctx, torch::Tensor noise) {
   const double dt = 1.0 / static_cast<double>(config_.steps);
   const std::int64_t n = noise.size(0);
   torch::Tensor a = noise.to(torch::kFloat).contiguous().clone();  // the one action buffer
   torch::Tensor tau = torch::empty({n}, torch::kFloat);
-  const ActionExpertImpl::Prepared prepared = expert_->prepare(ctx, horizon_);
+  ActionExpertImpl::Prepared prepared = expert_->prepare(ctx, horizon_);
   for (std::int64_t k = 0; k < config_.steps; ++k) {
-    tau.fill_(static_cast<double>(k) * dt);
+    fill_time(tau, static_cast<double>(k) * dt);
     euler_update(a, expert_->forward(ctx, a, tau, prepared), dt);
   }
   return a;

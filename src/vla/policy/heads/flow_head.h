@@ -50,6 +50,14 @@ class FlowMatchingHead : public ActionHead {
                          const torch::Tensor& tau);
   // a += dt · v in place, allocation-free for contiguous float tensors (the hot loop's update).
   static void euler_update(torch::Tensor& a, const torch::Tensor& v, double dt);
+  // tau[:] = value in place, allocation-free for contiguous float tensors.
+  static void fill_time(torch::Tensor& tau, double value);
+  // The per-chunk state of integrate() and one of its steps (τ = t, then a += dt · v(a, τ)), for
+  // the allocation test and per-step timing: allocation-free after the first step of a chunk
+  // when grad mode is off (the expert's kernel path, action_expert.h).
+  ActionExpertImpl::Prepared prepare(const HeadContext& expanded) const;
+  torch::Tensor step(const HeadContext& expanded, torch::Tensor& a, torch::Tensor& tau, double t,
+                     double dt, ActionExpertImpl::Prepared& prepared);
 
  private:
   FlowConfig config_;

@@ -1,0 +1,213 @@
+#include "vla/nn/decoder_kernel.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "vla/core/error.h"
+#include "vla/nn/blas.h"
+
+namespace vla::nn {
+namespace {
+
+bool plain_float(const torch::Tensor& t) {
+  return t.defined() && t.scalar_type() == torch::kFloat && t.device().is_cpu() &&
+         t.is_contiguous();
+}
+
+// A projection the kernel can read directly: float weight, no bias, no live adapter.
+bool plain_linear(const LinearImpl& l) {
+  return plain_float(l.weight) && !l.bias.defined() && (!l.has_adapter() || l.merged());
+}
+
+const float* data(const torch::Tensor& t) {
+  return t.data_ptr<float>();
+}
+
+// y[T, N] (row stride ldy) = x[T, K] · Wᵀ for W [N, K] row-major.
+void project(const float* x, std::int64_t t, std::int64_t k, const torch::Tensor& w, float beta,
+             float* y, std::int64_t ldy) {
+  gemm_rm(true, t, w.size(0), k, 1.0f, x, k, data(w), k, beta, y, ldy);
+}
+
+// Rotates one head vector in place (rope.h's rotate_half layout).
+void rope_inplace(float* v, const float* cos, const float* sin, std::int64_t half) {
+  for (std::int64_t i = 0; i < half; ++i) {
+    const float x1 = v[i], x2 = v[i + half];
+    v[i] = x1 * cos[i] - x2 * sin[i];
+    v[i + half] = x2 * cos[i] + x1 * sin[i];
+  }
+}
+
+}  // namespace
+
+float* grow(std::vector<float>& v, std::int64_t n) {
+  if (static_cast<std::int64_t>(v.size()) < n) v.resize(static_cast<std::size_t>(n));
+  return v.data();
+}
+
+bool kv_rows_supported(const LayerKV& kv) {
+  auto ok = [](const torch::Tensor& t) {
+    return t.defined() && t.scalar_type() == torch::kFloat && t.device().is_cpu() && t.dim() == 4 &&
+           (t.stride(3) == 1 || t.size(3) == 1);
+  };
+  return ok(kv.key) && ok(kv.value);
+}
+
+KVRows kv_rows(const LayerKV& kv, std::int64_t b) {
+  KVRows r;
+  r.key = kv.key.data_ptr<float>() + b * kv.key.stride(0);
+  r.value = kv.value.data_ptr<float>() + b * kv.value.stride(0);
+  r.length = kv.key.size(2);
+  r.key_head_stride = kv.key.stride(1);
+  r.key_row_stride = kv.key.stride(2);
+  r.value_head_stride = kv.value.stride(1);
+  r.value_row_stride = kv.value.stride(2);
+  return r;
+}
+
+void rope_table(const std::int64_t* positions, std::int64_t t, std::int64_t head_dim, double theta,
+                float* cos, float* sin) {
+  const std::int64_t half = head_dim / 2;
+  for (std::int64_t i = 0; i < half; ++i) {
+    // rope.h: pow(theta, -arange(half) · 2/dh) in float, times the float position.
+    const float inv = std::pow(
+        static_cast<float>(theta),
+        -(static_cast<float>(i) * static_cast<float>(2.0 / static_cast<double>(head_dim))));
+    for (std::int64_t p = 0; p < t; ++p) {
+      const float a = static_cast<float>(positions[p]) * inv;
+      cos[p * half + i] = std::cos(a);
+      sin[p * half + i] = std::sin(a);
+    }
+  }
+}
+
+void rms_norm_rows(const float* x, std::int64_t rows, std::int64_t dim, const float* weight,
+                   double eps, float* out) {
+  for (std::int64_t r = 0; r < rows; ++r) {
+    const float* xr = x + r * dim;
+    float ss = 0.0f;
+    for (std::int64_t i = 0; i < dim; ++i) ss += xr[i] * xr[i];
+    const float inv = 1.0f / std::sqrt(ss / static_cast<float>(dim) + static_cast<float>(eps));
+    float* o = out + r * dim;
+    for (std::int64_t i = 0; i < dim; ++i) o[i] = xr[i] * inv * weight[i];
+  }
+}
+
+bool kernel_supports(const DecoderLayerImpl& layer) {
+  if (torch::GradMode::is_enabled()) return false;
+  auto& a = *layer.self_attn;
+  auto& m = *layer.mlp;
+  return a.options().use_rope && plain_linear(*a.q_proj) && plain_linear(*a.k_proj) &&
+         plain_linear(*a.v_proj) && plain_linear(*a.o_proj) && plain_linear(*m.gate_proj) &&
+         plain_linear(*m.up_proj) && plain_linear(*m.down_proj) &&
+         plain_float(layer.input_layernorm->weight) &&
+         plain_float(layer.post_attention_layernorm->weight);
+}
+
+void decoder_layer_kernel(DecoderLayerImpl& layer, float* x, std::int64_t t, const float* cos,
+                          const float* sin, const KVRows& past, const bool* mask,
+                          std::int64_t mask_row, const KVOut* out_kv, KernelWorkspace& ws) {
+  auto& att = *layer.self_attn;
+  auto& mlp = *layer.mlp;
+  const AttentionOptions& o = att.options();
+  const std::int64_t c = o.hidden_size, h = o.num_heads, hkv = o.num_kv_heads;
+  const std::int64_t dh = o.resolved_head_dim(), g = h / hkv, half = dh / 2;
+  const std::int64_t nq = h * dh, nkv = hkv * dh, nqkv = nq + 2 * nkv;
+  const std::int64_t s = past.length, len = s + t;
+  const std::int64_t inter = mlp.gate_proj->out_features();
+
+  float* xn = grow(ws.norm, t * c);
+  float* qkv = grow(ws.qkv, t * nqkv);
+  float* attn = grow(ws.attn, t * nq);
+  float* scores = grow(ws.scores, t * len);
+  float* gu = grow(ws.mlp, t * 2 * inter);
+  KVOut kv_local;
+  if (out_kv == nullptr) {
+    kv_local = {grow(ws.key, hkv * t * dh), grow(ws.value, hkv * t * dh), t * dh, dh};
+    out_kv = &kv_local;
+  }
+
+  // Attention block: x += o_proj(attention(rope(q), rope(k), v)) of norm(x).
+  rms_norm_rows(x, t, c, data(layer.input_layernorm->weight), layer.input_layernorm->eps(), xn);
+  const float* wq = data(att.q_proj->weight);
+  if (data(att.k_proj->weight) == wq + nq * c && data(att.v_proj->weight) == wq + (nq + nkv) * c) {
+    gemm_rm(true, t, nqkv, c, 1.0f, xn, c, wq, c, 0.0f, qkv, nqkv);  // one fused product
+  } else {
+    project(xn, t, c, att.q_proj->weight, 0.0f, qkv, nqkv);
+    project(xn, t, c, att.k_proj->weight, 0.0f, qkv + nq, nqkv);
+    project(xn, t, c, att.v_proj->weight, 0.0f, qkv + nq + nkv, nqkv);
+  }
+  for (std::int64_t i = 0; i < t; ++i) {
+    float* row = qkv + i * nqkv;
+    const float* ci = cos + i * half;
+    const float* si = sin + i * half;
+    for (std::int64_t hd = 0; hd < h; ++hd) rope_inplace(row + hd * dh, ci, si, half);
+    for (std::int64_t hd = 0; hd < hkv; ++hd) {
+      float* k = row + nq + hd * dh;
+      rope_inplace(k, ci, si, half);
+      std::memcpy(out_kv->key + hd * out_kv->head_stride + i * out_kv->row_stride, k,
+                  sizeof(float) * static_cast<std::size_t>(dh));
+      std::memcpy(out_kv->value + hd * out_kv->head_stride + i * out_kv->row_stride,
+                  row + nq + nkv + hd * dh, sizeof(float) * static_cast<std::size_t>(dh));
+    }
+  }
+  const float scale = static_cast<float>(1.0 / std::sqrt(static_cast<double>(dh)));
+  for (std::int64_t hd = 0; hd < h; ++hd) {
+    const std::int64_t kvh = hd / g;  // query heads of one group share a kv head
+    const float* q = qkv + hd * dh;
+    const float* knew = out_kv->key + kvh * out_kv->head_stride;
+    const float* vnew = out_kv->value + kvh * out_kv->head_stride;
+    // Scores against the cached keys, then against this call's: no concatenation.
+    if (s > 0) {
+      gemm_rm(true, t, s, dh, scale, q, nqkv, past.key + kvh * past.key_head_stride,
+              past.key_row_stride, 0.0f, scores, len);
+    }
+    gemm_rm(true, t, t, dh, scale, q, nqkv, knew, out_kv->row_stride, 0.0f, scores + s, len);
+    for (std::int64_t i = 0; i < t; ++i) {
+      float* r = scores + i * len;
+      if (mask != nullptr) {
+        const bool* mr = mask + i * mask_row;
+        for (std::int64_t j = 0; j < len; ++j)
+          if (!mr[j]) r[j] = -1e30f;  // as grouped_attention: a fully masked row is uniform
+      }
+      const float mx = *std::max_element(r, r + len);
+      float sum = 0.0f;
+      for (std::int64_t j = 0; j < len; ++j) {
+        r[j] = std::exp(r[j] - mx);
+        sum += r[j];
+      }
+      const float inv = 1.0f / sum;
+      for (std::int64_t j = 0; j < len; ++j) r[j] *= inv;
+    }
+    float* out = attn + hd * dh;
+    if (s > 0) {
+      gemm_rm(false, t, dh, s, 1.0f, scores, len, past.value + kvh * past.value_head_stride,
+              past.value_row_stride, 0.0f, out, nq);
+    }
+    gemm_rm(false, t, dh, t, 1.0f, scores + s, len, vnew, out_kv->row_stride, s > 0 ? 1.0f : 0.0f,
+            out, nq);
+  }
+  project(attn, t, nq, att.o_proj->weight, 1.0f, x, c);  // residual: beta = 1 adds into x
+
+  // MLP block: x += down(silu(gate(n)) · up(n)), n = norm(x).
+  rms_norm_rows(x, t, c, data(layer.post_attention_layernorm->weight),
+                layer.post_attention_layernorm->eps(), xn);
+  const float* wg = data(mlp.gate_proj->weight);
+  if (data(mlp.up_proj->weight) == wg + inter * c) {
+    gemm_rm(true, t, 2 * inter, c, 1.0f, xn, c, wg, c, 0.0f, gu, 2 * inter);
+  } else {
+    project(xn, t, c, mlp.gate_proj->weight, 0.0f, gu, 2 * inter);
+    project(xn, t, c, mlp.up_proj->weight, 0.0f, gu + inter, 2 * inter);
+  }
+  for (std::int64_t i = 0; i < t; ++i) {
+    float* r = gu + i * 2 * inter;
+    for (std::int64_t j = 0; j < inter; ++j) {
+      const float z = r[j];
+      r[j] = z / (1.0f + std::exp(-z)) * r[inter + j];
+    }
+  }
+  gemm_rm(true, t, c, inter, 1.0f, gu, 2 * inter, data(mlp.down_proj->weight), inter, 1.0f, x, c);
+}
+
+}  // namespace vla::nn
