@@ -10,6 +10,7 @@
 #include "vla/core/error.h"
 #include "vla/core/progress.h"
 #include "vla/eval/closed_loop.h"
+#include "vla/eval/failure_classes.h"
 #include "vla/eval/offline_eval.h"
 #include "vla/eval/report.h"
 #include "vla/policy/policy.h"
@@ -18,7 +19,7 @@ namespace vla::app {
 
 void add_eval_command(CLI::App& app) {
   struct Options {
-    std::string policy, offline, qa, out = "eval_out";
+    std::string policy, expert, offline, qa, out = "eval_out";
     int closed_loop = 0;
     bool held_out = false;
     std::uint64_t seed = 0;
@@ -30,8 +31,11 @@ void add_eval_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "eval",
       "Evaluate a policy: seed-001 offline metrics, closed-loop nav episodes and/or visual QA");
-  cmd->add_option("--policy", o->policy, "policy checkpoint directory (config.json, ...)")
-      ->required();
+  cmd->add_option("--policy", o->policy, "policy checkpoint directory (config.json, ...)");
+  cmd->add_option("--expert", o->expert,
+                  "closed loop only: drive with the nav world's scripted expert instead of a "
+                  "policy (twist or json interface), under the same plan and success rule")
+      ->check(CLI::IsMember({"twist", "json"}));
   cmd->add_option("--offline", o->offline,
                   "frame dataset directory (labels.csv + images/): run the seed-001 protocol on "
                   "its test split (JSON policies)");
@@ -54,6 +58,14 @@ void add_eval_command(CLI::App& app) {
                   "closed loop, twist policies: chunk actions executed before re-planning "
                   "(0 = the whole chunk)")
       ->check(CLI::Range(0, 100000));
+  cmd->add_option("--width", o->cl.image_width,
+                  "closed loop: front camera width rendered (the policy resizes to its "
+                  "image_size; match the recording's --width)")
+      ->check(CLI::Range(8, 1024))
+      ->capture_default_str();
+  cmd->add_option("--height", o->cl.image_height, "closed loop: front camera height rendered")
+      ->check(CLI::Range(8, 1024))
+      ->capture_default_str();
   cmd->add_option("--layouts", o->cl.layouts, "closed loop: seen, unseen or both (alternating)")
       ->check(CLI::IsMember({"both", "seen", "unseen"}))
       ->capture_default_str();
@@ -73,10 +85,23 @@ void add_eval_command(CLI::App& app) {
       throw CLI::ValidationError("vla eval",
                                  "give --offline FRAMES_DIR, --closed-loop N and/or --qa QA_DIR");
     }
-    auto policy = policy::Policy::load(o->policy);
+    if (o->policy.empty() == o->expert.empty()) {
+      throw CLI::ValidationError("vla eval", "give exactly one of --policy DIR and --expert KIND");
+    }
+    if (!o->expert.empty() && (!o->offline.empty() || !o->qa.empty() || o->closed_loop == 0)) {
+      throw CLI::ValidationError("vla eval",
+                                 "--expert runs closed-loop episodes only (--closed-loop N)");
+    }
+    std::shared_ptr<const policy::Policy> policy;
     eval::EvalRun run;
-    run.policy_dir = o->policy;
-    run.head = policy->config().head;
+    if (o->expert.empty()) {
+      policy = policy::Policy::load(o->policy);
+      run.policy_dir = o->policy;
+      run.head = policy->config().head;
+    } else {
+      run.policy_dir = "expert:" + o->expert;
+      run.head = "expert_" + o->expert;
+    }
     run.seed = o->seed;
     if (!o->offline.empty()) {
       o->off.seed = o->seed;
@@ -111,12 +136,13 @@ void add_eval_command(CLI::App& app) {
           o->closed_loop * static_cast<int>(o->cl.targets.size()) * (o->held_out ? 2 : 1);
       ProgressBar bar("episodes", total);
       int successes = 0;
-      run.closed_loop =
-          eval::run_closed_loop(*policy, o->cl, [&](int done, int, const eval::EpisodeResult& e) {
-            successes += e.success ? 1 : 0;
-            bar.set_field("success%", 100.0 * successes / done);
-            bar.advance();
-          });
+      auto on_episode = [&](int done, int, const eval::EpisodeResult& e) {
+        successes += e.success ? 1 : 0;
+        bar.set_field("success%", 100.0 * successes / done);
+        bar.advance();
+      };
+      run.closed_loop = policy ? eval::run_closed_loop(*policy, o->cl, on_episode)
+                               : eval::run_closed_loop_expert(o->expert, o->cl, on_episode);
       bar.finish();
       for (const auto& g : run.closed_loop->groups) {
         std::printf(
@@ -126,6 +152,13 @@ void add_eval_command(CLI::App& app) {
             100.0 * g.success_rate(), 100.0 * g.success_ci.lo, 100.0 * g.success_ci.hi,
             g.mean_steps, g.collisions, g.wrong_target);
       }
+      // Why episodes failed, from the episodes' end states (docs/training.md, "Diagnosis").
+      const eval::FailureCounts f = eval::classify_failures(run.closed_loop->episodes, o->cl);
+      std::printf(
+          "failures: %d of %d (%d with collisions): timed out %d (%d with collisions), stopped "
+          "far %d, stopped not facing %d, wrong target %d\n",
+          f.failed, f.episodes, f.failed_with_collisions, f.timed_out, f.timed_out_collided,
+          f.stopped_far, f.stopped_not_facing, f.wrong_target);
     }
     const auto files = eval::write_report(o->out, run);
     std::cout << "wrote " << files.size() << " files to " << o->out << " (report.html, "

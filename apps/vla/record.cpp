@@ -11,6 +11,8 @@
 #include "vla/data/frame_recorder.h"
 #include "vla/data/qa_dataset.h"
 #include "vla/data/tabletop_recorder.h"
+#include "vla/eval/dagger_recorder.h"
+#include "vla/policy/policy.h"
 #include "vla/sim/worlds/tabletop/tabletop_instructions.h"
 
 namespace vla::app {
@@ -28,6 +30,8 @@ void add_record_command(CLI::App& app) {
     int width = 128, height = 128;
     bool held_out = false;
     data::ExpertNoise noise;
+    std::string dagger_policy;
+    eval::DaggerOptions dagger;
     std::vector<std::string> families;  // tabletop
   };
   auto o = std::make_shared<Options>();
@@ -68,6 +72,22 @@ void add_record_command(CLI::App& app) {
   cmd->add_option("--perturb-omega", o->noise.omega_std_rps,
                   "perturbation: std of the yaw-rate offset, rad/s")
       ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
+  cmd->add_option("--dagger-policy", o->dagger_policy,
+                  "nav twist episodes by DAgger: this policy checkpoint drives, the scripted "
+                  "expert labels every state it visits (mix them into training with a data mix)")
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--dagger-beta", o->dagger.beta,
+                  "DAgger: per-step chance that the expert's twist is executed instead")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--dagger-replan-every", o->dagger.replan_every,
+                  "DAgger: chunk rows executed before the policy is asked again (0 = all)")
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
+  cmd->add_option("--dagger-max-steps", o->dagger.max_steps,
+                  "DAgger: control steps per episode (0 = the world's budget)")
+      ->check(CLI::Range(0, 100000))
       ->capture_default_str();
   cmd->add_option("--width", o->width, "camera width")->check(CLI::Range(8, 1024));
   cmd->add_option("--height", o->height, "camera height")->check(CLI::Range(8, 1024));
@@ -112,6 +132,31 @@ void add_record_command(CLI::App& app) {
       bar.finish();
       std::cout << "wrote " << recorded.size() << " frames and " << data::kFrameCsvName << " to "
                 << o->out << "\n";
+    }
+    if (!o->dagger_policy.empty()) {
+      if (o->episodes == 0 || o->interface != "twist" || o->noise.fraction > 0.0) {
+        throw CLI::ValidationError("vla record",
+                                   "--dagger-policy needs --episodes N and --interface twist "
+                                   "(and no --perturb)");
+      }
+      auto policy = policy::Policy::load(o->dagger_policy);
+      eval::DaggerOptions& options = o->dagger;
+      options.env = env;
+      options.episodes = o->episodes;
+      options.seed = o->seed;
+      options.policy_dir = o->dagger_policy;
+      ProgressBar bar("dagger episodes", o->episodes);
+      int successes = 0;
+      options.on_episode = [&](int, const data::Episode& e) {
+        successes += e.success ? 1 : 0;
+        bar.set_field("policy success", successes);
+        bar.advance();
+      };
+      const int total = eval::record_dagger_episodes(o->out, *policy, options);
+      bar.finish();
+      std::cout << "episodes in " << o->out << "/" << data::kEpisodeIndexName << ": " << total
+                << " (" << successes << " new ones where the policy reached the target)\n";
+      return;
     }
     if (o->episodes > 0) {
       data::EpisodeRecorderOptions options;

@@ -9,6 +9,7 @@
 #include "vla/sim/env.h"
 #include "vla/sim/nav_command.h"
 #include "vla/sim/worlds/nav/nav_env.h"
+#include "vla/sim/worlds/nav/nav_expert.h"
 #include "vla/sim/worlds/nav/nav_layout.h"
 #include "vla/sim/worlds/nav/top_down_map.h"
 
@@ -114,6 +115,61 @@ ClosedLoopResult run_closed_loop(
         "a JSON-command policy; this policy has head \"" +
         policy.config().head + "\" with action_dim " + std::to_string(policy.config().action_dim));
   }
+  const auto& cams = policy.config().cameras;
+  const bool depth = std::find(cams.begin(), cams.end(), "front_depth") != cams.end();
+  const std::uint64_t sample_seed = config.seed;
+  DriverFactory make = [&policy, json, sample_seed](std::uint64_t episode_seed) -> Driver {
+    auto state = std::make_shared<policy::EpisodeState>(
+        policy.new_episode(mix_seed(sample_seed ^ episode_seed, 1)));
+    return [&policy, json, state](const sim::nav::NavEnv&, const Observation& obs) {
+      policy::PolicyOutput out = policy.act(obs, *state);
+      DriverStep step;
+      if (json) {
+        step.command_text = out.command_text;
+        // "move 0.0" is the seed's stop; the env counts it as a step and the episode ends.
+        step.stop_command = out.command && out.command->kind == policy::JsonCommand::Kind::kMove &&
+                            out.command->distance_m == 0.0;
+        return step;
+      }
+      torch::Tensor a = out.chunk.actions.to(torch::kDouble).contiguous();
+      for (std::int64_t i = 0; i < a.size(0); ++i) {
+        step.twists.push_back({a[i][0].item<double>(), a[i][1].item<double>()});
+      }
+      return step;
+    };
+  };
+  return run_closed_loop_with(make, json, depth, config, on_episode);
+}
+
+ClosedLoopResult run_closed_loop_expert(
+    const std::string& interface, const ClosedLoopConfig& config,
+    const std::function<void(int, int, const EpisodeResult&)>& on_episode) {
+  if (interface != "json" && interface != "twist") {
+    throw_invalid_argument("expert interface must be \"json\" or \"twist\", got \"" + interface +
+                           "\"");
+  }
+  const bool json = interface == "json";
+  DriverFactory make = [json](std::uint64_t) -> Driver {
+    return [json](const sim::nav::NavEnv& env, const Observation&) {
+      DriverStep step;
+      if (json) {
+        const sim::NavCommand c = sim::nav::json_expert(env);
+        step.command_text = sim::to_json(c);
+        step.stop_command = c.kind == sim::NavCommand::Kind::kMove && c.distance_m == 0.0;
+      } else {
+        const sim::Twist t = sim::nav::twist_expert(env);
+        step.twists.push_back({t.v, t.omega});
+      }
+      return step;
+    };
+  };
+  return run_closed_loop_with(make, json, /*render_depth=*/false, config, on_episode);
+}
+
+ClosedLoopResult run_closed_loop_with(
+    const DriverFactory& make_driver, bool json, bool render_depth, const ClosedLoopConfig& config,
+    const std::function<void(int, int, const EpisodeResult&)>& on_episode) {
+  config.validate();
   ClosedLoopResult res;
   res.config = config;
   res.interface = json ? "json" : "twist";
@@ -121,8 +177,7 @@ ClosedLoopResult run_closed_loop(
   sim::nav::NavConfig env_cfg;
   env_cfg.image_width = config.image_width;
   env_cfg.image_height = config.image_height;
-  const auto& cams = policy.config().cameras;
-  env_cfg.render_depth = std::find(cams.begin(), cams.end(), "front_depth") != cams.end();
+  env_cfg.render_depth = render_depth;
   sim::nav::NavEnv env(env_cfg);
 
   // The plan: per target, episode j is seen or unseen, run once per paraphrase set.
@@ -163,7 +218,7 @@ ClosedLoopResult run_closed_loop(
     task.held_out_instructions = p.paraphrases == "held_out";
     task.max_steps = config.max_steps;
     Observation obs = env.reset(p.seed, task);
-    policy::EpisodeState state = policy.new_episode(mix_seed(config.seed ^ p.seed, 1));
+    const Driver drive = make_driver(p.seed);
 
     EpisodeResult e;
     e.target = p.target;
@@ -201,22 +256,21 @@ ClosedLoopResult run_closed_loop(
       maybe_frame(obs, env_done);
     };
     while (!env_done && !e.stopped) {
-      policy::PolicyOutput out = policy.act(obs, state);
+      const DriverStep next = drive(env, obs);
       if (json) {
-        take_step(sim::Action::command(out.command_text));
-        // "move 0.0" is the seed's stop; the env counts it as a step and we end the episode.
-        if (out.command && out.command->kind == policy::JsonCommand::Kind::kMove &&
-            out.command->distance_m == 0.0) {
-          e.stopped = true;
-        }
+        take_step(sim::Action::command(next.command_text));
+        if (next.stop_command) e.stopped = true;
         continue;
       }
-      torch::Tensor a = out.chunk.actions.to(torch::kDouble).contiguous();
-      const std::int64_t rows = config.replan_every > 0
-                                    ? std::min<std::int64_t>(config.replan_every, a.size(0))
-                                    : a.size(0);
-      for (std::int64_t i = 0; i < rows && !env_done && !e.stopped; ++i) {
-        const double v = a[i][0].item<double>(), w = a[i][1].item<double>();
+      if (next.twists.empty())
+        throw Error(ErrorCategory::kInternal, "closed loop: the driver returned no twist rows");
+      const std::size_t rows =
+          config.replan_every > 0
+              ? std::min<std::size_t>(static_cast<std::size_t>(config.replan_every),
+                                      next.twists.size())
+              : next.twists.size();
+      for (std::size_t i = 0; i < rows && !env_done && !e.stopped; ++i) {
+        const double v = next.twists[i][0], w = next.twists[i][1];
         take_step(sim::Action::twist(v, w));
         const bool slow =
             std::abs(v) < config.stop_speed_mps && std::abs(w) < config.stop_yaw_rate_rps;

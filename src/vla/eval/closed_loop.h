@@ -19,6 +19,7 @@
 // the same seed, so the two rows are paired.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -28,6 +29,7 @@
 #include "vla/eval/arrival.h"
 #include "vla/eval/wilson_interval.h"
 #include "vla/policy/policy.h"
+#include "vla/sim/worlds/nav/nav_env.h"
 
 namespace vla::eval {
 
@@ -106,6 +108,18 @@ struct ClosedLoopResult {
   std::vector<Image> gif_frames;  // camera | top-down map, the first gif_episodes episodes
 };
 
+// What drives the robot in one closed-loop episode: called with the env after every re-plan
+// point, it returns the next JSON command (json interface) or the next twist rows [v, omega]
+// (twist interface; executed up to replan_every of them before it is called again).
+struct DriverStep {
+  std::string command_text;                   // json interface
+  bool stop_command = false;                  // json: the command is the seed's stop
+  std::vector<std::array<double, 2>> twists;  // twist interface: [v m/s, omega rad/s] rows
+};
+using Driver = std::function<DriverStep(const sim::nav::NavEnv&, const Observation&)>;
+// Makes the driver of one episode (fresh per-episode state) from the episode's reset seed.
+using DriverFactory = std::function<Driver(std::uint64_t episode_seed)>;
+
 // Aggregates the episodes matching (paraphrases, layout); "all" matches everything.
 GroupStats aggregate(const std::vector<EpisodeResult>& episodes, const std::string& paraphrases,
                      const std::string& layout);
@@ -113,6 +127,19 @@ GroupStats aggregate(const std::vector<EpisodeResult>& episodes, const std::stri
 // `on_episode(done, total, result)` after every episode (progress bars).
 ClosedLoopResult run_closed_loop(
     const policy::Policy& policy, const ClosedLoopConfig& config,
+    const std::function<void(int, int, const EpisodeResult&)>& on_episode = {});
+
+// The same plan and success rule with any driver: `json` picks the action interface,
+// `render_depth` adds the front depth camera. run_closed_loop() is this with the policy.
+ClosedLoopResult run_closed_loop_with(
+    const DriverFactory& make_driver, bool json, bool render_depth, const ClosedLoopConfig& config,
+    const std::function<void(int, int, const EpisodeResult&)>& on_episode = {});
+
+// The scripted expert of the nav world (sim/worlds/nav/nav_expert.h) under the same protocol:
+// twist_expert() one row per step for "twist", json_expert() for "json". The ceiling a cloned
+// policy can reach, and a check that the success rule matches what the expert data shows.
+ClosedLoopResult run_closed_loop_expert(
+    const std::string& interface, const ClosedLoopConfig& config,
     const std::function<void(int, int, const EpisodeResult&)>& on_episode = {});
 
 }  // namespace vla::eval

@@ -9,6 +9,7 @@
 #include "vla/core/image.h"
 #include "vla/core/plot.h"
 #include "vla/eval/command_category.h"
+#include "vla/eval/failure_classes.h"
 #include "vla/sim/gif_writer.h"
 
 namespace vla::eval {
@@ -215,9 +216,18 @@ nlohmann::json results_json(const EvalRun& run) {
                           {"final_distance_m", e.final_distance_m},
                           {"final_bearing_deg", e.final_bearing_deg}});
     }
+    const FailureCounts f = classify_failures(c.episodes, c.config);
+    const nlohmann::json failures = {{"failed", f.failed},
+                                     {"wrong_target", f.wrong_target},
+                                     {"timed_out", f.timed_out},
+                                     {"timed_out_collided", f.timed_out_collided},
+                                     {"stopped_far", f.stopped_far},
+                                     {"stopped_not_facing", f.stopped_not_facing},
+                                     {"failed_with_collisions", f.failed_with_collisions}};
     j["closed_loop"] = {{"interface", c.interface},
                         {"config", config::to_json(c.config)},
                         {"groups", groups},
+                        {"failures", failures},
                         {"episodes", episodes}};
   }
   return j;

@@ -1,0 +1,85 @@
+// DAgger episodes: the policy drives, every stored action is the scripted expert's twist for
+// the stored state, settings land in env_args, recording resumes, bad options are refused.
+#include <gtest/gtest.h>
+
+#include "tiny_policy.h"
+#include "vla/core/error.h"
+#include "vla/data/episode_dataset.h"
+#include "vla/eval/dagger_recorder.h"
+#include "vla/sim/worlds/nav/nav_expert.h"
+
+namespace vla::eval {
+namespace {
+
+DaggerOptions small_options() {
+  DaggerOptions o;
+  o.episodes = 2;
+  o.seed = 5;
+  o.max_steps = 6;
+  o.env.image_width = 32;
+  o.env.image_height = 32;
+  o.policy_dir = "tiny";
+  return o;
+}
+
+TEST(Dagger, LabelsThePolicysStatesWithTheExpertAndResumes) {
+  auto policy = testing::tiny_policy("flow");
+  const auto dir = testing::temp_dir("dagger");
+  DaggerOptions o = small_options();
+  int called = 0;
+  o.on_episode = [&](int, const data::Episode&) { ++called; };
+  EXPECT_EQ(record_dagger_episodes(dir, *policy, o), 2);
+  EXPECT_EQ(called, 2);
+
+  data::EpisodeReader reader(dir);
+  ASSERT_EQ(reader.size(), 2);
+  EXPECT_EQ(reader.env_args()["dagger"]["policy"], "tiny");
+  EXPECT_EQ(reader.env_args()["dagger"]["replan_every"], 1);
+  EXPECT_EQ(reader.env_args()["action_interface"], "twist");
+  const data::Episode e = reader.read(0);
+  EXPECT_EQ(e.action_interface, "twist");
+  EXPECT_EQ(e.target, "ball");
+  ASSERT_GE(e.num_samples(), 1u);
+  EXPECT_LE(e.num_samples(), 6u);
+  EXPECT_EQ(e.front.size(), e.num_samples());
+  EXPECT_EQ(e.front[0].width, 32);
+
+  // Replay the episode's states: each label is the expert's twist where the robot was.
+  sim::nav::NavEnv env(o.env);
+  sim::TaskSpec task;
+  task.target = e.target;
+  task.action_interface = sim::ActionInterface::kTwist;
+  env.reset(e.seed, task);
+  for (std::size_t t = 0; t < e.num_samples(); ++t) {
+    const auto& s = e.states[t];
+    ASSERT_TRUE(env.place_robot({s[0], s[1], s[2]})) << "step " << t;
+    const sim::Twist label = sim::nav::twist_expert(env);
+    EXPECT_NEAR(e.actions[t][0], label.v, 1e-9) << "step " << t;
+    EXPECT_NEAR(e.actions[t][1], label.omega, 1e-9) << "step " << t;
+  }
+
+  // Resume: one more episode is appended, the first two are untouched.
+  o.episodes = 3;
+  called = 0;
+  EXPECT_EQ(record_dagger_episodes(dir, *policy, o), 3);
+  EXPECT_EQ(called, 1);
+  EXPECT_EQ(data::EpisodeReader(dir).read(0).states, e.states);
+}
+
+TEST(Dagger, RefusesJsonPoliciesAndBadOptions) {
+  const auto dir = testing::temp_dir("dagger_bad");
+  auto json = testing::tiny_policy("json");
+  EXPECT_THROW(record_dagger_episodes(dir, *json, small_options()), Error);
+  auto flow = testing::tiny_policy("flow");
+  DaggerOptions bad = small_options();
+  bad.beta = 1.5;
+  try {
+    record_dagger_episodes(dir, *flow, bad);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("beta"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace vla::eval
