@@ -50,19 +50,44 @@ endfunction()
 # vla_use_torch_pch(TARGET): the torch PCH for the target's sources that include torch. Sources
 # that do not are compiled without it: force-including the 780 MB header costs a torch-free
 # file ~12 s instead of ~1 s and puts megabytes of torch debug info into its object.
+#
+# With VLA_UNITY_TORCH (the Makefile turns it on), the target's torch sources are also compiled
+# in unity groups of VLA_UNITY_TORCH_BATCH files: most of a torch file's compile time is loading
+# the PCH and instantiating the same torch templates, which a group pays once (measured: two
+# policy test files 108 s + 131 s alone, 136 s as one unity file). Off by default for
+# development, where an edit would recompile the whole group.
+option(VLA_UNITY_TORCH "compile each target's torch sources in unity groups" OFF)
+set(VLA_UNITY_TORCH_BATCH 3 CACHE STRING "torch sources per unity group (VLA_UNITY_TORCH)")
+
 function(vla_use_torch_pch target)
   target_precompile_headers(${target} REUSE_FROM vla_torch_pch)
   get_target_property(sources ${target} SOURCES)
   get_target_property(source_dir ${target} SOURCE_DIR)
+  set(torch_sources)
   foreach(source IN LISTS sources)
     if(NOT source MATCHES "\\.(cpp|cc|cxx)$")
       continue()
     endif()
     get_filename_component(path ${source} ABSOLUTE BASE_DIR ${source_dir})
     _vla_reaches_torch(${path} uses_torch)
-    if(NOT uses_torch)
+    if(uses_torch)
+      list(APPEND torch_sources ${path})
+    else()
       set_source_files_properties(${path} TARGET_DIRECTORY ${target}
                                   PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
     endif()
+  endforeach()
+  list(LENGTH torch_sources count)
+  if(NOT VLA_UNITY_TORCH OR count LESS 2)
+    return()
+  endif()
+  # Sources without a UNITY_GROUP (the torch-free ones) are compiled on their own.
+  set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+  set(index 0)
+  foreach(path IN LISTS torch_sources)
+    math(EXPR group "${index} / ${VLA_UNITY_TORCH_BATCH}")
+    set_source_files_properties(${path} TARGET_DIRECTORY ${target}
+                                PROPERTIES UNITY_GROUP "torch_${group}")
+    math(EXPR index "${index} + 1")
   endforeach()
 endfunction()
