@@ -39,15 +39,7 @@ Episode run_expert_episode(sim::nav::NavEnv& env, std::uint64_t seed, const std:
   e.action_interface = sim::to_string(interface);
   while (true) {
     // The observation the action was chosen from is stored with it (robomimic convention).
-    if (obs.images.count("front")) {
-      e.front.push_back(obs.images.at("front"));
-      const auto& depth = env.last_depth().metres;
-      std::vector<std::uint16_t> mm(depth.size());
-      for (std::size_t i = 0; i < depth.size(); ++i) {
-        mm[i] = static_cast<std::uint16_t>(std::clamp(std::lround(depth[i] * 1000.0), 0L, 65535L));
-      }
-      if (!mm.empty()) e.depth_mm.push_back(std::move(mm));
-    }
+    append_nav_frame(e, obs, env);
     e.states.push_back(obs.state);
     sim::StepResult r;
     if (interface == sim::ActionInterface::kJsonCommand) {
@@ -89,18 +81,32 @@ Episode run_expert_episode(sim::nav::NavEnv& env, std::uint64_t seed, const std:
   return e;
 }
 
+void append_nav_frame(Episode& e, const Observation& obs, const sim::nav::NavEnv& env) {
+  if (!obs.images.count("front")) return;
+  e.front.push_back(obs.images.at("front"));
+  const auto& depth = env.last_depth().metres;
+  std::vector<std::uint16_t> mm(depth.size());
+  for (std::size_t i = 0; i < depth.size(); ++i) {
+    mm[i] = static_cast<std::uint16_t>(std::clamp(std::lround(depth[i] * 1000.0), 0L, 65535L));
+  }
+  if (!mm.empty()) e.depth_mm.push_back(std::move(mm));
+}
+
+nlohmann::json nav_env_kwargs(const sim::nav::NavConfig& env) {
+  return {{"image_width", env.image_width},
+          {"image_height", env.image_height},
+          {"physics_hz", env.physics_hz},
+          {"control_hz", env.control_hz},
+          {"stop_radius_m", env.stop_radius_m}};
+}
+
 int record_episodes(const std::filesystem::path& dir, const EpisodeRecorderOptions& options) {
   options.noise.validate();
   nlohmann::json env_args = {{"env_name", "nav"},
                              {"action_interface", sim::to_string(options.action_interface)},
                              {"seed", options.seed},
                              {"targets", options.targets},
-                             {"env_kwargs",
-                              {{"image_width", options.env.image_width},
-                               {"image_height", options.env.image_height},
-                               {"physics_hz", options.env.physics_hz},
-                               {"control_hz", options.env.control_hz},
-                               {"stop_radius_m", options.env.stop_radius_m}}},
+                             {"env_kwargs", nav_env_kwargs(options.env)},
                              {"expert_noise", config::to_json(options.noise)}};
   std::optional<sim::nav::NavEnv> env;  // built on the first missing episode
   ResumableRecording recording;

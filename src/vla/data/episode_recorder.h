@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -57,5 +58,12 @@ Episode run_expert_episode(sim::nav::NavEnv& env, std::uint64_t seed, const std:
 
 // Returns the number of episodes in DIR afterwards.
 int record_episodes(const std::filesystem::path& dir, const EpisodeRecorderOptions& options);
+
+// How every nav recorder stores the frame an action was chosen from: obs's front image and
+// the env's depth image of that frame in millimetres (clamped to uint16), when rendered.
+void append_nav_frame(Episode& e, const Observation& obs, const sim::nav::NavEnv& env);
+
+// The "env_kwargs" of a nav dataset's env_args: the settings that decide what was recorded.
+nlohmann::json nav_env_kwargs(const sim::nav::NavConfig& env);
 
 }  // namespace vla::data

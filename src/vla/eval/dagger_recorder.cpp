@@ -7,6 +7,7 @@
 #include "vla/core/config_json.h"
 #include "vla/core/error.h"
 #include "vla/core/rng.h"
+#include "vla/data/episode_recorder.h"
 #include "vla/data/resumable_recording.h"
 #include "vla/sim/worlds/nav/nav_expert.h"
 
@@ -57,15 +58,7 @@ data::Episode run_dagger_episode(sim::nav::NavEnv& env, const policy::Policy& po
   int still = 0;
   while (true) {
     // The observation the label belongs to is stored with it (robomimic convention).
-    if (obs.images.count("front")) {
-      e.front.push_back(obs.images.at("front"));
-      const auto& depth = env.last_depth().metres;
-      std::vector<std::uint16_t> mm(depth.size());
-      for (std::size_t i = 0; i < depth.size(); ++i) {
-        mm[i] = static_cast<std::uint16_t>(std::clamp(std::lround(depth[i] * 1000.0), 0L, 65535L));
-      }
-      if (!mm.empty()) e.depth_mm.push_back(std::move(mm));
-    }
+    data::append_nav_frame(e, obs, env);
     e.states.push_back(obs.state);
     const sim::Twist label = sim::nav::twist_expert(env);
     e.actions.push_back({label.v, label.omega});
@@ -110,12 +103,7 @@ int record_dagger_episodes(const std::filesystem::path& dir, const policy::Polic
                              {"action_interface", "twist"},
                              {"seed", options.seed},
                              {"targets", options.targets},
-                             {"env_kwargs",
-                              {{"image_width", options.env.image_width},
-                               {"image_height", options.env.image_height},
-                               {"physics_hz", options.env.physics_hz},
-                               {"control_hz", options.env.control_hz},
-                               {"stop_radius_m", options.env.stop_radius_m}}},
+                             {"env_kwargs", data::nav_env_kwargs(options.env)},
                              {"dagger",
                               {{"policy", options.policy_dir},
                                {"beta", options.beta},
