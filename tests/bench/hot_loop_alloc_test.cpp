@@ -68,15 +68,24 @@ __attribute__((noinline)) void operator delete[](void* p, const std::nothrow_t&)
 namespace vla::bench {
 namespace {
 
-TEST(HotLoopAllocations, EulerUpdateAllocatesNothing) {
-  auto config = tiny_config("flow");
-  auto policy = make_bench_policy(config, 5);
-  auto* flow = dynamic_cast<policy::FlowMatchingHead*>(policy->model()->head.get());
-  ASSERT_NE(flow, nullptr);
+// A tiny flow policy, its encoded prefix and a chunk to integrate: what both tests count in.
+class HotLoopAllocations : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_NE(flow, nullptr);
+    ctx = policy->encode_prefix(policy->make_batch({bench_observation(config)}));
+  }
+  policy::PolicyConfig config = tiny_config("flow");
+  std::shared_ptr<policy::Policy> policy = make_bench_policy(config, 5);
+  policy::FlowMatchingHead* flow =
+      dynamic_cast<policy::FlowMatchingHead*>(policy->model()->head.get());
   torch::InferenceMode guard;
-  auto ctx = policy->encode_prefix(policy->make_batch({bench_observation(config)}));
+  policy::HeadContext ctx;
   torch::Tensor a = torch::randn({1, config.chunk_size, config.action_dim});
   torch::Tensor tau = torch::zeros({1});
+};
+
+TEST_F(HotLoopAllocations, EulerUpdateAllocatesNothing) {
   torch::Tensor v = flow->velocity(ctx, a, tau).clone();
   const torch::Tensor before = a.clone();
 
@@ -87,15 +96,7 @@ TEST(HotLoopAllocations, EulerUpdateAllocatesNothing) {
   EXPECT_TRUE(torch::allclose(a, before + 0.1 * v));  // it did update: a += 0.1 v
 }
 
-TEST(HotLoopAllocations, WholeExpertStepAllocatesNothingAfterTheFirst) {
-  auto config = tiny_config("flow");
-  auto policy = make_bench_policy(config, 5);
-  auto* flow = dynamic_cast<policy::FlowMatchingHead*>(policy->model()->head.get());
-  ASSERT_NE(flow, nullptr);
-  torch::InferenceMode guard;
-  auto ctx = policy->encode_prefix(policy->make_batch({bench_observation(config)}));
-  torch::Tensor a = torch::randn({1, config.chunk_size, config.action_dim});
-  torch::Tensor tau = torch::zeros({1});
+TEST_F(HotLoopAllocations, WholeExpertStepAllocatesNothingAfterTheFirst) {
   const torch::Tensor start = a.clone();
   const double dt = 1.0 / static_cast<double>(config.flow.steps);
 
