@@ -1,12 +1,13 @@
 # nav_tokens: 256-bin action tokens decoded autoregressively (seed 000, RT-2 / OpenVLA) on
-# expert twist episodes of the nav world: image + state + instruction -> 8 × [v, ω] chunks.
+# expert twist episodes of the nav world: image + instruction -> 8 × [v, ω] chunks.
 # Data (once):
-#   vla record --task nav --out data/nav_twist --episodes 150 --interface twist --width 64 --height 64
+#   vla record --task nav --out data/nav_dart128 --episodes 600 --interface twist --perturb 0.5 --width 128 --height 128
+# (the same data as configs/nav_flow.yaml; 128 x 128 frames as `vla eval` renders, resized to 64.)
 # Train:  vla train --config configs/nav_tokens.yaml      (docs/training.md)
 policy:
   head: token
   image_size: 64
-  state_dim: 5  # x, y, yaw, v, ω of the robot
+  state_dim: 0  # image + instruction only, as nav_flow (docs/training.md, "Closed-loop diagnosis")
   chunk_size: 8
   action_dim: 2
   control_dt_s: 0.1  # nav control rate 10 Hz
@@ -22,7 +23,7 @@ policy:
 tokenizer: {vocab_size: 512}  # trained on the dataset's instructions
 data:
   kind: episodes
-  path: data/nav_twist
+  path: data/nav_dart128
   augment: {shift_px: 3, brightness: 0.1, contrast: 0.1, saturation: 0.1}
 optim: {lr: 5.0e-4, weight_decay: 0.01, betas: [0.9, 0.999], eps: 1.0e-8, clip_grad_norm: 1.0}
 schedule: {kind: cosine, warmup_steps: 100, min_lr_ratio: 0.05}

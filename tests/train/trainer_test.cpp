@@ -263,6 +263,46 @@ TEST(Trainer, BadDatasetsAndPatternsFailNamingTheProblem) {
   EXPECT_NE(pattern.find("stages[0].trainable[0]"), std::string::npos) << pattern;
 }
 
+TEST(Trainer, InitStartsFromACheckpointsWeightsAndChecksItsArchitecture) {
+  const fs::path dir = fresh_dir("init");
+  testing::record_twist_episodes(dir / "episodes");
+  const std::string data = "data.path=" + (dir / "episodes").string();
+  Trainer(tiny_config("tiny_flow.yaml", {data, "steps=3"}), dir / "a", quiet()).run();
+  const fs::path a = latest_checkpoint(dir / "a");
+  // B trains only the head for one step from A: everything else must be A's, bit for bit
+  // (a fresh start from seed 8 would differ everywhere), the head must move.
+  const TrainConfig b = tiny_config("tiny_flow.yaml", {data, "seed=8", "init=" + a.string(),
+                                                       "stages=[{name: head, steps: 1, "
+                                                       "trainable: [head]}]"});
+  Trainer(b, dir / "b", quiet()).run();
+  const auto wa = tensors_of(a, "model.safetensors");
+  const auto wb = tensors_of(latest_checkpoint(dir / "b"), "model.safetensors");
+  ASSERT_EQ(wa.size(), wb.size());
+  int head_changed = 0;
+  for (const auto& [name, t] : wa) {
+    ASSERT_TRUE(wb.count(name)) << name;
+    if (name.rfind("head.", 0) == 0) {
+      head_changed += torch::equal(t, wb.at(name)) ? 0 : 1;
+    } else {
+      EXPECT_TRUE(torch::equal(t, wb.at(name))) << name << " is not the init checkpoint's";
+    }
+  }
+  EXPECT_GT(head_changed, 0);
+  // Another architecture than the checkpoint's is refused, naming the key.
+  const std::string msg = error_of([&] {
+    Trainer(tiny_config("tiny_flow.yaml", {data, "init=" + a.string(), "policy.chunk_size=6"}),
+            dir / "c", quiet())
+        .run();
+  });
+  EXPECT_NE(msg.find("policy.chunk_size"), std::string::npos) << msg;
+  EXPECT_NE(error_of([&] {
+              Trainer(tiny_config("tiny_flow.yaml", {data, "init=" + (dir / "nope").string()}),
+                      dir / "d", quiet())
+                  .run();
+            }).find("not a checkpoint directory"),
+            std::string::npos);
+}
+
 TEST(Trainer, EpisodeSplitIsByEpisodeAndChunksPadWithZeros) {
   const fs::path dir = fresh_dir("episode_split");
   testing::record_twist_episodes(dir / "episodes", 5);

@@ -106,6 +106,9 @@ struct TrainConfig {
   std::uint64_t seed = 0;
   int threads = 2;       // torch intra-op threads
   std::string out = "";  // run directory (`vla train --out` wins)
+  // A checkpoint directory to start from (fine-tuning, DAgger rounds): its weights, tokenizer
+  // and normalizers replace the fresh ones; its policy config must equal `policy`. Empty = none.
+  std::string init = "";
   std::vector<StageConfig> stages;
 
   template <class V>
@@ -126,6 +129,7 @@ struct TrainConfig {
     v("seed", seed);
     v("threads", threads);
     v("out", out);
+    v("init", init);
     v("stages", stages);
   }
   void validate() const;  // cross-field checks; names the key to fix

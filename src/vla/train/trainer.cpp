@@ -12,6 +12,7 @@
 #include <set>
 
 #include "vla/core/config.h"
+#include "vla/core/config_json.h"
 #include "vla/core/error.h"
 #include "vla/core/file_io.h"
 #include "vla/core/progress.h"
@@ -44,6 +45,46 @@ void set_torch_rng_state(const torch::Tensor& state) {
 // The seed streams of one run (mix_seed(seed, stream)).
 constexpr std::uint64_t kStageStream = 100, kLoaderStream = 200, kLoraStream = 300,
                         kValStream = 400;
+
+// The first key (dotted, under `prefix`) whose value differs between two configs, or "".
+std::string first_difference(const nlohmann::json& have, const nlohmann::json& want,
+                             const std::string& prefix) {
+  if (want.is_object() && have.is_object()) {
+    for (auto it = want.begin(); it != want.end(); ++it) {
+      const std::string key = prefix + "." + it.key();
+      if (!have.contains(it.key())) return key;
+      if (std::string d = first_difference(have[it.key()], it.value(), key); !d.empty()) return d;
+    }
+    return "";
+  }
+  return have == want ? "" : prefix;
+}
+
+// The policy a run with `init` starts from: the checkpoint's weights, tokenizer and
+// normalizers. Its architecture must be the recipe's, or the run would silently train
+// something other than what the config says.
+std::shared_ptr<policy::Policy> load_init_policy(const std::string& dir,
+                                                 policy::PolicyConfig wanted) {
+  if (!fs::is_directory(dir)) throw_bad_config("init: " + dir + " is not a checkpoint directory");
+  auto loaded = std::const_pointer_cast<policy::Policy>(policy::Policy::load(dir));
+  const policy::PolicyConfig& have = loaded->config();
+  // What Policy::create resolves (policy.cpp) is not a difference of architecture.
+  wanted.action_normalization = wanted.resolved_action_normalization();
+  wanted.backbone.vocab_size = std::max(wanted.backbone.vocab_size, have.backbone.vocab_size);
+  wanted.lora = have.lora;
+  const nlohmann::json h = config::to_json(have), w = config::to_json(wanted);
+  if (const std::string key = first_difference(h, w, "policy"); !key.empty()) {
+    std::string path = key.substr(std::string("policy").size());  // ".a.b" -> "/a/b"
+    std::replace(path.begin(), path.end(), '.', '/');
+    const nlohmann::json::json_pointer ptr(path);
+    auto at = [&ptr](const nlohmann::json& j) {
+      return j.contains(ptr) ? j.at(ptr).dump() : std::string("(absent)");
+    };
+    throw_bad_config("init: " + dir + " has " + key + " = " + at(h) + ", the recipe says " + at(w) +
+                     " (init needs the same policy architecture)");
+  }
+  return loaded;
+}
 
 }  // namespace
 
@@ -142,6 +183,9 @@ TrainSummary Trainer::run() {
       mid_stage = false;
     }
     say("resuming from " + dir.string() + " at step " + std::to_string(m.state.step));
+  } else if (!config_.init.empty()) {
+    policy_ = load_init_policy(config_.init, config_.policy);
+    say("starting from the weights of " + config_.init);
   } else {
     std::string tokenizer_json;
     const auto& tc = config_.tokenizer;
