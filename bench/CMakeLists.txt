@@ -41,4 +41,9 @@ if(TARGET vla_bench_harness)  # the policy half of `vla bench` without the simul
   target_link_libraries(perf_suite PRIVATE vla_bench_harness vla_warnings)
   vla_use_torch_pch(perf_suite)
   add_dependencies(benchmarks perf_suite)
+  # Before/after of the inference kernels' pieces in one process (min of interleaved runs).
+  add_executable(kernel_probe kernel_probe.cpp)
+  target_link_libraries(kernel_probe PRIVATE vla_nn vla_warnings)
+  vla_use_torch_pch(kernel_probe)
+  add_dependencies(benchmarks kernel_probe)
 endif()

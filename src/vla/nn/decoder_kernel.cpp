@@ -1,11 +1,11 @@
 #include "vla/nn/decoder_kernel.h"
 
-#include <algorithm>
 #include <cmath>
 #include <cstring>
 
 #include "vla/core/error.h"
 #include "vla/nn/blas.h"
+#include "vla/nn/fast_math.h"
 
 namespace vla::nn {
 namespace {
@@ -84,14 +84,7 @@ void rope_table(const std::int64_t* positions, std::int64_t t, std::int64_t head
 
 void rms_norm_rows(const float* x, std::int64_t rows, std::int64_t dim, const float* weight,
                    double eps, float* out) {
-  for (std::int64_t r = 0; r < rows; ++r) {
-    const float* xr = x + r * dim;
-    float ss = 0.0f;
-    for (std::int64_t i = 0; i < dim; ++i) ss += xr[i] * xr[i];
-    const float inv = 1.0f / std::sqrt(ss / static_cast<float>(dim) + static_cast<float>(eps));
-    float* o = out + r * dim;
-    for (std::int64_t i = 0; i < dim; ++i) o[i] = xr[i] * inv * weight[i];
-  }
+  fast::rms_norm_rows(x, rows, dim, weight, static_cast<float>(eps), out);
 }
 
 bool kernel_supports(const DecoderLayerImpl& layer) {
@@ -171,14 +164,7 @@ void decoder_layer_kernel(DecoderLayerImpl& layer, float* x, std::int64_t t, con
         for (std::int64_t j = 0; j < len; ++j)
           if (!mr[j]) r[j] = -1e30f;  // as grouped_attention: a fully masked row is uniform
       }
-      const float mx = *std::max_element(r, r + len);
-      float sum = 0.0f;
-      for (std::int64_t j = 0; j < len; ++j) {
-        r[j] = std::exp(r[j] - mx);
-        sum += r[j];
-      }
-      const float inv = 1.0f / sum;
-      for (std::int64_t j = 0; j < len; ++j) r[j] *= inv;
+      fast::softmax_row(r, len);
     }
     float* out = attn + hd * dh;
     if (s > 0) {
@@ -202,10 +188,7 @@ void decoder_layer_kernel(DecoderLayerImpl& layer, float* x, std::int64_t t, con
   }
   for (std::int64_t i = 0; i < t; ++i) {
     float* r = gu + i * 2 * inter;
-    for (std::int64_t j = 0; j < inter; ++j) {
-      const float z = r[j];
-      r[j] = z / (1.0f + std::exp(-z)) * r[inter + j];
-    }
+    fast::silu_mul(r, r + inter, inter, r);  // silu(gate) · up, into the gate half
   }
   gemm_rm(true, t, c, inter, 1.0f, gu, 2 * inter, data(mlp.down_proj->weight), inter, 1.0f, x, c);
 }

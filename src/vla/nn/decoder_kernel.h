@@ -1,9 +1,10 @@
 // Inference kernels for the Llama-style decoder layer (llama.h): one batch row at a time on raw
-// float buffers, with the matrix products sent straight to BLAS (blas.h) and RMSNorm, RoPE,
-// softmax and SwiGLU written as plain loops. They exist because at the policies' widths (64–256
-// channels, 8–80 tokens) eager libtorch spends its time in per-op dispatch and result-tensor
-// allocation, not arithmetic; this path does one BLAS call per projection (q/k/v fused when their
-// weights are adjacent, see AttentionImpl) and allocates nothing once its workspace has grown.
+// float buffers, with the matrix products sent straight to BLAS (blas.h), RoPE as a plain loop
+// and RMSNorm, softmax and SwiGLU as the vectorized loops of fast_math.h. They exist because at the
+// policies' widths (64–256 channels, 8–80 tokens) eager libtorch spends its time in per-op dispatch
+// and result-tensor allocation, not arithmetic; this path does one BLAS call per projection (q/k/v
+// fused when their weights are adjacent, see AttentionImpl) and allocates nothing once its
+// workspace has grown.
 //
 // Contract: the same math as DecoderLayerImpl::forward within float rounding (the parity tests
 // compare both paths and the PyTorch reference); used only where kernel_supports() says so —

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "vla/core/error.h"
+#include "vla/nn/vit_kernel.h"
 
 namespace vla::nn {
 
@@ -93,7 +94,7 @@ VitEncoderImpl::VitEncoderImpl(const VitConfig& config) : config_(config) {
       "post_layernorm", torch::nn::LayerNorm(torch::nn::LayerNormOptions({config_.hidden_size})));
 }
 
-torch::Tensor VitEncoderImpl::forward(const torch::Tensor& images) {
+void VitEncoderImpl::check_images(const torch::Tensor& images) const {
   if (images.dim() != 4 || images.size(1) != config_.channels ||
       images.size(2) != config_.image_size || images.size(3) != config_.image_size) {
     throw_invalid_argument("ViT expects images [B, " + std::to_string(config_.channels) + ", " +
@@ -101,6 +102,16 @@ torch::Tensor VitEncoderImpl::forward(const torch::Tensor& images) {
                            std::to_string(config_.image_size) + "], got " +
                            c10::str(images.sizes()));
   }
+}
+
+torch::Tensor VitEncoderImpl::forward(const torch::Tensor& images) {
+  check_images(images);
+  if (vit_kernel_supports(*this, images)) return vit_forward_kernel(*this, images);
+  return forward_eager(images);
+}
+
+torch::Tensor VitEncoderImpl::forward_eager(const torch::Tensor& images) {
+  check_images(images);
   // [0, 1] pixels -> [-1, 1], SigLIP's normalisation.
   torch::Tensor x = patch_embedding_->forward(images * 2.0 - 1.0);  // [B, C, g, g]
   x = x.flatten(2).transpose(1, 2) + position_embedding_;           // [B, N, C]

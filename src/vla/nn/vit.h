@@ -66,12 +66,23 @@ TORCH_MODULE(VitLayer);
 class VitEncoderImpl : public torch::nn::Module {
  public:
   explicit VitEncoderImpl(const VitConfig& config);
-  // images [B, C, H, W] float in [0, 1] -> patch features [B, num_patches, hidden].
+  // images [B, C, H, W] float in [0, 1] -> patch features [B, num_patches, hidden]. With grad
+  // mode off and plain float weights this runs the inference kernel (vit_kernel.h), else eager.
   torch::Tensor forward(const torch::Tensor& images);
+  // The eager path always (the kernel's reference in tests).
+  torch::Tensor forward_eager(const torch::Tensor& images);
   const VitConfig& config() const { return config_; }
   std::int64_t output_dim() const { return config_.hidden_size; }
 
+  // The parts, read by the inference kernel.
+  const torch::nn::Conv2d& patch_embedding() const { return patch_embedding_; }
+  const torch::Tensor& position_embedding() const { return position_embedding_; }
+  const std::vector<VitLayer>& layers() const { return layers_; }
+  const torch::nn::LayerNorm& post_layernorm() const { return post_layernorm_; }
+
  private:
+  void check_images(const torch::Tensor& images) const;  // throws on a wrong shape
+
   VitConfig config_;
   torch::nn::Conv2d patch_embedding_{nullptr};
   torch::Tensor position_embedding_;  // parameter (learned) or buffer (sinusoidal)
