@@ -146,6 +146,42 @@ TEST(CommandCategory, SeedLabelsMapToTheirCategories) {
   EXPECT_EQ(command_category(move(0.0)), "stop");
 }
 
+TEST(CommandCategory, VoteIsLabelFreeAndDoesNotPoolMismatchedKinds) {
+  // Label: move 1.5 m (centre). Six samples move, each by a different distance; four rotate 30°
+  // left. The seed's polar vote maps the rotations (wrong kind for the label) to [0, 0], where
+  // they pool and win — its winner is a rotation, category not_visible. The category vote counts
+  // what the samples decide: six moves forward beat four search turns.
+  const auto label = move(1.5);
+  std::vector<Polar> polars;
+  std::vector<std::optional<policy::JsonCommand>> commands;
+  for (int i = 0; i < 10; ++i) {
+    const auto c = i < 4 ? rotate(30, false) : move(1.0 + 0.1 * i);
+    const PolarPrediction p = polar_of_prediction(c.to_json_text(), label);
+    polars.push_back(p.polar);
+    commands.push_back(p.command);
+  }
+  EXPECT_EQ(command_category(*commands[vote_polar(polars)]), "not_visible");
+  const auto win = vote_category(commands);
+  ASSERT_TRUE(win);
+  EXPECT_EQ(command_category(*commands[*win]), "centre");
+  EXPECT_EQ(*win, 4u);  // no move signature repeats: the first move stands for the category
+}
+
+TEST(CommandCategory, VoteTiesInvalidSamplesAndSignatures) {
+  // 2 × left, 2 × right, 1 invalid: a tie between categories goes to the one seen first.
+  std::vector<std::optional<policy::JsonCommand>> c = {
+      std::nullopt, rotate(10, true), rotate(10, false), rotate(10, false), rotate(10, true)};
+  EXPECT_EQ(vote_category(c), std::optional<std::size_t>(1));
+  // Within the winning category the most frequent signature stands for it.
+  c = {move(0.5), move(2.0), move(2.0), rotate(30, false)};
+  EXPECT_EQ(vote_category(c), std::optional<std::size_t>(1));
+  // Stop (move 0) and centre are different decisions.
+  c = {move(0.0), move(0.0), move(1.0)};
+  EXPECT_EQ(command_category(*c[*vote_category(c)]), "stop");
+  EXPECT_EQ(vote_category({std::nullopt, std::nullopt}), std::nullopt);
+  EXPECT_EQ(vote_category({}), std::nullopt);
+}
+
 TEST(WilsonInterval, KnownValues) {
   // Reference values from the closed form (z = 1.959964).
   struct Case {

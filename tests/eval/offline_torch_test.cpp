@@ -3,8 +3,10 @@
 // and clear failures for malformed datasets and non-JSON policies.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "tiny_policy.h"
 #include "vla/core/error.h"
@@ -42,10 +44,53 @@ fs::path make_frames(const std::string& name) {
   return dir;
 }
 
+// 100 frames grouped by category, 20 of each, in the order recorders write them.
+fs::path make_grouped_frames(const std::string& name) {
+  const fs::path dir = temp_dir(name);
+  const char* labels[] = {R"({"action": "rotate", "params": {"angle": 30, "is_clockwise": false}})",
+                          R"({"action": "rotate", "params": {"angle": 10, "is_clockwise": false}})",
+                          R"({"action": "rotate", "params": {"angle": 10, "is_clockwise": true}})",
+                          R"({"action": "move", "params": {"distance": 1.5}})",
+                          R"({"action": "move", "params": {"distance": 0.0}})"};
+  std::vector<data::FrameRecord> rows;
+  Image img(8, 8, 3);
+  for (int i = 0; i < 100; ++i) {
+    const std::string file = "frame_" + std::to_string(i) + ".png";
+    write_png(dir / data::kFrameImageDir / file, img);
+    rows.push_back({file, "go to the red ball", labels[i / 20]});
+  }
+  data::write_frame_csv(dir / data::kFrameCsvName, rows);
+  return dir;
+}
+
 OfflineConfig small() {
   OfflineConfig c;
   c.samples = 3;
   return c;
+}
+
+TEST(Offline, MaxFramesTakesASeededSubsetOfTheTestSplitNotItsFirstRows) {
+  auto policy = testing::tiny_policy("json");
+  OfflineConfig c = small();
+  c.samples = 1;
+  c.max_frames = 8;
+  const OfflineResult r = run_offline(*policy, make_grouped_frames("offline_subset"), c);
+  ASSERT_EQ(r.samples.size(), 8u);
+  EXPECT_EQ(r.test_frames, 8u);
+  const auto test = data::split_indices(100, 0.2, 42).test;  // 20 frames
+  auto order = data::seeded_permutation(100, 42);
+  std::vector<std::size_t> expected(order.begin(), order.begin() + 8);
+  std::sort(expected.begin(), expected.end());
+  std::set<std::string> categories;
+  for (std::size_t i = 0; i < 8; ++i) {
+    EXPECT_EQ(r.samples[i].image_file_name, "frame_" + std::to_string(expected[i]) + ".png");
+    EXPECT_TRUE(std::binary_search(test.begin(), test.end(), expected[i]));
+    categories.insert(r.samples[i].label_category);
+  }
+  // The 8 lowest test indices would stop short of the last groups; a shuffled subset spans
+  // more of the dataset.
+  EXPECT_GT(expected.back(), test[7]);
+  EXPECT_GE(categories.size(), 3u);
 }
 
 TEST(Offline, RunsTheSeedProtocolOnTheTestSplit) {

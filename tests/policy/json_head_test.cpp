@@ -5,10 +5,13 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <cctype>
 #include <map>
 #include <set>
 
 #include "test_util.h"
+#include "vla/core/error.h"
+#include "vla/policy/text_decoding.h"
 #include "vla/text/hf_tokenizer.h"
 
 namespace vla::policy {
@@ -116,6 +119,72 @@ TEST(JsonHead, LearnsACommandAndMajorityVotePicksTheMostFrequent) {
     auto [cmd, text] = head.decide(ctx, g2);
     EXPECT_EQ(counts[cmd.signature()], top) << "seed " << seed << " chose " << text;
   }
+}
+
+TEST(JsonHead, DecisionMaskMarksTheTokensThatCarryTheChoice) {
+  nn::LlamaForCausalLM lm(
+      testing::tiny_backbone(static_cast<std::int64_t>(tokenizer()->vocab_size())));
+  JsonCommandHead head(JsonHeadConfig{}, lm->config(), tokenizer());
+  const std::vector<std::string> cmds = {
+      R"({"action": "move", "params": {"distance": 1.25}})",
+      R"({"action": "rotate", "params": {"angle": 30, "is_clockwise": false}})"};
+  torch::Tensor ids = head.encode_targets(cmds);
+  torch::Tensor mask = head.decision_mask(ids);
+  ASSERT_EQ(mask.sizes(), ids.sizes());
+  for (std::int64_t i = 0; i < ids.size(0); ++i) {
+    std::string marked, unmarked;
+    for (std::int64_t j = 0; j < ids.size(1); ++j) {
+      const std::int64_t id = ids[i][j].item<std::int64_t>();
+      if (id < 0) {
+        EXPECT_FALSE(mask[i][j].item<bool>());  // padding never counts
+        continue;
+      }
+      (mask[i][j].item<bool>() ? marked : unmarked) +=
+          tokenizer()->decode({static_cast<text::TokenId>(id)});
+    }
+    // Every digit and the action's first letter sit in marked tokens; the template does not.
+    for (char c : unmarked) EXPECT_FALSE(std::isdigit(static_cast<unsigned char>(c))) << unmarked;
+    EXPECT_LT(marked.size(), cmds[static_cast<std::size_t>(i)].size() / 2) << marked;
+    EXPECT_NE(marked.find(i == 0 ? "1" : "3"), std::string::npos) << marked;
+    EXPECT_NE(marked.find(i == 0 ? "m" : "r"), std::string::npos) << marked;
+    if (i == 1) {
+      EXPECT_NE(marked.find('f'), std::string::npos) << marked;  // false
+    }
+  }
+  EXPECT_THROW(head.decision_mask(torch::zeros({2}, torch::kLong)), Error);
+}
+
+TEST(JsonHead, DecisionWeightReweightsOnlyTheDecisionTokens) {
+  torch::manual_seed(22);
+  nn::LlamaForCausalLM lm(
+      testing::tiny_backbone(static_cast<std::int64_t>(tokenizer()->vocab_size())));
+  JsonHeadConfig cfg;
+  JsonCommandHead plain(cfg, lm->config(), tokenizer());
+  cfg.decision_weight = 4.0;
+  JsonCommandHead weighted(cfg, lm->config(), tokenizer());
+  {
+    torch::NoGradGuard g;
+    weighted.named_parameters()["begin"].copy_(plain.named_parameters()["begin"]);
+  }
+  HeadContext ctx = testing::fixed_context(lm).expand(2);
+  torch::Tensor ids = plain.encode_targets(
+      {R"({"action": "move", "params": {"distance": 0.5}})",
+       R"({"action": "rotate", "params": {"angle": 10, "is_clockwise": true}})"});
+  torch::NoGradGuard g;
+  const torch::Tensor begin = plain.named_parameters()["begin"];
+  torch::Tensor per = teacher_forced_token_losses(ctx, begin, ids);
+  torch::Tensor valid = (ids >= 0).to(torch::kFloat);
+  // Weight 1 is exactly the plain mean; per-token losses sum to it over the real tokens.
+  EXPECT_NEAR(plain.loss(ctx, ids).item<double>(),
+              teacher_forced_loss(ctx, begin, ids).item<double>(), 1e-6);
+  EXPECT_NEAR((per.sum() / valid.sum()).item<double>(), plain.loss(ctx, ids).item<double>(), 1e-5);
+  EXPECT_EQ((per * (1 - valid)).abs().sum().item<double>(), 0.0);
+  torch::Tensor w = torch::where(plain.decision_mask(ids), valid * 4.0, valid);
+  const double expected = ((per * w).sum() / w.sum()).item<double>();
+  EXPECT_NEAR(weighted.loss(ctx, ids).item<double>(), expected, 1e-5);
+  EXPECT_GT(std::abs(expected - plain.loss(ctx, ids).item<double>()), 1e-4);
+  cfg.decision_weight = 0.0;
+  EXPECT_THROW(cfg.validate(), Error);
 }
 
 }  // namespace

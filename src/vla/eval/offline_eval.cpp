@@ -1,7 +1,9 @@
 #include "vla/eval/offline_eval.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 
 #include "vla/core/error.h"
 #include "vla/core/image.h"
@@ -75,7 +77,13 @@ OfflineResult run_offline(const policy::Policy& policy, const std::filesystem::p
   std::vector<std::size_t> test =
       data::split_indices(records.size(), config.test_fraction, config.split_seed).test;
   if (config.max_frames > 0 && test.size() > static_cast<std::size_t>(config.max_frames)) {
-    test.resize(static_cast<std::size_t>(config.max_frames));
+    // A subset in the split's own shuffled order, not the first rows of the sorted test list:
+    // recorders write a dataset grouped by target and category, so the first 60 sorted rows
+    // are one target's not-visible / stop / centre frames and no "right" frame at all.
+    const std::vector<std::size_t> order =
+        data::seeded_permutation(records.size(), config.split_seed);
+    test.assign(order.begin(), order.begin() + config.max_frames);
+    std::sort(test.begin(), test.end());
   }
   res.test_frames = test.size();
   for (const char* c : kCommandCategories) res.per_category[c];
@@ -93,7 +101,7 @@ OfflineResult run_offline(const policy::Policy& policy, const std::filesystem::p
       throw_io(csv.string() + ": row " + std::to_string(idx + 2) + ": image " + image.string() +
                " does not exist");
     }
-    obs.images["front"] = read_png(image);
+    obs.images["front"] = to_rgb(read_png(image));  // as the trainer reads frames
     obs.instruction = r.instruction;
 
     policy::HeadContext ctx = policy.encode_prefix(policy.make_batch({obs}));
@@ -107,16 +115,20 @@ OfflineResult run_offline(const policy::Policy& policy, const std::filesystem::p
     s.label_category = command_category(label);
     std::vector<Polar> polars;
     std::vector<PolarPrediction> preds;
+    std::vector<std::optional<policy::JsonCommand>> commands;
     for (const std::string& t : texts) {
       preds.push_back(polar_of_prediction(t, label, config.require_label_keys));
       polars.push_back(preds.back().polar);
+      commands.push_back(preds.back().command);
       s.schema_valid += preds.back().schema_valid ? 1 : 0;
       s.valid_samples += preds.back().valid ? 1 : 0;
     }
     const std::size_t win = vote_polar(polars);
     for (const Polar& p : polars) s.votes += p == polars[win] ? 1 : 0;
     s.prediction = texts[win];
-    s.predicted_category = preds[win].valid ? command_category(*preds[win].command) : "invalid";
+    // The category is the policy's own (label-free) decision; see command_category.h.
+    const std::optional<std::size_t> decided = vote_category(commands);
+    s.predicted_category = decided ? command_category(*commands[*decided]) : "invalid";
 
     const Polar label_polar = polar_of(label);
     const Pose2D pred_pose = simulate_pose({polars[win]});

@@ -2,8 +2,11 @@
 //   for each test frame: k sampled commands → polar coordinates (invalid → [0, 0]) → majority
 //   vote → pose simulation of the winner and of the label from (0, 0, 0) → Riemannian distance,
 //   distance error (pred − label, m) and rotation error (pred − label, degrees).
-// Also: JSON validity rate over all k·N samples, and per-category accuracy (the voted command's
-// category equals the label's; see command_category.h).
+// Also: JSON validity rate over all k·N samples, and per-category accuracy: the category the k
+// samples vote for without looking at the label (vote_category, command_category.h) equals the
+// label's. The Riemannian figures keep the seed's label-aware polar vote.
+// max_frames > 0 evaluates a subset: the first max_frames test frames in the split's shuffled
+// order (so every category is represented), reported in dataset order.
 //
 // Needs a JSON-command policy (head "json") in eval mode; throws vla::Error otherwise, and for a
 // dataset whose labels do not parse (naming the CSV row) or whose images cannot be read.
@@ -28,7 +31,7 @@ struct OfflineConfig {
   double alpha = 1.0;              // rotation weight of the Riemannian distance
   bool require_label_keys = true;  // the seed's "label keys present" validity rule
   std::uint64_t seed = 0;          // sampling RNG
-  int max_frames = 0;              // > 0: evaluate only the first max_frames test frames
+  int max_frames = 0;              // > 0: a seeded subset of max_frames test frames
   template <class V>
   void visit(V& v) {
     v("samples", samples);
@@ -44,11 +47,13 @@ struct OfflineConfig {
 };
 
 struct OfflineSample {
-  std::string image_file_name, instruction, label, prediction;  // prediction: the voted text
-  std::string label_category, predicted_category;               // predicted: "invalid" if so
-  int valid_samples = 0;                                        // of k, label-consistent
-  int schema_valid = 0;                                         // of k, parse as a command
-  int votes = 0;  // samples that agree with the winner
+  std::string image_file_name, instruction, label;
+  std::string prediction;  // the text the seed's polar vote elects (Riemannian, errors)
+  std::string label_category;
+  std::string predicted_category;  // vote_category over the k samples; "invalid" if none parse
+  int valid_samples = 0;           // of k, label-consistent
+  int schema_valid = 0;            // of k, parse as a command
+  int votes = 0;                   // samples that agree with the winner
   double riemannian = 0.0;
   double distance_error_m = 0.0;    // predicted − label distance
   double rotation_error_deg = 0.0;  // predicted − label rotation, CCW positive

@@ -7,8 +7,11 @@
 
 namespace vla::policy {
 
-torch::Tensor teacher_forced_loss(const HeadContext& ctx, const torch::Tensor& begin,
-                                  const torch::Tensor& targets) {
+namespace {
+
+// Logits [B, T, V] of the teacher-forced suffix [begin, t_1 … t_{T−1}] after the prefix.
+torch::Tensor teacher_forced_logits(const HeadContext& ctx, const torch::Tensor& begin,
+                                    const torch::Tensor& targets) {
   if (ctx.backbone == nullptr)
     throw_invalid_argument("text decoding needs the backbone in its context");
   const std::int64_t b = targets.size(0), t = targets.size(1);
@@ -16,8 +19,26 @@ torch::Tensor teacher_forced_loss(const HeadContext& ctx, const torch::Tensor& b
   torch::Tensor x = torch::cat({begin.view({1, 1, -1}).expand({b, 1, -1}), prev}, 1);
   torch::Tensor pos = ctx.suffix_positions(t);
   torch::Tensor mask = nn::suffix_mask(ctx.prefix_kv.key_valid, t, /*causal=*/true);
-  torch::Tensor logits =
-      ctx.backbone->logits(ctx.backbone->forward_embeds(x, pos, mask, &ctx.prefix_kv, nullptr));
+  return ctx.backbone->logits(ctx.backbone->forward_embeds(x, pos, mask, &ctx.prefix_kv, nullptr));
+}
+
+}  // namespace
+
+torch::Tensor teacher_forced_token_losses(const HeadContext& ctx, const torch::Tensor& begin,
+                                          const torch::Tensor& targets) {
+  const std::int64_t b = targets.size(0), t = targets.size(1);
+  torch::Tensor logits = teacher_forced_logits(ctx, begin, targets);
+  return torch::nn::functional::cross_entropy(
+             logits.reshape({b * t, -1}), targets.reshape({-1}),
+             torch::nn::functional::CrossEntropyFuncOptions().ignore_index(-1).reduction(
+                 torch::kNone))
+      .view({b, t});
+}
+
+torch::Tensor teacher_forced_loss(const HeadContext& ctx, const torch::Tensor& begin,
+                                  const torch::Tensor& targets) {
+  const std::int64_t b = targets.size(0), t = targets.size(1);
+  torch::Tensor logits = teacher_forced_logits(ctx, begin, targets);
   return torch::nn::functional::cross_entropy(
       logits.reshape({b * t, -1}), targets.reshape({-1}),
       torch::nn::functional::CrossEntropyFuncOptions().ignore_index(-1));

@@ -20,6 +20,10 @@ namespace vla::policy {
 // prefix. Differentiable through the prefix's keys/values and `begin`.
 torch::Tensor teacher_forced_loss(const HeadContext& context, const torch::Tensor& begin,
                                   const torch::Tensor& targets);
+// The same cross-entropy per target token, [B, T] float, 0 at padding (so its sum over the
+// non-padding count is teacher_forced_loss): for weighted losses and per-token diagnosis.
+torch::Tensor teacher_forced_token_losses(const HeadContext& context, const torch::Tensor& begin,
+                                          const torch::Tensor& targets);
 
 // Tokenizes texts for teacher forcing → [B, T] int64 padded −1. With `terminator` >= 0 it is
 // appended to every row (free text needs an end; the JSON grammar does not).

@@ -1,5 +1,7 @@
 #include "vla/policy/heads/json_head.h"
 
+#include <cmath>
+
 #include "vla/core/error.h"
 #include "vla/nn/attention_mask.h"
 #include "vla/policy/text_decoding.h"
@@ -9,6 +11,9 @@ namespace vla::policy {
 void JsonHeadConfig::validate() const {
   if (temperature < 0) throw_bad_config("head.json.temperature must be >= 0");
   if (samples < 1) throw_bad_config("head.json.samples must be >= 1");
+  if (!(decision_weight > 0) || !std::isfinite(decision_weight)) {
+    throw_bad_config("head.json.decision_weight must be a finite number > 0");
+  }
 }
 
 JsonCommandHead::JsonCommandHead(const JsonHeadConfig& config, const nn::LlamaConfig& backbone,
@@ -30,6 +35,37 @@ JsonCommandHead::JsonCommandHead(const JsonHeadConfig& config, const nn::LlamaCo
   next_state_.narrow(1, 0, v).copy_(torch::tensor(table, torch::kLong).view({states, v}));
   allowed_ = next_state_ >= 0;
   begin_ = register_parameter("begin", torch::randn({backbone.hidden_size}) * 0.02);
+  for (int st = 0; st < grammar_.num_states(); ++st) {
+    int continuations = 0;
+    for (int c = 0; c < 128; ++c) {
+      continuations += grammar_.step(st, static_cast<char>(c)) != CommandGrammar::kReject;
+    }
+    branching_.push_back(continuations > 1);
+  }
+}
+
+torch::Tensor JsonCommandHead::decision_mask(const torch::Tensor& targets) const {
+  if (targets.dim() != 2) throw_invalid_argument("decision_mask: targets must be [B, T]");
+  torch::Tensor ids = targets.to(torch::kLong).contiguous();
+  torch::Tensor out = torch::zeros(ids.sizes(), torch::kBool);
+  auto a = ids.accessor<std::int64_t, 2>();
+  auto m = out.accessor<bool, 2>();
+  for (std::int64_t i = 0; i < ids.size(0); ++i) {
+    int state = grammar_.start();
+    for (std::int64_t j = 0; j < ids.size(1) && a[i][j] >= 0; ++j) {
+      const std::string piece = tokenizer_->decode({static_cast<text::TokenId>(a[i][j])});
+      for (char ch : piece) {
+        if (state == CommandGrammar::kReject) break;
+        if (branching_[static_cast<std::size_t>(state)]) m[i][j] = true;
+        state = grammar_.step(state, ch);
+      }
+      if (state == CommandGrammar::kReject) {
+        throw_invalid_argument("decision_mask: row " + std::to_string(i) +
+                               " is not a JSON command (token " + std::to_string(j) + ")");
+      }
+    }
+  }
+  return out;
 }
 
 torch::Tensor JsonCommandHead::encode_targets(const std::vector<std::string>& commands) const {
@@ -40,7 +76,11 @@ torch::Tensor JsonCommandHead::encode_targets(const std::vector<std::string>& co
 }
 
 torch::Tensor JsonCommandHead::loss(const HeadContext& ctx, const torch::Tensor& targets) {
-  return teacher_forced_loss(ctx, begin_, targets);
+  if (config_.decision_weight == 1.0) return teacher_forced_loss(ctx, begin_, targets);
+  torch::Tensor per_token = teacher_forced_token_losses(ctx, begin_, targets);  // [B, T]
+  torch::Tensor w = (targets >= 0).to(torch::kFloat);
+  w = torch::where(decision_mask(targets), w * config_.decision_weight, w);
+  return (per_token * w).sum() / w.sum().clamp_min(1.0);
 }
 
 std::vector<std::string> JsonCommandHead::generate(const HeadContext& ctx, std::int64_t n,

@@ -21,10 +21,17 @@ namespace vla::policy {
 struct JsonHeadConfig {
   double temperature = 0.0;  // 0 = greedy
   std::int64_t samples = 1;  // k; > 1 = majority vote over k samples
+  // Training-loss weight of the decision tokens (see JsonCommandHead::decision_mask) relative to
+  // the template tokens; 1 = the plain per-token mean. A command is ~20 tokens of which only a
+  // few carry the choice (move / rotate, the digits, the side): in the plain mean they are a few
+  // percent of the gradient, and a from-scratch VLM learns the fixed template long before it
+  // learns to look at the image for them.
+  double decision_weight = 1.0;
   template <class V>
   void visit(V& v) {
     v("temperature", temperature);
     v("samples", samples);
+    v("decision_weight", decision_weight);
   }
   void validate() const;
 };
@@ -34,7 +41,8 @@ class JsonCommandHead : public ActionHead {
   JsonCommandHead(const JsonHeadConfig& config, const nn::LlamaConfig& backbone,
                   std::shared_ptr<const text::Tokenizer> tokenizer);
 
-  // targets: command token ids [B, T] int64 padded with −1 (see encode_targets).
+  // targets: command token ids [B, T] int64 padded with −1 (see encode_targets). The mean
+  // next-token cross-entropy over the tokens, decision tokens weighted by decision_weight.
   torch::Tensor loss(const HeadContext& context, const torch::Tensor& targets) override;
   // [n, 1, 2] = (distance m, signed angle rad) of n constrained samples at the config temperature.
   torch::Tensor sample(const HeadContext& context, std::int64_t n,
@@ -56,6 +64,11 @@ class JsonCommandHead : public ActionHead {
 
   // Command texts -> [B, T] int64 ids padded with −1.
   torch::Tensor encode_targets(const std::vector<std::string>& commands) const;
+  // [B, T] bool for targets as encode_targets makes them: true where the token spells a
+  // character at which the grammar has a choice (the action name's first letter, every digit
+  // and number end, true / false) — the tokens that carry the decision; false for the fixed
+  // template and for padding. Throws kInvalidArgument if a row is not a command prefix.
+  torch::Tensor decision_mask(const torch::Tensor& targets) const;
   const JsonHeadConfig& config() const { return config_; }
 
  private:
@@ -63,9 +76,10 @@ class JsonCommandHead : public ActionHead {
   std::shared_ptr<const text::Tokenizer> tokenizer_;
   CommandGrammar grammar_;
   std::unique_ptr<TokenMask> mask_;
-  torch::Tensor allowed_;     // [states, V] bool
-  torch::Tensor next_state_;  // [states, V] int64 (−1 = reject)
-  torch::Tensor begin_;       // [W] "start of command" input
+  torch::Tensor allowed_;        // [states, V] bool
+  torch::Tensor next_state_;     // [states, V] int64 (−1 = reject)
+  torch::Tensor begin_;          // [W] "start of command" input
+  std::vector<bool> branching_;  // per grammar state: more than one character continues it
 };
 
 }  // namespace vla::policy
