@@ -24,21 +24,24 @@ namespace fs = std::filesystem;
 
 using testing::temp_dir;
 
+// One label per category: not visible, left, right, centre, stop.
+const char* const kCategoryLabels[] = {
+    R"({"action": "rotate", "params": {"angle": 30, "is_clockwise": false}})",
+    R"({"action": "rotate", "params": {"angle": 10, "is_clockwise": false}})",
+    R"({"action": "rotate", "params": {"angle": 10, "is_clockwise": true}})",
+    R"({"action": "move", "params": {"distance": 1.5}})",
+    R"({"action": "move", "params": {"distance": 0.0}})"};
+
 // Ten frames, two of each label category.
 fs::path make_frames(const std::string& name) {
   const fs::path dir = temp_dir(name);
-  const char* labels[] = {R"({"action": "rotate", "params": {"angle": 30, "is_clockwise": false}})",
-                          R"({"action": "rotate", "params": {"angle": 10, "is_clockwise": false}})",
-                          R"({"action": "rotate", "params": {"angle": 10, "is_clockwise": true}})",
-                          R"({"action": "move", "params": {"distance": 1.5}})",
-                          R"({"action": "move", "params": {"distance": 0.0}})"};
   std::vector<data::FrameRecord> rows;
   for (int i = 0; i < 10; ++i) {
     Image img(16, 16, 3);
     for (auto& p : img.pixels) p = static_cast<std::uint8_t>(25 * i);
     const std::string file = "frame_" + std::to_string(i) + ".png";
     write_png(dir / data::kFrameImageDir / file, img);
-    rows.push_back({file, "go to the red ball", labels[i % 5]});
+    rows.push_back({file, "go to the red ball", kCategoryLabels[i % 5]});
   }
   data::write_frame_csv(dir / data::kFrameCsvName, rows);
   return dir;
@@ -47,17 +50,12 @@ fs::path make_frames(const std::string& name) {
 // 100 frames grouped by category, 20 of each, in the order recorders write them.
 fs::path make_grouped_frames(const std::string& name) {
   const fs::path dir = temp_dir(name);
-  const char* labels[] = {R"({"action": "rotate", "params": {"angle": 30, "is_clockwise": false}})",
-                          R"({"action": "rotate", "params": {"angle": 10, "is_clockwise": false}})",
-                          R"({"action": "rotate", "params": {"angle": 10, "is_clockwise": true}})",
-                          R"({"action": "move", "params": {"distance": 1.5}})",
-                          R"({"action": "move", "params": {"distance": 0.0}})"};
   std::vector<data::FrameRecord> rows;
   Image img(8, 8, 3);
   for (int i = 0; i < 100; ++i) {
     const std::string file = "frame_" + std::to_string(i) + ".png";
     write_png(dir / data::kFrameImageDir / file, img);
-    rows.push_back({file, "go to the red ball", labels[i / 20]});
+    rows.push_back({file, "go to the red ball", kCategoryLabels[i / 20]});
   }
   data::write_frame_csv(dir / data::kFrameCsvName, rows);
   return dir;
