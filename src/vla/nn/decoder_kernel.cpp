@@ -10,11 +10,6 @@
 namespace vla::nn {
 namespace {
 
-bool plain_float(const torch::Tensor& t) {
-  return t.defined() && t.scalar_type() == torch::kFloat && t.device().is_cpu() &&
-         t.is_contiguous();
-}
-
 // A projection the kernel can read directly: float weight, no bias, no live adapter.
 bool plain_linear(const LinearImpl& l) {
   return plain_float(l.weight) && !l.bias.defined() && (!l.has_adapter() || l.merged());
@@ -40,6 +35,11 @@ void rope_inplace(float* v, const float* cos, const float* sin, std::int64_t hal
 }
 
 }  // namespace
+
+bool plain_float(const torch::Tensor& t) {
+  return t.defined() && t.scalar_type() == torch::kFloat && t.device().is_cpu() &&
+         t.is_contiguous();
+}
 
 float* grow(std::vector<float>& v, std::int64_t n) {
   if (static_cast<std::int64_t>(v.size()) < n) v.resize(static_cast<std::size_t>(n));

@@ -46,6 +46,10 @@ struct KernelWorkspace {
   std::vector<float> norm, qkv, attn, scores, mlp, key, value;
 };
 
+// Whether a kernel may read `t` as a raw buffer: defined, float, CPU, contiguous (the check
+// behind kernel_supports and vit_kernel_supports).
+bool plain_float(const torch::Tensor& t);
+
 // Grows `v` to at least n floats and returns its data.
 float* grow(std::vector<float>& v, std::int64_t n);
 

@@ -105,9 +105,9 @@ void VitEncoderImpl::check_images(const torch::Tensor& images) const {
 }
 
 torch::Tensor VitEncoderImpl::forward(const torch::Tensor& images) {
+  if (!vit_kernel_supports(*this, images)) return forward_eager(images);  // checks the shape
   check_images(images);
-  if (vit_kernel_supports(*this, images)) return vit_forward_kernel(*this, images);
-  return forward_eager(images);
+  return vit_forward_kernel(*this, images);
 }
 
 torch::Tensor VitEncoderImpl::forward_eager(const torch::Tensor& images) {

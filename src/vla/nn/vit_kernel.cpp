@@ -5,26 +5,20 @@
 #include <vector>
 
 #include "vla/nn/blas.h"
-#include "vla/nn/decoder_kernel.h"  // grow()
+#include "vla/nn/decoder_kernel.h"  // grow(), plain_float()
 #include "vla/nn/fast_math.h"
 #include "vla/nn/vit.h"
 
 namespace vla::nn {
 namespace {
 
-// Names distinct from decoder_kernel.cpp's: both are compiled in one unity file.
-bool vit_plain_tensor(const torch::Tensor& t) {
-  return t.defined() && t.scalar_type() == torch::kFloat && t.device().is_cpu() &&
-         t.is_contiguous();
-}
-
 // A biased projection the kernel reads directly: float weight and bias, no live adapter.
 bool vit_plain_linear(const LinearImpl& l) {
-  return vit_plain_tensor(l.weight) && vit_plain_tensor(l.bias) && (!l.has_adapter() || l.merged());
+  return plain_float(l.weight) && plain_float(l.bias) && (!l.has_adapter() || l.merged());
 }
 
 bool vit_plain_norm(const torch::nn::LayerNormImpl& n) {
-  return vit_plain_tensor(n.weight) && vit_plain_tensor(n.bias);
+  return plain_float(n.weight) && plain_float(n.bias);
 }
 
 const float* fptr(const torch::Tensor& t) {
@@ -117,8 +111,8 @@ bool vit_kernel_supports(const VitEncoderImpl& vit, const torch::Tensor& images)
     return false;
   }
   const auto& conv = *vit.patch_embedding();
-  if (!vit_plain_tensor(conv.weight) || (conv.bias.defined() && !vit_plain_tensor(conv.bias)) ||
-      !vit_plain_tensor(vit.position_embedding()) || !vit_plain_norm(*vit.post_layernorm())) {
+  if (!plain_float(conv.weight) || (conv.bias.defined() && !plain_float(conv.bias)) ||
+      !plain_float(vit.position_embedding()) || !vit_plain_norm(*vit.post_layernorm())) {
     return false;
   }
   for (const auto& layer : vit.layers()) {
