@@ -28,15 +28,12 @@ set(playwright_dir ${PROJECT_SOURCE_DIR}/web/node_modules/playwright-core)
 if(VLA_NODE AND VLA_CHROMIUM AND EXISTS ${playwright_dir} AND TARGET vla)
   set(e2e_dir ${CMAKE_CURRENT_BINARY_DIR}/e2e)
   # The checkpoint: VLA_E2E_CHECKPOINT, else models/nav_demo when present, else a tiny untrained
-  # policy written by serve_tiny_policy. Reaching the target is demanded only with
-  # VLA_E2E_EXPECT_SUCCESS=ON (for a checkpoint known to succeed on the seed and target below);
-  # otherwise the test checks that the episode runs, frames arrive and the picture changes.
+  # policy written by serve_tiny_policy. With a trained checkpoint the robot must reach the
+  # target, in one of two episodes of the same seed (models/nav_demo reached the medkit on seed 3
+  # in 14 of 15 single episodes; tests/web/README.md); VLA_E2E_EXPECT_SUCCESS=OFF, or the
+  # untrained fallback, checks only that the episode runs, frames arrive and the picture changes.
   set(VLA_E2E_CHECKPOINT "" CACHE PATH "checkpoint for the browser end-to-end test")
-  option(VLA_E2E_EXPECT_SUCCESS "browser test: the robot must reach the target" OFF)
-  set(e2e_expect)
-  if(VLA_E2E_EXPECT_SUCCESS)
-    set(e2e_expect --expect-success)
-  endif()
+  option(VLA_E2E_EXPECT_SUCCESS "browser test: the robot must reach the target" ON)
   set(e2e_needs_policy OFF)
   if(VLA_E2E_CHECKPOINT)
     set(e2e_checkpoint ${VLA_E2E_CHECKPOINT})
@@ -45,17 +42,25 @@ if(VLA_NODE AND VLA_CHROMIUM AND EXISTS ${playwright_dir} AND TARGET vla)
   else()
     set(e2e_checkpoint ${e2e_dir}/tiny_policy)
     set(e2e_needs_policy ON)
+    set(VLA_E2E_EXPECT_SUCCESS OFF)
     add_test(NAME serve_browser_e2e_policy COMMAND serve_tiny_policy ${e2e_checkpoint})
     set_tests_properties(serve_browser_e2e_policy PROPERTIES
       LABELS serve FIXTURES_SETUP serve_e2e_policy)
+  endif()
+  set(e2e_expect)
+  if(VLA_E2E_EXPECT_SUCCESS)
+    set(e2e_expect --expect-success)
   endif()
   add_test(NAME serve_browser_e2e
            COMMAND ${VLA_NODE} ${PROJECT_SOURCE_DIR}/tests/web/e2e.mjs
                    --vla $<TARGET_FILE:vla> --chromium ${VLA_CHROMIUM}
                    --checkpoint ${e2e_checkpoint} --out ${e2e_dir}
-                   --instruction "find the medical kit" --target medkit --seed 3 ${e2e_expect})
+                   --instruction "find the medical kit" --target medkit --seed 3
+                   --timeout-s 150 --attempts 2 ${e2e_expect})
+  # RUN_SERIAL: the episode runs in real time (50 Hz control, asynchronous inference), so a
+  # neighbouring test that takes the CPU would change what the robot does, not just how fast.
   set_tests_properties(serve_browser_e2e PROPERTIES
-    LABELS "serve;browser" TIMEOUT 120
+    LABELS "serve;browser" TIMEOUT 200 RUN_SERIAL TRUE
     ENVIRONMENT "PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1")
   if(e2e_needs_policy)
     set_tests_properties(serve_browser_e2e PROPERTIES FIXTURES_REQUIRED serve_e2e_policy)

@@ -3,11 +3,14 @@
 //   playwright-core — no browser is ever downloaded), checks that camera frames arrive and the
 //   picture changes, types an instruction, and waits until the episode runs (steps increase) or,
 //   with --expect-success (a trained checkpoint), until the status reports success within the
-//   step budget. Saves a screenshot to OUT/e2e.png either way. Exits non-zero on failure.
+//   step budget. With --attempts N, an episode that ends without success (e-stop, collision, step
+//   budget) is followed by a new episode of the same seed and target, up to N episodes in all:
+//   inference runs asynchronously in real time, so two episodes of one seed differ.
+//   Saves a screenshot to OUT/e2e.png either way. Exits non-zero on failure.
 //
 //   node tests/web/e2e.mjs --vla build/bin/vla --chromium /usr/bin/chromium \
 //        --checkpoint models/nav_demo --out build/e2e --instruction "find the medical kit" \
-//        --target medkit --seed 3 [--expect-success] [--timeout-s 90]
+//        --target medkit --seed 3 [--expect-success] [--attempts 1] [--timeout-s 90]
 import { spawn } from "node:child_process";
 import { createRequire } from "node:module";
 import fs from "node:fs";
@@ -25,7 +28,7 @@ function parseArgs(argv) {
   const args = {
     vla: "build/bin/vla", chromium: "/usr/bin/chromium", checkpoint: "", out: "e2e-out",
     instruction: "find the medical kit", target: "medkit", seed: "3", expectSuccess: false,
-    timeoutS: 90,
+    attempts: 1, timeoutS: 90,
   };
   for (let i = 2; i < argv.length; i++) {
     const key = argv[i];
@@ -39,6 +42,7 @@ function parseArgs(argv) {
     else if (key === "--seed") args.seed = value();
     else if (key === "--expect-success") args.expectSuccess = true;
     else if (key === "--timeout-s") args.timeoutS = Number(value());
+    else if (key === "--attempts") args.attempts = Number(value());
     else throw new Error(`unknown argument ${key}`);
   }
   return args;
@@ -128,9 +132,28 @@ async function main() {
     log("instruction sent:", args.instruction);
 
     if (args.expectSuccess) {
-      await waitFor(async () => (await page.getAttribute("#success", "data-success")) === "true",
-        args.timeoutS * 1000, `success on "${args.instruction}"`);
-      log("success after", await steps(), "steps");
+      const state = () => page.getAttribute("#state", "data-state");
+      const success = async () => (await page.getAttribute("#success", "data-success")) === "true";
+      for (let attempt = 1; ; attempt++) {
+        // Ends at success, or when the episode is over without it (e-stop latch, step budget).
+        await waitFor(async () => (await success()) || ["estopped", "done"].includes(await state()),
+          args.timeoutS * 1000, `the episode on "${args.instruction}" to end`);
+        if (await success()) {
+          log(`success after ${await steps()} steps (episode ${attempt} of at most ${args.attempts})`);
+          break;
+        }
+        const why = `episode ${attempt} ended ${await state()} after ${await steps()} steps, ` +
+          `without success (safety: ${await page.textContent("#safety-state")})`;
+        if (attempt >= args.attempts) throw new Error(why);
+        log(why, "- starting episode", attempt + 1, "with the same seed and target");
+        await page.screenshot({ path: path.join(args.out, `e2e-episode${attempt}.png`), fullPage: true });
+        const reply = await page.evaluate(async (body) => {
+          const r = await fetch("/v1/episode", { method: "POST", body: JSON.stringify(body) });
+          return { status: r.status, text: await r.text() };
+        }, { seed: Number(args.seed), target: args.target, instruction: args.instruction });
+        if (reply.status !== 200) throw new Error(`POST /v1/episode: ${reply.status} ${reply.text}`);
+        await waitFor(async () => (await state()) === "running", 10000, "the new episode to run");
+      }
     } else {
       // An untrained policy: the episode must run (steps increase, frames keep arriving).
       const framesBefore = await frames();
