@@ -33,6 +33,16 @@ class CountingSource : public ExampleSource {
   std::size_t n_;
 };
 
+// CountingSource whose examples can be mirrored: mirror() marks the text.
+class MirrorableSource : public CountingSource {
+ public:
+  using CountingSource::CountingSource;
+  bool mirror(Example& e) const override {
+    e.text = "mirrored";
+    return true;
+  }
+};
+
 std::vector<std::string> ids(const LoaderBatch& b) {
   std::vector<std::string> out;
   for (const auto& e : b.examples) out.push_back(e.observation.instruction);
@@ -119,6 +129,47 @@ TEST(BatchLoader, WorkerErrorsSurfaceInNext) {
         }
       },
       std::runtime_error);
+}
+
+TEST(BatchLoader, MirrorsOnlyExamplesWhoseSourceCanMirrorThem) {
+  BatchLoader::Options o = options(1);
+  o.augment = AugmentConfig{};
+  o.augment.hflip = 1.0;
+  for (bool mirrorable : {true, false}) {
+    std::shared_ptr<ExampleSource> src;
+    if (mirrorable) {
+      src = std::make_shared<MirrorableSource>(5);
+    } else {
+      src = std::make_shared<CountingSource>(5);
+    }
+    BatchLoader loader({src}, {1.0}, o, 0);
+    const LoaderBatch b = loader.next();
+    for (const Example& e : b.examples) {
+      const Image plain =
+          src->get(std::stoul(e.observation.instruction)).observation.images.at("front");
+      const Image& got = e.observation.images.at("front");
+      if (mirrorable) {
+        EXPECT_EQ(e.text, "mirrored");
+        EXPECT_EQ(got, mirror_image(plain));
+        EXPECT_NE(got, plain);  // the marked corners moved
+      } else {
+        EXPECT_EQ(e.text, "");
+        EXPECT_EQ(got, plain);
+      }
+    }
+  }
+}
+
+TEST(Augment, MirrorImageReversesEachRow) {
+  Image img(3, 2, 3);
+  for (std::size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = static_cast<std::uint8_t>(i);
+  const Image m = mirror_image(img);
+  for (int y = 0; y < 2; ++y) {
+    for (int x = 0; x < 3; ++x) {
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(m.at(x, y, k), img.at(2 - x, y, k));
+    }
+  }
+  EXPECT_EQ(mirror_image(m), img);
 }
 
 TEST(Augment, SeededAndSizePreserving) {

@@ -80,6 +80,10 @@ TEST(TrainConfig, ErrorsNameTheKey) {
               tiny_config("tiny_flow.yaml", {"data.path=/d", "data.chunk_pad=x"});
             }).find("data.chunk_pad"),
             std::string::npos);
+  EXPECT_NE(error_of([] {
+              tiny_config("tiny_json.yaml", {"data.path=/d", "data.augment.hflip=1.5"});
+            }).find("data.augment.hflip"),
+            std::string::npos);
   const std::string missing = error_of([] { load_train_config("/no/such/recipe.yaml", {}); });
   EXPECT_NE(missing.find("/no/such/recipe.yaml"), std::string::npos) << missing;
 }

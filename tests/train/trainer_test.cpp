@@ -7,6 +7,7 @@
 #include <torch/torch.h>
 
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 
@@ -178,6 +179,47 @@ TEST(Trainer, StageFreezingLeavesFrozenTensorsBitIdentical) {
   EXPECT_GT(adapters, 0);
   // The LoRA checkpoint loads as a policy with its adapters.
   EXPECT_GT(policy::Policy::load(ck / "step_000008")->parameters().adapter, 0);
+}
+
+TEST(ExampleSource, FrameMirrorSwapsOnlyTheTurnsTowardAVisibleTarget) {
+  const fs::path dir = fresh_dir("mirror");
+  testing::record_frames(dir / "frames");
+  testing::record_qa(dir / "qa");
+  DataConfig data;
+  SampleSpec spec;
+  spec.continuous = false;
+  const SplitSources f = open_source({"frames", (dir / "frames").string(), 1.0}, data, spec);
+  const std::string left =
+      R"({"action": "rotate", "params": {"angle": 10, "is_clockwise": false}})";
+  const std::string right =
+      R"({"action": "rotate", "params": {"angle": 10, "is_clockwise": true}})";
+  std::map<std::string, int> swapped;
+  for (const auto& half : {f.train, f.test}) {
+    for (std::size_t i = 0; i < half->size(); ++i) {
+      Example e = half->get(i);
+      const std::string before = e.text;
+      ASSERT_TRUE(half->mirror(e)) << before;
+      if (before == left) {
+        EXPECT_EQ(e.text, right);
+      } else if (before == right) {
+        EXPECT_EQ(e.text, left);
+      } else {
+        EXPECT_EQ(e.text, before);  // the 30° search turn, moves and stops keep their label
+      }
+      if (e.text != before) ++swapped[before];
+      Example twice = e;
+      ASSERT_TRUE(half->mirror(twice));
+      EXPECT_EQ(twice.text, before);  // mirroring twice is the identity
+    }
+  }
+  EXPECT_GT(swapped[left], 0);
+  EXPECT_GT(swapped[right], 0);
+  // QA answers speak of left and right in words: a QA source never mirrors.
+  const SplitSources q = open_source({"qa", (dir / "qa").string(), 1.0}, data, spec);
+  Example e = q.train->get(0);
+  const std::string answer = e.text;
+  EXPECT_FALSE(q.train->mirror(e));
+  EXPECT_EQ(e.text, answer);
 }
 
 TEST(Trainer, QaStageTrainsTheTextLossAndSplitsByImage) {

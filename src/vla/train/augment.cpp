@@ -48,4 +48,15 @@ Image augment_image(const Image& in, const AugmentConfig& c, Rng& rng) {
   return out;
 }
 
+Image mirror_image(const Image& in) {
+  Image out = in;
+  const int ch = in.channels;
+  for (int y = 0; y < in.height; ++y) {
+    for (int x = 0; x < in.width; ++x) {
+      for (int k = 0; k < ch; ++k) out.at(in.width - 1 - x, y, k) = in.at(x, y, k);
+    }
+  }
+  return out;
+}
+
 }  // namespace vla::train

@@ -112,6 +112,10 @@ LoaderBatch BatchLoader::build(const Sources& sources, const std::vector<double>
     if (o.augment.any()) {
       Rng rng(mix_seed(batch_seed, static_cast<std::uint64_t>(j) + 1));
       for (auto& [name, image] : e.observation.images) image = augment_image(image, o.augment, rng);
+      // Drawn after the jitter, so configs without hflip keep their augmentation stream.
+      if (o.augment.hflip > 0 && rng.uniform(0.0, 1.0) < o.augment.hflip && src.mirror(e)) {
+        for (auto& [name, image] : e.observation.images) image = mirror_image(image);
+      }
     }
     out.examples.push_back(std::move(e));
   }

@@ -16,6 +16,7 @@ void AugmentConfig::validate() const {
   require(brightness >= 0 && brightness < 1, "data.augment.brightness must be in [0, 1)");
   require(contrast >= 0 && contrast < 1, "data.augment.contrast must be in [0, 1)");
   require(saturation >= 0 && saturation < 1, "data.augment.saturation must be in [0, 1)");
+  require(hflip >= 0 && hflip <= 1, "data.augment.hflip must be in [0, 1]");
 }
 
 void DataSourceConfig::validate() const {}  // checked with its full key in TrainConfig

@@ -13,15 +13,22 @@ struct AugmentConfig {
   double brightness = 0.0;  // pixel scale 1 + U(−b, b)
   double contrast = 0.0;    // blend with the image mean by 1 + U(−c, c)
   double saturation = 0.0;  // blend with grey by 1 + U(−s, s)
+  // Chance of a left-right mirror, for examples whose target has a mirror image
+  // (ExampleSource::mirror: frame sets, whose turn toward a visible target changes direction).
+  // Other examples are never mirrored.
+  double hflip = 0.0;
   template <class V>
   void visit(V& v) {
     v("shift_px", shift_px);
     v("brightness", brightness);
     v("contrast", contrast);
     v("saturation", saturation);
+    v("hflip", hflip);
   }
   void validate() const;
-  bool any() const { return shift_px > 0 || brightness > 0 || contrast > 0 || saturation > 0; }
+  bool any() const {
+    return shift_px > 0 || brightness > 0 || contrast > 0 || saturation > 0 || hflip > 0;
+  }
 };
 
 // One dataset in a stage's mix.

@@ -9,6 +9,8 @@
 #include "vla/data/frame_dataset.h"
 #include "vla/data/qa_dataset.h"
 #include "vla/data/split.h"
+#include "vla/sim/nav_command.h"
+#include "vla/sim/worlds/nav/nav_expert.h"
 
 namespace vla::train {
 namespace {
@@ -39,6 +41,14 @@ class ImageRowSource : public ExampleSource {
     e.observation.instruction = r.prompt;
     e.text = r.target;
     return e;
+  }
+  bool mirror(Example& e) const override {
+    if (kind() != "frames") return false;
+    const sim::NavCommandParse parsed = sim::parse_nav_command(e.text);
+    if (!parsed.command) return false;
+    const sim::NavCommand mirrored = sim::nav::mirrored_label(*parsed.command);
+    if (!(mirrored == *parsed.command)) e.text = sim::to_json(mirrored);
+    return true;
   }
   std::vector<std::string> texts() const override {
     std::vector<std::string> t;

@@ -44,6 +44,12 @@ class ExampleSource {
                              std::vector<double>& state) const {
     return false;
   }
+  // Rewrites `example`'s target into the one for its left-right mirror image (the images are
+  // mirrored by the caller): true when the source knows that target, false (example untouched)
+  // when it does not, and then the example must not be mirrored. Frame sets: the turn toward a
+  // visible target changes direction (sim::nav::mirrored_label). QA answers and twist episodes
+  // (whose search turn has one direction) are never mirrored.
+  virtual bool mirror(Example& example) const { return false; }
   // Every instruction / command / question / answer text (tokenizer training).
   virtual std::vector<std::string> texts() const = 0;
   const std::string& kind() const { return kind_; }

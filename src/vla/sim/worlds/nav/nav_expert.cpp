@@ -23,6 +23,14 @@ NavCommand label_command(NavCategory category, const TargetView& view, double st
   return NavCommand::move(std::max(0.0, std::round((measured - stop_radius_m) * 100.0) / 100.0));
 }
 
+NavCommand mirrored_label(const NavCommand& label) {
+  const NavCommand left = label_command(NavCategory::kRotateLeft, {}, 0.0);
+  const NavCommand right = label_command(NavCategory::kRotateRight, {}, 0.0);
+  if (label == left) return right;
+  if (label == right) return left;
+  return label;
+}
+
 NavCommand json_expert(const NavEnv& env) {
   const TargetView view = env.goal_view();
   return label_command(env.category(view), view, env.config().stop_radius_m);

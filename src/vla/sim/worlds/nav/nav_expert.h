@@ -15,6 +15,12 @@ namespace vla::sim::nav {
 
 NavCommand label_command(NavCategory category, const TargetView& view, double stop_radius_m);
 
+// label_command() of the left-right mirror image of the same view (training augmentation): the
+// 10° turns toward a target in the left / right part swap direction; the search turn stays
+// counter-clockwise (the rule's fixed search direction: nothing is in view, mirrored or not);
+// moves and stops are unchanged.
+NavCommand mirrored_label(const NavCommand& label);
+
 // The closed-loop JSON expert's next command for the env's current state.
 NavCommand json_expert(const NavEnv& env);
 
