@@ -3,6 +3,9 @@
 # Data (once):
 #   vla record --task nav --out data/nav_dart128 --episodes 600 --interface twist --perturb 0.5 --width 128 --height 128
 # (the same data as configs/nav_flow.yaml; 128 x 128 frames as `vla eval` renders, resized to 64.)
+# and half of the batches from data/nav_dagger1, the DAgger episodes of configs/nav_flow_dagger.yaml
+# (a nav_flow policy drove, the scripted expert labelled every state it visited: recovery data any
+# head learns from; the command is in that config's header).
 # Train:  vla train --config configs/nav_tokens.yaml      (docs/training.md)
 policy:
   head: token
@@ -27,12 +30,18 @@ data:
   augment: {shift_px: 3, brightness: 0.1, contrast: 0.1, saturation: 0.1}
 optim: {lr: 5.0e-4, weight_decay: 0.01, betas: [0.9, 0.999], eps: 1.0e-8, clip_grad_norm: 1.0}
 schedule: {kind: cosine, warmup_steps: 100, min_lr_ratio: 0.05}
-steps: 2500
+steps: 2000
 batch_size: 16
 ema: {enabled: true, decay: 0.999}
 eval_every: 250
 checkpoint_every: 500
 log_every: 25
 seed: 0
-threads: 2
+threads: 1  # as the results row in docs/training.md was trained
 out: runs/nav_tokens
+stages:
+  - name: train
+    steps: 2000
+    data:
+      - {kind: episodes, path: data/nav_dart128, weight: 1}
+      - {kind: episodes, path: data/nav_dagger1, weight: 1}

@@ -29,8 +29,8 @@ if(VLA_NODE AND VLA_CHROMIUM AND EXISTS ${playwright_dir} AND TARGET vla)
   set(e2e_dir ${CMAKE_CURRENT_BINARY_DIR}/e2e)
   # The checkpoint: VLA_E2E_CHECKPOINT, else models/nav_demo when present, else a tiny untrained
   # policy written by serve_tiny_policy. With a trained checkpoint the robot must reach the
-  # target, in one of two episodes of the same seed (models/nav_demo reached the medkit on seed 3
-  # in 14 of 15 single episodes; tests/web/README.md); VLA_E2E_EXPECT_SUCCESS=OFF, or the
+  # target, in one of two episodes of the same seed (tests/web/README.md has how often single
+  # episodes of models/nav_demo succeed); VLA_E2E_EXPECT_SUCCESS=OFF, or the
   # untrained fallback, checks only that the episode runs, frames arrive and the picture changes.
   set(VLA_E2E_CHECKPOINT "" CACHE PATH "checkpoint for the browser end-to-end test")
   option(VLA_E2E_EXPECT_SUCCESS "browser test: the robot must reach the target" ON)
