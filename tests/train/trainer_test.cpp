@@ -345,6 +345,67 @@ TEST(Trainer, InitStartsFromACheckpointsWeightsAndChecksItsArchitecture) {
             std::string::npos);
 }
 
+TEST(Trainer, TransferCopiesTheNamedModulesOfAnotherHeadsCheckpoint) {
+  const fs::path dir = fresh_dir("transfer");
+  testing::record_twist_episodes(dir / "episodes");
+  testing::record_frames(dir / "frames");
+  Trainer(tiny_config("tiny_flow.yaml", {"data.path=" + (dir / "episodes").string(), "steps=3"}),
+          dir / "flow", quiet())
+      .run();
+  const fs::path flow = latest_checkpoint(dir / "flow");
+  const auto wf = tensors_of(flow, "model.safetensors");
+  // A JSON policy (another head, tokenizer and vocabulary) takes the flow run's vision encoder
+  // and trains only its head: its vision tensors must be the flow run's, bit for bit.
+  const std::string frames = "data.path=" + (dir / "frames").string();
+  auto json = [&](std::vector<std::string> extra) {
+    std::vector<std::string> o = {frames, "transfer.from=" + flow.string(),
+                                  "stages=[{name: head, steps: 1, trainable: [head]}]"};
+    o.insert(o.end(), extra.begin(), extra.end());
+    return tiny_config("tiny_json.yaml", o);
+  };
+  Trainer(json({"transfer.modules=[vision]"}), dir / "json", quiet()).run();
+  const auto wj = tensors_of(latest_checkpoint(dir / "json"), "model.safetensors");
+  int vision = 0;
+  for (const auto& [name, t] : wj) {
+    if (name.rfind("vision.", 0) != 0) continue;
+    ASSERT_TRUE(wf.count(name)) << name;
+    EXPECT_TRUE(torch::equal(t, wf.at(name))) << name << " is not the flow run's";
+    ++vision;
+  }
+  EXPECT_GT(vision, 4);
+  // Without the transfer the same run starts from its own random vision weights.
+  Trainer(
+      tiny_config("tiny_json.yaml", {frames, "stages=[{name: head, steps: 1, trainable: [head]}]"}),
+      dir / "fresh", quiet())
+      .run();
+  const auto wr = tensors_of(latest_checkpoint(dir / "fresh"), "model.safetensors");
+  const std::string patch = "vision.embeddings.patch_embedding.weight";
+  ASSERT_TRUE(wr.count(patch) && wf.count(patch));
+  EXPECT_FALSE(torch::equal(wr.at(patch), wf.at(patch)));
+  // Errors name the problem: a pattern that selects nothing, a tensor of another shape, no
+  // checkpoint, transfer together with init.
+  std::string msg =
+      error_of([&] { Trainer(json({"transfer.modules=[visoin]"}), dir / "e1", quiet()).run(); });
+  EXPECT_NE(msg.find("transfer.modules[0]"), std::string::npos) << msg;
+  msg = error_of([&] {
+    Trainer(json({"transfer.modules=[vision]", "policy.vit.hidden_size=16"}), dir / "e2", quiet())
+        .run();
+  });
+  EXPECT_NE(msg.find("transfer: vision."), std::string::npos) << msg;
+  msg = error_of([&] {
+    Trainer(tiny_config("tiny_json.yaml", {frames, "transfer.from=" + (dir / "nope").string(),
+                                           "transfer.modules=[vision]"}),
+            dir / "e3", quiet())
+        .run();
+  });
+  EXPECT_NE(msg.find("not a checkpoint directory"), std::string::npos) << msg;
+  msg = error_of([&] {
+    tiny_config("tiny_json.yaml", {frames, "init=" + flow.string(),
+                                   "transfer.from=" + flow.string(), "transfer.modules=[vision]"});
+  });
+  EXPECT_NE(msg.find("exclude each other"), std::string::npos) << msg;
+}
+
 TEST(Trainer, EpisodeSplitIsByEpisodeAndChunksPadWithZeros) {
   const fs::path dir = fresh_dir("episode_split");
   testing::record_twist_episodes(dir / "episodes", 5);

@@ -62,6 +62,10 @@ void TrainConfig::validate() const {
   require(log_every >= 1, "log_every must be >= 1");
   require(keep_checkpoints >= 1, "keep_checkpoints must be >= 1");
   require(threads >= 1, "threads must be >= 1");
+  require(transfer.from.empty() || init.empty(),
+          "transfer and init exclude each other (init already brings every weight)");
+  require(transfer.from.empty() || !transfer.modules.empty(),
+          "transfer.modules is empty: name what to copy, e.g. [vision]");
   if (stages.empty()) {
     require(steps >= 1, "steps must be >= 1");
     require(!data.path.empty(), "data.path is empty: give the dataset directory (or stages)");

@@ -20,6 +20,7 @@
 #include "vla/policy/policy_config.h"
 #include "vla/train/data_config.h"
 #include "vla/train/lr_schedule.h"
+#include "vla/train/transfer_weights.h"
 
 namespace vla::train {
 
@@ -109,6 +110,9 @@ struct TrainConfig {
   // A checkpoint directory to start from (fine-tuning, DAgger rounds): its weights, tokenizer
   // and normalizers replace the fresh ones; its policy config must equal `policy`. Empty = none.
   std::string init = "";
+  // Part of another checkpoint's weights for a fresh start (transfer_weights.h), e.g. a nav_flow
+  // run's vision encoder for a nav_json run; excludes `init`.
+  TransferConfig transfer;
   std::vector<StageConfig> stages;
 
   template <class V>
@@ -130,6 +134,7 @@ struct TrainConfig {
     v("threads", threads);
     v("out", out);
     v("init", init);
+    v("transfer", transfer);
     v("stages", stages);
   }
   void validate() const;  // cross-field checks; names the key to fix

@@ -243,6 +243,10 @@ TrainSummary Trainer::run() {
       }
       policy_->fit_normalizers(a, s);
     }
+    if (!config_.transfer.from.empty()) {
+      const std::size_t n = transfer_weights(*policy_, config_.transfer);
+      say("copied " + std::to_string(n) + " tensors from " + config_.transfer.from);
+    }
   }
   policy_->model()->train();
   m.metrics = std::make_unique<MetricsLog>(out_dir_ / "metrics.jsonl",
