@@ -47,3 +47,10 @@ if(TARGET vla_bench_harness)  # the policy half of `vla bench` without the simul
   vla_use_torch_pch(kernel_probe)
   add_dependencies(benchmarks kernel_probe)
 endif()
+if(TARGET vla_bench_harness AND TARGET vla_train)
+  # One training step phase by phase (forward, backward, clip, AdamW), eager vs fused, profiled.
+  add_executable(train_probe train_probe.cpp)
+  target_link_libraries(train_probe PRIVATE vla_bench_harness vla_train vla_warnings)
+  vla_use_torch_pch(train_probe)
+  add_dependencies(benchmarks train_probe)
+endif()

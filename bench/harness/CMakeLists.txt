@@ -9,3 +9,8 @@ target_link_libraries(vla_bench_harness PUBLIC vla_policy vla_text vla_core_torc
 target_compile_definitions(vla_bench_harness PRIVATE
   VLA_BENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 vla_use_torch_pch(vla_bench_harness)
+# The training step runs the trainer's own optimizer (vla::train::AdamW) when train is built.
+if(TARGET vla_train)
+  target_link_libraries(vla_bench_harness PUBLIC vla_train)
+  target_compile_definitions(vla_bench_harness PRIVATE VLA_BENCH_HAS_TRAIN=1)
+endif()

@@ -67,6 +67,7 @@ nlohmann::json run_python_reference(const ReferenceCase& rc, const ReferenceOpti
   if (o.train_batch > 0) {
     cmd += " --train-batch " + std::to_string(o.train_batch) + " --train-iters " +
            std::to_string(o.train_iters);
+    if (!o.train_inputs.empty()) cmd += " --train-inputs " + quote(o.train_inputs);
   }
   // The reference must not oversubscribe either: same thread count for OpenMP and OpenBLAS.
   const std::string env = "OMP_NUM_THREADS=" + std::to_string(o.threads) +

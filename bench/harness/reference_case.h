@@ -33,4 +33,12 @@ struct ReferenceCase {
 ReferenceCase write_reference_case(const policy::Policy& policy, const Observation& observation,
                                    std::uint64_t seed, const std::filesystem::path& dir);
 
+// The training batch of the reference's training step: `batch` copies of `observation` (the
+// reference repeats inputs.safetensors the same way) with fixed random action chunks. Writes
+// `file`: actions_norm [B, H, D] f32 (the chunks after the policy's action normalizer, what the
+// loss reads) and expected_loss [1] f32 (Policy::loss on that batch, grad mode on: the training
+// path). Returns the loss. Only the token loss is deterministic (flow draws noise and times).
+double write_train_case(const policy::Policy& policy, const Observation& observation,
+                        std::int64_t batch, const std::filesystem::path& file);
+
 }  // namespace vla::bench

@@ -16,10 +16,14 @@
 #include "harness/stats.h"
 #include "vla/core/config.h"
 #include "vla/nn/blas.h"
+#include "vla/nn/training_memory.h"
 #include "vla/policy/heads/flow_head.h"
 #include "vla/policy/heads/json_head.h"
 #include "vla/policy/heads/token_head.h"
 #include "vla/policy/json_command.h"
+#ifdef VLA_BENCH_HAS_TRAIN
+#include "vla/train/adamw.h"
+#endif
 
 namespace vla::bench {
 namespace {
@@ -109,10 +113,12 @@ void run_policy_suite(const std::map<std::string, SuitePolicy>& policies, const 
   for (const auto& [head, p] : policies) j["training"][head] = bench_training(p, o.quick ? 2 : 10);
   bool parity_ok = true;
   j["python"] = bench_python(policies, j["policies"], o, &parity_ok);
-  for (const char* head : {"flow", "tabletop_flow"}) {
+  for (const char* head : {"flow", "tabletop_flow", "token"}) {
     if (!j["python"].contains(head) || !j["python"][head].contains("python_train")) continue;
     auto& t = j["training"][head];
     t["python_samples_per_s"] = j["python"][head]["python_train"]["samples_per_s"];
+    if (j["python"][head]["python_train"].contains("loss_abs_diff"))  // token: loss parity
+      t["python_loss_abs_diff"] = j["python"][head]["python_train"]["loss_abs_diff"];
     t["ratio"] = safe_ratio(t["samples_per_s"].get<double>(),
                             t["python_samples_per_s"].get<double>());  // > 1: libvla faster
   }
@@ -312,6 +318,7 @@ json bench_decoding(const SuitePolicy& bp, int iters) {
 // One optimizer step (loss, backward, clip 1.0, AdamW) on a synthetic batch of the config's size;
 // data loading is not included (the Trainer overlaps it on background threads).
 json bench_training(const SuitePolicy& bp, int iters) {
+  nn::retain_training_memory();  // as `vla train` does (trainer.cpp)
   const PolicyConfig& c = bp.policy->config();
   const std::string& head = c.head;
   std::shared_ptr<Policy> p = make_bench_policy(c, 9);
@@ -331,19 +338,35 @@ json bench_training(const SuitePolicy& bp, int iters) {
     }
   }
   policy::PolicyBatch batch = p->make_batch(observations, actions, commands);
+#ifdef VLA_BENCH_HAS_TRAIN
+  // The step `vla train` runs (trainer.cpp): its AdamW, zero_grad and gradient clipping.
+  train::AdamW::Named named;
+  for (auto& item : p->model()->named_parameters())
+    if (item.value().requires_grad()) named.emplace_back(item.key(), item.value());
+  train::AdamW opt(named, train::AdamW::Options{0.9, 0.999, 1e-8, 0.01});
+  const char* optimizer = "vla::train::AdamW";
+  auto step = [&] {
+    opt.zero_grad();
+    p->loss(batch).backward();
+    train::clip_grad_norm(named, 1.0);
+    opt.step(1e-4);
+  };
+#else
   std::vector<torch::Tensor> params;
   for (auto& t : p->model()->parameters())
     if (t.requires_grad()) params.push_back(t);
   torch::optim::AdamW opt(params, torch::optim::AdamWOptions(1e-4).weight_decay(0.01));
-  Latency l = time_calls(
-      [&] {
-        opt.zero_grad();
-        p->loss(batch).backward();
-        torch::nn::utils::clip_grad_norm_(params, 1.0);
-        opt.step();
-      },
-      iters, 1);
+  const char* optimizer = "torch::optim::AdamW";
+  auto step = [&] {
+    opt.zero_grad();
+    p->loss(batch).backward();
+    torch::nn::utils::clip_grad_norm_(params, 1.0);
+    opt.step();
+  };
+#endif
+  Latency l = time_calls(step, iters, 2);  // two warm-up steps, as the Python reference
   return {{"batch", b},
+          {"optimizer", optimizer},
           {"step", latency_json(l)},
           {"samples_per_s", static_cast<double>(b) * 1e3 / l.mean_ms}};
 }
@@ -385,13 +408,19 @@ json bench_python(const std::map<std::string, SuitePolicy>& policies, const json
     ReferenceOptions ro;
     ro.threads = o.threads;
     ro.iters = o.iters;
-    if (c.head == "flow") {
-      ro.train_batch = static_cast<int>(bp.batch_size);
-      ro.train_iters = o.quick ? 2 : 10;
-    }
+    ro.train_batch = static_cast<int>(bp.batch_size);
+    ro.train_iters = o.quick ? 2 : 10;
+    ro.train_inputs = (dir / head / "train.safetensors").string();
+    const double cpp_loss =
+        write_train_case(*bp.policy, bench_observation(c), bp.batch_size, ro.train_inputs);
     json py = run_python_reference(rc, ro);
     const double diff = py.value("max_abs_diff", 1e9);
-    const bool ok = diff < kParityTolerance && py.value("kv_max_abs_diff", 1e9) < kParityTolerance;
+    bool ok = diff < kParityTolerance && py.value("kv_max_abs_diff", 1e9) < kParityTolerance;
+    if (c.head == "token") {  // the token loss is deterministic: the same batch, the same loss
+      const double loss_diff = py.contains("train") ? py["train"].value("loss_abs_diff", 1e9) : 1e9;
+      ok = ok && loss_diff < kParityTolerance;
+      if (py.contains("train")) py["train"]["cpp_loss"] = cpp_loss;
+    }
     *parity_ok = *parity_ok && ok;
     const double cpp_act = cpp[head]["act"]["p50_ms"].get<double>();
     const double py_act = py["act"]["p50_ms"].get<double>();

@@ -7,7 +7,7 @@ it, in PyTorch eager from Python, on the exact input tensors the C++ side dumped
 instruction ids, the flow noise) to an inputs.safetensors file.
 
   python3 bench/reference/vla_reference.py --model DIR --inputs FILE [--threads N]
-      [--iters K] [--warmup W] [--train-batch B --train-iters K]
+      [--iters K] [--warmup W] [--train-batch B --train-iters K [--train-inputs FILE]]
 
 Prints one JSON object on stdout: the actions it computed, their largest absolute difference
 from the C++ actions stored in the inputs file ("expected_actions"), the same for the prefix
@@ -265,6 +265,25 @@ class Policy:
         noisy = t3 * actions_norm + (1.0 - t3) * eps
         return F.mse_loss(self.expert(kv, key_valid, noisy, tau), actions_norm - eps)
 
+    def token_loss(self, images, state, text_ids, text_valid, actions_norm):
+        """Teacher-forced cross-entropy of the action tokens (TokenHead::loss)."""
+        W, c = self.W, self.c
+        kv, key_valid = self.encode_prefix(images, state, text_ids, text_valid)
+        k_bins = c["token"]["bins"]
+        b = actions_norm.shape[0]
+        bins = ((actions_norm.clamp(-1.0, 1.0) + 1.0) * (k_bins / 2.0)).floor()
+        bins = bins.clamp(0, k_bins - 1).long().reshape(b, -1)
+        n = bins.shape[1]
+        prev = F.embedding(bins[:, :n - 1], W["head.action_embed.weight"])
+        x = torch.cat([W["head.begin"].view(1, 1, -1).expand(b, 1, -1), prev], 1)
+        x = x + W["head.slot_embed.weight"][:n].unsqueeze(0)
+        pos, mask = self.suffix(key_valid, n, 0, True)
+        for i in range(self.layers):
+            x, _ = self.backbone.layer("backbone.model.layers.%d" % i, x, pos, kv[i], mask)
+        x = rms_norm(x, W["backbone.model.norm.weight"], c["backbone"]["rms_norm_eps"])
+        logits = F.linear(x, W["head.action_lm_head.weight"])
+        return F.cross_entropy(logits.reshape(-1, k_bins), bins.reshape(-1))
+
 
 def percentiles(ms):
     ms = sorted(ms)
@@ -296,6 +315,8 @@ def main():
     ap.add_argument("--warmup", type=int, default=3)
     ap.add_argument("--train-batch", type=int, default=0)
     ap.add_argument("--train-iters", type=int, default=0)
+    ap.add_argument("--train-inputs", default="",
+                    help="actions_norm [B, H, D] (+ expected_loss) for the training batch")
     args = ap.parse_args()
 
     torch.set_num_threads(args.threads)
@@ -324,7 +345,7 @@ def main():
                 lambda: policy.encode_prefix(inputs.get("images"), inputs.get("state"),
                                              inputs.get("text_ids"), inputs.get("text_valid")),
                 args.iters, args.warmup)
-    if args.train_batch > 0 and args.train_iters > 0 and config["head"] == "flow":
+    if args.train_batch > 0 and args.train_iters > 0 and config["head"] in ("flow", "token"):
         b = args.train_batch
         params = [t.requires_grad_() for n, t in W.items()
                   if t.is_floating_point() and "normalizer" not in n and n != "answer_begin"]
@@ -332,17 +353,27 @@ def main():
         rep = lambda t: None if t is None else t.expand(b, *t.shape[1:]).contiguous()
         batch = (rep(inputs.get("images")), rep(inputs.get("state")),
                  rep(inputs.get("text_ids")), rep(inputs.get("text_valid")))
-        target = torch.randn(b, config["chunk_size"], config["action_dim"])
+        train = read_safetensors(args.train_inputs) if args.train_inputs else {}
+        target = train.get("actions_norm")
+        if target is None or target.shape[0] != b:
+            target = torch.randn(b, config["chunk_size"], config["action_dim"])
+        loss_fn = policy.flow_loss if config["head"] == "flow" else policy.token_loss
+        extra = {}
+        if config["head"] == "token" and "expected_loss" in train:
+            # Deterministic: the same batch must give libvla's loss (parity before timing).
+            with torch.no_grad():
+                loss = float(loss_fn(*batch, target))
+            extra = {"loss": loss, "loss_abs_diff": abs(loss - float(train["expected_loss"][0]))}
 
         def step():
             opt.zero_grad(set_to_none=True)
-            loss = policy.flow_loss(*batch, target)
+            loss = loss_fn(*batch, target)
             loss.backward()
             torch.nn.utils.clip_grad_norm_(params, 1.0)
             opt.step()
 
         t = time_calls(step, args.train_iters, 2)
-        report["train"] = dict(t, batch=b, samples_per_s=b * 1e3 / t["mean_ms"])
+        report["train"] = dict(t, batch=b, samples_per_s=b * 1e3 / t["mean_ms"], **extra)
     json.dump(report, sys.stdout)
     sys.stdout.write("\n")
 

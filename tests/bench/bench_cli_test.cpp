@@ -96,6 +96,9 @@ TEST(BenchCli, QuickWritesValidJson) {
       EXPECT_GT(number(c, "ratio"), 0.0);
     }
     EXPECT_GT(number(j["training"]["flow"], "ratio"), 0.0);
+    // The token head's training step is compared too, after its loss parity.
+    EXPECT_GT(number(j["training"]["token"], "ratio"), 0.0);
+    EXPECT_LT(number(j["training"]["token"], "python_loss_abs_diff"), 1e-4);
   } else {
     EXPECT_TRUE(j["python"].contains("skipped")) << j["python"].dump();
   }

@@ -4,6 +4,7 @@
 
 #include "vla/core/error.h"
 #include "vla/nn/rope.h"
+#include "vla/nn/training_ops.h"
 
 namespace vla::nn {
 
@@ -64,9 +65,81 @@ torch::Tensor grouped_attention(const torch::Tensor& q, const torch::Tensor& k,
   return torch::matmul(probs, v).view({b, h, t, dh});
 }
 
+bool fused_training_applies(const LinearImpl& l) {
+  return fused_training() && torch::GradMode::is_enabled() && !l.has_adapter() &&
+         l.weight.scalar_type() == torch::kFloat && l.weight.device().is_cpu() &&
+         (!l.bias.defined() || l.bias.scalar_type() == torch::kFloat);
+}
+
+torch::Tensor AttentionImpl::forward_fused(const torch::Tensor& x, const torch::Tensor& positions,
+                                           const LayerKV* past, const torch::Tensor& mask,
+                                           LayerKV* present) {
+  const std::int64_t b = x.size(0), t = x.size(1);
+  const std::int64_t h = options_.num_heads, hkv = options_.num_kv_heads;
+  const std::int64_t dh = options_.resolved_head_dim();
+  // q/k/v as one product (one backward product per operand too), split into heads with RoPE.
+  torch::Tensor w = fused_weight({q_proj->weight, k_proj->weight, v_proj->weight});
+  torch::Tensor bias;
+  if (q_proj->bias.defined()) bias = fused_weight({q_proj->bias, k_proj->bias, v_proj->bias});
+  torch::Tensor qkv = torch::nn::functional::linear(x, w, bias);
+  torch::Tensor cos, sin;
+  if (options_.use_rope) std::tie(cos, sin) = rope_tables(positions, dh, options_.rope_theta);
+  Heads heads = split_heads_fused(qkv, h, hkv, dh, cos, sin);
+  torch::Tensor k = heads.k, v = heads.v;
+  if (past != nullptr && !past->empty()) {
+    k = torch::cat({past->key, k}, 2);
+    v = torch::cat({past->value, v}, 2);
+  }
+  if (mask.defined() && mask.size(-1) != k.size(2)) {
+    throw_invalid_argument("Attention: mask covers " + std::to_string(mask.size(-1)) +
+                           " keys but there are " + std::to_string(k.size(2)));
+  }
+  torch::Tensor m = mask;
+  if (m.defined() && m.dim() == 2) m = m.unsqueeze(0);
+  torch::Tensor out = attention_fused(heads.q, k, v, m, 1.0 / std::sqrt(static_cast<double>(dh)));
+  if (present != nullptr) *present = {k, v};
+  return o_proj->forward(out.transpose(1, 2).reshape({b, t, h * dh}));
+}
+
+LayerKV AttentionImpl::project_kv(const torch::Tensor& x, const torch::Tensor& positions,
+                                  const LayerKV* past) {
+  const std::int64_t b = x.size(0), t = x.size(1);
+  const std::int64_t hkv = options_.num_kv_heads, dh = options_.resolved_head_dim();
+  if (x.dim() == 3 && x.scalar_type() == torch::kFloat && x.device().is_cpu() &&
+      (!options_.use_rope || positions.defined()) && fused_training_applies(*k_proj) &&
+      fused_training_applies(*v_proj)) {
+    // k/v as one product and one head split (no query heads), as forward_fused does.
+    torch::Tensor bias;
+    if (k_proj->bias.defined()) bias = fused_weight({k_proj->bias, v_proj->bias});
+    torch::Tensor kv =
+        torch::nn::functional::linear(x, fused_weight({k_proj->weight, v_proj->weight}), bias);
+    torch::Tensor cos, sin;
+    if (options_.use_rope) std::tie(cos, sin) = rope_tables(positions, dh, options_.rope_theta);
+    Heads heads = split_heads_fused(kv, 0, hkv, dh, cos, sin);
+    if (past != nullptr && !past->empty())
+      return {torch::cat({past->key, heads.k}, 2), torch::cat({past->value, heads.v}, 2)};
+    return {heads.k, heads.v};
+  }
+  // The same ops as forward()'s eager keys/values.
+  torch::Tensor k = k_proj->forward(x).view({b, t, hkv, dh}).transpose(1, 2);
+  torch::Tensor v = v_proj->forward(x).view({b, t, hkv, dh}).transpose(1, 2);
+  if (options_.use_rope) k = apply_rope(k, positions, options_.rope_theta);
+  if (past != nullptr && !past->empty()) {
+    k = torch::cat({past->key, k}, 2);
+    v = torch::cat({past->value, v}, 2);
+  }
+  return {k, v};
+}
+
 torch::Tensor AttentionImpl::forward(const torch::Tensor& x, const torch::Tensor& positions,
                                      const LayerKV* past, const torch::Tensor& mask,
                                      LayerKV* present) {
+  if (x.dim() == 3 && x.scalar_type() == torch::kFloat && x.device().is_cpu() &&
+      (!mask.defined() || mask.dim() <= 3) && (!options_.use_rope || positions.defined()) &&
+      fused_training_applies(*q_proj) && fused_training_applies(*k_proj) &&
+      fused_training_applies(*v_proj) && fused_training_applies(*o_proj)) {
+    return forward_fused(x, positions, past, mask, present);
+  }
   const std::int64_t b = x.size(0), t = x.size(1);
   const std::int64_t h = options_.num_heads, hkv = options_.num_kv_heads;
   const std::int64_t dh = options_.resolved_head_dim();

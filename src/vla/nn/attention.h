@@ -55,14 +55,26 @@ class AttentionImpl : public torch::nn::Module {
   torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& positions, const LayerKV* past,
                         const torch::Tensor& mask, LayerKV* present);
 
+  // Only the keys/values forward() would put in `present` (past + this call's, after RoPE),
+  // without the attention itself: for a layer whose output nobody reads.
+  LayerKV project_kv(const torch::Tensor& x, const torch::Tensor& positions, const LayerKV* past);
+
   const AttentionOptions& options() const { return options_; }
 
   Linear q_proj{nullptr}, k_proj{nullptr}, v_proj{nullptr}, o_proj{nullptr};
 
  private:
+  // forward() in training (training_ops.h): fused q/k/v product, head split + RoPE and attention
+  // as single autograd ops.
+  torch::Tensor forward_fused(const torch::Tensor& x, const torch::Tensor& positions,
+                              const LayerKV* past, const torch::Tensor& mask, LayerKV* present);
   AttentionOptions options_;
 };
 TORCH_MODULE(Attention);
+
+// Whether a module may run `l` through the fused training ops now (training_ops.h): the
+// switch is on, grad mode is on, float CPU weights, no LoRA adapter.
+bool fused_training_applies(const LinearImpl& l);
 
 // Moves the weights of `linears` (same input width) into adjacent rows of one new buffer, in
 // order, keeping their values and their parameter objects.

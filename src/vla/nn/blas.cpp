@@ -20,6 +20,12 @@ int to_int(std::int64_t v) {
 void gemm_rm(bool trans_b, std::int64_t m, std::int64_t n, std::int64_t k, float alpha,
              const float* a, std::int64_t lda, const float* b, std::int64_t ldb, float beta,
              float* c, std::int64_t ldc) {
+  gemm_rm_t(false, trans_b, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc);
+}
+
+void gemm_rm_t(bool trans_a, bool trans_b, std::int64_t m, std::int64_t n, std::int64_t k,
+               float alpha, const float* a, std::int64_t lda, const float* b, std::int64_t ldb,
+               float beta, float* c, std::int64_t ldc) {
   if (m == 0 || n == 0) return;
   if (k == 0) {  // BLAS would scale C by beta; do it here so every BLAS behaves the same
     for (std::int64_t i = 0; i < m; ++i)
@@ -28,10 +34,10 @@ void gemm_rm(bool trans_b, std::int64_t m, std::int64_t n, std::int64_t k, float
     return;
   }
   // Row-major C = A·op(B) is column-major Cᵀ = op(B)ᵀ·Aᵀ, and a row-major matrix read
-  // column-major is its transpose: so B goes first, transposed when trans_b.
+  // column-major is its transpose: so B goes first, transposed when trans_b (A when trans_a).
   const int im = to_int(n), in = to_int(m), ik = to_int(k);
   const int ilda = to_int(ldb), ildb = to_int(lda), ildc = to_int(ldc);
-  const char ta = trans_b ? 'T' : 'N', tb = 'N';
+  const char ta = trans_b ? 'T' : 'N', tb = trans_a ? 'T' : 'N';
   sgemm_(&ta, &tb, &im, &in, &ik, &alpha, b, &ilda, a, &ildb, &beta, c, &ildc);
 }
 

@@ -15,4 +15,10 @@ void gemm_rm(bool trans_b, std::int64_t m, std::int64_t n, std::int64_t k, float
              const float* a, std::int64_t lda, const float* b, std::int64_t ldb, float beta,
              float* c, std::int64_t ldc);
 
+// C[M, N] = alpha · op(A) · op(B) + beta · C: as gemm_rm, and op(A) = Aᵀ for A [K, M] when
+// trans_a (the training kernels' weight and key gradients).
+void gemm_rm_t(bool trans_a, bool trans_b, std::int64_t m, std::int64_t n, std::int64_t k,
+               float alpha, const float* a, std::int64_t lda, const float* b, std::int64_t ldb,
+               float beta, float* c, std::int64_t ldc);
+
 }  // namespace vla::nn

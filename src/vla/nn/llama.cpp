@@ -3,6 +3,7 @@
 #include "vla/core/error.h"
 #include "vla/nn/attention_mask.h"
 #include "vla/nn/decoder_kernel.h"
+#include "vla/nn/training_ops.h"
 
 namespace vla::nn {
 
@@ -44,6 +45,10 @@ RMSNormImpl::RMSNormImpl(std::int64_t dim, double eps) : eps_(eps) {
 }
 
 torch::Tensor RMSNormImpl::forward(const torch::Tensor& x) {
+  if (fused_training() && torch::GradMode::is_enabled() && x.scalar_type() == torch::kFloat &&
+      x.device().is_cpu() && weight.scalar_type() == torch::kFloat) {
+    return rms_norm_fused(x, weight, eps_);
+  }
   return x * torch::rsqrt(x.pow(2).mean(-1, /*keepdim=*/true) + eps_) * weight;
 }
 
@@ -55,6 +60,13 @@ SwiGluMlpImpl::SwiGluMlpImpl(std::int64_t hidden, std::int64_t intermediate) {
 }
 
 torch::Tensor SwiGluMlpImpl::forward(const torch::Tensor& x) {
+  if (x.scalar_type() == torch::kFloat && fused_training_applies(*gate_proj) &&
+      fused_training_applies(*up_proj)) {
+    // gate/up as one product; SwiGLU as one op whose backward writes one [.., 2I] gradient.
+    torch::Tensor gu =
+        torch::nn::functional::linear(x, fused_weight({gate_proj->weight, up_proj->weight}));
+    return down_proj->forward(swiglu_fused(gu));
+  }
   return down_proj->forward(torch::silu(gate_proj->forward(x)) * up_proj->forward(x));
 }
 
@@ -73,6 +85,11 @@ torch::Tensor DecoderLayerImpl::forward(const torch::Tensor& x, const torch::Ten
   torch::Tensor h =
       x + self_attn->forward(input_layernorm->forward(x), positions, past, mask, present);
   return h + mlp->forward(post_attention_layernorm->forward(h));
+}
+
+LayerKV DecoderLayerImpl::forward_kv(const torch::Tensor& x, const torch::Tensor& positions,
+                                     const LayerKV* past) {
+  return self_attn->project_kv(input_layernorm->forward(x), positions, past);
 }
 
 LlamaModelImpl::LlamaModelImpl(const LlamaConfig& c) {
@@ -109,7 +126,7 @@ torch::Tensor LlamaForCausalLMImpl::logits(const torch::Tensor& hidden) {
 torch::Tensor LlamaForCausalLMImpl::forward_embeds(const torch::Tensor& embeds,
                                                    const torch::Tensor& positions,
                                                    const torch::Tensor& mask, const KVCache* past,
-                                                   KVCache* present) {
+                                                   KVCache* present, bool need_hidden) {
   const std::size_t n = model->layer_list.size();
   if (past != nullptr && !past->layers.empty() && past->layers.size() != n) {
     throw_invalid_argument("KV cache has " + std::to_string(past->layers.size()) +
@@ -120,12 +137,20 @@ torch::Tensor LlamaForCausalLMImpl::forward_embeds(const torch::Tensor& embeds,
     return out;
   }
   std::vector<LayerKV> fresh(present ? n : 0);
+  // Only the cache is read: the last layer's attention output, MLP and the final norm feed
+  // nothing, so it computes its keys/values alone (the loss and gradients are unchanged).
+  const bool kv_only = !need_hidden && present != nullptr && n > 0 && fused_training();
   torch::Tensor h = embeds;
   for (std::size_t i = 0; i < n; ++i) {
     const LayerKV* p = (past != nullptr && !past->layers.empty()) ? &past->layers[i] : nullptr;
+    if (kv_only && i + 1 == n) {
+      fresh[i] = model->layer_list[i]->forward_kv(h, positions, p);
+      break;
+    }
     h = model->layer_list[i]->forward(h, positions, p, mask, present ? &fresh[i] : nullptr);
   }
   if (present != nullptr) present->layers = std::move(fresh);
+  if (kv_only) return {};
   return model->norm->forward(h);
 }
 

@@ -76,6 +76,8 @@ class DecoderLayerImpl : public torch::nn::Module {
   DecoderLayerImpl(const AttentionOptions& attention, std::int64_t intermediate, double eps);
   torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& positions, const LayerKV* past,
                         const torch::Tensor& mask, LayerKV* present);
+  // The `present` keys/values of forward() only (its output unread): norm + k/v projection.
+  LayerKV forward_kv(const torch::Tensor& x, const torch::Tensor& positions, const LayerKV* past);
   Attention self_attn{nullptr};
   SwiGluMlp mlp{nullptr};
   RMSNorm input_layernorm{nullptr}, post_attention_layernorm{nullptr};
@@ -103,8 +105,12 @@ class LlamaForCausalLMImpl : public torch::nn::Module {
   // object as `past`: the cache then grows in place). Returns final-norm hidden states [B, T, C].
   // With grad mode off and plain float weights it runs decoder_kernel.h (one BLAS call per
   // projection, no per-op dispatch); otherwise eager ops (training, adapters).
+  // need_hidden = false (with `present`, and fused_training() on, outside the kernel path): the
+  // caller reads only the cache, so the last layer computes just its keys/values and the result
+  // is an undefined tensor (a flow loss reads the prefix only through the cache).
   torch::Tensor forward_embeds(const torch::Tensor& embeds, const torch::Tensor& positions,
-                               const torch::Tensor& mask, const KVCache* past, KVCache* present);
+                               const torch::Tensor& mask, const KVCache* past, KVCache* present,
+                               bool need_hidden = true);
 
   torch::Tensor embed(const torch::Tensor& ids);      // [B, T] int64 -> [B, T, C]
   torch::Tensor logits(const torch::Tensor& hidden);  // [..., C] -> [..., vocab]

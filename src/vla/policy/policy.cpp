@@ -159,7 +159,7 @@ PolicyBatch Policy::make_batch(const std::vector<Observation>& observations,
   return batch;
 }
 
-HeadContext Policy::encode_prefix(const PolicyBatch& batch) const {
+HeadContext Policy::encode_prefix(const PolicyBatch& batch, bool need_hidden) const {
   auto& m = *model_.ptr();  // the modules run non-const forward()s; the weights stay unchanged
   std::vector<torch::Tensor> parts, valid;
   std::int64_t b = 0;
@@ -197,14 +197,15 @@ HeadContext Policy::encode_prefix(const PolicyBatch& batch) const {
   (void)p;
   torch::Tensor mask = nn::block_attention_mask(torch::zeros({b, p}, torch::kLong), key_valid);
   HeadContext ctx;
-  ctx.prefix = m.backbone->forward_embeds(x, pos, mask, nullptr, &ctx.prefix_kv);
+  ctx.prefix = m.backbone->forward_embeds(x, pos, mask, nullptr, &ctx.prefix_kv, need_hidden);
   ctx.prefix_kv.key_valid = key_valid;
   ctx.backbone = m.backbone.get();
   return ctx;
 }
 
 torch::Tensor Policy::loss(const PolicyBatch& batch) const {
-  HeadContext ctx = encode_prefix(batch);
+  // Every head's loss reads the prefix through its cache only.
+  HeadContext ctx = encode_prefix(batch, /*need_hidden=*/false);
   if (config_.head == "json") {
     if (!batch.command_ids.defined()) throw_invalid_argument("json head loss needs command_ids");
     return model_->head->loss(ctx, batch.command_ids);

@@ -90,7 +90,9 @@ class Policy {
   PolicyBatch make_batch(const std::vector<Observation>& observations,
                          const std::vector<torch::Tensor>& actions = {},
                          const std::vector<std::string>& commands = {}) const;
-  HeadContext encode_prefix(const PolicyBatch& batch) const;
+  // need_hidden = false: the caller reads only prefix_kv (see forward_embeds); ctx.prefix may
+  // then be undefined.
+  HeadContext encode_prefix(const PolicyBatch& batch, bool need_hidden = true) const;
   torch::Tensor loss(const PolicyBatch& batch) const;  // scalar, differentiable
 
   // Vision-language skills of the backbone (VLM pretraining, co-training, forgetting checks):

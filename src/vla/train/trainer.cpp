@@ -17,6 +17,7 @@
 #include "vla/core/file_io.h"
 #include "vla/core/progress.h"
 #include "vla/core/rng.h"
+#include "vla/nn/training_memory.h"
 #include "vla/text/bpe_trainer.h"
 #include "vla/train/adamw.h"
 #include "vla/train/batch_loader.h"
@@ -137,6 +138,7 @@ Trainer::~Trainer() = default;
 TrainSummary Trainer::run() {
   auto& m = *impl_;
   torch::set_num_threads(config_.threads);
+  nn::retain_training_memory();  // the steps' temporaries stay mapped between steps
   const auto say = [this](const std::string& line) {
     if (options_.progress) std::fprintf(stderr, "%s\n", line.c_str());
   };

@@ -4,7 +4,7 @@ namespace vla::policy {
 
 HeadContext HeadContext::expand(std::int64_t n) const {
   HeadContext out;
-  out.prefix = prefix.expand({n, -1, -1});
+  if (prefix.defined()) out.prefix = prefix.expand({n, -1, -1});  // undefined: cache only
   out.prefix_kv = prefix_kv.expand(n);
   out.backbone = backbone;
   return out;

@@ -21,12 +21,18 @@
 namespace vla::policy {
 
 struct HeadContext {
-  torch::Tensor prefix;   // [B, P, W] backbone output (final norm) over the prefix tokens
+  // [B, P, W] backbone output (final norm) over the prefix tokens; undefined when the context
+  // was encoded for a loss that reads only the cache (Policy::loss in training).
+  torch::Tensor prefix;
   nn::KVCache prefix_kv;  // per backbone layer keys/values [B, Hkv, P, Dh]; key_valid [B, P]
   nn::LlamaForCausalLMImpl* backbone = nullptr;  // for heads that keep decoding with the LM
 
-  std::int64_t batch() const { return prefix.size(0); }
-  std::int64_t length() const { return prefix.size(1); }
+  std::int64_t batch() const {
+    return prefix.defined() ? prefix.size(0) : prefix_kv.key_valid.size(0);
+  }
+  std::int64_t length() const {
+    return prefix.defined() ? prefix.size(1) : prefix_kv.key_valid.size(1);
+  }
   // A batch-1 context repeated n times (views; the prefix is not recomputed).
   HeadContext expand(std::int64_t n) const;
   // RoPE positions [B, t] of t tokens that follow the prefix, `offset` tokens after its end.
