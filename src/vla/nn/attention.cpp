@@ -65,6 +65,23 @@ torch::Tensor grouped_attention(const torch::Tensor& q, const torch::Tensor& k,
   return torch::matmul(probs, v).view({b, h, t, dh});
 }
 
+namespace {
+
+// The cache's keys/values followed by this step's [B, Hkv, T, Dh] (just this step's without one).
+LayerKV with_past(const LayerKV* past, torch::Tensor k, torch::Tensor v) {
+  if (past == nullptr || past->empty()) return {std::move(k), std::move(v)};
+  return {torch::cat({past->key, k}, 2), torch::cat({past->value, v}, 2)};
+}
+
+void check_mask_covers(const torch::Tensor& mask, const torch::Tensor& keys) {
+  if (mask.defined() && mask.size(-1) != keys.size(2)) {
+    throw_invalid_argument("Attention: mask covers " + std::to_string(mask.size(-1)) +
+                           " keys but there are " + std::to_string(keys.size(2)));
+  }
+}
+
+}  // namespace
+
 bool fused_training_applies(const LinearImpl& l) {
   return fused_training() && torch::GradMode::is_enabled() && !l.has_adapter() &&
          l.weight.scalar_type() == torch::kFloat && l.weight.device().is_cpu() &&
@@ -85,19 +102,13 @@ torch::Tensor AttentionImpl::forward_fused(const torch::Tensor& x, const torch::
   torch::Tensor cos, sin;
   if (options_.use_rope) std::tie(cos, sin) = rope_tables(positions, dh, options_.rope_theta);
   Heads heads = split_heads_fused(qkv, h, hkv, dh, cos, sin);
-  torch::Tensor k = heads.k, v = heads.v;
-  if (past != nullptr && !past->empty()) {
-    k = torch::cat({past->key, k}, 2);
-    v = torch::cat({past->value, v}, 2);
-  }
-  if (mask.defined() && mask.size(-1) != k.size(2)) {
-    throw_invalid_argument("Attention: mask covers " + std::to_string(mask.size(-1)) +
-                           " keys but there are " + std::to_string(k.size(2)));
-  }
+  LayerKV kv = with_past(past, heads.k, heads.v);
+  check_mask_covers(mask, kv.key);
   torch::Tensor m = mask;
   if (m.defined() && m.dim() == 2) m = m.unsqueeze(0);
-  torch::Tensor out = attention_fused(heads.q, k, v, m, 1.0 / std::sqrt(static_cast<double>(dh)));
-  if (present != nullptr) *present = {k, v};
+  torch::Tensor out =
+      attention_fused(heads.q, kv.key, kv.value, m, 1.0 / std::sqrt(static_cast<double>(dh)));
+  if (present != nullptr) *present = std::move(kv);
   return o_proj->forward(out.transpose(1, 2).reshape({b, t, h * dh}));
 }
 
@@ -116,19 +127,13 @@ LayerKV AttentionImpl::project_kv(const torch::Tensor& x, const torch::Tensor& p
     torch::Tensor cos, sin;
     if (options_.use_rope) std::tie(cos, sin) = rope_tables(positions, dh, options_.rope_theta);
     Heads heads = split_heads_fused(kv, 0, hkv, dh, cos, sin);
-    if (past != nullptr && !past->empty())
-      return {torch::cat({past->key, heads.k}, 2), torch::cat({past->value, heads.v}, 2)};
-    return {heads.k, heads.v};
+    return with_past(past, heads.k, heads.v);
   }
   // The same ops as forward()'s eager keys/values.
   torch::Tensor k = k_proj->forward(x).view({b, t, hkv, dh}).transpose(1, 2);
   torch::Tensor v = v_proj->forward(x).view({b, t, hkv, dh}).transpose(1, 2);
   if (options_.use_rope) k = apply_rope(k, positions, options_.rope_theta);
-  if (past != nullptr && !past->empty()) {
-    k = torch::cat({past->key, k}, 2);
-    v = torch::cat({past->value, v}, 2);
-  }
-  return {k, v};
+  return with_past(past, k, v);
 }
 
 torch::Tensor AttentionImpl::forward(const torch::Tensor& x, const torch::Tensor& positions,
@@ -150,16 +155,10 @@ torch::Tensor AttentionImpl::forward(const torch::Tensor& x, const torch::Tensor
     q = apply_rope(q, positions, options_.rope_theta);
     k = apply_rope(k, positions, options_.rope_theta);
   }
-  if (past != nullptr && !past->empty()) {
-    k = torch::cat({past->key, k}, 2);
-    v = torch::cat({past->value, v}, 2);
-  }
-  if (mask.defined() && mask.size(-1) != k.size(2)) {
-    throw_invalid_argument("Attention: mask covers " + std::to_string(mask.size(-1)) +
-                           " keys but there are " + std::to_string(k.size(2)));
-  }
-  torch::Tensor out = grouped_attention(q, k, v, mask);
-  if (present != nullptr) *present = {k, v};
+  LayerKV kv = with_past(past, k, v);
+  check_mask_covers(mask, kv.key);
+  torch::Tensor out = grouped_attention(q, kv.key, kv.value, mask);
+  if (present != nullptr) *present = std::move(kv);
   return o_proj->forward(out.transpose(1, 2).reshape({b, t, h * dh}));
 }
 
