@@ -13,13 +13,14 @@
 #include "vla/eval/failure_classes.h"
 #include "vla/eval/offline_eval.h"
 #include "vla/eval/report.h"
+#include "vla/eval/step_trace_csv.h"
 #include "vla/policy/policy.h"
 
 namespace vla::app {
 
 void add_eval_command(CLI::App& app) {
   struct Options {
-    std::string policy, expert, offline, qa, out = "eval_out";
+    std::string policy, expert, offline, qa, trace, out = "eval_out";
     int closed_loop = 0;
     bool held_out = false;
     std::uint64_t seed = 0;
@@ -77,6 +78,13 @@ void add_eval_command(CLI::App& app) {
                   "answers (stage-1 skill, before/after fine-tuning)");
   cmd->add_option("--max-qa", o->qa_config.max_rows, "QA: evaluate at most this many rows")
       ->check(CLI::Range(0, 100000000));
+  cmd->add_option("--targets", o->cl.targets,
+                  "closed loop: targets to run, comma-separated (default: ball, medkit, trash_bin)")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"ball", "medkit", "trash_bin"}));
+  cmd->add_option("--trace", o->trace,
+                  "closed loop: write one CSV row per control step (pose, goal view, the action "
+                  "sent and the scripted expert's action in the same state)");
   cmd->add_option("--gif-episodes", o->cl.gif_episodes, "closed loop: episodes in the GIF")
       ->check(CLI::Range(0, 1000))
       ->capture_default_str();
@@ -141,8 +149,15 @@ void add_eval_command(CLI::App& app) {
         bar.set_field("success%", 100.0 * successes / done);
         bar.advance();
       };
-      run.closed_loop = policy ? eval::run_closed_loop(*policy, o->cl, on_episode)
-                               : eval::run_closed_loop_expert(o->expert, o->cl, on_episode);
+      std::unique_ptr<eval::StepTraceCsv> trace;
+      eval::StepObserver on_step;
+      if (!o->trace.empty()) {
+        trace = std::make_unique<eval::StepTraceCsv>(o->trace);
+        on_step = [&trace](const eval::StepTrace& t) { trace->write(t); };
+      }
+      run.closed_loop = policy
+                            ? eval::run_closed_loop(*policy, o->cl, on_episode, on_step)
+                            : eval::run_closed_loop_expert(o->expert, o->cl, on_episode, on_step);
       bar.finish();
       for (const auto& g : run.closed_loop->groups) {
         std::printf(

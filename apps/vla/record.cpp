@@ -33,6 +33,7 @@ void add_record_command(CLI::App& app) {
     std::string dagger_policy;
     eval::DaggerOptions dagger;
     std::vector<std::string> families;  // tabletop
+    std::vector<std::string> targets;   // nav episodes; empty = the recorders' default
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
@@ -89,6 +90,11 @@ void add_record_command(CLI::App& app) {
                   "DAgger: control steps per episode (0 = the world's budget)")
       ->check(CLI::Range(0, 100000))
       ->capture_default_str();
+  cmd->add_option("--targets", o->targets,
+                  "nav episodes (expert or DAgger): targets cycled over the episodes, "
+                  "comma-separated (default: ball, medkit, trash_bin)")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"ball", "medkit", "trash_bin"}));
   cmd->add_option("--width", o->width, "camera width")->check(CLI::Range(8, 1024));
   cmd->add_option("--height", o->height, "camera height")->check(CLI::Range(8, 1024));
   cmd->add_flag("--held-out", o->held_out,
@@ -145,6 +151,7 @@ void add_record_command(CLI::App& app) {
       options.episodes = o->episodes;
       options.seed = o->seed;
       options.policy_dir = o->dagger_policy;
+      if (!o->targets.empty()) options.targets = o->targets;
       ProgressBar bar("dagger episodes", o->episodes);
       int successes = 0;
       options.on_episode = [&](int, const data::Episode& e) {
@@ -165,6 +172,7 @@ void add_record_command(CLI::App& app) {
       options.seed = o->seed;
       options.action_interface = sim::parse_action_interface(o->interface);
       options.noise = o->noise;
+      if (!o->targets.empty()) options.targets = o->targets;
       ProgressBar bar("episodes", o->episodes);
       int successes = 0;
       options.on_episode = [&](int, const data::Episode& e) {

@@ -1,8 +1,12 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <string>
 
 namespace {
@@ -49,6 +53,62 @@ TEST(Cli, BadValueAndMissingSubcommandExitTwo) {
   EXPECT_EQ(run_vla("--log-level loud info").exit_code, 2);
   EXPECT_EQ(run_vla("").exit_code, 2);
   EXPECT_EQ(run_vla("no-such-command").exit_code, 2);
+}
+
+std::filesystem::path temp_dir(const std::string& name) {
+  const char* base = std::getenv("VLA_TEST_TMP_DIR");
+  auto dir = std::filesystem::path(base != nullptr ? base : "/tmp") / name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+// `--targets` picks the closed loop's targets and `--trace` writes a row per control step.
+TEST(Cli, EvalTargetsAndTrace) {
+  const auto dir = temp_dir("cli_eval_trace");
+  const auto run = run_vla(
+      "eval --expert twist --closed-loop 1 --targets ball,medkit --width 32 "
+      "--height 32 --gif-episodes 0 --trace " +
+      (dir / "trace.csv").string() + " --out " + (dir / "report").string());
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("success 2/2"), std::string::npos) << run.output;
+  std::ifstream in(dir / "trace.csv");
+  std::string line;
+  int rows = 0, last_episode = -1;
+  std::getline(in, line);
+  EXPECT_EQ(line.rfind("episode,step,", 0), 0u) << line;
+  while (std::getline(in, line)) {
+    ++rows;
+    last_episode = std::stoi(line.substr(0, line.find(',')));
+  }
+  EXPECT_GT(rows, 2);
+  EXPECT_EQ(last_episode, 1);  // two episodes: ball, medkit
+
+  const auto bad = run_vla("eval --expert twist --closed-loop 1 --targets rocket --out " +
+                           (dir / "bad").string());
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("rocket"), std::string::npos) << bad.output;
+  const auto unwritable = run_vla(
+      "eval --expert twist --closed-loop 1 --targets ball --width 32 --height 32 --trace "
+      "/nonexistent-dir/t.csv --out " +
+      (dir / "bad2").string());
+  EXPECT_EQ(unwritable.exit_code, 1) << unwritable.output;
+  EXPECT_NE(unwritable.output.find("/nonexistent-dir/t.csv"), std::string::npos)
+      << unwritable.output;
+}
+
+TEST(Cli, RecordTargetsRejectsAnUnknownTarget) {
+  const auto dir = temp_dir("cli_record_targets");
+  const auto run = run_vla(
+      "record --task nav --episodes 1 --targets trash_bin --width 32 --height "
+      "32 --out " +
+      (dir / "ok").string());
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find(": 1 (1 new successes)"), std::string::npos) << run.output;
+  const auto bad =
+      run_vla("record --task nav --episodes 1 --targets ball,sofa --out " + (dir / "bad").string());
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("sofa"), std::string::npos) << bad.output;
 }
 
 }  // namespace

@@ -2,9 +2,15 @@
 // it succeeds on the same plan and success rule a policy is judged by; failure classes add up.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
 #include "vla/core/error.h"
 #include "vla/eval/closed_loop.h"
 #include "vla/eval/failure_classes.h"
+#include "vla/eval/step_trace_csv.h"
 
 namespace vla::eval {
 namespace {
@@ -31,6 +37,53 @@ TEST(ExpertClosedLoop, TwistAndJsonExpertsReachEveryTarget) {
     EXPECT_EQ(classify_failures(r.episodes, r.config).failed, 0);
   }
   EXPECT_THROW(run_closed_loop_expert("joint", expert_config()), Error);
+}
+
+// The trace sees every env step once, in order, with the state the driver acted on: driven by
+// the expert itself, the action sent is the expert's action in that state.
+TEST(ExpertClosedLoop, StepTraceRecordsEveryStepWithTheExpertsActionThere) {
+  ClosedLoopConfig cfg = expert_config();
+  cfg.targets = {"medkit", "ball"};
+  const char* tmp = std::getenv("VLA_TEST_TMP_DIR");
+  const std::string path =
+      (std::filesystem::path(tmp != nullptr ? tmp : "/tmp") / "closed_loop_trace.csv").string();
+  std::vector<StepTrace> rows;
+  {
+    StepTraceCsv csv(path);
+    const ClosedLoopResult r = run_closed_loop_expert("twist", cfg, {}, [&](const StepTrace& t) {
+      rows.push_back(t);
+      csv.write(t);
+    });
+    ASSERT_EQ(r.episodes.size(), 2u);
+    std::size_t expected = 0;
+    for (const EpisodeResult& e : r.episodes) expected += static_cast<std::size_t>(e.steps);
+    ASSERT_EQ(rows.size(), expected);
+    int episode = 0, step = 0;
+    for (const StepTrace& t : rows) {
+      if (t.episode != episode) {
+        EXPECT_EQ(t.episode, episode + 1);
+        EXPECT_EQ(step, r.episodes[static_cast<std::size_t>(episode)].steps);
+        episode = t.episode;
+        step = 0;
+      }
+      EXPECT_EQ(t.step, step++);
+      EXPECT_EQ(t.v, t.expert_v);
+      EXPECT_EQ(t.omega, t.expert_omega);
+      EXPECT_TRUE(t.command.empty());
+    }
+    // The last step of a successful episode sees the goal close by.
+    EXPECT_TRUE(rows.back().goal.visible);
+    EXPECT_LT(rows.back().goal.distance_m, 1.0);
+  }
+  std::ifstream in(path);
+  std::string line;
+  std::size_t lines = 0;
+  std::getline(in, line);
+  EXPECT_EQ(line.rfind("episode,step,x,y,yaw_deg,", 0), 0u) << line;
+  while (std::getline(in, line)) ++lines;
+  EXPECT_EQ(lines, rows.size());
+
+  EXPECT_THROW(StepTraceCsv("/nonexistent-dir/trace.csv"), Error);
 }
 
 TEST(FailureClasses, EveryFailedEpisodeFallsInOneClass) {

@@ -6,6 +6,7 @@
 #include <torch/torch.h>
 
 #include "test_util.h"
+#include "vla/core/error.h"
 #include "vla/policy/heads/diffusion_head.h"
 #include "vla/policy/heads/flow_head.h"
 #include "vla/policy/heads/token_head.h"
@@ -94,6 +95,42 @@ TEST(DiffusionHead, ReproducesBothModesWithDdimAndDdpm) {
   auto [up2, down2] = mode_shares(ancestral.sample(ctx, 500, gen));
   EXPECT_NEAR(up2, kUpShare, 0.1);
   EXPECT_NEAR(down2, 1 - kUpShare, 0.1);
+}
+
+// noise_scale is the samplers' temperature: at 0 every sample starts from ε = 0 and the
+// generator no longer matters; at 1 the samples spread. Out-of-range values are config errors.
+TEST(FlowAndDiffusionHeads, NoiseScaleZeroMakesSamplingDeterministic) {
+  torch::manual_seed(12);
+  nn::LlamaForCausalLM lm(tiny_backbone());
+  HeadContext ctx = fixed_context(lm);
+  torch::NoGradGuard g;
+  auto spread = [&](ActionHead& head) {
+    auto gen = at::detail::createCPUGenerator(3);
+    return head.sample(ctx, 64, gen).std(0).max().item<double>();
+  };
+  FlowConfig flow;
+  DiffusionConfig diffusion;
+  FlowMatchingHead f1(flow, tiny_expert(), lm->config(), kH, kD);
+  DiffusionHead d1(diffusion, tiny_expert(), lm->config(), kH, kD);
+  flow.noise_scale = 0.0;
+  diffusion.noise_scale = 0.0;
+  FlowMatchingHead f0(flow, tiny_expert(), lm->config(), kH, kD);
+  DiffusionHead d0(diffusion, tiny_expert(), lm->config(), kH, kD);
+  for (auto [to, from] :
+       {std::pair<torch::nn::Module*, torch::nn::Module*>{&f0, &f1}, {&d0, &d1}}) {
+    auto src = from->named_parameters();
+    for (auto& p : to->named_parameters()) p.value().copy_(src[p.key()]);
+  }
+  // An untrained diffusion expert predicts nearly the same x̂_0 for any x_t: its spread is small
+  // but far from the zero-noise one's.
+  EXPECT_GT(spread(f1), 0.05);
+  EXPECT_LT(spread(f0), 1e-7);
+  EXPECT_GT(spread(d1), 1e-4);
+  EXPECT_LT(spread(d0), 1e-7);
+  flow.noise_scale = -0.5;
+  EXPECT_THROW(flow.validate(), Error);
+  diffusion.noise_scale = 11.0;
+  EXPECT_THROW(diffusion.validate(), Error);
 }
 
 TEST(DiffusionHead, SchedulesEndNearNoise) {

@@ -102,7 +102,8 @@ struct EpisodePlan {
 
 ClosedLoopResult run_closed_loop(
     const policy::Policy& policy, const ClosedLoopConfig& config,
-    const std::function<void(int, int, const EpisodeResult&)>& on_episode) {
+    const std::function<void(int, int, const EpisodeResult&)>& on_episode,
+    const StepObserver& on_step) {
   config.validate();
   if (policy.model()->is_training()) {
     throw_invalid_argument(
@@ -138,12 +139,13 @@ ClosedLoopResult run_closed_loop(
       return step;
     };
   };
-  return run_closed_loop_with(make, json, depth, config, on_episode);
+  return run_closed_loop_with(make, json, depth, config, on_episode, on_step);
 }
 
 ClosedLoopResult run_closed_loop_expert(
     const std::string& interface, const ClosedLoopConfig& config,
-    const std::function<void(int, int, const EpisodeResult&)>& on_episode) {
+    const std::function<void(int, int, const EpisodeResult&)>& on_episode,
+    const StepObserver& on_step) {
   if (interface != "json" && interface != "twist") {
     throw_invalid_argument("expert interface must be \"json\" or \"twist\", got \"" + interface +
                            "\"");
@@ -163,12 +165,13 @@ ClosedLoopResult run_closed_loop_expert(
       return step;
     };
   };
-  return run_closed_loop_with(make, json, /*render_depth=*/false, config, on_episode);
+  return run_closed_loop_with(make, json, /*render_depth=*/false, config, on_episode, on_step);
 }
 
 ClosedLoopResult run_closed_loop_with(
     const DriverFactory& make_driver, bool json, bool render_depth, const ClosedLoopConfig& config,
-    const std::function<void(int, int, const EpisodeResult&)>& on_episode) {
+    const std::function<void(int, int, const EpisodeResult&)>& on_episode,
+    const StepObserver& on_step) {
   config.validate();
   ClosedLoopResult res;
   res.config = config;
@@ -245,8 +248,13 @@ ClosedLoopResult run_closed_loop_with(
 
     bool env_done = false, env_success = false;
     int still = 0;
-    auto take_step = [&](const sim::Action& a) {
+    // The trace row is filled before the step (the state the driver acted on).
+    auto take_step = [&](const sim::Action& a, StepTrace* trace) {
       sim::StepResult r = env.step(a);
+      if (trace != nullptr) {
+        trace->collision = r.info.value("collision", false);
+        on_step(*trace);
+      }
       e.collisions += r.info.value("collision", false) ? 1 : 0;
       e.rejected += r.info.value("rejected", false) ? 1 : 0;
       env_done = r.done;
@@ -257,8 +265,29 @@ ClosedLoopResult run_closed_loop_with(
     };
     while (!env_done && !e.stopped) {
       const DriverStep next = drive(env, obs);
+      // Only traced runs pay for the expert's query.
+      auto trace_here = [&]() {
+        StepTrace t;
+        t.episode = done;
+        t.step = env.steps();
+        t.pose = env.path().empty() ? sim::Pose2{} : env.path().back();
+        t.goal = env.goal_view();
+        if (json) {
+          t.expert_command = sim::to_json(sim::nav::json_expert(env));
+        } else {
+          const sim::Twist x = sim::nav::twist_expert(env);
+          t.expert_v = x.v;
+          t.expert_omega = x.omega;
+        }
+        return t;
+      };
       if (json) {
-        take_step(sim::Action::command(next.command_text));
+        StepTrace t;
+        if (on_step) {
+          t = trace_here();
+          t.command = next.command_text;
+        }
+        take_step(sim::Action::command(next.command_text), on_step ? &t : nullptr);
         if (next.stop_command) e.stopped = true;
         continue;
       }
@@ -271,7 +300,13 @@ ClosedLoopResult run_closed_loop_with(
               : next.twists.size();
       for (std::size_t i = 0; i < rows && !env_done && !e.stopped; ++i) {
         const double v = next.twists[i][0], w = next.twists[i][1];
-        take_step(sim::Action::twist(v, w));
+        StepTrace t;
+        if (on_step) {
+          t = trace_here();
+          t.v = v;
+          t.omega = w;
+        }
+        take_step(sim::Action::twist(v, w), on_step ? &t : nullptr);
         const bool slow =
             std::abs(v) < config.stop_speed_mps && std::abs(w) < config.stop_yaw_rate_rps;
         still = slow ? still + 1 : 0;

@@ -108,6 +108,21 @@ struct ClosedLoopResult {
   std::vector<Image> gif_frames;  // camera | top-down map, the first gif_episodes episodes
 };
 
+// One control step of a closed-loop episode, for per-step traces (`vla eval --trace`): the pose
+// and goal view the driver acted on, what it sent, and what the scripted expert would have sent
+// there (twist_expert; json_expert's command for the json interface).
+struct StepTrace {
+  int episode = 0;  // index in the plan
+  int step = 0;     // env steps before this one
+  sim::Pose2 pose;
+  sim::nav::TargetView goal;
+  double v = 0.0, omega = 0.0;                // twist interface
+  double expert_v = 0.0, expert_omega = 0.0;  // twist interface
+  std::string command, expert_command;        // json interface
+  bool collision = false;                     // this step ended in contact
+};
+using StepObserver = std::function<void(const StepTrace&)>;
+
 // What drives the robot in one closed-loop episode: called with the env after every re-plan
 // point, it returns the next JSON command (json interface) or the next twist rows [v, omega]
 // (twist interface; executed up to replan_every of them before it is called again).
@@ -125,21 +140,25 @@ GroupStats aggregate(const std::vector<EpisodeResult>& episodes, const std::stri
                      const std::string& layout);
 
 // `on_episode(done, total, result)` after every episode (progress bars).
+// `on_step` after every env step (traces).
 ClosedLoopResult run_closed_loop(
     const policy::Policy& policy, const ClosedLoopConfig& config,
-    const std::function<void(int, int, const EpisodeResult&)>& on_episode = {});
+    const std::function<void(int, int, const EpisodeResult&)>& on_episode = {},
+    const StepObserver& on_step = {});
 
 // The same plan and success rule with any driver: `json` picks the action interface,
 // `render_depth` adds the front depth camera. run_closed_loop() is this with the policy.
 ClosedLoopResult run_closed_loop_with(
     const DriverFactory& make_driver, bool json, bool render_depth, const ClosedLoopConfig& config,
-    const std::function<void(int, int, const EpisodeResult&)>& on_episode = {});
+    const std::function<void(int, int, const EpisodeResult&)>& on_episode = {},
+    const StepObserver& on_step = {});
 
 // The scripted expert of the nav world (sim/worlds/nav/nav_expert.h) under the same protocol:
 // twist_expert() one row per step for "twist", json_expert() for "json". The ceiling a cloned
 // policy can reach, and a check that the success rule matches what the expert data shows.
 ClosedLoopResult run_closed_loop_expert(
     const std::string& interface, const ClosedLoopConfig& config,
-    const std::function<void(int, int, const EpisodeResult&)>& on_episode = {});
+    const std::function<void(int, int, const EpisodeResult&)>& on_episode = {},
+    const StepObserver& on_step = {});
 
 }  // namespace vla::eval

@@ -18,6 +18,10 @@ void DiffusionConfig::validate() const {
   if (sample_steps < 1 || sample_steps > train_steps) {
     throw_bad_config("head.diffusion.sample_steps must be in [1, train_steps]");
   }
+  if (!(noise_scale >= 0) || noise_scale > 10) {
+    throw_bad_config("head.diffusion.noise_scale must be in [0, 10], got " +
+                     std::to_string(noise_scale));
+  }
 }
 
 namespace {
@@ -89,6 +93,7 @@ torch::Tensor DiffusionHead::sample(const HeadContext& ctx, std::int64_t n,
                                     c10::optional<at::Generator> generator) {
   HeadContext c = ctx.batch() == n ? ctx : ctx.expand(n);
   torch::Tensor x = torch::randn({n, horizon_, action_dim_}, generator, torch::kFloat);
+  if (config_.noise_scale != 1.0) x.mul_(config_.noise_scale);
   const std::int64_t t_max = config_.train_steps;
   if (config_.sampler == "ddpm") {
     for (std::int64_t t = t_max - 1; t >= 0; --t) {

@@ -30,6 +30,7 @@ struct DiffusionConfig {
   std::string sampler = "ddim";     // "ddim" | "ddpm"
   std::int64_t sample_steps = 10;   // DDIM steps (ddpm always uses T)
   double clip_sample = 1.0;         // > 0: clamp the x_0 estimate to ±clip_sample (0 = off)
+  double noise_scale = 1.0;         // sampling temperature: x_T = noise_scale · ε (as flow's)
   template <class V>
   void visit(V& v) {
     v("train_steps", train_steps);
@@ -37,6 +38,7 @@ struct DiffusionConfig {
     v("sampler", sampler);
     v("sample_steps", sample_steps);
     v("clip_sample", clip_sample);
+    v("noise_scale", noise_scale);
   }
   void validate() const;
 };

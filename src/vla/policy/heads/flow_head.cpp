@@ -9,6 +9,10 @@ void FlowConfig::validate() const {
     throw_bad_config("head.flow.steps must be positive, got " + std::to_string(steps));
   if (beta_a <= 0 || beta_b <= 0) throw_bad_config("head.flow.beta_a/beta_b must be positive");
   if (time_scale <= 0 || time_scale > 1) throw_bad_config("head.flow.time_scale must be in (0, 1]");
+  if (!(noise_scale >= 0) || noise_scale > 10) {
+    throw_bad_config("head.flow.noise_scale must be in [0, 10], got " +
+                     std::to_string(noise_scale));
+  }
 }
 
 FlowMatchingHead::FlowMatchingHead(const FlowConfig& config, const ExpertConfig& expert,
@@ -93,6 +97,7 @@ torch::Tensor FlowMatchingHead::sample(const HeadContext& ctx, std::int64_t n,
                                        c10::optional<at::Generator> generator) {
   HeadContext c = ctx.batch() == n ? ctx : ctx.expand(n);
   torch::Tensor noise = torch::randn({n, horizon_, action_dim_}, generator, torch::kFloat);
+  if (config_.noise_scale != 1.0) noise.mul_(config_.noise_scale);
   return integrate(c, noise);
 }
 

@@ -4,7 +4,8 @@
 // τ follows π0's noise-emphasising Beta: τ = s · (1 − x), x ~ Beta(beta_a, beta_b), defaults
 // Beta(1.5, 1) and s = 0.999, so τ is densest near 0 (pure noise), where the velocity is hardest
 // to predict, and never reaches 1 (clean actions carry no learning signal).
-// Inference: forward Euler from A^0 = ε to τ = 1 with δ = 1 / steps (δ = 0.1, 10 steps).
+// Inference: forward Euler from A^0 = noise_scale · ε to τ = 1 with δ = 1 / steps (δ = 0.1,
+// 10 steps).
 #pragma once
 
 #include "vla/policy/heads/action_expert.h"
@@ -17,12 +18,17 @@ struct FlowConfig {
   double beta_a = 1.5;
   double beta_b = 1.0;
   double time_scale = 0.999;  // s
+  // Sampling temperature: A^0 = noise_scale · ε. Below 1 the samples concentrate on the
+  // trajectory from ε = 0; a policy whose action distribution is multi-modal (search turn vs
+  // approach) then stops jumping between modes from one re-plan to the next (docs/training.md).
+  double noise_scale = 1.0;
   template <class V>
   void visit(V& v) {
     v("steps", steps);
     v("beta_a", beta_a);
     v("beta_b", beta_b);
     v("time_scale", time_scale);
+    v("noise_scale", noise_scale);
   }
   void validate() const;
 };
