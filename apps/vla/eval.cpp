@@ -78,6 +78,11 @@ void add_eval_command(CLI::App& app) {
                   "answers (stage-1 skill, before/after fine-tuning)");
   cmd->add_option("--max-qa", o->qa_config.max_rows, "QA: evaluate at most this many rows")
       ->check(CLI::Range(0, 100000000));
+  cmd->add_option("--blend", o->cl.blend,
+                  "closed loop, twist policies: none (the newest chunk's row) or ensemble (ACT "
+                  "temporal ensembling over the chunks covering each step, as vla serve runs)")
+      ->check(CLI::IsMember({"none", "ensemble"}))
+      ->capture_default_str();
   cmd->add_option("--targets", o->cl.targets,
                   "closed loop: targets to run, comma-separated (default: ball, medkit, trash_bin)")
       ->delimiter(',')

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <string>
 
 #include "vla/core/error.h"
@@ -84,6 +85,42 @@ TEST(ExpertClosedLoop, StepTraceRecordsEveryStepWithTheExpertsActionThere) {
   EXPECT_EQ(lines, rows.size());
 
   EXPECT_THROW(StepTraceCsv("/nonexistent-dir/trace.csv"), Error);
+}
+
+// Blending: a driver whose chunks alternate between two constant speeds. Without blending the
+// executed speed alternates too; ACT ensembling (m = 0: equal weights) executes the mean of the
+// chunks covering each step; a bad blend name is a config error.
+TEST(ClosedLoopBlend, EnsembleAveragesTheChunksCoveringAStep) {
+  auto run = [](const std::string& blend) {
+    ClosedLoopConfig cfg = expert_config();
+    cfg.targets = {"medkit"};
+    cfg.max_steps = 12;
+    cfg.replan_every = 1;
+    cfg.blend = blend;
+    cfg.ensemble_m = 0.0;
+    DriverFactory make = [](std::uint64_t) -> Driver {
+      auto calls = std::make_shared<int>(0);
+      return [calls](const sim::nav::NavEnv&, const Observation&) {
+        const double v = (*calls)++ % 2 == 0 ? 0.0 : 0.2;
+        DriverStep step;
+        step.twists.assign(4, {v, 0.3});
+        return step;
+      };
+    };
+    std::vector<double> speeds;
+    run_closed_loop_with(make, /*json=*/false, /*render_depth=*/false, cfg, {},
+                         [&](const StepTrace& t) { speeds.push_back(t.v); });
+    return speeds;
+  };
+  const std::vector<double> none = run("none"), ensemble = run("ensemble");
+  ASSERT_EQ(none.size(), 12u);
+  ASSERT_EQ(ensemble.size(), 12u);
+  for (std::size_t i = 0; i < none.size(); ++i) EXPECT_DOUBLE_EQ(none[i], i % 2 == 0 ? 0.0 : 0.2);
+  // From step 3 on, four chunks (two of each speed) cover every step.
+  for (std::size_t i = 3; i < ensemble.size(); ++i) EXPECT_NEAR(ensemble[i], 0.1, 1e-12) << i;
+  ClosedLoopConfig bad = expert_config();
+  bad.blend = "average";
+  EXPECT_THROW(bad.validate(), Error);
 }
 
 TEST(FailureClasses, EveryFailedEpisodeFallsInOneClass) {

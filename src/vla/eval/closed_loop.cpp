@@ -6,6 +6,7 @@
 
 #include "vla/core/error.h"
 #include "vla/core/rng.h"
+#include "vla/runtime/chunk_scheduler.h"
 #include "vla/sim/env.h"
 #include "vla/sim/nav_command.h"
 #include "vla/sim/worlds/nav/nav_env.h"
@@ -35,6 +36,12 @@ void ClosedLoopConfig::validate() const {
   if (max_steps < 0) throw_bad_config("closed_loop.max_steps must be >= 0 (0 = world default)");
   if (replan_every < 0) throw_bad_config("closed_loop.replan_every must be >= 0 (0 = whole chunk)");
   if (stop_hold_steps < 1) throw_bad_config("closed_loop.stop_hold_steps must be >= 1");
+  if (blend != "none" && blend != "ensemble") {
+    throw_bad_config("closed_loop.blend must be \"none\" or \"ensemble\", got \"" + blend + "\"");
+  }
+  if (!(ensemble_m >= 0) || !std::isfinite(ensemble_m)) {
+    throw_bad_config("closed_loop.ensemble_m must be a finite number >= 0");
+  }
   if (!(stop_speed_mps >= 0) || !(stop_yaw_rate_rps >= 0)) {
     throw_bad_config("closed_loop.stop_speed_mps and stop_yaw_rate_rps must be >= 0");
   }
@@ -248,6 +255,12 @@ ClosedLoopResult run_closed_loop_with(
 
     bool env_done = false, env_success = false;
     int still = 0;
+    // Time in control steps: chunk row i answers step start + i.
+    runtime::SchedulerConfig blend_cfg;
+    blend_cfg.blend = config.blend;
+    blend_cfg.ensemble_m = config.ensemble_m;
+    runtime::ChunkScheduler scheduler(blend_cfg);
+    std::uint64_t chunk_sequence = 0;
     // The trace row is filled before the step (the state the driver acted on).
     auto take_step = [&](const sim::Action& a, StepTrace* trace) {
       sim::StepResult r = env.step(a);
@@ -298,8 +311,25 @@ ClosedLoopResult run_closed_loop_with(
               ? std::min<std::size_t>(static_cast<std::size_t>(config.replan_every),
                                       next.twists.size())
               : next.twists.size();
+      if (config.blend != "none") {
+        runtime::Chunk chunk;
+        chunk.sequence = ++chunk_sequence;
+        chunk.start_s = static_cast<double>(env.steps());
+        chunk.dt_s = 1.0;
+        for (const auto& row : next.twists) chunk.actions.push_back({row[0], row[1]});
+        const double now = chunk.start_s;
+        scheduler.offer(std::move(chunk), now);
+      }
       for (std::size_t i = 0; i < rows && !env_done && !e.stopped; ++i) {
-        const double v = next.twists[i][0], w = next.twists[i][1];
+        double v = next.twists[i][0], w = next.twists[i][1];
+        if (config.blend != "none") {
+          // The middle of step t's interval: every chunk whose rows cover t contributes.
+          const auto blended = scheduler.action_at(static_cast<double>(env.steps()) + 0.5);
+          if (blended) {
+            v = (*blended)[0];
+            w = (*blended)[1];
+          }
+        }
         StepTrace t;
         if (on_step) {
           t = trace_here();

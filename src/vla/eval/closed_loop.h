@@ -2,7 +2,8 @@
 //
 // Interfaces: a JSON-command policy (head "json") sends one command per env step; a continuous
 // policy's chunk rows [v m/s, omega rad/s] are executed as twist steps, re-planning after
-// `replan_every` rows (0 = the whole chunk).
+// `replan_every` rows (0 = the whole chunk), optionally blended over the overlapping chunks
+// (`blend`: ACT temporal ensembling, as the runtime's ChunkScheduler does in `vla serve`).
 //
 // An episode ends when the env ends it (its own success test or the step budget), or when the
 // policy stops: a JSON "move 0.0" command, or `stop_hold_steps` consecutive twist actions under
@@ -45,6 +46,11 @@ struct ClosedLoopConfig {
   double stop_speed_mps = 0.02;  // twist stop: |v| and |omega| under these ...
   double stop_yaw_rate_rps = 0.05;
   int stop_hold_steps = 5;  // ... for this many consecutive control steps
+  // Twist policies: how the executed action is formed from the chunks (runtime/chunk_scheduler.h,
+  // as `vla serve` executes them): "none" = the newest chunk's row; "ensemble" = ACT temporal
+  // ensembling over every chunk that covers the step, weights exp(-ensemble_m · i).
+  std::string blend = "none";
+  double ensemble_m = 0.01;
   ArrivalCriteria arrival;
   int image_width = 128, image_height = 128;  // front camera
   int gif_episodes = 3;                       // episodes recorded for the report's GIF
@@ -63,6 +69,8 @@ struct ClosedLoopConfig {
     v("stop_speed_mps", stop_speed_mps);
     v("stop_yaw_rate_rps", stop_yaw_rate_rps);
     v("stop_hold_steps", stop_hold_steps);
+    v("blend", blend);
+    v("ensemble_m", ensemble_m);
     v("arrival", arrival);
     v("image_width", image_width);
     v("image_height", image_height);
