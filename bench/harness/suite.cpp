@@ -16,6 +16,7 @@
 #include "harness/stats.h"
 #include "vla/core/config.h"
 #include "vla/nn/blas.h"
+#include "vla/nn/packed_gemm.h"
 #include "vla/nn/training_memory.h"
 #include "vla/policy/heads/flow_head.h"
 #include "vla/policy/heads/json_head.h"
@@ -94,18 +95,36 @@ SuitePolicy load_suite_policy(const std::string& head, bool quick, const std::st
 void run_policy_suite(const std::map<std::string, SuitePolicy>& policies, const SuiteOptions& o,
                       json& j) {
   j["sgemm"] = measure_sgemm(o.quick);
-  const double peak = j["sgemm"]["gflops"].get<double>();
-  j["policies"] = json::object();
-  for (const auto& [head, p] : policies) j["policies"][head] = bench_policy(p, peak, o.iters);
+  double peak = j["sgemm"]["gflops"].get<double>();
   if (policies.count("flow")) {
-    const auto& fp = policies.at("flow");
-    j["gemm_shapes"] = measure_gemm_shapes(
-        fp.policy->config(), j["policies"]["flow"]["prefix_tokens"].get<std::int64_t>(), o.quick);
+    const Policy& fp = *policies.at("flow").policy;
+    std::int64_t prefix_tokens = 0;
+    {
+      torch::InferenceMode guard;
+      prefix_tokens = fp.encode_prefix(fp.make_batch({bench_observation(fp.config())})).length();
+    }
+    j["gemm_shapes"] = measure_gemm_shapes(fp.config(), prefix_tokens, o.quick);
+    // The packed kernel runs these small products faster than its own (unblocked) 1024³
+    // square, so the peak is the best rate of any product this run measured: no fraction is
+    // against less than the machine showed it can do.
+    j["sgemm"]["square_gflops"] = peak;
+    for (auto it = j["gemm_shapes"].begin(); it != j["gemm_shapes"].end(); ++it) {
+      if (!it.value().is_object()) continue;
+      for (const char* key : {"gflops", "openblas_gflops"}) {
+        if (it.value().contains(key) && it.value()[key].get<double>() > peak) {
+          peak = it.value()[key].get<double>();
+          j["sgemm"]["kernel"] = std::string("gemm_shapes.") + it.key() + "." + key;
+        }
+      }
+    }
+    j["sgemm"]["gflops"] = peak;
     for (auto it = j["gemm_shapes"].begin(); it != j["gemm_shapes"].end(); ++it) {
       if (it.value().is_object())
         it.value()["peak_fraction"] = safe_ratio(it.value()["gflops"].get<double>(), peak);
     }
   }
+  j["policies"] = json::object();
+  for (const auto& [head, p] : policies) j["policies"][head] = bench_policy(p, peak, o.iters);
   j["decoding"] = json::object();
   for (const char* head : {"token", "json"})
     if (policies.count(head)) j["decoding"][head] = bench_decoding(policies.at(head), o.iters);
@@ -130,7 +149,9 @@ void run_policy_suite(const std::map<std::string, SuitePolicy>& policies, const 
 }
 
 // GFLOP/s of the backbone's own matrix products at batch 1 (M = prefix tokens), called the way
-// the inference kernel calls them (nn::gemm_rm, straight to BLAS): what the prefill can reach.
+// the inference kernel calls them: the packed AVX-512 kernel with the weight packed once
+// (`gflops`, nn::gemm_packed) where the CPU has it, and OpenBLAS (`openblas_gflops`,
+// nn::gemm_rm) — what the prefill can reach.
 json measure_gemm_shapes(const PolicyConfig& c, std::int64_t m, bool quick) {
   const auto& b = c.backbone;
   const nn::AttentionOptions a = b.attention();
@@ -144,32 +165,69 @@ json measure_gemm_shapes(const PolicyConfig& c, std::int64_t m, bool quick) {
                           {"gate_up", 2 * b.intermediate_size, b.hidden_size},
                           {"down", b.hidden_size, b.intermediate_size},
                           {"square_128", 128, 128}};
+  const bool packed = nn::packed_gemm_enabled();
   json out = json::object();
   out["m"] = m;
+  out["kernel"] = packed ? "packed_avx512" : "openblas";
   for (const Shape& s : shapes) {
     std::vector<float> x(static_cast<std::size_t>(m * s.k), 0.5f);
     std::vector<float> w(static_cast<std::size_t>(s.n * s.k), 0.25f);
     std::vector<float> y(static_cast<std::size_t>(m * s.n));
+    const double flops = 2.0 * static_cast<double>(m * s.n * s.k);
     Latency l = time_calls(
         [&] {
           nn::gemm_rm(true, m, s.n, s.k, 1.0f, x.data(), s.k, w.data(), s.k, 0.0f, y.data(), s.n);
         },
         quick ? 20 : 200, 10);
-    const double flops = 2.0 * static_cast<double>(m * s.n * s.k);
-    out[s.name] = {
-        {"n", s.n}, {"k", s.k}, {"best_us", l.min_ms * 1e3}, {"gflops", flops / (l.min_ms * 1e6)}};
+    const double blas = flops / (l.min_ms * 1e6);
+    json r = {{"n", s.n}, {"k", s.k}, {"openblas_gflops", blas}};
+    if (packed) {
+      nn::PackedB pw;
+      nn::pack_b(true, s.n, s.k, w.data(), s.k, pw);
+      Latency lp =
+          time_calls([&] { nn::gemm_packed(m, 1.0f, x.data(), s.k, pw, 0.0f, y.data(), s.n); },
+                     quick ? 20 : 200, 10);
+      r["best_us"] = lp.min_ms * 1e3;
+      r["gflops"] = flops / (lp.min_ms * 1e6);
+    } else {
+      r["best_us"] = l.min_ms * 1e3;
+      r["gflops"] = blas;
+    }
+    out[s.name] = r;
   }
   return out;
 }
 
-// The sgemm peak this process reaches: best of several N×N torch::mm.
+// The sgemm peak this process reaches at a large square: the best of torch::mm (OpenBLAS) and,
+// where the CPU has it, the packed AVX-512 kernel the inference kernels use (B packed once, not
+// timed) — whichever is faster, so the peak fractions are against the best product available.
 json measure_sgemm(bool quick) {
   const std::int64_t n = quick ? 256 : 1024;
   torch::Tensor a = torch::randn({n, n}), b = torch::randn({n, n});
   torch::Tensor c = torch::empty({n, n});
   Latency l = time_calls([&] { torch::mm_out(c, a, b); }, quick ? 5 : 10, 2);
   const double flops = 2.0 * static_cast<double>(n * n * n);
-  return {{"n", n}, {"best_ms", l.min_ms}, {"gflops", flops / (l.min_ms * 1e6)}};
+  const double mm = flops / (l.min_ms * 1e6);
+  json r = {{"n", n},
+            {"torch_mm_gflops", mm},
+            {"best_ms", l.min_ms},
+            {"gflops", mm},
+            {"kernel", "torch_mm"}};
+  if (nn::packed_gemm_enabled()) {
+    nn::PackedB pb;
+    nn::pack_b(false, n, n, b.data_ptr<float>(), n, pb);
+    Latency lp = time_calls(
+        [&] { nn::gemm_packed(n, 1.0f, a.data_ptr<float>(), n, pb, 0.0f, c.data_ptr<float>(), n); },
+        quick ? 5 : 10, 2);
+    const double packed = flops / (lp.min_ms * 1e6);
+    r["packed_gflops"] = packed;
+    if (packed > mm) {
+      r["gflops"] = packed;
+      r["best_ms"] = lp.min_ms;
+      r["kernel"] = "packed_avx512";
+    }
+  }
+  return r;
 }
 
 json bench_policy(const SuitePolicy& bp, double peak_gflops, int iters) {

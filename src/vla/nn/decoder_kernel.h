@@ -1,10 +1,11 @@
 // Inference kernels for the Llama-style decoder layer (llama.h): one batch row at a time on raw
-// float buffers, with the matrix products sent straight to BLAS (blas.h), RoPE as a plain loop
-// and RMSNorm, softmax and SwiGLU as the vectorized loops of fast_math.h. They exist because at the
-// policies' widths (64–256 channels, 8–80 tokens) eager libtorch spends its time in per-op dispatch
-// and result-tensor allocation, not arithmetic; this path does one BLAS call per projection (q/k/v
-// fused when their weights are adjacent, see AttentionImpl) and allocates nothing once its
-// workspace has grown.
+// float buffers, with the matrix products on the packed AVX-512 kernel (packed_gemm.h; weights
+// packed once, packed_weights.h) or, without AVX-512, straight to BLAS (blas.h), RoPE as a plain
+// loop over cached tables and RMSNorm, softmax and SwiGLU as the vectorized loops of fast_math.h.
+// They exist because at the policies' widths (64–256 channels, 8–80 tokens) eager libtorch spends
+// its time in per-op dispatch and result-tensor allocation, not arithmetic; this path does one
+// product call per projection (q/k/v fused when their weights are adjacent, see AttentionImpl) and
+// allocates nothing once its workspace has grown.
 //
 // Contract: the same math as DecoderLayerImpl::forward within float rounding (the parity tests
 // compare both paths and the PyTorch reference); used only where kernel_supports() says so —
@@ -54,6 +55,7 @@ bool plain_float(const torch::Tensor& t);
 float* grow(std::vector<float>& v, std::int64_t n);
 
 // RoPE tables for T tokens of one row: cos/sin [T, head_dim / 2], the frequencies of rope.h.
+// Rows of positions 0…8191 come from a per-thread cache (same values), others are computed.
 void rope_table(const std::int64_t* positions, std::int64_t t, std::int64_t head_dim, double theta,
                 float* cos, float* sin);
 

@@ -165,13 +165,34 @@ VLA_INLINE void exp_loop(const float* x, std::int64_t n, float* out) {
 template <int W>
 VLA_INLINE void softmax_loop(float* row, std::int64_t n) {
   if (n <= 0) return;
+  using F = typename Vec<W>::F;
+  constexpr int kVecs = kBlock / W;
   const float mx = reduce_max<W>(row, n);
-  map<W>(
-      row, n,
-      row, [mx](const auto& v) __attribute__((always_inline)) { return exp_vec<W>(v - mx); });
-  const float inv =
-      1.0f / reduce_sum<W>(
-                 row, n, 0.0f, [](const auto& v) __attribute__((always_inline)) { return v; });
+  // exp and its sum in one pass, accumulated exactly as reduce_sum does (kBlock lanes), so the
+  // result is the same as exp-then-sum; the tail's missing lanes add 0.
+  F acc[kVecs] = {};
+  std::int64_t i = 0;
+  for (; i + kBlock <= n; i += kBlock) {
+    for (int k = 0; k < kVecs; ++k) {
+      const F e = exp_vec<W>(load<W>(row + i + k * W) - mx);
+      store<W>(row + i + k * W, e);
+      acc[k] += e;
+    }
+  }
+  for (int k = 0; k < kVecs && i < n; ++k, i += W) {
+    if (i + W <= n) {
+      const F e = exp_vec<W>(load<W>(row + i) - mx);
+      store<W>(row + i, e);
+      acc[k] += e;
+    } else {
+      store_part<W>(row + i, exp_vec<W>(load_part<W>(row + i, n - i, 0.0f) - mx), n - i);
+      acc[k] += load_part<W>(row + i, n - i, 0.0f);
+    }
+  }
+  float sum = 0.0f;  // lane 0 + lane 1 + … of the kBlock lanes, in reduce_sum's order
+  for (int k = 0; k < kVecs; ++k)
+    for (int j = 0; j < W; ++j) sum += acc[k][j];
+  const float inv = 1.0f / sum;
   map<W>(
       row, n, row, [inv](const auto& v) __attribute__((always_inline)) { return v * inv; });
 }

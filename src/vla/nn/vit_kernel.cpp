@@ -7,6 +7,8 @@
 #include "vla/nn/blas.h"
 #include "vla/nn/decoder_kernel.h"  // grow(), plain_float()
 #include "vla/nn/fast_math.h"
+#include "vla/nn/packed_gemm.h"
+#include "vla/nn/packed_weights.h"
 #include "vla/nn/vit.h"
 
 namespace vla::nn {
@@ -35,7 +37,7 @@ void layer_norm(const torch::nn::LayerNormImpl& n, const float* x, std::int64_t 
 void linear_rows(const float* x, std::int64_t m, std::int64_t k, const LinearImpl& l, float beta,
                  float* y, std::int64_t ldy) {
   const std::int64_t n = l.weight.size(0);
-  gemm_rm(true, m, n, k, 1.0f, x, k, fptr(l.weight), k, beta, y, ldy);
+  weight_product(l.weight, fptr(l.weight), n, k, x, m, k, beta, y, ldy);
   const float* b = fptr(l.bias);
   for (std::int64_t i = 0; i < m; ++i) {
     float* row = y + i * ldy;
@@ -64,11 +66,13 @@ void vit_layer(const VitLayerImpl& layer, float* x, std::int64_t images, std::in
   layer_norm(*layer.layer_norm1, x, m, d, xn);
   const float* wq = fptr(att.q_proj->weight);
   if (fptr(att.k_proj->weight) == wq + nq * d && fptr(att.v_proj->weight) == wq + 2 * nq * d) {
-    gemm_rm(true, m, nqkv, d, 1.0f, xn, d, wq, d, 0.0f, qkv, nqkv);  // one fused product
+    weight_product(att.q_proj->weight, wq, nqkv, d, xn, m, d, 0.0f, qkv, nqkv);  // one product
   } else {
-    gemm_rm(true, m, nq, d, 1.0f, xn, d, wq, d, 0.0f, qkv, nqkv);
-    gemm_rm(true, m, nq, d, 1.0f, xn, d, fptr(att.k_proj->weight), d, 0.0f, qkv + nq, nqkv);
-    gemm_rm(true, m, nq, d, 1.0f, xn, d, fptr(att.v_proj->weight), d, 0.0f, qkv + 2 * nq, nqkv);
+    weight_product(att.q_proj->weight, wq, nq, d, xn, m, d, 0.0f, qkv, nqkv);
+    weight_product(att.k_proj->weight, fptr(att.k_proj->weight), nq, d, xn, m, d, 0.0f, qkv + nq,
+                   nqkv);
+    weight_product(att.v_proj->weight, fptr(att.v_proj->weight), nq, d, xn, m, d, 0.0f,
+                   qkv + 2 * nq, nqkv);
   }
   const float* bq = fptr(att.q_proj->bias);
   const float* bk = fptr(att.k_proj->bias);
@@ -89,10 +93,10 @@ void vit_layer(const VitLayerImpl& layer, float* x, std::int64_t images, std::in
       const float* q = base + hd * dh;
       const float* k = base + nq + hd * dh;
       const float* v = base + 2 * nq + hd * dh;
-      gemm_rm(true, patches, patches, dh, scale, q, nqkv, k, nqkv, 0.0f, scores, patches);
+      gemm_small(true, patches, patches, dh, scale, q, nqkv, k, nqkv, 0.0f, scores, patches);
       for (std::int64_t i = 0; i < patches; ++i) fast::softmax_row(scores + i * patches, patches);
-      gemm_rm(false, patches, dh, patches, 1.0f, scores, patches, v, nqkv, 0.0f,
-              attn + b * patches * nq + hd * dh, nq);
+      gemm_small(false, patches, dh, patches, 1.0f, scores, patches, v, nqkv, 0.0f,
+                 attn + b * patches * nq + hd * dh, nq);
     }
   }
   linear_rows(attn, m, nq, *att.o_proj, 1.0f, x, d);  // residual: beta = 1 adds into x
@@ -164,7 +168,7 @@ torch::Tensor vit_forward_kernel(const VitEncoderImpl& vit, const torch::Tensor&
       for (std::int64_t j = 0; j < d; ++j) row[j] = pos[i * d + j] + (cb ? cb[j] : 0.0f);
     }
   }
-  gemm_rm(true, m, d, kp, 1.0f, cols.data(), kp, fptr(conv.weight), kp, 1.0f, x, d);
+  weight_product(conv.weight, fptr(conv.weight), d, kp, cols.data(), m, kp, 1.0f, x, d);
 
   VitWorkspace ws;
   for (const auto& layer : vit.layers()) vit_layer(*layer, x, b, n, ws);

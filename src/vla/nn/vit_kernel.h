@@ -1,6 +1,7 @@
 // Inference kernel for the ViT image encoder (vit.h): the patch convolution as im2col + one
 // matrix product, and every block's projections as one product over all B·N patch rows of the
-// batch (M = images × patches; q/k/v fused, see AttentionImpl), straight to BLAS (blas.h);
+// batch (M = images × patches; q/k/v fused, see AttentionImpl), on the packed-once weights of
+// packed_weights.h (BLAS, blas.h, without AVX-512);
 // LayerNorm, softmax and GELU-tanh as the vectorized loops of fast_math.h; attention one image
 // and head at a time. It exists for the same reason as decoder_kernel.h: at the policies' widths
 // (96 channels, 64 patches) eager libtorch spends its time in per-op dispatch and allocation.

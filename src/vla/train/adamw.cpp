@@ -58,6 +58,9 @@ void AdamW::step(double lr) {
       s.step_size = static_cast<float>(lr / bc1);
       adamw_update(p.data_ptr<float>(), g.data_ptr<float>(), exp_avg_[i].data_ptr<float>(),
                    exp_avg_sq_[i].data_ptr<float>(), p.numel(), s);
+      // A raw-pointer write leaves the version counter alone; caches keyed on it (the inference
+      // kernels' packed weights, nn/packed_weights.h) must see the change.
+      p.unsafeGetTensorImpl()->bump_version();
       continue;
     }
     if (decay) p.mul_(1.0 - lr * options_.weight_decay);
