@@ -5,23 +5,13 @@
 #include <numbers>
 
 #include "vla/core/error.h"
+#include "vla/data/csv.h"
 
 namespace vla::eval {
 namespace {
 
 double degrees(double rad) {
   return rad * 180.0 / std::numbers::pi;
-}
-
-// JSON commands contain commas and quotes: quote the field, doubling inner quotes (RFC 4180).
-std::string csv_field(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string q = "\"";
-  for (char c : s) {
-    if (c == '"') q += '"';
-    q += c;
-  }
-  return q + "\"";
 }
 
 }  // namespace
@@ -38,7 +28,7 @@ void StepTraceCsv::write(const StepTrace& t) {
                 t.episode, t.step, t.pose.x, t.pose.y, degrees(t.pose.yaw), t.goal.visible ? 1 : 0,
                 t.goal.distance_m, degrees(t.goal.bearing_rad), t.v, t.omega, t.expert_v,
                 t.expert_omega);
-  out_ << buf << csv_field(t.command) << ',' << csv_field(t.expert_command) << ','
+  out_ << buf << data::csv_escape(t.command) << ',' << data::csv_escape(t.expert_command) << ','
        << (t.collision ? 1 : 0) << '\n';
   out_.flush();  // rows survive an interrupted run
   if (!out_) throw Error(ErrorCategory::kIo, "trace: cannot write " + path_);
