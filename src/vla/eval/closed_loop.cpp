@@ -261,12 +261,30 @@ ClosedLoopResult run_closed_loop_with(
     blend_cfg.ensemble_m = config.ensemble_m;
     runtime::ChunkScheduler scheduler(blend_cfg);
     std::uint64_t chunk_sequence = 0;
-    // The trace row is filled before the step (the state the driver acted on).
-    auto take_step = [&](const sim::Action& a, StepTrace* trace) {
+    // One env step. A traced run first records the state the driver acted on and what the
+    // expert would send there (only traced runs pay for the expert's query).
+    auto take_step = [&](const sim::Action& a, double v, double omega, const std::string& command) {
+      StepTrace t;
+      if (on_step) {
+        t.episode = done;
+        t.step = env.steps();
+        t.pose = env.path().empty() ? sim::Pose2{} : env.path().back();
+        t.goal = env.goal_view();
+        t.v = v;
+        t.omega = omega;
+        t.command = command;
+        if (json) {
+          t.expert_command = sim::to_json(sim::nav::json_expert(env));
+        } else {
+          const sim::Twist x = sim::nav::twist_expert(env);
+          t.expert_v = x.v;
+          t.expert_omega = x.omega;
+        }
+      }
       sim::StepResult r = env.step(a);
-      if (trace != nullptr) {
-        trace->collision = r.info.value("collision", false);
-        on_step(*trace);
+      if (on_step) {
+        t.collision = r.info.value("collision", false);
+        on_step(t);
       }
       e.collisions += r.info.value("collision", false) ? 1 : 0;
       e.rejected += r.info.value("rejected", false) ? 1 : 0;
@@ -278,29 +296,8 @@ ClosedLoopResult run_closed_loop_with(
     };
     while (!env_done && !e.stopped) {
       const DriverStep next = drive(env, obs);
-      // Only traced runs pay for the expert's query.
-      auto trace_here = [&]() {
-        StepTrace t;
-        t.episode = done;
-        t.step = env.steps();
-        t.pose = env.path().empty() ? sim::Pose2{} : env.path().back();
-        t.goal = env.goal_view();
-        if (json) {
-          t.expert_command = sim::to_json(sim::nav::json_expert(env));
-        } else {
-          const sim::Twist x = sim::nav::twist_expert(env);
-          t.expert_v = x.v;
-          t.expert_omega = x.omega;
-        }
-        return t;
-      };
       if (json) {
-        StepTrace t;
-        if (on_step) {
-          t = trace_here();
-          t.command = next.command_text;
-        }
-        take_step(sim::Action::command(next.command_text), on_step ? &t : nullptr);
+        take_step(sim::Action::command(next.command_text), 0.0, 0.0, next.command_text);
         if (next.stop_command) e.stopped = true;
         continue;
       }
@@ -312,12 +309,12 @@ ClosedLoopResult run_closed_loop_with(
                                       next.twists.size())
               : next.twists.size();
       if (config.blend != "none") {
+        const double now = static_cast<double>(env.steps());
         runtime::Chunk chunk;
         chunk.sequence = ++chunk_sequence;
-        chunk.start_s = static_cast<double>(env.steps());
+        chunk.start_s = now;
         chunk.dt_s = 1.0;
         for (const auto& row : next.twists) chunk.actions.push_back({row[0], row[1]});
-        const double now = chunk.start_s;
         scheduler.offer(std::move(chunk), now);
       }
       for (std::size_t i = 0; i < rows && !env_done && !e.stopped; ++i) {
@@ -330,13 +327,7 @@ ClosedLoopResult run_closed_loop_with(
             w = (*blended)[1];
           }
         }
-        StepTrace t;
-        if (on_step) {
-          t = trace_here();
-          t.v = v;
-          t.omega = w;
-        }
-        take_step(sim::Action::twist(v, w), on_step ? &t : nullptr);
+        take_step(sim::Action::twist(v, w), v, w, "");
         const bool slow =
             std::abs(v) < config.stop_speed_mps && std::abs(w) < config.stop_yaw_rate_rps;
         still = slow ? still + 1 : 0;
