@@ -3,9 +3,9 @@
 # Data (once):
 #   vla record --task nav --out data/nav_dart128 --episodes 600 --interface twist --perturb 0.5 --width 128 --height 128
 # (the same data as configs/nav_flow.yaml; 128 x 128 frames as `vla eval` renders, resized to 64.)
-# and half of the batches from data/nav_dagger1, the DAgger episodes of configs/nav_flow_dagger.yaml
-# (a nav_flow policy drove, the scripted expert labelled every state it visited: recovery data any
-# head learns from; the command is in that config's header).
+# The expert set alone: with half of the batches from nav_flow's DAgger set (data/nav_dagger1) this
+# head reached 31/60 closed-loop episodes, on the expert set alone 48 of the same 60 (82/102), and
+# its own DAgger rounds made it worse (docs/training.md, "Results so far").
 # Train:  vla train --config configs/nav_tokens.yaml      (docs/training.md)
 policy:
   head: token
@@ -44,4 +44,3 @@ stages:
     steps: 2000
     data:
       - {kind: episodes, path: data/nav_dart128, weight: 1}
-      - {kind: episodes, path: data/nav_dagger1, weight: 1}
