@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "vla/core/config.h"
 #include "vla/train/train_config.h"
 #include "vla/train/trainer.h"
 
@@ -20,6 +21,7 @@ void add_train_command(CLI::App& app) {
     std::string out;
     bool resume = false;
     bool quiet = false;
+    bool print_config = false;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand("train", "Train a policy from a YAML recipe (stages, LoRA)");
@@ -30,8 +32,14 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--out", o->out, "run directory (default: the config's `out`, else runs/<name>)");
   cmd->add_flag("--resume", o->resume, "continue from OUT/checkpoints/latest");
   cmd->add_flag("--quiet", o->quiet, "no progress bar");
+  cmd->add_flag("--print-config", o->print_config,
+                "print the effective recipe (its `base:` chain and --set applied) and exit");
   cmd->callback([o] {
     train::TrainConfig config = train::load_train_config(o->config, o->overrides);
+    if (o->print_config) {
+      std::cout << config::dump(config);
+      return;
+    }
     std::filesystem::path out = o->out;
     if (out.empty()) out = config.out;
     if (out.empty()) out = std::filesystem::path("runs") / std::filesystem::path(o->config).stem();

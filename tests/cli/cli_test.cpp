@@ -111,4 +111,28 @@ TEST(Cli, RecordTargetsRejectsAnUnknownTarget) {
   EXPECT_NE(bad.output.find("sofa"), std::string::npos) << bad.output;
 }
 
+// `vla train --print-config` shows the recipe a `base:` chain and `--set` resolve to, and exits
+// without training; a looping chain is an error that names it.
+TEST(Cli, TrainPrintConfigResolvesTheBaseChain) {
+  const auto dir = temp_dir("cli_train_base");
+  std::ofstream(dir / "root.yaml")
+      << "data: {path: d}\noptim: {lr: 0.5, weight_decay: 0.25}\nsteps: 40\n";
+  std::ofstream(dir / "round.yaml")
+      << "base: root.yaml\noptim: {lr: 0.125}\nout: " << (dir / "never").string() << "\n";
+  const auto run =
+      run_vla("train --config " + (dir / "round.yaml").string() + " --print-config --set steps=7");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("lr: 0.125"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("weight_decay: 0.25"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("steps: 7"), std::string::npos) << run.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "never"));  // printed, not trained
+
+  std::ofstream(dir / "a.yaml") << "base: b.yaml\n";
+  std::ofstream(dir / "b.yaml") << "base: a.yaml\n";
+  const auto loop = run_vla("train --config " + (dir / "a.yaml").string() + " --print-config");
+  EXPECT_NE(loop.exit_code, 0) << loop.output;
+  EXPECT_NE(loop.output.find("loops"), std::string::npos) << loop.output;
+  EXPECT_NE(loop.output.find("b.yaml"), std::string::npos) << loop.output;
+}
+
 }  // namespace

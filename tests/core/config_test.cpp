@@ -135,4 +135,76 @@ TEST(Config, LoadsFileWithOverrides) {
   EXPECT_THROW(vla::config::load<TrainConfig>("/nonexistent/x.yaml"), vla::Error);
 }
 
+// Writes `text` to VLA_TEST_TMP_DIR/base_test/<name> and returns the path.
+std::filesystem::path write_config(const std::string& name, const std::string& text) {
+  const auto path = std::filesystem::path(VLA_TEST_TMP_DIR) / "base_test" / name;
+  std::filesystem::create_directories(path.parent_path());
+  vla::write_file_atomic(path, text);
+  return path;
+}
+
+std::string load_error(const std::filesystem::path& path) {
+  try {
+    vla::config::load<TrainConfig>(path);
+  } catch (const vla::Error& e) {
+    EXPECT_EQ(e.category(), vla::ErrorCategory::kBadConfig);
+    return e.what();
+  }
+  ADD_FAILURE() << "no error for " << path;
+  return "";
+}
+
+TEST(ConfigBase, MappingsMergeAndListsReplace) {
+  write_config("root.yaml",
+               "name: root\nsteps: 5\noptim: {lr: 0.5, warmup_steps: 3}\nlora_ranks: [1, 2]\n");
+  const auto path =
+      write_config("round.yaml", "base: root.yaml\noptim: {lr: 0.25}\nlora_ranks: [7]\n");
+  const auto cfg = vla::config::load<TrainConfig>(path, {"steps=9"});
+  EXPECT_EQ(cfg.name, "root");                       // from the base
+  EXPECT_EQ(cfg.steps, 9);                           // --set wins over both files
+  EXPECT_DOUBLE_EQ(cfg.optim.lr, 0.25);              // the file wins over its base
+  EXPECT_EQ(cfg.optim.warmup_steps, 3);              // a mapping merges key by key
+  EXPECT_EQ(cfg.lora_ranks, std::vector<int>({7}));  // a list replaces the base's list
+}
+
+TEST(ConfigBase, ChainsResolveRelativeToEachFile) {
+  write_config("grand.yaml", "name: grand\nema: true\n");
+  write_config("sub/parent.yaml", "base: ../grand.yaml\nsteps: 4\n");
+  const auto path = write_config("sub/deeper/child.yaml", "base: ../parent.yaml\nname: child\n");
+  const auto cfg = vla::config::load<TrainConfig>(path);
+  EXPECT_EQ(cfg.name, "child");
+  EXPECT_TRUE(cfg.ema);
+  EXPECT_EQ(cfg.steps, 4);
+}
+
+TEST(ConfigBase, BadBasesNameTheProblem) {
+  write_config("loop_a.yaml", "base: loop_b.yaml\nsteps: 1\n");
+  const auto loop = write_config("loop_b.yaml", "base: loop_a.yaml\n");
+  EXPECT_NE(load_error(loop).find("loops"), std::string::npos) << load_error(loop);
+
+  const auto missing = write_config("orphan.yaml", "base: nowhere.yaml\n");
+  const std::string message = load_error(missing);
+  EXPECT_NE(message.find("orphan.yaml"), std::string::npos) << message;
+  EXPECT_NE(message.find("nowhere.yaml"), std::string::npos) << message;
+  EXPECT_NE(message.find("does not exist"), std::string::npos) << message;
+
+  const auto listed = write_config("listed.yaml", "base: [a.yaml]\n");
+  EXPECT_NE(load_error(listed).find("expected a file name"), std::string::npos);
+
+  // A base's own errors still name the key and the bad value.
+  write_config("bad_root.yaml", "optim: {lr: -1}\n");
+  const auto child = write_config("bad_child.yaml", "base: bad_root.yaml\nsteps: 2\n");
+  EXPECT_NE(load_error(child).find("must be > 0"), std::string::npos);
+}
+
+TEST(ConfigBase, MergeLeavesItsInputsAlone) {
+  const YAML::Node base = vla::config::parse_yaml("a: {b: 1, c: 2}\n", "base");
+  const YAML::Node over = vla::config::parse_yaml("a: {c: 3}\n", "over");
+  const YAML::Node merged = vla::config::merge_yaml(base, over);
+  EXPECT_EQ(merged["a"]["b"].as<int>(), 1);
+  EXPECT_EQ(merged["a"]["c"].as<int>(), 3);
+  EXPECT_EQ(base["a"]["c"].as<int>(), 2);
+  EXPECT_EQ(over["a"].size(), 1u);
+}
+
 }  // namespace

@@ -5,8 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
 
 #include "fixtures.h"
+#include "vla/core/config.h"
 #include "vla/core/error.h"
 #include "vla/data/split.h"
 #include "vla/train/lr_schedule.h"
@@ -34,6 +36,31 @@ TEST(TrainConfig, BindsRecipeAndOverrides) {
   EXPECT_EQ(stages[0].schedule.kind, "cosine");
   EXPECT_EQ(stages[1].schedule.kind, "linear");
   EXPECT_EQ(c.total_steps(), 4 + 9);
+}
+
+// Every recipe under configs/ binds, and a DAgger round's `base:` chain (nav_flow_dagger7 ->
+// nav_flow_dagger -> nav_flow) gives nav_flow's model with the fine-tuning settings.
+TEST(TrainConfig, BuiltInRecipesLoadThroughTheirBases) {
+  const std::filesystem::path configs = std::filesystem::path(VLA_TEST_DATA_DIR) / "../../configs";
+  int count = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(configs)) {
+    if (entry.path().extension() != ".yaml") continue;
+    EXPECT_NO_THROW(load_train_config(entry.path().string(), {})) << entry.path();
+    ++count;
+  }
+  EXPECT_GE(count, 10);
+  const TrainConfig flow = load_train_config((configs / "nav_flow.yaml").string(), {});
+  const TrainConfig round = load_train_config((configs / "nav_flow_dagger7.yaml").string(), {});
+  EXPECT_EQ(config::dump(round.policy), config::dump(flow.policy));
+  EXPECT_EQ(config::dump(round.data), config::dump(flow.data));
+  EXPECT_DOUBLE_EQ(round.optim.lr, 3e-4);                               // from nav_flow_dagger.yaml
+  EXPECT_DOUBLE_EQ(round.optim.weight_decay, flow.optim.weight_decay);  // merged from nav_flow
+  EXPECT_EQ(round.schedule.warmup_steps, 50);
+  EXPECT_EQ(round.schedule.kind, flow.schedule.kind);
+  EXPECT_EQ(round.steps, 1500);
+  ASSERT_EQ(round.stages.size(), 1u);
+  EXPECT_EQ(round.stages[0].data.size(), 4u);  // the round's own list replaces its base's
+  EXPECT_EQ(round.init, "runs/nav_flow_dagger6/checkpoints/step_001500");
 }
 
 TEST(TrainConfig, DefaultsAreTheSeedSplit) {

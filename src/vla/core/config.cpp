@@ -1,5 +1,7 @@
 #include "vla/core/config.h"
 
+#include <algorithm>
+
 #include "vla/core/file_io.h"
 
 namespace vla::config {
@@ -16,6 +18,59 @@ YAML::Node parse_yaml(const std::string& text, const std::string& source_name) {
 
 YAML::Node load_yaml_file(const std::filesystem::path& path) {
   return parse_yaml(read_file(path), path.string());
+}
+
+YAML::Node merge_yaml(const YAML::Node& base, const YAML::Node& over) {
+  if (over.IsNull()) return YAML::Clone(base);
+  if (!base.IsMap() || !over.IsMap()) return YAML::Clone(over);
+  YAML::Node out = YAML::Clone(base);
+  for (const auto& entry : over) {
+    const auto key = entry.first.as<std::string>();
+    // A key the base lacks reads back as an invalid node, which must not be asked its type.
+    const YAML::Node under = base[key];
+    out[key] = under.IsDefined() ? merge_yaml(under, entry.second) : YAML::Clone(entry.second);
+  }
+  return out;
+}
+
+namespace {
+
+constexpr std::size_t kMaxBaseDepth = 16;
+
+YAML::Node load_chain(const std::filesystem::path& path, std::vector<std::string>& chain) {
+  const std::string name = std::filesystem::weakly_canonical(path).string();
+  std::string trail;
+  for (const auto& link : chain) trail += link + " -> ";
+  if (std::find(chain.begin(), chain.end(), name) != chain.end()) {
+    throw_bad_config("config 'base:' chain loops: " + trail + name);
+  }
+  if (chain.size() >= kMaxBaseDepth) {
+    throw_bad_config("config 'base:' chain is deeper than " + std::to_string(kMaxBaseDepth) + ": " +
+                     trail + name);
+  }
+  if (!chain.empty() && !std::filesystem::exists(path)) {
+    throw_bad_config(chain.back() + ": base '" + path.string() + "' does not exist");
+  }
+  YAML::Node root = load_yaml_file(path);
+  if (!root.IsMap() || !root["base"].IsDefined()) return root;
+  const YAML::Node base_key = root["base"];
+  if (!base_key.IsScalar() || base_key.Scalar().empty()) {
+    throw_bad_config(path.string() + ": key 'base': expected a file name, got " +
+                     detail::describe(base_key));
+  }
+  const std::filesystem::path base_path = path.parent_path() / base_key.Scalar();
+  chain.push_back(name);
+  YAML::Node base = load_chain(base_path, chain);
+  chain.pop_back();
+  root.remove("base");
+  return merge_yaml(base, root);
+}
+
+}  // namespace
+
+YAML::Node load_yaml_with_base(const std::filesystem::path& path) {
+  std::vector<std::string> chain;
+  return load_chain(path, chain);
 }
 
 namespace {

@@ -37,6 +37,15 @@ namespace vla::config {
 YAML::Node parse_yaml(const std::string& text, const std::string& source_name);
 YAML::Node load_yaml_file(const std::filesystem::path& path);
 
+// A file with a top-level `base: other.yaml` (relative to the file's folder) starts from that
+// file and overrides it: mappings merge key by key, anything else (a number, a list such as
+// `stages`) replaces the base's value. Bases may chain; a cycle or a missing base names the
+// chain. Why: recipes that differ in a few keys (a DAgger round of configs/nav_flow.yaml) state
+// only those keys, so a change to the base reaches every round.
+YAML::Node load_yaml_with_base(const std::filesystem::path& path);
+// `over` laid onto `base` by the rule above (neither argument is modified).
+YAML::Node merge_yaml(const YAML::Node& base, const YAML::Node& over);
+
 // Applies "a.b.c=value" to `root` (value parsed as YAML: 3, 2e-4, true, [1, 2], text).
 // A segment may index a list the file already defines: "stages[1].lora.rank=8".
 void apply_override(YAML::Node& root, std::string_view assignment);
@@ -190,10 +199,10 @@ T from_yaml(const YAML::Node& root, const std::string& source_name) {
   return out;
 }
 
-// File (may be empty: defaults only) + overrides → validated config.
+// File (may be empty: defaults only; may name a `base:`) + overrides → validated config.
 template <class T>
 T load(const std::filesystem::path& path, const std::vector<std::string>& overrides = {}) {
-  YAML::Node root = path.empty() ? YAML::Node(YAML::NodeType::Map) : load_yaml_file(path);
+  YAML::Node root = path.empty() ? YAML::Node(YAML::NodeType::Map) : load_yaml_with_base(path);
   for (const auto& assignment : overrides) apply_override(root, assignment);
   return from_yaml<T>(root, path.empty() ? std::string("<defaults>") : path.string());
 }
