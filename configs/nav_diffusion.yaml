@@ -1,11 +1,11 @@
-# nav_diffusion: a DDPM ε-prediction head (seed 000, Octo-style) learned by imitation on
+# nav_diffusion: a DDPM head (seed 000, Octo-style) learned by imitation on
 # expert twist episodes of the nav world: image + instruction -> 8 × [v, ω] chunks.
 # Data (once):
 #   vla record --task nav --out data/nav_dart128 --episodes 600 --interface twist --perturb 0.5 --width 128 --height 128
 # (the same data as configs/nav_flow.yaml; 128 x 128 frames as `vla eval` renders, resized to 64.)
-# and half of the batches from data/nav_dagger1, the DAgger episodes of configs/nav_flow_dagger.yaml
-# (a nav_flow policy drove, the scripted expert labelled every state it visited: recovery data any
-# head learns from; the command is in that config's header).
+# The expert set alone, and the x̂_0 loss weighted by clamp(SNR, 1, 5) (loss_weight: snr_clamp):
+# 52/102 closed-loop episodes against 46/102 with the Min-SNR weighting; nav_flow's DAgger sets
+# (data/nav_dagger5-7) or its own DAgger episodes made this head worse (docs/training.md).
 # Train:  vla train --config configs/nav_diffusion.yaml      (docs/training.md)
 policy:
   head: diffusion
@@ -22,7 +22,7 @@ policy:
     num_attention_heads: 4
     num_key_value_heads: 2
   expert: {hidden_size: 96, intermediate_size: 256}
-  diffusion: {train_steps: 100, sample_steps: 10, sampler: ddim}
+  diffusion: {train_steps: 100, sample_steps: 10, sampler: ddim, loss_weight: snr_clamp}
 tokenizer: {vocab_size: 512}  # trained on the dataset's instructions
 data:
   kind: episodes
@@ -44,4 +44,3 @@ stages:
     steps: 2000
     data:
       - {kind: episodes, path: data/nav_dart128, weight: 1}
-      - {kind: episodes, path: data/nav_dagger1, weight: 1}

@@ -2,7 +2,8 @@
 # (recipe key `transfer`) instead of one learned from scratch, kept frozen in both stages (the
 # flow policy's encoder already finds the targets: it steers to them). Everything else as in
 # nav_json, plus left-right mirrored frames (data.augment.hflip). docs/training.md has the
-# figures: category accuracy up, QA forgetting beyond the 5-point target.
+# figures: with the round-7 models/nav_demo encoder, category accuracy 71.0% (from scratch 48.6%)
+# and QA 31.7% -> 33.3% across stage 2 (no forgetting).
 # Data: as configs/nav_json.yaml.
 # Train:  vla train --config configs/nav_json_transfer.yaml   (transfer.from = models/nav_demo)
 policy:

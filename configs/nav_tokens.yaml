@@ -6,6 +6,9 @@
 # The expert set alone: with half of the batches from nav_flow's DAgger set (data/nav_dagger1) this
 # head reached 31/60 closed-loop episodes, on the expert set alone 48 of the same 60 (82/102; 63/102
 # with seed 1), and its own DAgger episodes made it worse (docs/training.md, "Results so far").
+# first_step_weight 8: the chunk's first-step tokens count 8 times in the loss (83/102 against 82;
+# 2 wrong-target stops against 7; with nav_flow's DAgger sets mixed in 52/102 against a collapse
+# to one constant twist).
 # Train:  vla train --config configs/nav_tokens.yaml      (docs/training.md)
 policy:
   head: token
@@ -22,7 +25,7 @@ policy:
     num_attention_heads: 4
     num_key_value_heads: 2
   expert: {hidden_size: 96, intermediate_size: 256}
-  token: {bins: 256, temperature: 0.0}  # bounds from the dataset (quantile normalizer)
+  token: {bins: 256, temperature: 0.0, first_step_weight: 8}  # bounds: quantile normalizer
 tokenizer: {vocab_size: 512}  # trained on the dataset's instructions
 data:
   kind: episodes

@@ -69,32 +69,40 @@ TEST(FlowHead, TimeDistributionEmphasisesNoise) {
               0.02);
 }
 
+// Both loss weightings (docs/training.md: min_snr, snr_clamp) keep both modes.
 TEST(DiffusionHead, ReproducesBothModesWithDdimAndDdpm) {
-  torch::manual_seed(11);
-  nn::LlamaForCausalLM lm(tiny_backbone());
-  HeadContext ctx = fixed_context(lm);
-  DiffusionConfig cfg;
-  cfg.train_steps = 100;
-  cfg.sample_steps = 20;
-  DiffusionHead head(cfg, tiny_expert(), lm->config(), kH, kD);
-  HeadContext batch = ctx.expand(256);
-  testing::train(head, 500, 3e-3, [&](int) { return head.loss(batch, bimodal_batch(256)); });
-  head.eval();
-  torch::NoGradGuard g;
-  auto gen = at::detail::createCPUGenerator(2);
-  torch::Tensor s = head.sample(ctx, 1000, gen);
-  auto [up, down] = mode_shares(s);
-  EXPECT_NEAR(up, kUpShare, 0.1) << s.mean({1, 2}).slice(0, 0, 20);
-  EXPECT_NEAR(down, 1 - kUpShare, 0.1);
-  cfg.sampler = "ddpm";
-  DiffusionHead ancestral(cfg, tiny_expert(), lm->config(), kH, kD);
-  {
-    auto src = head.named_parameters();
-    for (auto& p : ancestral.named_parameters()) p.value().copy_(src[p.key()]);
+  for (const std::string weighting : {"min_snr", "snr_clamp"}) {
+    SCOPED_TRACE(weighting);
+    torch::manual_seed(11);
+    nn::LlamaForCausalLM lm(tiny_backbone());
+    HeadContext ctx = fixed_context(lm);
+    DiffusionConfig cfg;
+    cfg.train_steps = 100;
+    cfg.sample_steps = 20;
+    cfg.loss_weight = weighting;
+    DiffusionHead head(cfg, tiny_expert(), lm->config(), kH, kD);
+    HeadContext batch = ctx.expand(256);
+    testing::train(head, 500, 3e-3, [&](int) { return head.loss(batch, bimodal_batch(256)); });
+    head.eval();
+    torch::NoGradGuard g;
+    auto gen = at::detail::createCPUGenerator(2);
+    torch::Tensor s = head.sample(ctx, 1000, gen);
+    auto [up, down] = mode_shares(s);
+    EXPECT_NEAR(up, kUpShare, 0.1) << s.mean({1, 2}).slice(0, 0, 20);
+    EXPECT_NEAR(down, 1 - kUpShare, 0.1);
+    cfg.sampler = "ddpm";
+    DiffusionHead ancestral(cfg, tiny_expert(), lm->config(), kH, kD);
+    {
+      auto src = head.named_parameters();
+      for (auto& p : ancestral.named_parameters()) p.value().copy_(src[p.key()]);
+    }
+    auto [up2, down2] = mode_shares(ancestral.sample(ctx, 500, gen));
+    EXPECT_NEAR(up2, kUpShare, 0.1);
+    EXPECT_NEAR(down2, 1 - kUpShare, 0.1);
   }
-  auto [up2, down2] = mode_shares(ancestral.sample(ctx, 500, gen));
-  EXPECT_NEAR(up2, kUpShare, 0.1);
-  EXPECT_NEAR(down2, 1 - kUpShare, 0.1);
+  DiffusionConfig bad;
+  bad.loss_weight = "snr";
+  EXPECT_THROW(bad.validate(), Error);
 }
 
 // noise_scale is the samplers' temperature: at 0 every sample starts from ε = 0 and the
@@ -170,6 +178,35 @@ TEST(TokenHead, ReproducesTheBinHistogram) {
   // Both tokens of a chunk come from the same mode (the head is autoregressive, not per-token).
   torch::Tensor same = (samples.select(1, 0).sign() == samples.select(1, 1).sign());
   EXPECT_GT(same.to(torch::kFloat).mean().item<double>(), 0.9);
+}
+
+// first_step_weight w makes the loss the weighted mean (w·A + B) / (w·D + N − D) of the
+// per-token cross-entropies (A: sum over the first step's D tokens, B: the rest). Two weights
+// fix A and B; a third must then agree, and w = 1 must be the plain mean.
+TEST(TokenHead, FirstStepWeightIsAWeightedMean) {
+  torch::manual_seed(14);
+  nn::LlamaForCausalLM lm(tiny_backbone());
+  HeadContext ctx = fixed_context(lm).expand(8);
+  torch::Tensor actions = bimodal_batch(8).narrow(1, 0, 2).narrow(2, 0, 1).contiguous();
+  TokenHead reference(TokenConfig{}, lm->config(), 2, 1);  // N = 2 tokens, D = 1
+  auto loss_with = [&](double w) {
+    TokenConfig cfg;
+    cfg.first_step_weight = w;
+    TokenHead head(cfg, lm->config(), 2, 1);
+    auto src = reference.named_parameters();
+    for (auto& p : head.named_parameters()) p.value().detach().copy_(src[p.key()]);
+    head.eval();
+    torch::NoGradGuard g;
+    return head.loss(ctx, actions).item<double>();
+  };
+  const double l1 = loss_with(1.0), l3 = loss_with(3.0), l9 = loss_with(9.0);
+  EXPECT_NEAR(loss_with(1.0 + 1e-9), l1, 1e-5);  // the weighted path at w = 1
+  const double a = (4 * l3 - 2 * l1) / 2, b = 2 * l1 - a;
+  EXPECT_NEAR(l9, (9 * a + b) / 10, 1e-4);
+  EXPECT_GT(std::abs(l3 - l1), 1e-4);  // the weight changes the loss
+  TokenConfig bad;
+  bad.first_step_weight = 0;
+  EXPECT_THROW(bad.validate(), Error);
 }
 
 TEST(TokenHead, BinsAndQuantizationError) {

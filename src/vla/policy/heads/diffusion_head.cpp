@@ -18,6 +18,10 @@ void DiffusionConfig::validate() const {
   if (sample_steps < 1 || sample_steps > train_steps) {
     throw_bad_config("head.diffusion.sample_steps must be in [1, train_steps]");
   }
+  if (loss_weight != "min_snr" && loss_weight != "snr_clamp") {
+    throw_bad_config("head.diffusion.loss_weight must be min_snr or snr_clamp, got '" +
+                     loss_weight + "'");
+  }
   if (!(noise_scale >= 0) || noise_scale > 10) {
     throw_bad_config("head.diffusion.noise_scale must be in [0, 10], got " +
                      std::to_string(noise_scale));
@@ -70,11 +74,16 @@ torch::Tensor DiffusionHead::loss(const HeadContext& ctx, const torch::Tensor& x
   torch::Tensor eps = torch::randn_like(x0);
   torch::Tensor xt = abar.sqrt() * x0 + (1.0 - abar).sqrt() * eps;
   torch::Tensor x0_hat = expert_->forward(ctx, xt, t.to(torch::kFloat) / config_.train_steps);
+  torch::Tensor snr = abar / (1.0 - abar);
+  if (config_.loss_weight == "snr_clamp") {
+    // x̂_0 MSE weighted by clamp(SNR, 1, γ): noisy steps keep weight 1 (see the header).
+    torch::Tensor weight = snr.clamp(1.0, kMinSnrGamma).detach();
+    return (weight * (x0_hat - x0).pow(2)).mean();
+  }
   torch::Tensor eps_hat = (xt - abar.sqrt() * x0_hat) / (1.0 - abar).sqrt();
   // Min-SNR-γ truncation (Hang et al. 2023): the ε error equals √SNR_t·(x̂_0 − x_0), so at the
   // cleanest steps (cosine 1 − ᾱ_0 ≈ 1e-4, SNR ≈ 1e4) one batch could spike the loss by 10⁴;
   // weighting by min(1, γ / SNR_t) caps it at γ·|x̂_0 − x_0|² and leaves noisy steps unchanged.
-  torch::Tensor snr = abar / (1.0 - abar);
   torch::Tensor weight = (kMinSnrGamma / snr).clamp_max(1.0).detach();
   return (weight * (eps_hat - eps).pow(2)).mean();
 }

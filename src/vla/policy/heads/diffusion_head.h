@@ -2,6 +2,11 @@
 //
 // Training: t ~ U{0..T−1}, x_t = √ᾱ_t x_0 + √(1−ᾱ_t) ε; the loss is DDPM's ε MSE, each sample
 // weighted by min(1, 5 / SNR_t) (Min-SNR-γ, γ = 5) so the near-clean steps cannot spike it.
+// Since the ε error is √SNR_t times the x̂_0 error, that is an x̂_0 MSE weighted by min(SNR_t, 5):
+// at the noisiest steps (SNR ≈ 0.01 and below) the x̂_0 estimate, which is where the observation
+// picks the chunk's coarse shape (turn in place or drive), is barely trained. `loss_weight:
+// snr_clamp` weights the x̂_0 MSE by clamp(SNR_t, 1, 5) instead (the "truncated SNR" weighting
+// of Salimans & Ho 2022, capped as Min-SNR): the noisy steps count as much as in flow matching.
 // The ε estimate keeps an exact skip from x_t: the expert's output is read as a denoised chunk
 // x̂_0 and ε̂ = (x_t − √ᾱ_t x̂_0) / √(1−ᾱ_t). Why: the expert ends in an RMSNorm, so its raw
 // output cannot grow with its input; as a direct ε regressor it under-shot noise draws in the
@@ -25,12 +30,13 @@
 namespace vla::policy {
 
 struct DiffusionConfig {
-  std::int64_t train_steps = 100;   // T
-  std::string schedule = "cosine";  // "cosine" | "linear"
-  std::string sampler = "ddim";     // "ddim" | "ddpm"
-  std::int64_t sample_steps = 10;   // DDIM steps (ddpm always uses T)
-  double clip_sample = 1.0;         // > 0: clamp the x_0 estimate to ±clip_sample (0 = off)
-  double noise_scale = 1.0;         // sampling temperature: x_T = noise_scale · ε (as flow's)
+  std::int64_t train_steps = 100;       // T
+  std::string schedule = "cosine";      // "cosine" | "linear"
+  std::string sampler = "ddim";         // "ddim" | "ddpm"
+  std::int64_t sample_steps = 10;       // DDIM steps (ddpm always uses T)
+  double clip_sample = 1.0;             // > 0: clamp the x_0 estimate to ±clip_sample (0 = off)
+  double noise_scale = 1.0;             // sampling temperature: x_T = noise_scale · ε (as flow's)
+  std::string loss_weight = "min_snr";  // "min_snr" | "snr_clamp" (x̂_0 MSE weight, see above)
   template <class V>
   void visit(V& v) {
     v("train_steps", train_steps);
@@ -39,6 +45,7 @@ struct DiffusionConfig {
     v("sample_steps", sample_steps);
     v("clip_sample", clip_sample);
     v("noise_scale", noise_scale);
+    v("loss_weight", loss_weight);
   }
   void validate() const;
 };

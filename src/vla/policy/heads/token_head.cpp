@@ -8,6 +8,10 @@ namespace vla::policy {
 void TokenConfig::validate() const {
   if (bins < 2) throw_bad_config("head.token.bins must be >= 2, got " + std::to_string(bins));
   if (temperature < 0) throw_bad_config("head.token.temperature must be >= 0");
+  if (!(first_step_weight > 0) || first_step_weight > 1000) {
+    throw_bad_config("head.token.first_step_weight must be in (0, 1000], got " +
+                     std::to_string(first_step_weight));
+  }
 }
 
 TokenHead::TokenHead(const TokenConfig& config, const nn::LlamaConfig& backbone,
@@ -60,8 +64,17 @@ torch::Tensor TokenHead::loss(const HeadContext& ctx, const torch::Tensor& actio
   torch::Tensor h =
       ctx.backbone->forward_embeds(embed_inputs(bins), pos, mask, &ctx.prefix_kv, nullptr);
   torch::Tensor logits = action_lm_head_->forward(h);
-  return torch::nn::functional::cross_entropy(logits.reshape({-1, config_.bins}),
-                                              bins.reshape({-1}));
+  if (config_.first_step_weight == 1.0) {
+    return torch::nn::functional::cross_entropy(logits.reshape({-1, config_.bins}),
+                                                bins.reshape({-1}));
+  }
+  namespace F = torch::nn::functional;
+  torch::Tensor per_token = F::cross_entropy(logits.reshape({-1, config_.bins}), bins.reshape({-1}),
+                                             F::CrossEntropyFuncOptions().reduction(torch::kNone))
+                                .view({b, n});
+  torch::Tensor weight = torch::ones({n});
+  weight.narrow(0, 0, action_dim_).fill_(config_.first_step_weight);
+  return (per_token * weight).sum(1).mean() / weight.sum();
 }
 
 torch::Tensor TokenHead::sample(const HeadContext& ctx, std::int64_t n,

@@ -5,6 +5,10 @@
 // rows); the chunk is decoded autoregressively, dimension by dimension, step by step
 // (H·D tokens), continuing the backbone's KV cache after the prefix. De-tokenization maps a bin
 // to its centre, so the quantization error is at most 1/K in normalized units.
+// Loss: cross-entropy over the H·D teacher-forced tokens. With `first_step_weight` w > 1 the D
+// tokens of the chunk's first step count w times. Why: a smooth chunk's later tokens follow from
+// the tokens before them, so most of a uniform loss teaches copying; only the first step must be
+// read from the observation, and it is the step a policy that re-plans every step executes.
 #pragma once
 
 #include <functional>
@@ -15,12 +19,14 @@
 namespace vla::policy {
 
 struct TokenConfig {
-  std::int64_t bins = 256;   // K
-  double temperature = 1.0;  // sampling temperature; 0 = greedy (argmax)
+  std::int64_t bins = 256;         // K
+  double temperature = 1.0;        // sampling temperature; 0 = greedy (argmax)
+  double first_step_weight = 1.0;  // loss weight of the first step's D tokens (others 1)
   template <class V>
   void visit(V& v) {
     v("bins", bins);
     v("temperature", temperature);
+    v("first_step_weight", first_step_weight);
   }
   void validate() const;
 };
