@@ -41,16 +41,22 @@ TrainConfig from_text(const std::string& text, const std::vector<std::string>& o
   return vla::config::from_yaml<TrainConfig>(root, "test.yaml");
 }
 
-std::string bad_config_message(const std::string& text,
-                               const std::vector<std::string>& overrides = {}) {
+// The message of the kBadConfig error `load` throws ("" and a test failure if it throws none).
+template <class Load>
+std::string bad_config_error(Load&& load, const std::string& what) {
   try {
-    from_text(text, overrides);
+    load();
   } catch (const vla::Error& e) {
     EXPECT_EQ(e.category(), vla::ErrorCategory::kBadConfig);
     return e.what();
   }
-  ADD_FAILURE() << "no error for: " << text;
+  ADD_FAILURE() << "no error for: " << what;
   return "";
+}
+
+std::string bad_config_message(const std::string& text,
+                               const std::vector<std::string>& overrides = {}) {
+  return bad_config_error([&] { from_text(text, overrides); }, text);
 }
 
 TEST(Config, DefaultsWhenEmpty) {
@@ -144,14 +150,7 @@ std::filesystem::path write_config(const std::string& name, const std::string& t
 }
 
 std::string load_error(const std::filesystem::path& path) {
-  try {
-    vla::config::load<TrainConfig>(path);
-  } catch (const vla::Error& e) {
-    EXPECT_EQ(e.category(), vla::ErrorCategory::kBadConfig);
-    return e.what();
-  }
-  ADD_FAILURE() << "no error for " << path;
-  return "";
+  return bad_config_error([&] { vla::config::load<TrainConfig>(path); }, path.string());
 }
 
 TEST(ConfigBase, MappingsMergeAndListsReplace) {
