@@ -2,8 +2,8 @@
 # (recipe key `transfer`) instead of one learned from scratch, kept frozen in both stages (the
 # flow policy's encoder already finds the targets: it steers to them). Everything else as in
 # nav_json, plus left-right mirrored frames (data.augment.hflip). docs/training.md has the
-# figures: with the round-7 models/nav_demo encoder and 6000 stage-2 steps, category accuracy
-# 87.6% (from scratch 48.6%) and QA 31.7% -> 34.7% across stage 2 (no forgetting).
+# figures: with the round-7 models/nav_demo encoder and 10000 stage-2 steps, category accuracy
+# 92.4% (from scratch 48.6%) and QA 31.7% -> 33.0% across stage 2 (no forgetting).
 # Data: as configs/nav_json.yaml.
 # Train:  vla train --config configs/nav_json_transfer.yaml   (transfer.from = models/nav_demo)
 policy:
@@ -49,7 +49,7 @@ stages:
     data:
       - {kind: qa, path: data/nav_qa, weight: 1.0}
   - name: lora
-    steps: 6000  # category accuracy 71.0% at 1500 steps, 77.6% at 3000, 87.6% at 6000
+    steps: 10000  # category accuracy 71.0% at 1500 steps, 77.6% at 3000, 87.6% at 6000, 92.4% at 10000
     # Beside the adapters: the JSON head's start embedding (128 values), the (tied) token
     # embeddings — a pretrained VLM has seen JSON, this one has not, so the command tokens'
     # rows must learn (PEFT's modules_to_save) — and, departing from the seed, the vision
