@@ -42,6 +42,13 @@ ExpertConfig tiny_expert() {
   return e;
 }
 
+// Copies every parameter of `from` into the same-named parameter of `to` (same architecture).
+void copy_parameters(torch::nn::Module& from, torch::nn::Module& to) {
+  torch::NoGradGuard g;
+  auto src = from.named_parameters();
+  for (auto& p : to.named_parameters()) p.value().copy_(src[p.key()]);
+}
+
 TEST(FlowHead, ReproducesBothModes) {
   torch::manual_seed(10);
   nn::LlamaForCausalLM lm(tiny_backbone());
@@ -92,10 +99,7 @@ TEST(DiffusionHead, ReproducesBothModesWithDdimAndDdpm) {
     EXPECT_NEAR(down, 1 - kUpShare, 0.1);
     cfg.sampler = "ddpm";
     DiffusionHead ancestral(cfg, tiny_expert(), lm->config(), kH, kD);
-    {
-      auto src = head.named_parameters();
-      for (auto& p : ancestral.named_parameters()) p.value().copy_(src[p.key()]);
-    }
+    copy_parameters(head, ancestral);
     auto [up2, down2] = mode_shares(ancestral.sample(ctx, 500, gen));
     EXPECT_NEAR(up2, kUpShare, 0.1);
     EXPECT_NEAR(down2, 1 - kUpShare, 0.1);
@@ -193,8 +197,7 @@ TEST(TokenHead, FirstStepWeightIsAWeightedMean) {
     TokenConfig cfg;
     cfg.first_step_weight = w;
     TokenHead head(cfg, lm->config(), 2, 1);
-    auto src = reference.named_parameters();
-    for (auto& p : head.named_parameters()) p.value().detach().copy_(src[p.key()]);
+    copy_parameters(reference, head);
     head.eval();
     torch::NoGradGuard g;
     return head.loss(ctx, actions).item<double>();

@@ -39,14 +39,17 @@ constexpr std::size_t kMaxBaseDepth = 16;
 
 YAML::Node load_chain(const std::filesystem::path& path, std::vector<std::string>& chain) {
   const std::string name = std::filesystem::weakly_canonical(path).string();
-  std::string trail;
-  for (const auto& link : chain) trail += link + " -> ";
+  auto trail = [&] {
+    std::string text;
+    for (const auto& link : chain) text += link + " -> ";
+    return text + name;
+  };
   if (std::find(chain.begin(), chain.end(), name) != chain.end()) {
-    throw_bad_config("config 'base:' chain loops: " + trail + name);
+    throw_bad_config("config 'base:' chain loops: " + trail());
   }
   if (chain.size() >= kMaxBaseDepth) {
     throw_bad_config("config 'base:' chain is deeper than " + std::to_string(kMaxBaseDepth) + ": " +
-                     trail + name);
+                     trail());
   }
   if (!chain.empty() && !std::filesystem::exists(path)) {
     throw_bad_config(chain.back() + ": base '" + path.string() + "' does not exist");
