@@ -406,6 +406,45 @@ TEST(Trainer, TransferCopiesTheNamedModulesOfAnotherHeadsCheckpoint) {
   EXPECT_NE(msg.find("exclude each other"), std::string::npos) << msg;
 }
 
+TEST(Trainer, TransferOfTokenEmbeddingsNeedsTheSameVocabulary) {
+  const fs::path dir = fresh_dir("transfer_vocab");
+  testing::record_twist_episodes(dir / "episodes");
+  const std::string data = "data.path=" + (dir / "episodes").string();
+  Trainer(tiny_config("tiny_flow.yaml", {data, "steps=2"}), dir / "a", quiet()).run();
+  const fs::path a = latest_checkpoint(dir / "a");
+  // The same tokens under other ids (two vocabulary entries swapped): same size, same shapes,
+  // but every embedding row copied for those ids would belong to the other token.
+  nlohmann::json tok = nlohmann::json::parse(read_file(a / "tokenizer.json"));
+  auto& vocab = tok["model"]["vocab"];
+  std::string hi, lo;
+  for (auto it = vocab.begin(); it != vocab.end(); ++it) {
+    if (hi.empty() || it.value() > vocab[hi]) hi = it.key();
+  }
+  for (auto it = vocab.begin(); it != vocab.end(); ++it) {
+    if (it.key() != hi && (lo.empty() || it.value() > vocab[lo])) lo = it.key();
+  }
+  std::swap(vocab[hi], vocab[lo]);
+  write_file_atomic(dir / "swapped.json", tok.dump());
+  auto run = [&](const fs::path& tokenizer, const fs::path& out) {
+    Trainer(tiny_config("tiny_flow.yaml",
+                        {data, "transfer.from=" + a.string(), "transfer.modules=[backbone]",
+                         "tokenizer.path=" + tokenizer.string(),
+                         "stages=[{name: head, steps: 1, trainable: [head]}]"}),
+            out, quiet())
+        .run();
+  };
+  const std::string msg = error_of([&] { run(dir / "swapped.json", dir / "b"); });
+  EXPECT_NE(msg.find("embed_tokens"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("tokenizer.path"), std::string::npos) << msg;
+  // The checkpoint's own tokenizer: the embeddings come across bit for bit.
+  run(a / "tokenizer.json", dir / "c");
+  const auto wa = tensors_of(a, "model.safetensors");
+  const auto wc = tensors_of(latest_checkpoint(dir / "c"), "model.safetensors");
+  const std::string embed = "backbone.model.embed_tokens.weight";
+  ASSERT_TRUE(wa.count(embed) && wc.count(embed));
+  EXPECT_TRUE(torch::equal(wa.at(embed), wc.at(embed)));
+}
+
 TEST(Trainer, EpisodeSplitIsByEpisodeAndChunksPadWithZeros) {
   const fs::path dir = fresh_dir("episode_split");
   testing::record_twist_episodes(dir / "episodes", 5);

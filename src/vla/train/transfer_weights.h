@@ -29,7 +29,8 @@ struct TransferConfig {
 // from the checkpoint's model.safetensors, in place. Returns how many were copied. Throws
 // vla::Error (kBadConfig) naming what is wrong: not a checkpoint directory, a pattern that
 // selects nothing (`transfer.modules[i]`), a selected tensor the checkpoint lacks or holds with
-// another shape.
+// another shape, a token embedding (`embed_tokens`, `lm_head`) copied into a policy whose
+// tokenizer numbers the tokens otherwise than the checkpoint's tokenizer.json.
 std::size_t transfer_weights(policy::Policy& policy, const TransferConfig& config);
 
 }  // namespace vla::train
