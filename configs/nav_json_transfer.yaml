@@ -1,9 +1,11 @@
-# nav_json_transfer: configs/nav_json.yaml with the vision encoder of a trained nav_flow policy
-# (recipe key `transfer`) instead of one learned from scratch, kept frozen in both stages (the
-# flow policy's encoder already finds the targets: it steers to them). Everything else as in
-# nav_json, plus left-right mirrored frames (data.augment.hflip). docs/training.md has the
-# figures: with the round-7 models/nav_demo encoder and 10000 stage-2 steps, category accuracy
-# 92.4% (from scratch 48.6%) and QA 31.7% -> 33.0% across stage 2 (no forgetting).
+# nav_json_transfer: configs/nav_json.yaml on the trunk of a trained nav_flow policy (recipe key
+# `transfer`): vision encoder, projector, camera embedding and language backbone start from
+# models/nav_demo instead of from scratch, with its tokenizer; the vision encoder stays frozen in
+# both stages (the flow policy's encoder already finds the targets: it steers to them), the rest
+# trains as in nav_json. Everything else as in nav_json, plus left-right mirrored frames
+# (data.augment.hflip). docs/training.md has the figures: with the round-7 models/nav_demo trunk
+# and 10000 stage-2 steps, category accuracy 96.7% (vision only: 92.4%; from scratch 48.6%) and
+# QA 38.0% -> 38.3% across stage 2.
 # Data: as configs/nav_json.yaml.
 # Train:  vla train --config configs/nav_json_transfer.yaml   (transfer.from = models/nav_demo)
 policy:
@@ -22,7 +24,9 @@ policy:
   # has a choice (move / rotate, digits, the side) weigh 5× the fixed template in the JSON loss;
   # in the plain mean they are a few percent of ~20 tokens and the model learns only the prior.
   json: {samples: 10, temperature: 0.7, decision_weight: 5.0}
-tokenizer: {vocab_size: 768}  # trained on questions, answers, instructions and commands
+# nav_flow's tokenizer (512 tokens, trained on the instructions; byte-level BPE, so it also spells
+# the answers and commands): the backbone's token embeddings are indexed by its ids.
+tokenizer: {path: models/nav_demo/tokenizer.json, vocab_size: 512}
 data:
   kind: frames
   path: data/nav_frames
@@ -37,7 +41,7 @@ log_every: 20
 seed: 0
 threads: 2
 out: runs/nav_json_transfer
-transfer: {from: models/nav_demo, modules: [vision]}
+transfer: {from: models/nav_demo, modules: [vision, projector, camera_embed, backbone]}
 stages:
   - name: vlm_pretrain
     steps: 1500
@@ -49,7 +53,7 @@ stages:
     data:
       - {kind: qa, path: data/nav_qa, weight: 1.0}
   - name: lora
-    steps: 10000  # category accuracy 71.0% at 1500 steps, 77.6% at 3000, 87.6% at 6000, 92.4% at 10000
+    steps: 10000  # category accuracy 79.5% at 3500 steps, 81.9% at 4500, 96.7% at 10000 (vision only: 77.6% at 3000, 87.6% at 6000, 92.4% at 10000)
     # Beside the adapters: the JSON head's start embedding (128 values), the (tied) token
     # embeddings — a pretrained VLM has seen JSON, this one has not, so the command tokens'
     # rows must learn (PEFT's modules_to_save) — and, departing from the seed, the vision
