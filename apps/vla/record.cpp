@@ -22,6 +22,7 @@ void add_record_command(CLI::App& app) {
     std::string task = "nav";
     std::string out;
     int frames = 0;
+    double rotate_from_m = 0.7;
     int episodes = 0;
     int qa = 0;
     int questions_per_image = 3;
@@ -50,6 +51,12 @@ void add_record_command(CLI::App& app) {
                   "frame dataset size over all three targets, in Table 4.1 proportions "
                   "(default with no size flag: Table 4.1, 1050 frames)")
       ->check(CLI::Range(7, 1000000));
+  cmd->add_option("--rotate-from", o->rotate_from_m,
+                  "frames: nearest camera distance (m) of the rotate-left/right frames (0.7 keeps "
+                  "the seed-size set as recorded so far; nearer adds off-centre views close to the "
+                  "target)")
+      ->check(CLI::Range(0.2, 3.5))
+      ->capture_default_str();
   cmd->add_option("--episodes", o->episodes,
                   "number of expert episodes wanted in OUT/episodes.hdf5 (resumes)")
       ->check(CLI::Range(1, 1000000));
@@ -131,6 +138,7 @@ void add_record_command(CLI::App& app) {
       options.env = env;
       options.seed = o->seed;
       options.held_out_instructions = o->held_out;
+      options.rotate_from_m = o->rotate_from_m;
       if (o->frames > 0) options.counts = data::FrameCounts::proportional(o->frames / 3);
       ProgressBar bar("frames", options.counts.total() * 3);
       options.progress = [&bar](int, int) { bar.advance(); };

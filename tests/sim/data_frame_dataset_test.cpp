@@ -101,6 +101,35 @@ TEST(FrameRecorder, SmallDatasetIsConsistent) {
   }
 }
 
+// rotate_from_m moves the rotate frames' near end: by default none is nearer than 0.7 m; from
+// 0.25 m some are, and the camera still labels them rotate (the target off-centre).
+TEST(FrameRecorder, RotateFramesCanStartNearTheTarget) {
+  FrameRecorderOptions options;
+  options.targets = {"medkit"};
+  options.counts = FrameCounts{0, 0, 0, 12, 12};
+  auto nearest = [&](const std::string& name) {
+    double d = 1e9;
+    for (const auto& f : record_frame_dataset(fresh_dir(name), options)) {
+      EXPECT_TRUE(f.category == sim::nav::NavCategory::kRotateLeft ||
+                  f.category == sim::nav::NavCategory::kRotateRight);
+      d = std::min(d, f.view.distance_m);
+    }
+    return d;
+  };
+  // The view's distance (camera to the target's surface) is not the placement distance (camera
+  // to the surface plus a box half-size along the aim, with the target off-centre), so the bounds
+  // allow 0.15 m.
+  const double by_default = nearest("rotate_default");
+  EXPECT_GE(by_default, 0.7 - 0.15);
+  options.rotate_from_m = 0.25;
+  const double near = nearest("rotate_near");
+  EXPECT_LT(near, 0.45);
+  EXPECT_LT(near, by_default - 0.2);
+  EXPECT_GE(near, 0.25 - 0.15);
+  options.rotate_from_m = 0.1;
+  EXPECT_THROW(record_frame_dataset(fresh_dir("rotate_bad"), options), vla::Error);
+}
+
 TEST(FrameRecorder, SameSeedGivesIdenticalFiles) {
   FrameRecorderOptions options;
   options.targets = {"ball"};

@@ -22,7 +22,7 @@ struct Aim {
   double bearing_lo, bearing_hi, distance_lo, distance_hi;
 };
 
-Aim aim_for(NavCategory category, const sim::nav::NavConfig& c) {
+Aim aim_for(NavCategory category, const sim::nav::NavConfig& c, double rotate_from_m) {
   const double half_fov =
       std::atan(std::tan(c.fovy_deg * kPi / 360.0) * c.image_width / c.image_height) * 180.0 / kPi;
   const double half_band = std::atan(c.centre_band * std::tan(half_fov * kPi / 180.0)) * 180 / kPi;
@@ -32,9 +32,9 @@ Aim aim_for(NavCategory category, const sim::nav::NavConfig& c) {
     case NavCategory::kMoveForward:
       return {-0.6 * half_band, 0.6 * half_band, 0.45, 4.5};
     case NavCategory::kRotateLeft:
-      return {half_band + 1.5, half_fov - 2.0, 0.7, 4.0};
+      return {half_band + 1.5, half_fov - 2.0, rotate_from_m, 4.0};
     case NavCategory::kRotateRight:
-      return {-(half_fov - 2.0), -(half_band + 1.5), 0.7, 4.0};
+      return {-(half_fov - 2.0), -(half_band + 1.5), rotate_from_m, 4.0};
     case NavCategory::kNoTarget:
       return {half_fov + 8.0, 180.0, 0.5, 4.5};
   }
@@ -75,6 +75,11 @@ std::string frame_file_name(NavCategory category, const std::string& target, dou
 
 std::vector<RecordedFrame> record_frame_dataset(const std::filesystem::path& dir,
                                                 const FrameRecorderOptions& options) {
+  if (!(options.rotate_from_m >= 0.2 && options.rotate_from_m <= 3.5)) {
+    throw Error(ErrorCategory::kInvalidArgument,
+                "frames: the rotate frames' nearest distance must be in [0.2, 3.5] m, got " +
+                    std::to_string(options.rotate_from_m));
+  }
   sim::nav::NavEnv env(options.env);
   const auto images = dir / kFrameImageDir;
   std::filesystem::create_directories(images);
@@ -95,7 +100,7 @@ std::vector<RecordedFrame> record_frame_dataset(const std::filesystem::path& dir
     const std::string& target = options.targets[t];
     int distance_index = 0;  // stop and move share the "<d>_from_<target>_<i>" pattern
     for (const auto& step : plan) {
-      const Aim aim = aim_for(step.category, options.env);
+      const Aim aim = aim_for(step.category, options.env, options.rotate_from_m);
       for (int i = 1; i <= step.count; ++i) {
         const std::uint64_t frame_seed = mix_seed(
             mix_seed(mix_seed(options.seed, t), static_cast<std::uint64_t>(step.category)), i);

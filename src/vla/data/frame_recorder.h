@@ -31,6 +31,10 @@ struct FrameRecorderOptions {
   FrameCounts counts;
   std::uint64_t seed = 0;
   bool held_out_instructions = false;
+  // Nearest camera distance (m) of the rotate-left/right frames; they reach out to 4 m. 0.7 keeps
+  // the default set as it was; nearer values add off-centre views close to the target, where a
+  // closed-loop JSON policy must turn before it stops (the stop frames are all centred).
+  double rotate_from_m = 0.7;
   sim::nav::NavConfig env;
   std::function<void(int done, int total)> progress;  // optional
 };
@@ -41,7 +45,8 @@ struct RecordedFrame {
   sim::nav::TargetView view;
 };
 
-// Writes DIR/images/*.png and DIR/labels.csv; returns the frames with their geometry.
+// Writes DIR/images/*.png and DIR/labels.csv; returns the frames with their geometry. Throws
+// vla::Error (kInvalidArgument) for a rotate_from_m outside [0.2, 3.5].
 std::vector<RecordedFrame> record_frame_dataset(const std::filesystem::path& dir,
                                                 const FrameRecorderOptions& options);
 
