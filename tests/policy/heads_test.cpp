@@ -16,6 +16,7 @@ namespace {
 
 using testing::fixed_context;
 using testing::tiny_backbone;
+using testing::validation_error;
 
 constexpr std::int64_t kH = 4, kD = 2;
 constexpr double kMode = 0.8, kUpShare = 0.3;
@@ -106,7 +107,8 @@ TEST(DiffusionHead, ReproducesBothModesWithDdimAndDdpm) {
   }
   DiffusionConfig bad;
   bad.loss_weight = "snr";
-  EXPECT_THROW(bad.validate(), Error);
+  EXPECT_NE(validation_error(bad).find("policy.diffusion.loss_weight"), std::string::npos)
+      << validation_error(bad);
 }
 
 // noise_scale is the samplers' temperature: at 0 every sample starts from ε = 0 and the
@@ -140,9 +142,9 @@ TEST(FlowAndDiffusionHeads, NoiseScaleZeroMakesSamplingDeterministic) {
   EXPECT_GT(spread(d1), 1e-4);
   EXPECT_LT(spread(d0), 1e-7);
   flow.noise_scale = -0.5;
-  EXPECT_THROW(flow.validate(), Error);
+  EXPECT_NE(validation_error(flow).find("policy.flow.noise_scale"), std::string::npos);
   diffusion.noise_scale = 11.0;
-  EXPECT_THROW(diffusion.validate(), Error);
+  EXPECT_NE(validation_error(diffusion).find("policy.diffusion.noise_scale"), std::string::npos);
 }
 
 TEST(DiffusionHead, SchedulesEndNearNoise) {
@@ -209,7 +211,8 @@ TEST(TokenHead, FirstStepWeightIsAWeightedMean) {
   EXPECT_GT(std::abs(l3 - l1), 1e-4);  // the weight changes the loss
   TokenConfig bad;
   bad.first_step_weight = 0;
-  EXPECT_THROW(bad.validate(), Error);
+  EXPECT_NE(validation_error(bad).find("policy.token.first_step_weight"), std::string::npos)
+      << validation_error(bad);
 }
 
 TEST(TokenHead, BinsAndQuantizationError) {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "../../bench/harness/tiny_configs.h"
+#include "vla/core/error.h"
 #include "vla/nn/attention_mask.h"
 #include "vla/nn/llama.h"
 #include "vla/policy/heads/action_head.h"
@@ -67,6 +68,18 @@ inline void train(torch::nn::Module& module, int steps, double lr,
 }
 
 // A byte-level BPE trained on command texts and instructions (vla::text's trainer).
+// The message of the vla::Error that `validate()` of `config` throws, or "<no error>": a recipe's
+// bad value must be named by its key (policy.<head>.<field>).
+template <class Config>
+std::string validation_error(const Config& config) {
+  try {
+    config.validate();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "<no error>";
+}
+
 inline std::string command_tokenizer_json() {
   std::vector<std::string> corpus;
   for (int i = 0; i < 40; ++i) {

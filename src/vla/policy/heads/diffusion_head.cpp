@@ -8,22 +8,22 @@
 namespace vla::policy {
 
 void DiffusionConfig::validate() const {
-  if (train_steps < 2) throw_bad_config("head.diffusion.train_steps must be >= 2");
+  if (train_steps < 2) throw_bad_config("policy.diffusion.train_steps must be >= 2");
   if (schedule != "cosine" && schedule != "linear") {
-    throw_bad_config("head.diffusion.schedule must be cosine or linear, got '" + schedule + "'");
+    throw_bad_config("policy.diffusion.schedule must be cosine or linear, got '" + schedule + "'");
   }
   if (sampler != "ddim" && sampler != "ddpm") {
-    throw_bad_config("head.diffusion.sampler must be ddim or ddpm, got '" + sampler + "'");
+    throw_bad_config("policy.diffusion.sampler must be ddim or ddpm, got '" + sampler + "'");
   }
   if (sample_steps < 1 || sample_steps > train_steps) {
-    throw_bad_config("head.diffusion.sample_steps must be in [1, train_steps]");
+    throw_bad_config("policy.diffusion.sample_steps must be in [1, train_steps]");
   }
   if (loss_weight != "min_snr" && loss_weight != "snr_clamp") {
-    throw_bad_config("head.diffusion.loss_weight must be min_snr or snr_clamp, got '" +
+    throw_bad_config("policy.diffusion.loss_weight must be min_snr or snr_clamp, got '" +
                      loss_weight + "'");
   }
   if (!(noise_scale >= 0) || noise_scale > 10) {
-    throw_bad_config("head.diffusion.noise_scale must be in [0, 10], got " +
+    throw_bad_config("policy.diffusion.noise_scale must be in [0, 10], got " +
                      std::to_string(noise_scale));
   }
 }

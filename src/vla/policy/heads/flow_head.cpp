@@ -6,11 +6,12 @@ namespace vla::policy {
 
 void FlowConfig::validate() const {
   if (steps <= 0)
-    throw_bad_config("head.flow.steps must be positive, got " + std::to_string(steps));
-  if (beta_a <= 0 || beta_b <= 0) throw_bad_config("head.flow.beta_a/beta_b must be positive");
-  if (time_scale <= 0 || time_scale > 1) throw_bad_config("head.flow.time_scale must be in (0, 1]");
+    throw_bad_config("policy.flow.steps must be positive, got " + std::to_string(steps));
+  if (beta_a <= 0 || beta_b <= 0) throw_bad_config("policy.flow.beta_a/beta_b must be positive");
+  if (time_scale <= 0 || time_scale > 1)
+    throw_bad_config("policy.flow.time_scale must be in (0, 1]");
   if (!(noise_scale >= 0) || noise_scale > 10) {
-    throw_bad_config("head.flow.noise_scale must be in [0, 10], got " +
+    throw_bad_config("policy.flow.noise_scale must be in [0, 10], got " +
                      std::to_string(noise_scale));
   }
 }

@@ -9,10 +9,10 @@
 namespace vla::policy {
 
 void JsonHeadConfig::validate() const {
-  if (temperature < 0) throw_bad_config("head.json.temperature must be >= 0");
-  if (samples < 1) throw_bad_config("head.json.samples must be >= 1");
+  if (temperature < 0) throw_bad_config("policy.json.temperature must be >= 0");
+  if (samples < 1) throw_bad_config("policy.json.samples must be >= 1");
   if (!(decision_weight > 0) || !std::isfinite(decision_weight)) {
-    throw_bad_config("head.json.decision_weight must be a finite number > 0");
+    throw_bad_config("policy.json.decision_weight must be a finite number > 0");
   }
 }
 
