@@ -22,7 +22,7 @@ void add_record_command(CLI::App& app) {
     std::string task = "nav";
     std::string out;
     int frames = 0;
-    double rotate_from_m = 0.7;
+    double rotate_from_m = data::FrameRecorderOptions{}.rotate_from_m;
     int episodes = 0;
     int qa = 0;
     int questions_per_image = 3;
@@ -55,7 +55,7 @@ void add_record_command(CLI::App& app) {
                   "frames: nearest camera distance (m) of the rotate-left/right frames (0.7 keeps "
                   "the seed-size set as recorded so far; nearer adds off-centre views close to the "
                   "target)")
-      ->check(CLI::Range(0.2, 3.5))
+      ->check(CLI::Range(data::kMinRotateFromM, data::kMaxRotateFromM))
       ->capture_default_str();
   cmd->add_option("--episodes", o->episodes,
                   "number of expert episodes wanted in OUT/episodes.hdf5 (resumes)")

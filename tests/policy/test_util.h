@@ -67,7 +67,6 @@ inline void train(torch::nn::Module& module, int steps, double lr,
   train(std::vector<torch::nn::Module*>{&module}, steps, lr, loss_at);
 }
 
-// A byte-level BPE trained on command texts and instructions (vla::text's trainer).
 // The message of the vla::Error that `validate()` of `config` throws, or "<no error>": a recipe's
 // bad value must be named by its key (policy.<head>.<field>).
 template <class Config>
@@ -80,6 +79,7 @@ std::string validation_error(const Config& config) {
   return "<no error>";
 }
 
+// A byte-level BPE trained on command texts and instructions (vla::text's trainer).
 inline std::string command_tokenizer_json() {
   std::vector<std::string> corpus;
   for (int i = 0; i < 40; ++i) {

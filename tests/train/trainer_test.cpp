@@ -416,14 +416,7 @@ TEST(Trainer, TransferOfTokenEmbeddingsNeedsTheSameVocabulary) {
   // but every embedding row copied for those ids would belong to the other token.
   nlohmann::json tok = nlohmann::json::parse(read_file(a / "tokenizer.json"));
   auto& vocab = tok["model"]["vocab"];
-  std::string hi, lo;
-  for (auto it = vocab.begin(); it != vocab.end(); ++it) {
-    if (hi.empty() || it.value() > vocab[hi]) hi = it.key();
-  }
-  for (auto it = vocab.begin(); it != vocab.end(); ++it) {
-    if (it.key() != hi && (lo.empty() || it.value() > vocab[lo])) lo = it.key();
-  }
-  std::swap(vocab[hi], vocab[lo]);
+  std::swap(*vocab.begin(), *std::next(vocab.begin()));
   write_file_atomic(dir / "swapped.json", tok.dump());
   auto run = [&](const fs::path& tokenizer, const fs::path& out) {
     Trainer(tiny_config("tiny_flow.yaml",

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <sstream>
 
 #include "vla/core/error.h"
 #include "vla/core/image.h"
@@ -75,10 +76,11 @@ std::string frame_file_name(NavCategory category, const std::string& target, dou
 
 std::vector<RecordedFrame> record_frame_dataset(const std::filesystem::path& dir,
                                                 const FrameRecorderOptions& options) {
-  if (!(options.rotate_from_m >= 0.2 && options.rotate_from_m <= 3.5)) {
-    throw Error(ErrorCategory::kInvalidArgument,
-                "frames: the rotate frames' nearest distance must be in [0.2, 3.5] m, got " +
-                    std::to_string(options.rotate_from_m));
+  if (!(options.rotate_from_m >= kMinRotateFromM && options.rotate_from_m <= kMaxRotateFromM)) {
+    std::ostringstream m;  // shortest form of the bounds: [0.2, 3.5]
+    m << "frames: the rotate frames' nearest distance must be in [" << kMinRotateFromM << ", "
+      << kMaxRotateFromM << "] m, got " << std::to_string(options.rotate_from_m);
+    throw Error(ErrorCategory::kInvalidArgument, m.str());
   }
   sim::nav::NavEnv env(options.env);
   const auto images = dir / kFrameImageDir;

@@ -26,6 +26,9 @@ struct FrameCounts {  // per target (Table 4.1)
   static FrameCounts proportional(int total_per_target);
 };
 
+// The range FrameRecorderOptions::rotate_from_m accepts (metres).
+constexpr double kMinRotateFromM = 0.2, kMaxRotateFromM = 3.5;
+
 struct FrameRecorderOptions {
   std::vector<std::string> targets = {"trash_bin", "ball", "medkit"};
   FrameCounts counts;
@@ -46,7 +49,7 @@ struct RecordedFrame {
 };
 
 // Writes DIR/images/*.png and DIR/labels.csv; returns the frames with their geometry. Throws
-// vla::Error (kInvalidArgument) for a rotate_from_m outside [0.2, 3.5].
+// vla::Error (kInvalidArgument) for a rotate_from_m outside [kMinRotateFromM, kMaxRotateFromM].
 std::vector<RecordedFrame> record_frame_dataset(const std::filesystem::path& dir,
                                                 const FrameRecorderOptions& options);
 

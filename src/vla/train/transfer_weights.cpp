@@ -31,7 +31,8 @@ bool indexed_by_token_id(const std::string& name) {
          name.find("lm_head") != std::string::npos;
 }
 
-// Throws unless `policy` reads text with the same vocabulary (id for id) as the checkpoint.
+// Throws unless `policy` reads text with the same vocabulary (id for id) as the checkpoint;
+// `tensor` is the first token-indexed tensor selected, named in the message.
 void require_same_vocabulary(const policy::Policy& policy, const std::filesystem::path& from,
                              const std::string& tensor) {
   const std::filesystem::path file = from / "tokenizer.json";
@@ -73,6 +74,8 @@ std::size_t transfer_weights(policy::Policy& policy, const TransferConfig& confi
   const std::vector<std::string> chosen = select_names(names, config.modules, "transfer.modules");
   const std::map<std::string, torch::Tensor> source = safetensors::load(file);
   std::map<std::string, torch::Tensor> mine(tensors.begin(), tensors.end());
+  const auto token_indexed = std::find_if(chosen.begin(), chosen.end(), indexed_by_token_id);
+  if (token_indexed != chosen.end()) require_same_vocabulary(policy, config.from, *token_indexed);
   torch::NoGradGuard no_grad;
   for (const std::string& name : chosen) {
     const auto it = source.find(name);
@@ -84,7 +87,6 @@ std::size_t transfer_weights(policy::Policy& policy, const TransferConfig& confi
       throw_bad_config("transfer: " + name + " is " + shape_text(it->second) + " in " +
                        config.from + ", " + shape_text(dst) + " in this policy");
     }
-    if (indexed_by_token_id(name)) require_same_vocabulary(policy, config.from, name);
     dst.copy_(it->second.to(dst.dtype()));
   }
   return chosen.size();
