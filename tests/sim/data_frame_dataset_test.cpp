@@ -102,7 +102,7 @@ TEST(FrameRecorder, SmallDatasetIsConsistent) {
 }
 
 // rotate_from_m moves the rotate frames' near end: by default none is nearer than 0.7 m; from
-// 0.25 m some are, and the camera still labels them rotate (the target off-centre).
+// 0.25 m some are, and the target is still in view on the side the frame turns to.
 TEST(FrameRecorder, RotateFramesCanStartNearTheTarget) {
   FrameRecorderOptions options;
   options.targets = {"medkit"};
@@ -110,8 +110,8 @@ TEST(FrameRecorder, RotateFramesCanStartNearTheTarget) {
   auto nearest = [&](const std::string& name) {
     double d = 1e9;
     for (const auto& f : record_frame_dataset(fresh_dir(name), options)) {
-      EXPECT_TRUE(f.category == sim::nav::NavCategory::kRotateLeft ||
-                  f.category == sim::nav::NavCategory::kRotateRight);
+      EXPECT_TRUE(f.view.visible);
+      EXPECT_EQ(f.view.bearing_rad < 0, f.category == sim::nav::NavCategory::kRotateRight);
       d = std::min(d, f.view.distance_m);
     }
     return d;
