@@ -5,7 +5,7 @@
 # Why: every failure of the diffusion policies trained end to end was a timeout in which the
 # target came into view and the policy kept turning (docs/training.md): the trunk did not yet see
 # the ball. The flow trunk does, after seven DAgger rounds. 93 of 102 closed-loop episodes
-# (docs/training.md, "Results of the built-in configs"). Two minutes of training on one core.
+# (docs/training.md, "Results so far"). 1 m 21 s of training on one core, after loading the sets.
 # The tokenizer must be the flow policy's: the backbone's token embeddings are indexed by its ids.
 # Data: data/nav_dart128 (configs/nav_flow.yaml) and data/nav_dagger5, 6, 7
 #   (configs/nav_flow_dagger5.yaml, nav_flow_dagger6.yaml, nav_flow_dagger7.yaml).
