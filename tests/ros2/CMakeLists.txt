@@ -1,6 +1,6 @@
-# ROS 2 bridge suites (label ros2), loopback only: every test joins a random DDS domain in
-# [110, 199] with shared-memory / 127.0.0.1 transports, so parallel runs never cross and nothing
-# leaves the machine.
+# ROS 2 bridge suites (label ros2), loopback only: every test process claims a DDS domain of its
+# own in [110, 199] (an flock per id, ros2_test_util.h) with shared-memory / 127.0.0.1
+# transports, so parallel runs never cross and nothing leaves the machine.
 #   ros2_tests     — names, QoS, conversions, the wire (literal ROS 2 names), Ros2Robot on an
 #                    injected clock, SimBridge + Ros2Robot in one process, TabletopBridge driven
 #                    by the scripted expert's JointTrajectory (tabletop_test.cpp)

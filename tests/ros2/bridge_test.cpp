@@ -19,7 +19,7 @@ using testing::eventually;
 
 struct Rig {
   explicit Rig(const std::string& command_log = "") {
-    const int domain = testing::random_domain();
+    const int domain = testing::claim_domain();
     SimBridgeConfig sim;
     sim.domain_id = domain;
     sim.camera_hz = 20;

@@ -105,7 +105,7 @@ TEST(Ros2Robot, ConfigIsValidated) {
 }
 
 TEST(Ros2Robot, StaleCameraStopsTheRobotWithinTPlusOnePeriod) {
-  const int domain = testing::random_domain();
+  const int domain = testing::claim_domain();
   Ros2Robot robot(test_config(domain));
   FakeBase base(domain);
   wait_connected(robot, base);
@@ -144,7 +144,7 @@ TEST(Ros2Robot, StaleCameraStopsTheRobotWithinTPlusOnePeriod) {
 }
 
 TEST(Ros2Robot, NothingReceivedYetMeansStopAndObserveThrows) {
-  const int domain = testing::random_domain();
+  const int domain = testing::claim_domain();
   Ros2Robot robot(test_config(domain));
   FakeBase base(domain);
   wait_connected(robot, base);
@@ -157,7 +157,7 @@ TEST(Ros2Robot, NothingReceivedYetMeansStopAndObserveThrows) {
 }
 
 TEST(Ros2Robot, MalformedImageIsRejectedAndCounted) {
-  const int domain = testing::random_domain();
+  const int domain = testing::claim_domain();
   Ros2Robot robot(test_config(domain));
   FakeBase base(domain);
   wait_connected(robot, base);
@@ -181,7 +181,7 @@ TEST(Ros2Robot, MalformedImageIsRejectedAndCounted) {
 }
 
 TEST(Ros2Robot, BurstOfTenThousandImagesKeepsMemoryBounded) {
-  const int domain = testing::random_domain();
+  const int domain = testing::claim_domain();
   Ros2Robot robot(test_config(domain));
   FakeBase base(domain);
   wait_connected(robot, base);
@@ -203,7 +203,7 @@ TEST(Ros2Robot, BurstOfTenThousandImagesKeepsMemoryBounded) {
 }
 
 TEST(Ros2Robot, InstructionsReachTheHandler) {
-  const int domain = testing::random_domain();
+  const int domain = testing::claim_domain();
   Ros2Robot robot(test_config(domain));
   std::mutex mutex;
   std::string got;

@@ -101,7 +101,7 @@ TEST(Ros2Tabletop, ExpertTrajectoryOverDdsFinishesTheEpisode) {
   const testing::ExpertPlan plan = testing::plan_expert(kSeed, "pick_place");
   ASSERT_TRUE(plan.success) << "the expert itself fails on seed " << kSeed;
 
-  const int domain = testing::random_domain();
+  const int domain = testing::claim_domain();
   TabletopBridge bridge(bridge_config(domain), quiet_env(false), kSeed, "pick_place");
   ArmClient client(domain);
   bridge.start();
@@ -145,7 +145,7 @@ struct LogCapture {
 
 TEST(Ros2Tabletop, MalformedTrajectoriesAreRejectedAndLoggedWhileTheSimRuns) {
   LogCapture log;
-  const int domain = testing::random_domain();
+  const int domain = testing::claim_domain();
   TabletopBridge bridge(bridge_config(domain), quiet_env(false), 0, "pick_place");
   ArmClient client(domain);
   bridge.start();
@@ -194,7 +194,7 @@ TEST(Ros2Tabletop, MalformedTrajectoriesAreRejectedAndLoggedWhileTheSimRuns) {
 }
 
 TEST(Ros2Tabletop, JointStatesCarryTheRos2TypeAndJointNames) {
-  const int domain = testing::random_domain();
+  const int domain = testing::claim_domain();
   TabletopBridge bridge(bridge_config(domain), quiet_env(false), 1, "pick_place");
   ArmClient client(domain);  // its joint_states reader names the literal ROS 2 type
   bridge.start();
@@ -212,7 +212,7 @@ TEST(Ros2Tabletop, JointStatesCarryTheRos2TypeAndJointNames) {
 }
 
 TEST(Ros2Tabletop, CompressedPngCrossesWithExactPixelsAndRos2RobotDecodesIt) {
-  const int domain = testing::random_domain();
+  const int domain = testing::claim_domain();
   TabletopBridgeConfig config = bridge_config(domain);
   config.compressed = "png";
   TabletopBridge bridge(config, quiet_env(true), 4, "pick_place");

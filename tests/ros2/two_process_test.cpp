@@ -64,7 +64,7 @@ TEST(Ros2TwoProcess, SimAndServeCompleteANavEpisodeOverDds) {
   const fs::path dir = fs::path(VLA_TEST_TMP_DIR) / "two_process";
   fs::remove_all(dir);
   fs::create_directories(dir);
-  const int domain = testing::random_domain();
+  const int domain = testing::claim_domain();
   const std::string vla = VLA_BINARY;
   const std::string common =
       " --ros-domain " + std::to_string(domain) + " --seed 3 --target medkit";
@@ -131,7 +131,7 @@ TEST(Ros2TwoProcess, TabletopSimRunsTheExpertTrajectoryFromAnotherProcess) {
   fs::create_directories(dir);
   const testing::ExpertPlan plan = testing::plan_expert(2, "pick_place");
   ASSERT_TRUE(plan.success);
-  const int domain = testing::random_domain();
+  const int domain = testing::claim_domain();
   const pid_t sim = spawn(std::string(VLA_BINARY) +
                               " ros2-sim --task tabletop --family pick_place --seed 2 --episodes 1"
                               " --speed 50 --width 32 --height 32 --compressed png --ros-domain " +

@@ -15,8 +15,8 @@
 namespace vla::ros2 {
 namespace {
 
+using testing::claim_domain;
 using testing::eventually;
-using testing::random_domain;
 
 // A plain Fast-DDS reader: no vla::ros2 naming helpers, the names given literally.
 struct RawListener : fdds::DataReaderListener {
@@ -61,8 +61,25 @@ std_msgs::msg::String text(const std::string& s) {
   return m;
 }
 
+// Tests side by side must never share a domain: a claimed id is locked against every other
+// claim, in this process or another, until the claimant exits.
+TEST(Ros2Wire, ClaimedDomainsAreNotHandedOutTwice) {
+  const int a = claim_domain();
+  const int b = claim_domain();
+  EXPECT_NE(a, b);
+  for (const int d : {a, b}) {
+    EXPECT_GE(d, 110);
+    EXPECT_LE(d, 199);
+    const std::string path = "/tmp/libvla-test-dds-" + std::to_string(d) + ".lock";
+    const int fd = ::open(path.c_str(), O_RDWR | O_CLOEXEC);
+    ASSERT_GE(fd, 0) << path;
+    EXPECT_NE(::flock(fd, LOCK_EX | LOCK_NB), 0) << "domain " << d << " is not held";
+    ::close(fd);
+  }
+}
+
 TEST(Ros2Wire, ExactRos2NamesReceiveAndAWrongTypeNameDoesNot) {
-  const int domain = random_domain();
+  const int domain = claim_domain();
   RawReader right(domain, "rt/chatter", "std_msgs::msg::dds_::String_", default_qos());
   RawReader wrong(domain, "rt/chatter", "std_msgs::msg::String", default_qos());
   RawReader unprefixed(domain, "chatter", "std_msgs::msg::dds_::String_", default_qos());
@@ -85,7 +102,7 @@ TEST(Ros2Wire, ExactRos2NamesReceiveAndAWrongTypeNameDoesNot) {
 }
 
 TEST(Ros2Wire, ReliableReaderDoesNotMatchASensorDataWriter) {
-  const int domain = random_domain();
+  const int domain = claim_domain();
   RawReader reliable(domain, "rt/scan", "std_msgs::msg::dds_::String_", default_qos());
   RawReader best_effort(domain, "rt/scan", "std_msgs::msg::dds_::String_", sensor_data_qos());
   auto node = std::make_shared<Participant>(ParticipantOptions{domain, true, "sensor"});
@@ -105,7 +122,7 @@ TEST(Ros2Wire, ReliableReaderDoesNotMatchASensorDataWriter) {
 TEST(Ros2Wire, KeepLastBoundsWhatALateTakerFinds) {
   // Reliable keep-last 10: a reader that takes nothing while 100 samples arrive then finds at
   // most 10 (the history is bounded, the writer never blocks).
-  const int domain = random_domain();
+  const int domain = claim_domain();
   auto a = std::make_shared<Participant>(ParticipantOptions{domain, true, "a"});
   auto b = std::make_shared<Participant>(ParticipantOptions{domain, true, "b"});
   fdds::TypeSupport type(new std_msgs::msg::StringPubSubType());
