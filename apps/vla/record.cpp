@@ -12,10 +12,34 @@
 #include "vla/data/qa_dataset.h"
 #include "vla/data/tabletop_recorder.h"
 #include "vla/eval/dagger_recorder.h"
+#include "vla/eval/json_dagger_recorder.h"
 #include "vla/policy/policy.h"
 #include "vla/sim/worlds/tabletop/tabletop_instructions.h"
 
 namespace vla::app {
+namespace {
+
+// DAgger frames for a JSON-command policy (json_dagger_recorder.h), with a progress bar.
+void record_json_dagger(const std::string& out, const policy::Policy& policy,
+                        eval::JsonDaggerOptions options) {
+  ProgressBar bar("dagger episodes", options.episodes);
+  int successes = 0, frames = 0, corrected = 0;
+  options.on_episode = [&](int, const eval::JsonDaggerEpisode& e) {
+    successes += e.success ? 1 : 0;
+    frames += static_cast<int>(e.frames.size());
+    corrected += e.corrected_stops;
+    bar.set_field("success", successes);
+    bar.set_field("frames", frames);
+    bar.advance();
+  };
+  const int total = eval::record_json_dagger_frames(out, policy, options);
+  bar.finish();
+  std::cout << "episodes in " << out << "/" << data::kFrameCsvName << ": " << total << " ("
+            << frames << " new frames; " << successes << " new episodes reached the target, "
+            << corrected << " wrong stops overruled by the expert)\n";
+}
+
+}  // namespace
 
 void add_record_command(CLI::App& app) {
   struct Options {
@@ -82,11 +106,12 @@ void add_record_command(CLI::App& app) {
       ->check(CLI::Range(0.0, 10.0))
       ->capture_default_str();
   cmd->add_option("--dagger-policy", o->dagger_policy,
-                  "nav twist episodes by DAgger: this policy checkpoint drives, the scripted "
-                  "expert labels every state it visits (mix them into training with a data mix)")
+                  "nav DAgger: this policy checkpoint drives, the scripted expert labels every "
+                  "state it visits (mix them into training with a data mix); a twist policy "
+                  "gives episodes (HDF5), a JSON-command policy a frame dataset (CSV + PNG)")
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--dagger-beta", o->dagger.beta,
-                  "DAgger: per-step chance that the expert's twist is executed instead")
+                  "DAgger: per-step chance that the expert's twist / command is executed instead")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   cmd->add_option("--dagger-replan-every", o->dagger.replan_every,
@@ -94,7 +119,7 @@ void add_record_command(CLI::App& app) {
       ->check(CLI::Range(0, 1000))
       ->capture_default_str();
   cmd->add_option("--dagger-max-steps", o->dagger.max_steps,
-                  "DAgger: control steps per episode (0 = the world's budget)")
+                  "DAgger: control steps (JSON: commands) per episode (0 = the world's budget)")
       ->check(CLI::Range(0, 100000))
       ->capture_default_str();
   cmd->add_option("--targets", o->targets,
@@ -148,12 +173,27 @@ void add_record_command(CLI::App& app) {
                 << o->out << "\n";
     }
     if (!o->dagger_policy.empty()) {
-      if (o->episodes == 0 || o->interface != "twist" || o->noise.fraction > 0.0) {
-        throw CLI::ValidationError("vla record",
-                                   "--dagger-policy needs --episodes N and --interface twist "
-                                   "(and no --perturb)");
-      }
       auto policy = policy::Policy::load(o->dagger_policy);
+      const bool json_policy = policy->config().head == "json";
+      if (o->episodes == 0 || o->interface != (json_policy ? "json" : "twist") ||
+          o->noise.fraction > 0.0) {
+        throw CLI::ValidationError(
+            "vla record", "--dagger-policy needs --episodes N, no --perturb, and --interface " +
+                              std::string(json_policy ? "json" : "twist") +
+                              " for this policy (head " + policy->config().head + ")");
+      }
+      if (json_policy) {
+        eval::JsonDaggerOptions options;
+        options.env = env;
+        options.episodes = o->episodes;
+        options.seed = o->seed;
+        options.beta = o->dagger.beta;
+        options.max_steps = o->dagger.max_steps;
+        options.policy_dir = o->dagger_policy;
+        if (!o->targets.empty()) options.targets = o->targets;
+        record_json_dagger(o->out, *policy, options);
+        return;
+      }
       eval::DaggerOptions& options = o->dagger;
       options.env = env;
       options.episodes = o->episodes;

@@ -1,0 +1,168 @@
+#include "vla/eval/json_dagger_recorder.h"
+
+#include <cstdio>
+#include <optional>
+#include <set>
+
+#include "vla/core/config_json.h"
+#include "vla/core/error.h"
+#include "vla/core/file_io.h"
+#include "vla/core/image.h"
+#include "vla/core/rng.h"
+#include "vla/sim/worlds/nav/nav_expert.h"
+
+namespace vla::eval {
+namespace {
+
+std::string frame_name(int episode, int step) {
+  char name[48];
+  std::snprintf(name, sizeof name, "dagger_%05d_%03d.png", episode, step);
+  return name;
+}
+
+// The episode index of a frame this recorder named, or -1 for any other file name.
+int episode_of(const std::string& file_name) {
+  int episode = -1, step = -1;
+  char end = '\0';
+  if (std::sscanf(file_name.c_str(), "dagger_%d_%d.pn%c", &episode, &step, &end) != 3 ||
+      end != 'g') {
+    return -1;
+  }
+  return episode;
+}
+
+bool is_stop(const sim::NavCommand& c) {
+  return c.kind == sim::NavCommand::Kind::kMove && c.distance_m == 0.0;
+}
+
+void check_policy(const policy::Policy& policy) {
+  if (policy.config().head != "json") {
+    throw_invalid_argument("json dagger needs a JSON-command policy (head json); got head \"" +
+                           policy.config().head + "\" (twist policies: record_dagger_episodes)");
+  }
+  if (policy.model()->is_training()) {
+    throw_invalid_argument("json dagger needs the policy in eval mode (model()->eval())");
+  }
+}
+
+}  // namespace
+
+void JsonDaggerOptions::validate() const {
+  auto bad = [](const std::string& what) {
+    throw Error(ErrorCategory::kBadConfig, "json dagger: " + what);
+  };
+  if (episodes < 1) bad("episodes must be >= 1");
+  if (targets.empty()) bad("targets must not be empty");
+  if (!(beta >= 0.0 && beta <= 1.0)) bad("beta must be in [0, 1]");
+  if (max_steps < 0) bad("max_steps must be >= 0 (0 = the world's budget)");
+  env.validate();
+}
+
+JsonDaggerEpisode run_json_dagger_episode(sim::nav::NavEnv& env, const policy::Policy& policy,
+                                          int index, const JsonDaggerOptions& options,
+                                          const std::filesystem::path& images_dir) {
+  check_policy(policy);
+  const std::uint64_t seed = mix_seed(options.seed, static_cast<std::uint64_t>(index));
+  sim::TaskSpec task;
+  task.target = options.targets[static_cast<std::size_t>(index) % options.targets.size()];
+  task.action_interface = sim::ActionInterface::kJsonCommand;
+  task.max_steps = options.max_steps;
+  Observation obs = env.reset(seed, task);
+  policy::EpisodeState state = policy.new_episode(mix_seed(seed, 0xda99e7));
+  Rng beta_rng(mix_seed(seed, 0xbe7a));
+
+  JsonDaggerEpisode e;
+  for (int step = 0;; ++step) {
+    const sim::NavCommand label = sim::nav::json_expert(env);
+    data::FrameRecord frame;
+    frame.image_file_name = frame_name(index, step);
+    frame.instruction = env.task().instruction;
+    frame.output = sim::to_json(label);
+    write_png(images_dir / frame.image_file_name, obs.images.at("front"));
+    e.frames.push_back(std::move(frame));
+
+    const policy::PolicyOutput out = policy.act(obs, state);
+    const bool valid = out.command.has_value();
+    const bool policy_stop = valid && out.command->kind == policy::JsonCommand::Kind::kMove &&
+                             out.command->distance_m == 0.0;
+    e.invalid_commands += valid ? 0 : 1;
+    const bool overrule_stop = policy_stop && !is_stop(label);
+    e.corrected_stops += overrule_stop ? 1 : 0;
+    const bool expert_turn =
+        !valid || overrule_stop || (options.beta > 0.0 && beta_rng.bernoulli(options.beta));
+    const sim::StepResult r =
+        env.step(sim::Action::command(expert_turn ? sim::to_json(label) : out.command_text));
+    obs = r.observation;
+    const bool stopped = expert_turn ? is_stop(label) : policy_stop;
+    if (r.done || stopped) {
+      e.success = r.info.value("success", false);
+      break;
+    }
+  }
+  return e;
+}
+
+int record_json_dagger_frames(const std::filesystem::path& dir, const policy::Policy& policy,
+                              const JsonDaggerOptions& options) {
+  options.validate();
+  check_policy(policy);  // before the directory is touched
+  const nlohmann::json settings = {{"kind", "json_dagger"},
+                                   {"policy", options.policy_dir},
+                                   {"seed", options.seed},
+                                   {"targets", options.targets},
+                                   {"beta", options.beta},
+                                   {"max_steps", options.max_steps},
+                                   {"image_width", options.env.image_width},
+                                   {"image_height", options.env.image_height},
+                                   {"paraphrases", "train"},
+                                   {"labels", "json_expert"}};
+  const auto settings_path = dir / kJsonDaggerSettingsName;
+  const auto csv_path = dir / data::kFrameCsvName;
+  std::vector<data::FrameRecord> records;
+  std::set<int> have;
+  if (std::filesystem::exists(settings_path)) {
+    nlohmann::json stored;
+    try {
+      stored = nlohmann::json::parse(read_file(settings_path));
+    } catch (const nlohmann::json::exception& ex) {
+      throw_bad_file(settings_path.string() + " is not valid JSON: " + ex.what());
+    }
+    for (const auto& [key, value] : settings.items()) {
+      const auto it = stored.find(key);
+      const std::string was = it == stored.end() ? "(absent)" : it->dump();
+      if (was != value.dump()) {
+        throw_bad_config(dir.string() + " was recorded with " + key + " = " + was +
+                         ", this run has " + value.dump() + ": use another --out");
+      }
+    }
+    if (std::filesystem::exists(csv_path)) records = data::read_frame_csv(csv_path);
+    for (const auto& r : records) {
+      const int i = episode_of(r.image_file_name);
+      if (i < 0) {
+        throw_bad_file(csv_path.string() + ": '" + r.image_file_name +
+                       "' is not a frame this recorder wrote (dagger_<episode>_<step>.png)");
+      }
+      have.insert(i);
+    }
+  } else if (std::filesystem::exists(csv_path)) {
+    throw_bad_config(dir.string() + " holds a frame dataset without " + kJsonDaggerSettingsName +
+                     " (not a DAgger recording): use another --out");
+  }
+  const auto images = dir / data::kFrameImageDir;
+  std::filesystem::create_directories(images);
+  write_file_atomic(settings_path, settings.dump(2) + "\n");
+
+  std::optional<sim::nav::NavEnv> env;  // built on the first missing episode
+  for (int i = 0; i < options.episodes; ++i) {
+    if (have.count(i)) continue;
+    if (!env) env.emplace(options.env);
+    const JsonDaggerEpisode e = run_json_dagger_episode(*env, policy, i, options, images);
+    records.insert(records.end(), e.frames.begin(), e.frames.end());
+    data::write_frame_csv(csv_path, records);  // after every episode: a stop loses at most one
+    have.insert(i);
+    if (options.on_episode) options.on_episode(i, e);
+  }
+  return static_cast<int>(have.size());
+}
+
+}  // namespace vla::eval

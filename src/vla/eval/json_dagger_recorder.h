@@ -1,0 +1,68 @@
+// DAgger (Ross, Gordon & Bagnell 2011) for JSON-command policies in the nav world: the trained
+// JSON policy drives, one command per step, and the seed-001 labelling rule (nav_expert.h:
+// json_expert) labels every state it visits. The states are stored as a frame dataset
+// (frame_dataset.h: PNGs + labels.csv), the format the JSON recipe already trains on, so a data
+// mix adds them beside the scripted frames (docs/training.md).
+//
+// Why: the scripted frames are placed by geometry (stop frames centred, rotate frames from
+// 0.7 m out), so a policy driving itself meets views no frame shows, above all the target near
+// and off-centre, where it stops without facing it. These frames are those views, each with the
+// command that recovers.
+//
+// When the policy says stop ("move 0.0") and the expert does not, the expert's command is
+// executed instead and the episode goes on (the stop frame is still labelled): a wrong stop would
+// otherwise end the episode at the first mistake. An invalid command is replaced the same way.
+//
+// Deterministic and resumable: episode i uses the reset seed mix_seed(seed, i), target
+// targets[i % n] and the training paraphrases; its frames are named dagger_<i>_<step>.png, and
+// labels.csv is rewritten (atomically) after each episode, so a re-run over DIR appends only the
+// episodes not yet in it. The settings are kept in DIR/dagger.json; a re-run with others is
+// refused.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "vla/data/frame_dataset.h"
+#include "vla/policy/policy.h"
+#include "vla/sim/worlds/nav/nav_env.h"
+
+namespace vla::eval {
+
+inline constexpr const char* kJsonDaggerSettingsName = "dagger.json";
+
+struct JsonDaggerEpisode {
+  std::vector<data::FrameRecord> frames;  // one per visited state, labelled by the expert
+  bool success = false;                   // the env's verdict at the end
+  int corrected_stops = 0;                // policy stops the expert overruled
+  int invalid_commands = 0;               // policy outputs that were not a valid command
+};
+
+struct JsonDaggerOptions {
+  int episodes = 10;  // total wanted in DIR (existing ones count)
+  std::uint64_t seed = 0;
+  std::vector<std::string> targets = {"ball", "medkit", "trash_bin"};
+  sim::nav::NavConfig env;
+  double beta = 0.0;       // per step, chance that the expert's command is executed instead
+  int max_steps = 0;       // commands per episode (0 = the world's budget)
+  std::string policy_dir;  // recorded in dagger.json only
+  // Optional, after each new episode: its index and what it added.
+  std::function<void(int index, const JsonDaggerEpisode&)> on_episode;
+
+  void validate() const;  // throws vla::Error (bad config) naming the field
+};
+
+// One episode (writes its PNGs to images_dir, nothing else). The policy must have the JSON head
+// and be in eval mode.
+JsonDaggerEpisode run_json_dagger_episode(sim::nav::NavEnv& env, const policy::Policy& policy,
+                                          int index, const JsonDaggerOptions& options,
+                                          const std::filesystem::path& images_dir);
+
+// Appends the missing episodes to DIR and returns the number of episodes in it afterwards.
+int record_json_dagger_frames(const std::filesystem::path& dir, const policy::Policy& policy,
+                              const JsonDaggerOptions& options);
+
+}  // namespace vla::eval
