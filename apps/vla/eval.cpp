@@ -59,6 +59,10 @@ void add_eval_command(CLI::App& app) {
                   "closed loop, twist policies: chunk actions executed before re-planning "
                   "(0 = the whole chunk)")
       ->check(CLI::Range(0, 100000));
+  cmd->add_option("--max-move", o->cl.max_move_m,
+                  "closed loop, JSON policies: metres a move executes at most before the policy "
+                  "is asked again (0 = the whole move)")
+      ->check(CLI::Range(0.0, 100.0));
   cmd->add_option("--width", o->cl.image_width,
                   "closed loop: front camera width rendered (the policy resizes to its "
                   "image_size; match the recording's --width)")

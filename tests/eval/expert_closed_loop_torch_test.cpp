@@ -2,6 +2,7 @@
 // it succeeds on the same plan and success rule a policy is judged by; failure classes add up.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -12,6 +13,7 @@
 #include "vla/eval/closed_loop.h"
 #include "vla/eval/failure_classes.h"
 #include "vla/eval/step_trace_csv.h"
+#include "vla/sim/nav_command.h"
 
 namespace vla::eval {
 namespace {
@@ -38,6 +40,36 @@ TEST(ExpertClosedLoop, TwistAndJsonExpertsReachEveryTarget) {
     EXPECT_EQ(classify_failures(r.episodes, r.config).failed, 0);
   }
   EXPECT_THROW(run_closed_loop_expert("joint", expert_config()), Error);
+}
+
+// --max-move: no move the env executes is longer than the limit, and the expert, which re-plans
+// after each command, still reaches every target (with more commands than unclipped).
+TEST(ExpertClosedLoop, MaxMoveClipsEveryMoveAndTheJsonExpertStillArrives) {
+  const ClosedLoopResult whole = run_closed_loop_expert("json", expert_config());
+  ClosedLoopConfig cfg = expert_config();
+  cfg.max_move_m = 0.5;
+  double longest = 0.0;
+  int moves = 0;
+  const ClosedLoopResult r = run_closed_loop_expert("json", cfg, {}, [&](const StepTrace& t) {
+    const auto c = sim::parse_nav_command(t.command).command;
+    ASSERT_TRUE(c) << t.command;
+    if (c->kind == sim::NavCommand::Kind::kMove && c->distance_m > 0) {
+      longest = std::max(longest, c->distance_m);
+      ++moves;
+    }
+  });
+  ASSERT_EQ(r.episodes.size(), 3u);
+  int steps = 0, steps_whole = 0;
+  for (std::size_t i = 0; i < r.episodes.size(); ++i) {
+    EXPECT_TRUE(r.episodes[i].success) << r.episodes[i].target;
+    steps += r.episodes[i].steps;
+    steps_whole += whole.episodes[i].steps;
+  }
+  EXPECT_GT(moves, 0);
+  EXPECT_LE(longest, 0.5);
+  EXPECT_GT(steps, steps_whole);  // the starts are 1-4 m away: some move was cut
+  cfg.max_move_m = -1;
+  EXPECT_THROW(run_closed_loop_expert("json", cfg), Error);
 }
 
 // The trace sees every env step once, in order, with the state the driver acted on: driven by

@@ -57,6 +57,36 @@ TEST(JsonCommand, ParseVoteAndSignature) {
   EXPECT_EQ(majority_vote({std::nullopt}), std::nullopt);
 }
 
+TEST(JsonHead, MedianDistanceVoteTakesTheMedianMoveOfTheWinningAction) {
+  auto move = [](double d) {
+    return parse_command(R"({"action": "move", "params": {"distance": )" + std::to_string(d) +
+                         "}}");
+  };
+  auto left =
+      parse_command(R"({"action": "rotate", "params": {"angle": 10, "is_clockwise": false}})");
+  // Four moves (all different: under the seed's vote the first, 2.5, wins), two rotations, one
+  // invalid: a move wins, and its distance is the lower middle one, 1.2 at index 5.
+  const std::vector<std::optional<JsonCommand>> samples = {move(2.5),    left,      move(0.9), left,
+                                                           std::nullopt, move(1.2), move(1.6)};
+  EXPECT_EQ(majority_vote(samples), std::optional<std::size_t>(1));  // a rotation: 2 of a kind
+  EXPECT_EQ(median_distance_vote(samples), std::optional<std::size_t>(5));
+  // Odd count: the middle one. A stop ("move 0.0") is its own choice, not a short move.
+  EXPECT_EQ(median_distance_vote({move(3.0), move(1.0), move(2.0)}), std::optional<std::size_t>(2));
+  EXPECT_EQ(median_distance_vote({move(0.0), move(0.0), move(1.0)}), std::optional<std::size_t>(0));
+  // A rotation that wins is returned as the first of its kind, as in the seed's vote.
+  EXPECT_EQ(median_distance_vote({move(1.0), left, left}), std::optional<std::size_t>(1));
+  EXPECT_EQ(median_distance_vote({std::nullopt}), std::nullopt);
+  // The config names the vote; anything else is refused.
+  JsonHeadConfig c;
+  c.vote = "mean";
+  try {
+    c.validate();
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("policy.json.vote"), std::string::npos) << e.what();
+  }
+}
+
 TEST(JsonHead, TenThousandUntrainedSamplesAtTemperature1p5AreAllValid) {
   torch::manual_seed(20);
   nn::LlamaForCausalLM lm(

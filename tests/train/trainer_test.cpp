@@ -345,6 +345,39 @@ TEST(Trainer, InitStartsFromACheckpointsWeightsAndChecksItsArchitecture) {
             std::string::npos);
 }
 
+// How the JSON head decodes is the recipe's, not the checkpoint's: a fine-tuning round may change
+// the vote and k, and the weights it starts from (LoRA adapters included) are still the
+// checkpoint's.
+TEST(Trainer, InitTakesTheRecipesJsonDecodingSettings) {
+  const fs::path dir = fresh_dir("init_decoding");
+  testing::record_frames(dir / "frames");
+  const std::string data = "data.path=" + (dir / "frames").string();
+  Trainer(tiny_config("tiny_json.yaml", {data}), dir / "a", quiet()).run();
+  const fs::path a = latest_checkpoint(dir / "a");
+  Trainer(tiny_config("tiny_json.yaml",
+                      {data, "init=" + a.string(), "policy.json.vote=median_distance",
+                       "policy.json.samples=3", "stages=[{name: h, steps: 1, trainable: [head]}]"}),
+          dir / "b", quiet())
+      .run();
+  const fs::path b = latest_checkpoint(dir / "b");
+  const auto cb = nlohmann::json::parse(read_file(b / "config.json"));
+  const auto& json = cb.contains("policy") ? cb["policy"]["json"] : cb["json"];
+  EXPECT_EQ(json["vote"], "median_distance");
+  EXPECT_EQ(json["samples"], 3);
+  const auto wa = tensors_of(a, "model.safetensors");
+  const auto wb = tensors_of(b, "model.safetensors");
+  ASSERT_EQ(wa.size(), wb.size());
+  int adapters = 0;
+  for (const auto& [name, t] : wa) {
+    ASSERT_TRUE(wb.count(name)) << name;
+    adapters += name.find("lora_") != std::string::npos ? 1 : 0;
+    if (name.rfind("head.", 0) != 0) {
+      EXPECT_TRUE(torch::equal(t, wb.at(name))) << name << " is not the init checkpoint's";
+    }
+  }
+  EXPECT_GT(adapters, 0);
+}
+
 TEST(Trainer, TransferCopiesTheNamedModulesOfAnotherHeadsCheckpoint) {
   const fs::path dir = fresh_dir("transfer");
   testing::record_twist_episodes(dir / "episodes");

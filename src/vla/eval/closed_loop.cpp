@@ -35,6 +35,8 @@ void ClosedLoopConfig::validate() const {
   }
   if (max_steps < 0) throw_bad_config("closed_loop.max_steps must be >= 0 (0 = world default)");
   if (replan_every < 0) throw_bad_config("closed_loop.replan_every must be >= 0 (0 = whole chunk)");
+  if (!(max_move_m >= 0.0))
+    throw_bad_config("closed_loop.max_move_m must be >= 0 (0 = whole move)");
   if (stop_hold_steps < 1) throw_bad_config("closed_loop.stop_hold_steps must be >= 1");
   if (blend != "none" && blend != "ensemble") {
     throw_bad_config("closed_loop.blend must be \"none\" or \"ensemble\", got \"" + blend + "\"");
@@ -98,6 +100,20 @@ Image gif_frame(sim::nav::NavEnv& env, const Observation& obs) {
     std::copy(map.row(y), map.row(y) + map.width * 3, out.row(y) + cam.width * 3);
   }
   return out;
+}
+
+// `text` with a move longer than max_m shortened to max_m (0 = no limit); anything else, invalid
+// text included (the env rejects and counts it), unchanged.
+std::string clip_move(const std::string& text, double max_m) {
+  if (max_m <= 0.0) return text;
+  const sim::NavCommandParse parsed = sim::parse_nav_command(text);
+  if (!parsed.command || parsed.command->kind != sim::NavCommand::Kind::kMove ||
+      parsed.command->distance_m <= max_m) {
+    return text;
+  }
+  sim::NavCommand clipped = *parsed.command;
+  clipped.distance_m = max_m;
+  return sim::to_json(clipped);
 }
 
 struct EpisodePlan {
@@ -297,7 +313,8 @@ ClosedLoopResult run_closed_loop_with(
     while (!env_done && !e.stopped) {
       const DriverStep next = drive(env, obs);
       if (json) {
-        take_step(sim::Action::command(next.command_text), 0.0, 0.0, next.command_text);
+        const std::string sent = clip_move(next.command_text, config.max_move_m);
+        take_step(sim::Action::command(sent), 0.0, 0.0, sent);
         if (next.stop_command) e.stopped = true;
         continue;
       }

@@ -43,6 +43,10 @@ struct ClosedLoopConfig {
   bool held_out = false;         // also run every episode with a held-out paraphrase
   int max_steps = 0;             // 0 = the world's budget (40 commands / 600 control steps)
   int replan_every = 0;          // twist: chunk rows executed before re-planning; 0 = all
+  // JSON: a move executes at most this far (m) before the policy is asked again; 0 = the whole
+  // move. The JSON counterpart of replan_every: the policy re-looks before it has driven past
+  // what a noisy distance estimate made of the target.
+  double max_move_m = 0.0;
   double stop_speed_mps = 0.02;  // twist stop: |v| and |omega| under these ...
   double stop_yaw_rate_rps = 0.05;
   int stop_hold_steps = 5;  // ... for this many consecutive control steps
@@ -66,6 +70,7 @@ struct ClosedLoopConfig {
     v("held_out", held_out);
     v("max_steps", max_steps);
     v("replan_every", replan_every);
+    v("max_move_m", max_move_m);
     v("stop_speed_mps", stop_speed_mps);
     v("stop_yaw_rate_rps", stop_yaw_rate_rps);
     v("stop_hold_steps", stop_hold_steps);

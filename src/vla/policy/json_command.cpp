@@ -1,5 +1,6 @@
 #include "vla/policy/json_command.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -77,6 +78,40 @@ std::optional<std::size_t> majority_vote(const std::vector<std::optional<JsonCom
     }
   }
   return best;
+}
+
+std::optional<std::size_t> median_distance_vote(
+    const std::vector<std::optional<JsonCommand>>& samples) {
+  // The choice of a sample: (0, 0) stop, (1, 0) move, (2, signed angle) rotate.
+  auto choice = [](const JsonCommand& c) -> std::pair<int, double> {
+    if (c.kind == JsonCommand::Kind::kMove) return {c.distance_m == 0.0 ? 0 : 1, 0.0};
+    return {2, c.signature().second};
+  };
+  std::map<std::pair<int, double>, std::pair<int, std::size_t>> votes;  // count, first index
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    if (!samples[i]) continue;
+    auto [it, fresh] = votes.try_emplace(choice(*samples[i]), 0, i);
+    ++it->second.first;
+  }
+  std::optional<std::size_t> best;
+  std::pair<int, double> best_choice;
+  int best_count = 0;
+  for (const auto& [c, v] : votes) {
+    if (v.first > best_count || (v.first == best_count && v.second < *best)) {
+      best_count = v.first;
+      best = v.second;
+      best_choice = c;
+    }
+  }
+  if (!best || best_choice.first != 1) return best;
+  std::vector<std::size_t> moves;  // in sample order, so equal distances keep the first
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    if (samples[i] && choice(*samples[i]) == best_choice) moves.push_back(i);
+  }
+  std::stable_sort(moves.begin(), moves.end(), [&](std::size_t a, std::size_t b) {
+    return samples[a]->distance_m < samples[b]->distance_m;
+  });
+  return moves[(moves.size() - 1) / 2];
 }
 
 }  // namespace vla::policy

@@ -34,4 +34,14 @@ std::optional<JsonCommand> parse_command(const std::string& text);
 // when no sample is valid.
 std::optional<std::size_t> majority_vote(const std::vector<std::optional<JsonCommand>>& samples);
 
+// A vote that departs from the seed for the distance (policy.json.vote: median_distance): the
+// samples vote on what to do, a stop ("move 0.0"), a move, or a rotation by one signed angle,
+// ties to the choice seen first; when a move wins, the index of the move with the median
+// distance (the lower middle one of an even count, the first such sample). Under the seed's
+// vote the k sampled distances of a move are nearly always all different, so the first one
+// wins: one draw's noise, which near a target drives the robot past it. Invalid samples do not
+// vote; nullopt when no sample is valid.
+std::optional<std::size_t> median_distance_vote(
+    const std::vector<std::optional<JsonCommand>>& samples);
+
 }  // namespace vla::policy

@@ -73,6 +73,12 @@ std::shared_ptr<policy::Policy> load_init_policy(const std::string& dir,
   wanted.action_normalization = wanted.resolved_action_normalization();
   wanted.backbone.vocab_size = std::max(wanted.backbone.vocab_size, have.backbone.vocab_size);
   wanted.lora = have.lora;
+  // How the JSON head decodes (samples, temperature, vote) is not architecture: the recipe's
+  // settings replace the checkpoint's, so a fine-tuning round can change them.
+  const policy::JsonHeadConfig decoding = wanted.json;
+  wanted.json.samples = have.json.samples;
+  wanted.json.temperature = have.json.temperature;
+  wanted.json.vote = have.json.vote;
   const nlohmann::json h = config::to_json(have), w = config::to_json(wanted);
   if (const std::string key = first_difference(h, w, "policy"); !key.empty()) {
     std::string path = key.substr(std::string("policy").size());  // ".a.b" -> "/a/b"
@@ -84,7 +90,20 @@ std::shared_ptr<policy::Policy> load_init_policy(const std::string& dir,
     throw_bad_config("init: " + dir + " has " + key + " = " + at(h) + ", the recipe says " + at(w) +
                      " (init needs the same policy architecture)");
   }
-  return loaded;
+  if (config::to_json(decoding) == config::to_json(have.json)) return loaded;
+  wanted.json = decoding;
+  const auto tok = fs::path(dir) / "tokenizer.json";
+  auto policy = policy::Policy::create(wanted, fs::exists(tok) ? read_file(tok) : std::string());
+  torch::NoGradGuard no_grad;
+  auto from = loaded->state_tensors();
+  auto to = policy->state_tensors();
+  if (from.size() != to.size()) throw Error(ErrorCategory::kInternal, "init: tensor lists differ");
+  for (std::size_t i = 0; i < to.size(); ++i) {
+    if (from[i].first != to[i].first)
+      throw Error(ErrorCategory::kInternal, "init: tensor '" + from[i].first + "' not matched");
+    to[i].second.copy_(from[i].second);
+  }
+  return policy;
 }
 
 }  // namespace

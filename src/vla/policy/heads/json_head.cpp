@@ -14,6 +14,10 @@ void JsonHeadConfig::validate() const {
   if (!(decision_weight > 0) || !std::isfinite(decision_weight)) {
     throw_bad_config("policy.json.decision_weight must be a finite number > 0");
   }
+  if (vote != "signature" && vote != "median_distance") {
+    throw_bad_config("policy.json.vote must be \"signature\" or \"median_distance\", got \"" +
+                     vote + "\"");
+  }
 }
 
 JsonCommandHead::JsonCommandHead(const JsonHeadConfig& config, const nn::LlamaConfig& backbone,
@@ -153,7 +157,7 @@ std::pair<JsonCommand, std::string> JsonCommandHead::decide(
   auto texts = generate(ctx, config_.samples, temp, generator);
   std::vector<std::optional<JsonCommand>> cmds;
   for (const auto& t : texts) cmds.push_back(parse_command(t));
-  auto best = majority_vote(cmds);
+  auto best = config_.vote == "median_distance" ? median_distance_vote(cmds) : majority_vote(cmds);
   if (!best)
     throw Error(ErrorCategory::kInternal, "constrained decoding produced no valid command");
   return {*cmds[*best], texts[*best]};

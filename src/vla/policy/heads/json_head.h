@@ -27,11 +27,16 @@ struct JsonHeadConfig {
   // percent of the gradient, and a from-scratch VLM learns the fixed template long before it
   // learns to look at the image for them.
   double decision_weight = 1.0;
+  // How the k samples pick the command act() returns: "signature" (seed 001 §4.5:
+  // majority_vote) or "median_distance" (median_distance_vote: the same choice of action, but a
+  // move's distance is the samples' median rather than one draw).
+  std::string vote = "signature";
   template <class V>
   void visit(V& v) {
     v("temperature", temperature);
     v("samples", samples);
     v("decision_weight", decision_weight);
+    v("vote", vote);
   }
   void validate() const;
 };
