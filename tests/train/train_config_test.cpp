@@ -61,6 +61,14 @@ TEST(TrainConfig, BuiltInRecipesLoadThroughTheirBases) {
   ASSERT_EQ(round.stages.size(), 1u);
   EXPECT_EQ(round.stages[0].data.size(), 4u);  // the round's own list replaces its base's
   EXPECT_EQ(round.init, "runs/nav_flow_dagger6/checkpoints/step_001500");
+  // The JSON DAgger round: init instead of its base's transfer, its own vote, the rest of the
+  // decoding settings from nav_json_transfer.
+  const TrainConfig json = load_train_config((configs / "nav_json_dagger.yaml").string(), {});
+  EXPECT_TRUE(json.transfer.from.empty());
+  EXPECT_FALSE(json.init.empty());
+  EXPECT_EQ(json.policy.json.vote, "median_distance");
+  EXPECT_EQ(json.policy.json.samples, 10);
+  EXPECT_EQ(json.tokenizer.path, "models/nav_demo/tokenizer.json");
 }
 
 TEST(TrainConfig, DefaultsAreTheSeedSplit) {
