@@ -57,6 +57,7 @@ void add_record_command(CLI::App& app) {
     data::ExpertNoise noise;
     std::string dagger_policy;
     eval::DaggerOptions dagger;
+    double dagger_max_move_m = 0.0;
     std::vector<std::string> families;  // tabletop
     std::vector<std::string> targets;   // nav episodes; empty = the recorders' default
   };
@@ -121,6 +122,11 @@ void add_record_command(CLI::App& app) {
   cmd->add_option("--dagger-max-steps", o->dagger.max_steps,
                   "DAgger: control steps (JSON: commands) per episode (0 = the world's budget)")
       ->check(CLI::Range(0, 100000))
+      ->capture_default_str();
+  cmd->add_option("--dagger-max-move", o->dagger_max_move_m,
+                  "DAgger, JSON policies: metres a move of the policy executes at most before it "
+                  "is asked again (as vla eval --max-move; 0 = the whole move)")
+      ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
   cmd->add_option("--targets", o->targets,
                   "nav episodes (expert or DAgger): targets cycled over the episodes, "
@@ -189,6 +195,7 @@ void add_record_command(CLI::App& app) {
         options.seed = o->seed;
         options.beta = o->dagger.beta;
         options.max_steps = o->dagger.max_steps;
+        options.max_move_m = o->dagger_max_move_m;
         options.policy_dir = o->dagger_policy;
         if (!o->targets.empty()) options.targets = o->targets;
         record_json_dagger(o->out, *policy, options);

@@ -5,6 +5,7 @@
 
 #include "tiny_policy.h"
 #include "vla/core/error.h"
+#include "vla/core/file_io.h"
 #include "vla/core/image.h"
 #include "vla/core/rng.h"
 #include "vla/data/frame_dataset.h"
@@ -91,6 +92,13 @@ TEST(JsonDagger, ResumesAndRefusesOtherSettings) {
   EXPECT_TRUE(std::equal(first.begin(), first.end(), after.begin()));
   EXPECT_EQ(after.back().image_file_name.rfind("dagger_00002_", 0), 0u);
 
+  // A recording from before --dagger-max-move (no max_move_m in dagger.json) still resumes.
+  auto stored = nlohmann::json::parse(read_file(dir / kJsonDaggerSettingsName));
+  ASSERT_TRUE(stored.contains("max_move_m"));
+  stored.erase("max_move_m");
+  write_file_atomic(dir / kJsonDaggerSettingsName, stored.dump());
+  EXPECT_EQ(record_json_dagger_frames(dir, *policy, o), 3);
+
   // The same directory with another seed would mix two recordings: refused, naming the key.
   JsonDaggerOptions other = o;
   other.seed = 6;
@@ -119,6 +127,10 @@ TEST(JsonDagger, RefusesAForeignFrameDatasetTwistPoliciesAndBadOptions) {
   bad.beta = -0.1;
   const std::string beta = message_of([&] { record_json_dagger_frames(dir, *json, bad); });
   EXPECT_NE(beta.find("beta"), std::string::npos) << beta;
+  bad = small_options();
+  bad.max_move_m = -0.5;
+  const std::string move = message_of([&] { record_json_dagger_frames(dir, *json, bad); });
+  EXPECT_NE(move.find("max_move_m"), std::string::npos) << move;
 }
 
 }  // namespace

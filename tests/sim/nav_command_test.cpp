@@ -33,6 +33,16 @@ TEST(NavCommand, CanonicalTextMatchesSeedCsv) {
   EXPECT_EQ(*parse_nav_command(to_json(c)).command, c);
 }
 
+TEST(NavCommand, ShortenMoveCutsOnlyLongerMoves) {
+  const std::string far = to_json(NavCommand::move(1.57));
+  EXPECT_EQ(shorten_move(far, 0.6), to_json(NavCommand::move(0.6)));
+  EXPECT_EQ(shorten_move(far, 2.0), far);  // shorter than the limit
+  EXPECT_EQ(shorten_move(far, 0.0), far);  // no limit
+  const std::string turn = to_json(NavCommand::rotate_deg(30, false));
+  EXPECT_EQ(shorten_move(turn, 0.1), turn);
+  EXPECT_EQ(shorten_move("not json", 0.1), "not json");  // the env rejects and counts it
+}
+
 struct BadCase {
   const char* text;
   const char* reason_part;

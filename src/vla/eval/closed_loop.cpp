@@ -102,20 +102,6 @@ Image gif_frame(sim::nav::NavEnv& env, const Observation& obs) {
   return out;
 }
 
-// `text` with a move longer than max_m shortened to max_m (0 = no limit); anything else, invalid
-// text included (the env rejects and counts it), unchanged.
-std::string clip_move(const std::string& text, double max_m) {
-  if (max_m <= 0.0) return text;
-  const sim::NavCommandParse parsed = sim::parse_nav_command(text);
-  if (!parsed.command || parsed.command->kind != sim::NavCommand::Kind::kMove ||
-      parsed.command->distance_m <= max_m) {
-    return text;
-  }
-  sim::NavCommand clipped = *parsed.command;
-  clipped.distance_m = max_m;
-  return sim::to_json(clipped);
-}
-
 struct EpisodePlan {
   std::string target, paraphrases, layout;
   std::uint64_t seed;
@@ -313,7 +299,7 @@ ClosedLoopResult run_closed_loop_with(
     while (!env_done && !e.stopped) {
       const DriverStep next = drive(env, obs);
       if (json) {
-        const std::string sent = clip_move(next.command_text, config.max_move_m);
+        const std::string sent = sim::shorten_move(next.command_text, config.max_move_m);
         take_step(sim::Action::command(sent), 0.0, 0.0, sent);
         if (next.stop_command) e.stopped = true;
         continue;

@@ -55,6 +55,7 @@ void JsonDaggerOptions::validate() const {
   if (targets.empty()) bad("targets must not be empty");
   if (!(beta >= 0.0 && beta <= 1.0)) bad("beta must be in [0, 1]");
   if (max_steps < 0) bad("max_steps must be >= 0 (0 = the world's budget)");
+  if (!(max_move_m >= 0.0)) bad("max_move_m must be >= 0 (0 = the whole move)");
   env.validate();
 }
 
@@ -90,8 +91,9 @@ JsonDaggerEpisode run_json_dagger_episode(sim::nav::NavEnv& env, const policy::P
     e.corrected_stops += overrule_stop ? 1 : 0;
     const bool expert_turn =
         !valid || overrule_stop || (options.beta > 0.0 && beta_rng.bernoulli(options.beta));
-    const sim::StepResult r =
-        env.step(sim::Action::command(expert_turn ? sim::to_json(label) : out.command_text));
+    const sim::StepResult r = env.step(sim::Action::command(
+        expert_turn ? sim::to_json(label)
+                    : sim::shorten_move(out.command_text, options.max_move_m)));
     obs = r.observation;
     const bool stopped = expert_turn ? is_stop(label) : policy_stop;
     if (r.done || stopped) {
@@ -112,6 +114,7 @@ int record_json_dagger_frames(const std::filesystem::path& dir, const policy::Po
                                    {"targets", options.targets},
                                    {"beta", options.beta},
                                    {"max_steps", options.max_steps},
+                                   {"max_move_m", options.max_move_m},
                                    {"image_width", options.env.image_width},
                                    {"image_height", options.env.image_height},
                                    {"paraphrases", "train"},
@@ -127,6 +130,8 @@ int record_json_dagger_frames(const std::filesystem::path& dir, const policy::Po
     } catch (const nlohmann::json::exception& ex) {
       throw_bad_file(settings_path.string() + " is not valid JSON: " + ex.what());
     }
+    // Recordings from before --dagger-max-move executed every move whole.
+    if (!stored.contains("max_move_m")) stored["max_move_m"] = 0.0;
     for (const auto& [key, value] : settings.items()) {
       const auto it = stored.find(key);
       const std::string was = it == stored.end() ? "(absent)" : it->dump();

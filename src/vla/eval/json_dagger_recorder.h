@@ -46,9 +46,10 @@ struct JsonDaggerOptions {
   std::uint64_t seed = 0;
   std::vector<std::string> targets = {"ball", "medkit", "trash_bin"};
   sim::nav::NavConfig env;
-  double beta = 0.0;       // per step, chance that the expert's command is executed instead
-  int max_steps = 0;       // commands per episode (0 = the world's budget)
-  std::string policy_dir;  // recorded in dagger.json only
+  double beta = 0.0;        // per step, chance that the expert's command is executed instead
+  int max_steps = 0;        // commands per episode (0 = the world's budget)
+  double max_move_m = 0.0;  // the policy's moves execute at most this far (0 = whole; --max-move)
+  std::string policy_dir;   // recorded in dagger.json only
   // Optional, after each new episode: its index and what it added.
   std::function<void(int index, const JsonDaggerEpisode&)> on_episode;
 

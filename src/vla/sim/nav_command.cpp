@@ -122,4 +122,16 @@ std::string to_json(const NavCommand& command) {
          (command.clockwise ? "true" : "false") + "}}";
 }
 
+std::string shorten_move(const std::string& text, double max_m) {
+  if (max_m <= 0.0) return text;
+  const NavCommandParse parsed = parse_nav_command(text);
+  if (!parsed.command || parsed.command->kind != NavCommand::Kind::kMove ||
+      parsed.command->distance_m <= max_m) {
+    return text;
+  }
+  NavCommand shortened = *parsed.command;
+  shortened.distance_m = max_m;
+  return to_json(shortened);
+}
+
 }  // namespace vla::sim

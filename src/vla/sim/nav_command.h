@@ -44,4 +44,9 @@ NavCommandParse parse_nav_command(const std::string& text,
 // angle in whole degrees when integral, booleans lower-case (valid JSON).
 std::string to_json(const NavCommand& command);
 
+// `text` with a move longer than max_m shortened to max_m (max_m <= 0: no limit); anything else,
+// invalid text included, unchanged. A receding-horizon executor (vla eval --max-move, DAgger
+// recording) runs a long move in parts and asks the policy again in between.
+std::string shorten_move(const std::string& text, double max_m);
+
 }  // namespace vla::sim
