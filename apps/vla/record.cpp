@@ -23,11 +23,12 @@ namespace {
 void record_json_dagger(const std::string& out, const policy::Policy& policy,
                         eval::JsonDaggerOptions options) {
   ProgressBar bar("dagger episodes", options.episodes);
-  int successes = 0, frames = 0, corrected = 0;
+  int successes = 0, frames = 0, corrected = 0, invalid = 0;
   options.on_episode = [&](int, const eval::JsonDaggerEpisode& e) {
     successes += e.success ? 1 : 0;
     frames += static_cast<int>(e.frames.size());
     corrected += e.corrected_stops;
+    invalid += e.invalid_commands;
     bar.set_field("success", successes);
     bar.set_field("frames", frames);
     bar.advance();
@@ -36,7 +37,8 @@ void record_json_dagger(const std::string& out, const policy::Policy& policy,
   bar.finish();
   std::cout << "episodes in " << out << "/" << data::kFrameCsvName << ": " << total << " ("
             << frames << " new frames; " << successes << " new episodes reached the target, "
-            << corrected << " wrong stops overruled by the expert)\n";
+            << corrected << " wrong stops and " << invalid
+            << " invalid commands overruled by the expert)\n";
 }
 
 }  // namespace

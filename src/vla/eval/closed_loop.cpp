@@ -137,8 +137,7 @@ ClosedLoopResult run_closed_loop(
       if (json) {
         step.command_text = out.command_text;
         // "move 0.0" is the seed's stop; the env counts it as a step and the episode ends.
-        step.stop_command = out.command && out.command->kind == policy::JsonCommand::Kind::kMove &&
-                            out.command->distance_m == 0.0;
+        step.stop_command = out.command && out.command->is_stop();
         return step;
       }
       torch::Tensor a = out.chunk.actions.to(torch::kDouble).contiguous();
@@ -166,7 +165,7 @@ ClosedLoopResult run_closed_loop_expert(
       if (json) {
         const sim::NavCommand c = sim::nav::json_expert(env);
         step.command_text = sim::to_json(c);
-        step.stop_command = c.kind == sim::NavCommand::Kind::kMove && c.distance_m == 0.0;
+        step.stop_command = c.is_stop();
       } else {
         const sim::Twist t = sim::nav::twist_expert(env);
         step.twists.push_back({t.v, t.omega});

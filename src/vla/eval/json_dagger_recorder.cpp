@@ -31,10 +31,6 @@ int episode_of(const std::string& file_name) {
   return episode;
 }
 
-bool is_stop(const sim::NavCommand& c) {
-  return c.kind == sim::NavCommand::Kind::kMove && c.distance_m == 0.0;
-}
-
 void check_policy(const policy::Policy& policy) {
   if (policy.config().head != "json") {
     throw_invalid_argument("json dagger needs a JSON-command policy (head json); got head \"" +
@@ -84,10 +80,9 @@ JsonDaggerEpisode run_json_dagger_episode(sim::nav::NavEnv& env, const policy::P
 
     const policy::PolicyOutput out = policy.act(obs, state);
     const bool valid = out.command.has_value();
-    const bool policy_stop = valid && out.command->kind == policy::JsonCommand::Kind::kMove &&
-                             out.command->distance_m == 0.0;
+    const bool policy_stop = valid && out.command->is_stop();
     e.invalid_commands += valid ? 0 : 1;
-    const bool overrule_stop = policy_stop && !is_stop(label);
+    const bool overrule_stop = policy_stop && !label.is_stop();
     e.corrected_stops += overrule_stop ? 1 : 0;
     const bool expert_turn =
         !valid || overrule_stop || (options.beta > 0.0 && beta_rng.bernoulli(options.beta));
@@ -95,7 +90,7 @@ JsonDaggerEpisode run_json_dagger_episode(sim::nav::NavEnv& env, const policy::P
         expert_turn ? sim::to_json(label)
                     : sim::shorten_move(out.command_text, options.max_move_m)));
     obs = r.observation;
-    const bool stopped = expert_turn ? is_stop(label) : policy_stop;
+    const bool stopped = expert_turn ? label.is_stop() : policy_stop;
     if (r.done || stopped) {
       e.success = r.info.value("success", false);
       break;

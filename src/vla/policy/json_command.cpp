@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <utility>
 
 namespace vla::policy {
 
@@ -62,16 +63,23 @@ std::optional<JsonCommand> parse_command(const std::string& text) {
   return {};
 }
 
-std::optional<std::size_t> majority_vote(const std::vector<std::optional<JsonCommand>>& samples) {
-  std::map<std::pair<double, double>, std::pair<int, std::size_t>> votes;  // count, first index
+namespace {
+
+// The index of the first sample whose key(sample) occurs most often among the valid samples
+// (ties: the key seen first); nullopt when none is valid. Both votes are this with another key.
+template <class Key>
+std::optional<std::size_t> first_of_most_common(
+    const std::vector<std::optional<JsonCommand>>& samples, const Key& key) {
+  using K = decltype(key(std::declval<const JsonCommand&>()));
+  std::map<K, std::pair<int, std::size_t>> votes;  // count, first index
   for (std::size_t i = 0; i < samples.size(); ++i) {
     if (!samples[i]) continue;
-    auto [it, fresh] = votes.try_emplace(samples[i]->signature(), 0, i);
+    auto [it, fresh] = votes.try_emplace(key(*samples[i]), 0, i);
     ++it->second.first;
   }
   std::optional<std::size_t> best;
   int best_count = 0;
-  for (const auto& [sig, v] : votes) {
+  for (const auto& [k, v] : votes) {
     if (v.first > best_count || (v.first == best_count && v.second < *best)) {
       best_count = v.first;
       best = v.second;
@@ -80,33 +88,26 @@ std::optional<std::size_t> majority_vote(const std::vector<std::optional<JsonCom
   return best;
 }
 
+// What a sample chooses to do: (0, 0) stop, (1, 0) move, (2, signed angle) rotate.
+std::pair<int, double> choice(const JsonCommand& c) {
+  if (c.kind == JsonCommand::Kind::kMove) return {c.is_stop() ? 0 : 1, 0.0};
+  return {2, c.signature().second};
+}
+
+}  // namespace
+
+std::optional<std::size_t> majority_vote(const std::vector<std::optional<JsonCommand>>& samples) {
+  return first_of_most_common(samples, [](const JsonCommand& c) { return c.signature(); });
+}
+
 std::optional<std::size_t> median_distance_vote(
     const std::vector<std::optional<JsonCommand>>& samples) {
-  // The choice of a sample: (0, 0) stop, (1, 0) move, (2, signed angle) rotate.
-  auto choice = [](const JsonCommand& c) -> std::pair<int, double> {
-    if (c.kind == JsonCommand::Kind::kMove) return {c.distance_m == 0.0 ? 0 : 1, 0.0};
-    return {2, c.signature().second};
-  };
-  std::map<std::pair<int, double>, std::pair<int, std::size_t>> votes;  // count, first index
-  for (std::size_t i = 0; i < samples.size(); ++i) {
-    if (!samples[i]) continue;
-    auto [it, fresh] = votes.try_emplace(choice(*samples[i]), 0, i);
-    ++it->second.first;
-  }
-  std::optional<std::size_t> best;
-  std::pair<int, double> best_choice;
-  int best_count = 0;
-  for (const auto& [c, v] : votes) {
-    if (v.first > best_count || (v.first == best_count && v.second < *best)) {
-      best_count = v.first;
-      best = v.second;
-      best_choice = c;
-    }
-  }
-  if (!best || best_choice.first != 1) return best;
+  const std::optional<std::size_t> best = first_of_most_common(samples, choice);
+  if (!best || choice(*samples[*best]).first != 1) return best;
+  const std::pair<int, double> winner = choice(*samples[*best]);
   std::vector<std::size_t> moves;  // in sample order, so equal distances keep the first
   for (std::size_t i = 0; i < samples.size(); ++i) {
-    if (samples[i] && choice(*samples[i]) == best_choice) moves.push_back(i);
+    if (samples[i] && choice(*samples[i]) == winner) moves.push_back(i);
   }
   std::stable_sort(moves.begin(), moves.end(), [&](std::size_t a, std::size_t b) {
     return samples[a]->distance_m < samples[b]->distance_m;

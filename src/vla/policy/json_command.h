@@ -22,6 +22,8 @@ struct JsonCommand {
   // (distance m, signed angle rad): counter-clockwise positive, as seed 001's polar coordinate.
   std::pair<double, double> signature() const;
   std::string to_json_text() const;  // the canonical text the grammar accepts
+  // "move 0.0": seed 001's stop (the policy says it has arrived).
+  bool is_stop() const { return kind == Kind::kMove && distance_m == 0.0; }
   friend bool operator==(const JsonCommand&, const JsonCommand&) = default;
 };
 

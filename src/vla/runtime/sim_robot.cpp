@@ -123,7 +123,7 @@ CommandOutcome SimRobot::execute_command(const std::string& json, const CommandT
     }
     out.executed = true;
     const sim::NavCommand& cmd = *parsed.command;
-    if (cmd.kind == sim::NavCommand::Kind::kMove && cmd.distance_m == 0.0) {
+    if (cmd.is_stop()) {
       // Seed 001: "move 0" is the policy saying it has arrived.
       policy_stopped_ = true;
       done_ = true;

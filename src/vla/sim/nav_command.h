@@ -28,6 +28,8 @@ struct NavCommand {
 
   // Signed yaw change in radians, CCW positive (0 for a move).
   double signed_angle_rad() const;
+  // "move 0.0": seed 001's stop (the policy says it has arrived).
+  bool is_stop() const { return kind == Kind::kMove && distance_m == 0.0; }
   friend bool operator==(const NavCommand&, const NavCommand&) = default;
 };
 
