@@ -35,8 +35,11 @@ ProgressBar::~ProgressBar() {
 
 void ProgressBar::advance(std::int64_t n) {
   done_ += n;
-  const auto now = Clock::now();
-  const double since_draw = std::chrono::duration<double>(now - last_draw_).count();
+  if (!last_draw_) {
+    draw(false);
+    return;
+  }
+  const double since_draw = std::chrono::duration<double>(Clock::now() - *last_draw_).count();
   // A TTY redraws at most ~10 times per second; plain output at the configured interval.
   const double interval = tty_ ? 0.1 : options_.plain_interval_s;
   if (since_draw >= interval) draw(false);

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <map>
+#include <optional>
 #include <string>
 
 namespace vla {
@@ -52,7 +53,9 @@ class ProgressBar {
   std::int64_t done_ = 0;
   std::map<std::string, double> fields_;
   Clock::time_point start_ = Clock::now();
-  Clock::time_point last_draw_{};
+  // Empty until the first line is drawn: the first advance() always draws, whatever the steady
+  // clock's epoch (it counts from boot, so a default time_point is "minutes ago" on a new machine).
+  std::optional<Clock::time_point> last_draw_;
 };
 
 // "1h02m", "3m05s", "42s" — for ETAs and durations.
