@@ -55,6 +55,20 @@ TEST(Cli, BadValueAndMissingSubcommandExitTwo) {
   EXPECT_EQ(run_vla("no-such-command").exit_code, 2);
 }
 
+TEST(Cli, UnknownSubcommandExitsTwoNamingItEvenWithHelp) {
+  for (const std::string args :
+       {"view", "view --help", "--log-level warn view --help", "view -h"}) {
+    const auto run = run_vla(args);
+    EXPECT_EQ(run.exit_code, 2) << args << ": " << run.output;
+    EXPECT_NE(run.output.find("unknown subcommand 'view'"), std::string::npos)
+        << args << ": " << run.output;
+  }
+  // Known subcommands and top-level help are unchanged.
+  EXPECT_EQ(run_vla("info --help").exit_code, 0);
+  EXPECT_EQ(run_vla("--log-level warn info --help").exit_code, 0);
+  EXPECT_EQ(run_vla("--help").exit_code, 0);
+}
+
 std::filesystem::path temp_dir(const std::string& name) {
   const char* base = std::getenv("VLA_TEST_TMP_DIR");
   auto dir = std::filesystem::path(base != nullptr ? base : "/tmp") / name;
