@@ -47,25 +47,39 @@ ReferenceCase write_reference_case(const policy::Policy& policy, const Observati
   return rc;
 }
 
-double write_train_case(const policy::Policy& policy, const Observation& observation,
-                        std::int64_t batch, const std::filesystem::path& file) {
+double write_train_case(const policy::Policy& policy, const std::vector<Observation>& observations,
+                        const std::filesystem::path& file) {
   const auto& c = policy.config();
+  if (observations.empty()) throw_invalid_argument("write_train_case: no observations");
   torch::manual_seed(3);
   std::vector<torch::Tensor> actions;
-  for (std::int64_t i = 0; i < batch; ++i)
+  for (std::size_t i = 0; i < observations.size(); ++i)
     actions.push_back(torch::randn({c.chunk_size, c.action_dim}));
-  std::vector<Observation> observations(static_cast<std::size_t>(batch), observation);
   policy::PolicyBatch b = policy.make_batch(observations, actions);
   torch::manual_seed(4);
   const double loss = policy.loss(b).item<double>();
   torch::NoGradGuard no_grad;
   torch::Tensor norm = policy.model()->action_normalizer->normalize(b.actions).to(torch::kFloat);
   safetensors::NamedTensors t;
+  if (b.images.defined()) t.emplace_back("images", b.images);
+  if (b.state.defined()) t.emplace_back("state", b.state);
+  if (b.text_ids.defined()) {
+    t.emplace_back("text_ids", b.text_ids);
+    t.emplace_back("text_valid", b.text_valid);
+  }
   t.emplace_back("actions_norm", norm.contiguous());
   t.emplace_back("expected_loss", torch::tensor({static_cast<float>(loss)}));
   std::filesystem::create_directories(file.parent_path());
   safetensors::save(file, t, {{"format", "libvla-reference-train"}});
   return loss;
+}
+
+double write_train_case(const policy::Policy& policy, const Observation& observation,
+                        std::int64_t batch, const std::filesystem::path& file) {
+  if (batch < 1)
+    throw_invalid_argument("write_train_case: batch must be >= 1, got " + std::to_string(batch));
+  return write_train_case(
+      policy, std::vector<Observation>(static_cast<std::size_t>(batch), observation), file);
 }
 
 }  // namespace vla::bench

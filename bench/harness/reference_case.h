@@ -16,6 +16,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <vector>
 
 #include "vla/core/observation.h"
 #include "vla/policy/policy.h"
@@ -33,11 +34,16 @@ struct ReferenceCase {
 ReferenceCase write_reference_case(const policy::Policy& policy, const Observation& observation,
                                    std::uint64_t seed, const std::filesystem::path& dir);
 
-// The training batch of the reference's training step: `batch` copies of `observation` (the
-// reference repeats inputs.safetensors the same way) with fixed random action chunks. Writes
-// `file`: actions_norm [B, H, D] f32 (the chunks after the policy's action normalizer, what the
-// loss reads) and expected_loss [1] f32 (Policy::loss on that batch, grad mode on: the training
-// path). Returns the loss. Only the token loss is deterministic (flow draws noise and times).
+// The training batch of the reference's training step: one observation each (instructions
+// padded to the batch's longest, as make_batch does) with fixed random action chunks. Writes
+// `file`: the batch's inputs (images, state, text_ids, text_valid as in inputs.safetensors, with
+// batch B; the reference trains on these), actions_norm [B, H, D] f32 (the chunks after the
+// policy's action normalizer, what the loss reads) and expected_loss [1] f32 (Policy::loss on that
+// batch, grad mode on: the training path). Returns the loss. Only the token loss is deterministic
+// (flow draws noise and times).
+double write_train_case(const policy::Policy& policy, const std::vector<Observation>& observations,
+                        const std::filesystem::path& file);
+// The same for `batch` copies of `observation` (what `vla bench` trains on).
 double write_train_case(const policy::Policy& policy, const Observation& observation,
                         std::int64_t batch, const std::filesystem::path& file);
 

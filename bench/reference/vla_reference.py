@@ -266,7 +266,8 @@ class Policy:
         return F.mse_loss(self.expert(kv, key_valid, noisy, tau), actions_norm - eps)
 
     def token_loss(self, images, state, text_ids, text_valid, actions_norm):
-        """Teacher-forced cross-entropy of the action tokens (TokenHead::loss)."""
+        """Teacher-forced cross-entropy of the action tokens (TokenHead::loss), the first step's
+        tokens weighted policy.token.first_step_weight times."""
         W, c = self.W, self.c
         kv, key_valid = self.encode_prefix(images, state, text_ids, text_valid)
         k_bins = c["token"]["bins"]
@@ -282,7 +283,14 @@ class Policy:
             x, _ = self.backbone.layer("backbone.model.layers.%d" % i, x, pos, kv[i], mask)
         x = rms_norm(x, W["backbone.model.norm.weight"], c["backbone"]["rms_norm_eps"])
         logits = F.linear(x, W["head.action_lm_head.weight"])
-        return F.cross_entropy(logits.reshape(-1, k_bins), bins.reshape(-1))
+        w = float(c["token"].get("first_step_weight", 1.0))
+        if w == 1.0:
+            return F.cross_entropy(logits.reshape(-1, k_bins), bins.reshape(-1))
+        # The chunk's first-step tokens (the first action_dim) count w times: a weighted mean.
+        ce = F.cross_entropy(logits.reshape(-1, k_bins), bins.reshape(-1), reduction="none")
+        weight = torch.ones(n)
+        weight[:c["action_dim"]] = w
+        return (ce.view(b, n) * weight).sum(1).mean() / weight.sum()
 
 
 def percentiles(ms):
@@ -316,7 +324,8 @@ def main():
     ap.add_argument("--train-batch", type=int, default=0)
     ap.add_argument("--train-iters", type=int, default=0)
     ap.add_argument("--train-inputs", default="",
-                    help="actions_norm [B, H, D] (+ expected_loss) for the training batch")
+                    help="actions_norm [B, H, D] (+ expected_loss, + the batch's images, "
+                         "state, text_ids, text_valid) for the training batch")
     args = ap.parse_args()
 
     torch.set_num_threads(args.threads)
@@ -350,10 +359,20 @@ def main():
         params = [t.requires_grad_() for n, t in W.items()
                   if t.is_floating_point() and "normalizer" not in n and n != "answer_begin"]
         opt = torch.optim.AdamW(params, lr=1e-4, weight_decay=0.01)
-        rep = lambda t: None if t is None else t.expand(b, *t.shape[1:]).contiguous()
-        batch = (rep(inputs.get("images")), rep(inputs.get("state")),
-                 rep(inputs.get("text_ids")), rep(inputs.get("text_valid")))
         train = read_safetensors(args.train_inputs) if args.train_inputs else {}
+
+        # The training batch's own inputs when --train-inputs holds them (distinct observations,
+        # instructions padded to the batch's longest), else the act() inputs repeated b times.
+        def batch_input(name):
+            if name in train:
+                if train[name].shape[0] != b:
+                    raise SystemExit("reference: %s in %s has batch %d, --train-batch is %d"
+                                     % (name, args.train_inputs, train[name].shape[0], b))
+                return train[name]
+            t = inputs.get(name)
+            return None if t is None else t.expand(b, *t.shape[1:]).contiguous()
+
+        batch = tuple(batch_input(n) for n in ("images", "state", "text_ids", "text_valid"))
         target = train.get("actions_norm")
         if target is None or target.shape[0] != b:
             target = torch.randn(b, config["chunk_size"], config["action_dim"])

@@ -1,10 +1,15 @@
 // Parity of libvla's policies with the PyTorch-eager reference (bench/reference/vla_reference.py)
 // on fixed inputs: tiny random-weight flow and token policies are saved with the exact tensors
 // act() consumed (images, state, instruction ids, the flow noise); the reference recomputes the
-// actions and the prefix keys/values in Python. Skipped only when python3 cannot import torch.
+// actions and the prefix keys/values in Python, and the token head's training loss on a batch.
+// Skipped only when python3 cannot import torch.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "harness/fixtures.h"
 #include "harness/python_reference.h"
@@ -43,6 +48,59 @@ TEST(ReferenceParity, FlowMatchesPyTorchEager) {
 }
 TEST(ReferenceParity, TokenMatchesPyTorchEager) {
   expect_parity("token");
+}
+
+// The token training loss on a batch of 5 distinct observations, libvla vs the reference: the
+// instructions have different lengths (so each row pads differently) and the states differ.
+// Returns {libvla's loss, the reference's |difference|}.
+std::pair<double, double> token_train_loss(double first_step_weight, const std::string& name) {
+  auto config = tiny_config("token");
+  config.token.first_step_weight = first_step_weight;
+  config.validate();
+  auto policy = make_bench_policy(config, 3);
+  std::vector<Observation> observations;
+  const char* instructions[] = {"go to the medical kit", "drive to the red ball",
+                                "go to the medical kit and stop next to it", "stop", "go"};
+  for (int i = 0; i < 5; ++i) {
+    Observation obs = bench_observation(config);
+    obs.instruction = instructions[i];
+    for (auto& s : obs.state) s *= 1.0 + i;
+    observations.push_back(obs);
+  }
+  auto text_valid = policy->make_batch(observations).text_valid;
+  // Padding really differs across the batch (the rows' valid counts are not all equal).
+  const auto counts = text_valid.sum(1);
+  EXPECT_LT(counts.min().item<std::int64_t>(), counts.max().item<std::int64_t>()) << text_valid;
+  const auto dir = tmp_dir(name);
+  auto rc = write_reference_case(*policy, observations[0], 11, dir);
+  ReferenceOptions ro;
+  ro.train_batch = 5;
+  ro.train_iters = 1;
+  ro.train_inputs = (dir / "train.safetensors").string();
+  const double loss = write_train_case(*policy, observations, ro.train_inputs);
+  auto report = run_python_reference(rc, ro);
+  if (!report.contains("train") || !report["train"].contains("loss_abs_diff")) {
+    ADD_FAILURE() << "no training loss in the reference's report: " << report.dump();
+    return {loss, 1e9};
+  }
+  return {loss, report["train"]["loss_abs_diff"].get<double>()};
+}
+
+TEST(ReferenceParity, TokenTrainingLossMatchesWithPaddingAcrossTheBatch) {
+  std::string why;
+  if (!python_has_torch(&why)) GTEST_SKIP() << why;
+  EXPECT_LT(token_train_loss(1.0, "train_padding").second, kParityTolerance);
+}
+
+// configs/nav_tokens.yaml trains with first_step_weight 8 (`vla bench` measures it at batch 16);
+// the reference must weight the first step's tokens as TokenHead::loss does.
+TEST(ReferenceParity, TokenTrainingLossMatchesWithFirstStepWeight) {
+  std::string why;
+  if (!python_has_torch(&why)) GTEST_SKIP() << why;
+  const auto [plain, plain_diff] = token_train_loss(1.0, "train_w1");
+  const auto [weighted, weighted_diff] = token_train_loss(8.0, "train_w8");
+  EXPECT_GT(std::abs(weighted - plain), 1e-3) << "the weight must change the loss";
+  EXPECT_LT(weighted_diff, kParityTolerance) << "libvla loss " << weighted;
 }
 
 // The dumped noise is the draw act() makes: replaying the case with the same seed gives the same
