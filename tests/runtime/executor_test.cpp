@@ -115,8 +115,14 @@ TEST(Executor, EstopLatchesUntilReset) {
   // At most the tick that was already past its safety check may still land.
   EXPECT_LE(rig.robot->applied().size(), applied_at_estop + 1);
   EXPECT_TRUE(rig.executor->safety().latched());
+  const std::size_t applied_latched = rig.robot->applied().size();
   rig.executor->safety().reset_estop(rig.executor->now_s());
-  EXPECT_TRUE(wait_for([&] { return rig.robot->applied().size() > applied_at_estop + 5; }, 8.0));
+  // A reset is not a start: the robot stays where it is until resume().
+  std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  EXPECT_EQ(rig.robot->applied().size(), applied_latched);
+  EXPECT_TRUE(rig.executor->safety().held());
+  EXPECT_TRUE(rig.executor->safety().resume(rig.executor->now_s()));
+  EXPECT_TRUE(wait_for([&] { return rig.robot->applied().size() > applied_latched + 5; }, 8.0));
   rig.executor->stop();
   EXPECT_TRUE(rig.robot->violations().empty());
 }

@@ -171,8 +171,114 @@ TEST(Safety, EstopLatchesUntilReset) {
       safety.check_command(R"({"action": "move", "params": {"distance": 1.0}})", 1.0).allowed);
   safety.reset_estop(2.0);
   EXPECT_FALSE(safety.latched());
+  EXPECT_TRUE(safety.held());
+  EXPECT_TRUE(safety.resume(2.01));
   EXPECT_FALSE(safety.filter(a, RobotStatus{}, 2.02).stop);
   EXPECT_EQ(safety.snapshot().counters.estop, 1);
+}
+
+TEST(Safety, ResetHoldsTheRobotUntilResume) {
+  SafetyLayer safety(test_limits(), kPeriod);
+  safety.restart({0.0, 0.0, 0.0}, 0.0);
+  const std::vector<double> a = {0.01, 0.01, 0.0};
+  const char* move = R"({"action": "move", "params": {"distance": 1.0}})";
+  safety.reset_estop(0.01);  // nothing latched: nothing to hold
+  EXPECT_FALSE(safety.held());
+  safety.admit_chunk(chunk_of(a), 0.01);
+  EXPECT_FALSE(safety.filter(a, RobotStatus{}, 0.02).stop);
+  safety.estop("button", 0.03);
+  EXPECT_FALSE(safety.resume(0.04));  // no start while latched
+  EXPECT_TRUE(safety.latched());
+  safety.reset_estop(0.05);
+  EXPECT_FALSE(safety.latched());
+  EXPECT_TRUE(safety.held());
+  EXPECT_TRUE(safety.stopped());
+  // Fresh chunks and valid commands keep arriving; none of them moves the robot.
+  for (int k = 0; k < 100; ++k) {
+    const double t = 0.06 + k * kPeriod;
+    safety.admit_chunk(chunk_of(a), t);
+    const SafetyDecision d = safety.filter(a, RobotStatus{}, t);
+    EXPECT_TRUE(d.stop);
+    EXPECT_TRUE(d.action.empty());
+    EXPECT_NE(d.reason.find("until the operator starts"), std::string::npos) << d.reason;
+    EXPECT_FALSE(safety.check_command(move, t).allowed);
+  }
+  SafetySnapshot s = safety.snapshot();
+  EXPECT_TRUE(s.held);
+  EXPECT_FALSE(s.stale);  // an operator's hold is not a stale policy
+  EXPECT_EQ(s.counters.command_refused, 0);
+  EXPECT_EQ(safety_state(s, 2.1), "held");
+  // An e-stop during the hold latches again; the hold needs a new reset.
+  safety.estop("again", 2.1);
+  EXPECT_FALSE(safety.held());
+  EXPECT_FALSE(safety.resume(2.11));
+  safety.reset_estop(2.12);
+  EXPECT_TRUE(safety.resume(2.13));
+  EXPECT_FALSE(safety.stopped());
+  safety.admit_chunk(chunk_of(a), 2.14);
+  EXPECT_FALSE(safety.filter(a, RobotStatus{}, 2.15).stop);
+  EXPECT_TRUE(safety.check_command(move, 2.16).allowed);
+}
+
+TEST(Safety, GroupsPinsAndStatePerEpisode) {
+  SafetyConfig cfg;
+  cfg.recent_capacity = 4;
+  ActionLimits l = test_limits();
+  SafetyLayer safety(l, kPeriod, cfg);
+  safety.restart({0.0, 0.0, 0.0}, 0.0);
+  safety.begin_episode(0.0);
+  double t = 0.0;
+  // A flood of clamps of alternating kinds, an e-stop in the middle of it.
+  auto flood = [&](int ticks) {
+    for (int k = 0; k < ticks; ++k) {
+      t += kPeriod;
+      safety.mark_fresh(t);
+      const double sign = (k / 3) % 2 == 0 ? 1.0 : -1.0;
+      safety.filter(std::vector<double>{5.0 * sign, 5.0 * sign, 5.0 * sign}, RobotStatus{}, t);
+    }
+  };
+  flood(50);
+  EXPECT_EQ(safety_state(safety.snapshot(), t), "intervening");
+  safety.estop("operator", t);
+  const double estop_s = t;
+  safety.reset_estop(t);
+  safety.resume(t);
+  flood(200);
+  SafetySnapshot s = safety.snapshot();
+  ASSERT_EQ(s.recent.size(), 4u);
+  for (const Intervention& i : s.recent) EXPECT_NE(i.kind, InterventionKind::kEstop);
+  ASSERT_EQ(s.pinned.size(), 1u);  // the ring lost it; the pin keeps it
+  EXPECT_EQ(s.pinned[0].kind, InterventionKind::kEstop);
+  EXPECT_EQ(s.pinned[0].reason, "operator");
+  EXPECT_DOUBLE_EQ(s.pinned[0].time_s, estop_s);
+  // One group per kind, counts adding up to the episode's counters.
+  std::int64_t grouped = 0;
+  for (std::size_t i = 0; i < s.groups.size(); ++i) {
+    for (std::size_t j = i + 1; j < s.groups.size(); ++j) {
+      EXPECT_NE(s.groups[i].kind, s.groups[j].kind);
+    }
+    if (i > 0) {
+      EXPECT_GE(s.groups[i - 1].last_s, s.groups[i].last_s);  // newest first
+    }
+    grouped += s.groups[i].count;
+  }
+  EXPECT_GT(s.groups.size(), 1u);
+  EXPECT_EQ(grouped, s.episode_counters.total());
+  EXPECT_EQ(s.episode_counters.estop, 1);
+  EXPECT_EQ(safety_state(s, t), "intervening");
+  EXPECT_EQ(safety_state(s, t + kInterveningWindowS + 0.1), "ok");
+  // A new episode: its counters, groups and pins start empty; the lifetime counters stay.
+  safety.begin_episode(t + 1.0);
+  s = safety.snapshot();
+  EXPECT_EQ(s.episode_counters.total(), 0);
+  EXPECT_TRUE(s.groups.empty());
+  EXPECT_TRUE(s.pinned.empty());
+  EXPECT_EQ(s.counters.estop, 1);
+  EXPECT_DOUBLE_EQ(s.episode_start_s, t + 1.0);
+  EXPECT_EQ(safety_state(s, t + 1.0), "ok");
+  safety.estop("collision test", t + 2.0);
+  EXPECT_EQ(safety_state(safety.snapshot(), t + 2.0), "latched");
+  EXPECT_EQ(safety.snapshot().latch_kind, InterventionKind::kEstop);
 }
 
 TEST(Safety, CollisionFallAndWorkspaceLatch) {

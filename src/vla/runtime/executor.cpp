@@ -161,7 +161,7 @@ ExecutorStatus Executor::status() const {
 
 bool Executor::want_request(double now) const {
   if (stop_requested_ || paused_ || request_in_flight_ || inbox_ || instruction_.empty() ||
-      status_.episode_done || safety_.latched()) {
+      status_.episode_done || safety_.stopped()) {
     return false;
   }
   if (info_.json_commands) return !json_command_running_;

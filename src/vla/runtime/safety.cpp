@@ -23,6 +23,40 @@ double braking_step(double room, double alpha) {
   return alpha * (std::sqrt(1.0 + 2.0 * room / alpha) - 1.0);
 }
 
+constexpr int kKinds = static_cast<int>(InterventionKind::kCommandRefused) + 1;
+constexpr std::size_t kMaxPinned = 32;  // latching events kept per episode
+const char* const kHeldReason = "e-stop reset: stopped until the operator starts";
+
+std::int64_t& counter_of(SafetyCounters& c, InterventionKind kind) {
+  switch (kind) {
+    case InterventionKind::kNonFinite:
+      return c.non_finite;
+    case InterventionKind::kPositionClamp:
+      return c.position_clamp;
+    case InterventionKind::kVelocityClamp:
+      return c.velocity_clamp;
+    case InterventionKind::kAccelerationClamp:
+      return c.acceleration_clamp;
+    case InterventionKind::kStepClamp:
+      return c.step_clamp;
+    case InterventionKind::kWorkspace:
+      return c.workspace;
+    case InterventionKind::kStale:
+      return c.stale;
+    case InterventionKind::kEstop:
+      return c.estop;
+    case InterventionKind::kCollision:
+      return c.collision;
+    case InterventionKind::kFall:
+      return c.fall;
+    case InterventionKind::kCommandClamp:
+      return c.command_clamp;
+    case InterventionKind::kCommandRefused:
+      return c.command_refused;
+  }
+  throw Error(ErrorCategory::kInternal, "safety layer: unknown intervention kind");
+}
+
 std::string fmt(double x) {
   std::ostringstream s;
   s.precision(4);
@@ -62,6 +96,24 @@ std::string to_string(InterventionKind kind) {
   return "?";
 }
 
+bool is_latching(InterventionKind kind) {
+  return kind == InterventionKind::kEstop || kind == InterventionKind::kCollision ||
+         kind == InterventionKind::kFall || kind == InterventionKind::kWorkspace;
+}
+
+std::string safety_state(const SafetySnapshot& s, double now_s) {
+  if (s.latched) return "latched";
+  if (s.held) return "held";
+  if (s.stale) return "stale";
+  for (const InterventionGroup& g : s.groups) {
+    if (!is_latching(g.kind) && g.kind != InterventionKind::kStale &&
+        now_s - g.last_s <= kInterveningWindowS) {
+      return "intervening";
+    }
+  }
+  return "ok";
+}
+
 std::int64_t SafetyCounters::total() const {
   return non_finite + position_clamp + velocity_clamp + acceleration_clamp + step_clamp +
          workspace + stale + estop + collision + fall + command_clamp + command_refused;
@@ -91,6 +143,8 @@ SafetyLayer::SafetyLayer(ActionLimits limits, double control_period_s, SafetyCon
     hold_[i] = std::clamp(0.0, limits_.min[i], limits_.max[i]);
   }
   prev_ = prev2_ = hold_;
+  groups_.resize(kKinds);
+  for (int k = 0; k < kKinds; ++k) groups_[k].kind = static_cast<InterventionKind>(k);
 }
 
 void SafetyLayer::restart(const std::vector<double>& hold, double now_s) {
@@ -106,44 +160,15 @@ void SafetyLayer::restart(const std::vector<double>& hold, double now_s) {
 }
 
 void SafetyLayer::record(InterventionKind kind, const std::string& reason, double now_s) {
-  SafetyCounters& c = counters_;
-  switch (kind) {
-    case InterventionKind::kNonFinite:
-      ++c.non_finite;
-      break;
-    case InterventionKind::kPositionClamp:
-      ++c.position_clamp;
-      break;
-    case InterventionKind::kVelocityClamp:
-      ++c.velocity_clamp;
-      break;
-    case InterventionKind::kAccelerationClamp:
-      ++c.acceleration_clamp;
-      break;
-    case InterventionKind::kStepClamp:
-      ++c.step_clamp;
-      break;
-    case InterventionKind::kWorkspace:
-      ++c.workspace;
-      break;
-    case InterventionKind::kStale:
-      ++c.stale;
-      break;
-    case InterventionKind::kEstop:
-      ++c.estop;
-      break;
-    case InterventionKind::kCollision:
-      ++c.collision;
-      break;
-    case InterventionKind::kFall:
-      ++c.fall;
-      break;
-    case InterventionKind::kCommandClamp:
-      ++c.command_clamp;
-      break;
-    case InterventionKind::kCommandRefused:
-      ++c.command_refused;
-      break;
+  ++counter_of(counters_, kind);
+  ++counter_of(episode_counters_, kind);
+  InterventionGroup& g = groups_[static_cast<int>(kind)];
+  if (g.count++ == 0) g.first_s = now_s;
+  g.last_s = now_s;
+  g.last_reason = reason;
+  if (is_latching(kind)) {
+    pinned_.push_back(Intervention{now_s, now_s, kind, reason, 1});
+    while (pinned_.size() > kMaxPinned) pinned_.pop_front();
   }
   const bool clamp =
       kind == InterventionKind::kPositionClamp || kind == InterventionKind::kVelocityClamp ||
@@ -167,6 +192,8 @@ void SafetyLayer::latch(InterventionKind kind, const std::string& reason, double
   record(kind, reason, now_s);
   if (latched_) return;  // the first cause stays the reported one
   latched_ = true;
+  held_ = false;
+  latch_kind_ = kind;
   latch_reason_ = to_string(kind) + ": " + reason;
   to_hold_locked();
 }
@@ -305,6 +332,7 @@ SafetyDecision SafetyLayer::filter(const std::optional<std::vector<double>>& des
     return d;
   };
   if (check_status_locked(status, now_s)) return stop(latch_reason_);
+  if (held_) return stop(kHeldReason);  // not stale: the operator stopped it
   const double age = now_s - last_fresh_s_;
   if (age > config_.stale_timeout_s) {
     const std::string reason =
@@ -331,6 +359,10 @@ CommandCheck SafetyLayer::check_command(const std::string& json, double now_s) {
   if (latched_) {
     c.reason = "refused: " + latch_reason_;
     record(InterventionKind::kCommandRefused, "command refused while stopped", now_s);
+    return c;
+  }
+  if (held_) {
+    c.reason = std::string("refused: ") + kHeldReason;  // the operator's stop, not the policy's
     return c;
   }
   std::optional<policy::JsonCommand> cmd = policy::parse_command(json);
@@ -366,12 +398,45 @@ void SafetyLayer::estop(const std::string& reason, double now_s) {
 
 void SafetyLayer::reset_estop(double now_s) {
   std::lock_guard lock(mutex_);
-  if (latched_) log::info("safety: reset ({} cleared)", latch_reason_);
+  if (!latched_) return;
+  log::info("safety: reset ({} cleared); held until started", latch_reason_);
   latched_ = false;
   latch_reason_.clear();
+  latch_kind_.reset();
+  held_ = true;
   stale_ = false;
   last_fresh_s_ = now_s;
   to_hold_locked();
+}
+
+bool SafetyLayer::resume(double now_s) {
+  std::lock_guard lock(mutex_);
+  if (latched_) return false;
+  if (!held_) return true;  // running already: its rate limits must not restart
+  log::info("safety: started after a reset");
+  held_ = false;
+  stale_ = false;
+  last_fresh_s_ = now_s;  // the first chunk after a start is still on its way
+  to_hold_locked();
+  return true;
+}
+
+bool SafetyLayer::held() const {
+  std::lock_guard lock(mutex_);
+  return held_;
+}
+
+bool SafetyLayer::stopped() const {
+  std::lock_guard lock(mutex_);
+  return latched_ || held_;
+}
+
+void SafetyLayer::begin_episode(double now_s) {
+  std::lock_guard lock(mutex_);
+  episode_counters_ = SafetyCounters{};
+  for (InterventionGroup& g : groups_) g = InterventionGroup{g.kind};
+  pinned_.clear();
+  episode_start_s_ = now_s;
 }
 
 void SafetyLayer::set_limits(ActionLimits limits) {
@@ -406,8 +471,18 @@ SafetySnapshot SafetyLayer::snapshot() const {
   SafetySnapshot s;
   s.counters = counters_;
   s.recent.assign(recent_.begin(), recent_.end());
+  s.episode_counters = episode_counters_;
+  for (const InterventionGroup& g : groups_) {
+    if (g.count > 0) s.groups.push_back(g);
+  }
+  std::stable_sort(s.groups.begin(), s.groups.end(),
+                   [](const auto& a, const auto& b) { return a.last_s > b.last_s; });
+  s.pinned.assign(pinned_.begin(), pinned_.end());
+  s.episode_start_s = episode_start_s_;
   s.latched = latched_;
   s.latch_reason = latch_reason_;
+  s.latch_kind = latch_kind_;
+  s.held = held_;
   s.stale = stale_;
   return s;
 }

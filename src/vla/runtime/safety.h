@@ -14,11 +14,17 @@
 //     fresh chunk arrives.
 //   - e-stop: latches until reset_estop(). Collision, a fall or leaving the workspace latch the
 //     same way (reason kept), so nothing moves until a person resets.
-//   - JSON commands: clamped to the command distance/angle limits; refused while latched.
+//   - reset is not start: reset_estop() releases a latch into "held" — still stopped — and
+//     only resume() (the operator's Start) lets actions through again, as with every
+//     industrial e-stop.
+//   - JSON commands: clamped to the command distance/angle limits; refused while latched/held.
 // Every intervention is logged (spdlog: stops at warn, clamps at debug), counted, and kept in
 // a ring buffer of the last `recent_capacity` (consecutive repeats of one kind merge into one
-// entry with a count). Time is passed in (seconds on the caller's monotonic clock), so tests
-// are deterministic. Thread-safe: the control thread filters while HTTP handlers e-stop.
+// entry with a count). Per episode (begin_episode()) it also keeps one group per kind (count,
+// first/last time, last reason) and pins every latching event (e-stops and faults), so a
+// flood of clamps never hides an e-stop. Time is passed in (seconds on the caller's monotonic
+// clock), so tests are deterministic. Thread-safe: the control thread filters while HTTP
+// handlers e-stop.
 #pragma once
 
 #include <cstdint>
@@ -59,6 +65,8 @@ enum class InterventionKind {
   kCommandRefused,     // JSON command while latched
 };
 std::string to_string(InterventionKind kind);  // "position_clamp", "stale", ...
+// E-stop, collision, fall, workspace: the kinds that latch (an operator's e-stop or a fault).
+bool is_latching(InterventionKind kind);
 
 struct Intervention {
   double time_s = 0.0;  // caller's clock, first occurrence
@@ -75,13 +83,33 @@ struct SafetyCounters {
   std::int64_t total() const;
 };
 
-struct SafetySnapshot {
-  SafetyCounters counters;
-  std::vector<Intervention> recent;  // oldest first
-  bool latched = false;              // e-stop / collision / fall / workspace
-  std::string latch_reason;
-  bool stale = false;  // stopped for lack of fresh commands
+// All interventions of one kind in the current episode.
+struct InterventionGroup {
+  InterventionKind kind = InterventionKind::kStale;
+  std::int64_t count = 0;
+  double first_s = 0.0, last_s = 0.0;  // caller's clock
+  std::string last_reason;
 };
+
+struct SafetySnapshot {
+  SafetyCounters counters;                // since the layer was built
+  SafetyCounters episode_counters;        // since begin_episode()
+  std::vector<Intervention> recent;       // oldest first
+  std::vector<InterventionGroup> groups;  // this episode, one per kind seen, newest last_s first
+  std::vector<Intervention> pinned;       // this episode's latching events, oldest first (bounded)
+  double episode_start_s = 0.0;           // caller's clock at begin_episode()
+  bool latched = false;                   // e-stop / collision / fall / workspace
+  std::string latch_reason;
+  std::optional<InterventionKind> latch_kind;  // the first cause while latched
+  bool held = false;                           // latch reset, nothing moves until resume()
+  bool stale = false;                          // stopped for lack of fresh commands
+};
+
+// How recent a clamp must be for the layer to count as intervening, seconds.
+inline constexpr double kInterveningWindowS = 1.0;
+// Most important first: "latched" | "held" | "stale" | "intervening" (a non-latching
+// intervention within kInterveningWindowS of `now_s`) | "ok". `now_s` on the snapshot's clock.
+std::string safety_state(const SafetySnapshot& snapshot, double now_s);
 
 // What the control thread does this tick.
 struct SafetyDecision {
@@ -122,8 +150,18 @@ class SafetyLayer {
   CommandCheck check_command(const std::string& json, double now_s);
 
   void estop(const std::string& reason, double now_s);
+  // Releases a latch into the held state (still stopped); a no-op when not latched.
   void reset_estop(double now_s);
+  // The operator's start: ends the hold (rate limits from the hold action, stale timer from
+  // `now_s`); a no-op when not held. False, and nothing changes, while latched.
+  bool resume(double now_s);
   bool latched() const;
+  bool held() const;
+  bool stopped() const;  // latched or held: no action may reach the robot
+
+  // A new episode: per-episode counters, groups and pinned events start empty at `now_s`.
+  // The lifetime counters, the ring buffer, the latch and the hold stay.
+  void begin_episode(double now_s);
 
   // New limits (a new episode's workspace); validated like the constructor's.
   void set_limits(ActionLimits limits);
@@ -150,8 +188,13 @@ class SafetyLayer {
   bool stale_ = false;
   bool latched_ = false;
   std::string latch_reason_;
-  SafetyCounters counters_;
+  std::optional<InterventionKind> latch_kind_;
+  bool held_ = false;
+  SafetyCounters counters_, episode_counters_;
   std::deque<Intervention> recent_;
+  std::vector<InterventionGroup> groups_;  // by kind, in enum order; count 0 = not seen
+  std::deque<Intervention> pinned_;
+  double episode_start_s_ = 0.0;
 };
 
 }  // namespace vla::runtime

@@ -14,6 +14,20 @@ nlohmann::json percentiles_json(const Percentiles& p) {
   return {{"p50", p.p50}, {"p99", p.p99}, {"max", p.max}, {"mean", p.mean}, {"count", p.count}};
 }
 
+// Times in the status are episode-relative: the operator's clock is the episode, not uptime.
+nlohmann::json interventions_json(const std::vector<Intervention>& list, double origin_s) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const Intervention& i : list) {
+    if (i.last_s < origin_s) continue;  // an earlier episode's
+    out.push_back({{"time_s", i.time_s - origin_s},
+                   {"last_s", i.last_s - origin_s},
+                   {"kind", to_string(i.kind)},
+                   {"reason", i.reason},
+                   {"count", i.count}});
+  }
+  return out;
+}
+
 nlohmann::json counters_json(const SafetyCounters& c) {
   return {{"non_finite", c.non_finite},
           {"position_clamp", c.position_clamp},
@@ -40,6 +54,8 @@ std::string to_string(SessionState state) {
       return "running";
     case SessionState::kEstopped:
       return "estopped";
+    case SessionState::kHeld:
+      return "held";
     case SessionState::kDone:
       return "done";
   }
@@ -55,6 +71,8 @@ nlohmann::json to_json(const SessionStatus& s) {
   j["target"] = s.target;
   j["steps"] = s.steps;
   j["success"] = s.success;
+  j["outcome"] = s.outcome;
+  j["episode_time_s"] = s.episode_time_s;
   j["frame_id"] = s.frame_id;
   j["episodes_logged"] = s.episodes_logged;
   const RobotStatus& r = s.robot;
@@ -96,19 +114,27 @@ nlohmann::json to_json(const SessionStatus& s) {
                {"jitter_s", percentiles_json(c.jitter_s)},
                {"observation_to_action_s", percentiles_json(c.latency_s)}};
   j["inference_latency_s"] = percentiles_json(e.inference_latency_s);
-  nlohmann::json recent = nlohmann::json::array();
-  for (const auto& i : s.safety.recent) {
-    recent.push_back({{"time_s", i.time_s},
-                      {"last_s", i.last_s},
-                      {"kind", to_string(i.kind)},
-                      {"reason", i.reason},
-                      {"count", i.count}});
+  const SafetySnapshot& safety = s.safety;
+  const double origin = safety.episode_start_s;
+  nlohmann::json groups = nlohmann::json::array();
+  for (const InterventionGroup& g : safety.groups) {
+    groups.push_back({{"kind", to_string(g.kind)},
+                      {"count", g.count},
+                      {"first_s", g.first_s - origin},
+                      {"last_s", g.last_s - origin},
+                      {"reason", g.last_reason},
+                      {"latching", is_latching(g.kind)}});
   }
-  j["safety"] = {{"latched", s.safety.latched},
-                 {"latch_reason", s.safety.latch_reason},
-                 {"stale", s.safety.stale},
-                 {"counters", counters_json(s.safety.counters)},
-                 {"recent", recent}};
+  j["safety"] = {{"state", safety_state(safety, s.time_s)},
+                 {"latched", safety.latched},
+                 {"latch_reason", safety.latch_reason},
+                 {"held", safety.held},
+                 {"stale", safety.stale},
+                 {"counters", counters_json(safety.episode_counters)},
+                 {"session_counters", counters_json(safety.counters)},
+                 {"groups", groups},
+                 {"pinned", interventions_json(safety.pinned, origin)},
+                 {"recent", interventions_json(safety.recent, origin)}};
   j["source"] = {{"head", s.source.head},
                  {"horizon", s.source.horizon},
                  {"action_dim", s.source.action_dim},
@@ -143,6 +169,7 @@ Session::Session(RuntimeConfig config, std::shared_ptr<Robot> robot,
   seed_ = config_.seed;
   target_ = config_.target;
   episode_start_s_ = executor_->now_s();
+  executor_->safety().begin_episode(episode_start_s_);
   frame_thread_ = std::thread([this] { frame_loop(); });
 }
 
@@ -231,6 +258,7 @@ void Session::set_instruction(const std::string& text) {
   }
   instruction_ = text;
   executor_->set_instruction(text);
+  executor_->safety().resume(executor_->now_s());  // Send is a start; a no-op while latched
   if (log_) {
     if (!log_->active()) {
       log_->begin(seed_, target_, info_.json_commands ? "json" : "twist",
@@ -251,6 +279,22 @@ void Session::reset_estop() {
   executor_->safety().reset_estop(executor_->now_s());
 }
 
+void Session::start() {
+  std::lock_guard lock(mutex_);
+  if (robot_->status().episode_done) {
+    throw_invalid_argument("the episode is over; start a new episode");
+  }
+  SafetyLayer& safety = executor_->safety();
+  if (safety.latched()) {
+    throw_invalid_argument("the e-stop is latched (" + safety.snapshot().latch_reason +
+                           "); reset it before starting");
+  }
+  if (instruction_.empty()) throw_invalid_argument("send an instruction before starting");
+  safety.resume(executor_->now_s());
+  if (!executor_->running()) executor_->start();
+  started_ = true;
+}
+
 void Session::new_episode(std::uint64_t seed, const std::string& target) {
   std::lock_guard lock(mutex_);
   const std::string next_target = target.empty() ? target_ : target;
@@ -265,12 +309,15 @@ void Session::new_episode(std::uint64_t seed, const std::string& target) {
   seed_ = seed;
   target_ = next_target;
   episode_start_s_ = executor_->now_s();
+  executor_->safety().begin_episode(episode_start_s_);
 }
 
 SessionStatus Session::status() const {
   SessionStatus s;
+  double episode_start = 0.0;
   {
     std::lock_guard lock(mutex_);
+    episode_start = episode_start_s_;
     s.instruction = instruction_;
     s.episode = episode_;
     s.seed = seed_;
@@ -281,12 +328,26 @@ SessionStatus Session::status() const {
   s.executor = executor_->status();
   s.safety = executor_->safety().snapshot();
   s.source = info_;
+  s.time_s = executor_->now_s();
+  s.episode_time_s = s.time_s - episode_start;
   s.steps = s.robot.steps;
   s.success = s.robot.success;
   if (s.robot.episode_done) {
     s.state = SessionState::kDone;
+    if (s.robot.success) {
+      s.outcome = "success";
+    } else if (s.robot.steps >= config_.robot.max_steps) {
+      s.outcome = "timeout";
+    } else {
+      s.outcome = "stopped";
+    }
   } else if (s.safety.latched) {
     s.state = SessionState::kEstopped;
+    if (s.safety.latch_kind && *s.safety.latch_kind != InterventionKind::kEstop) {
+      s.outcome = to_string(*s.safety.latch_kind);
+    }
+  } else if (s.safety.held && s.state == SessionState::kRunning) {
+    s.state = SessionState::kHeld;
   }
   {
     std::lock_guard lock(frame_mutex_);

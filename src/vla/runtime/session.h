@@ -3,7 +3,10 @@
 //
 // States: idle (no instruction yet, or a new episode) → running (set_instruction) → done (the
 // robot reports the episode over) ; estopped whenever the safety layer is latched (e-stop,
-// collision, fall, workspace) until reset_estop(). Camera frames are rendered by the session's
+// collision, fall, workspace) until reset_estop(), then held — still stopped, steps do not
+// advance — until start() or a new instruction: a reset never restarts motion by itself.
+// Safety counters, groups and pinned events are per episode; the status carries the episode
+// clock so times can be shown relative to the episode. Camera frames are rendered by the session's
 // own thread at frame_hz, whatever the number of viewers; latest_frame() hands out the newest.
 // Every method is thread-safe (concurrent HTTP handlers); none blocks for longer than a stop of
 // the executor (new_episode) or one frame copy.
@@ -29,8 +32,9 @@
 
 namespace vla::runtime {
 
-enum class SessionState { kIdle, kRunning, kEstopped, kDone };
-std::string to_string(SessionState state);  // "idle" | "running" | "estopped" | "done"
+enum class SessionState { kIdle, kRunning, kEstopped, kHeld, kDone };
+// "idle" | "running" | "estopped" | "held" | "done"
+std::string to_string(SessionState state);
 
 struct SessionStatus {
   SessionState state = SessionState::kIdle;
@@ -40,6 +44,12 @@ struct SessionStatus {
   std::string target;
   int steps = 0;  // robot control periods this episode
   bool success = false;
+  // How the episode ended: "" while it goes on; "success", "timeout" (step budget spent),
+  // "stopped" (the policy stopped short) once the robot reports it over; "collision", "fall",
+  // "workspace" while such a fault latches the robot.
+  std::string outcome;
+  double time_s = 0.0;          // executor clock when the status was taken
+  double episode_time_s = 0.0;  // seconds since the episode began (time_s - its start)
   RobotStatus robot;
   ExecutorStatus executor;  // chunk / command, loop stats, inference latency
   SafetySnapshot safety;    // counters, recent interventions, latch
@@ -61,7 +71,11 @@ class Session {
   // running one's instruction. Throws vla::Error (invalid argument) when the episode is done.
   void set_instruction(const std::string& text);
   void estop(const std::string& reason);
+  // Releases the latch into the held state: the robot stays stopped until start().
   void reset_estop();
+  // The operator's start after a reset: motion resumes. Throws vla::Error (invalid argument)
+  // while latched, when the episode is over, or before any instruction.
+  void start();
   // Stops the executor, writes the logged episode, resets the robot; back to idle. The e-stop
   // latch stays as it was. `target` empty = keep the current one.
   void new_episode(std::uint64_t seed, const std::string& target = "");
