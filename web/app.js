@@ -1,5 +1,8 @@
 // libvla robot console: polls /v1/status and /v1/scene, shows the camera from the /v1/camera
-// WebSocket (JPEG frames), and sends instructions and e-stop / reset / new-episode commands.
+// WebSocket (JPEG frames), and sends instructions and e-stop / reset / start / new-episode
+// commands. When the server stops answering, everything on the page is marked stale (banner,
+// greyed values, fps cleared) instead of showing the last values as if live. E-STOP: the sticky
+// button in the header, or the Escape key anywhere on the page.
 // Plain browser JavaScript, no build step, no network beyond this server.
 "use strict";
 
@@ -23,13 +26,28 @@ function setMessage(text, isError = false) {
   m.style.color = isError ? "var(--danger)" : "";
 }
 
+// A server that hangs is as gone as one that refuses: requests give up after this long.
+const kRequestTimeoutMs = 2000;
+// No status for this long: the page is stale.
+const kStaleAfterMs = 1500;
+
 async function api(method, path, body) {
   const headers = {};
   if (token) headers["Authorization"] = "Bearer " + token;
   if (body !== undefined) headers["Content-Type"] = "application/json";
-  const res = await fetch(path, {
-    method, headers, body: body === undefined ? undefined : JSON.stringify(body), cache: "no-store",
-  });
+  const abort = new AbortController();
+  const timer = setTimeout(() => abort.abort(), kRequestTimeoutMs);
+  let res;
+  try {
+    res = await fetch(path, {
+      method, headers, body: body === undefined ? undefined : JSON.stringify(body), cache: "no-store",
+      signal: abort.signal,
+    });
+  } catch (e) {
+    throw new Error(`${method} ${path}: the server does not answer`);
+  } finally {
+    clearTimeout(timer);
+  }
   if (res.status === 401 || res.status === 403) $("token-form").hidden = false;
   const data = await res.json().catch(() => ({}));
   if (!res.ok) throw new Error(data.error || `${method} ${path}: HTTP ${res.status}`);
@@ -37,7 +55,7 @@ async function api(method, path, body) {
 }
 
 // ---- camera ---------------------------------------------------------------------------------
-const camera = { frames: 0, url: null, socket: null, times: [] };
+const camera = { frames: 0, url: null, socket: null, times: [], last: 0 };
 
 function connectCamera() {
   const scheme = location.protocol === "https:" ? "wss:" : "ws:";
@@ -53,12 +71,17 @@ function connectCamera() {
     camera.frames += 1;
     img.dataset.frames = String(camera.frames);
     const now = performance.now();
+    camera.last = now;
     camera.times.push(now);
     while (camera.times.length && now - camera.times[0] > 2000) camera.times.shift();
     const fps = camera.times.length / 2;
     $("frame-info").textContent = `${camera.frames} frames · ${fps.toFixed(1)} fps`;
   };
-  socket.onclose = () => setTimeout(connectCamera, 1000);
+  socket.onclose = () => {
+    camera.times = [];
+    $("frame-info").textContent = `${camera.frames} frames · camera disconnected`;
+    setTimeout(connectCamera, 1000);
+  };
 }
 
 // ---- status -----------------------------------------------------------------------------------
@@ -80,36 +103,77 @@ function showAction(status) {
   $("action").textContent = `${head}chunk #${status.chunk.sequence} [${chunk.length} × ${chunk[0].length}]\n` + rows.join("\n");
 }
 
+const safetyLabels = {
+  latched: (s) => `e-stop: ${s.latch_reason || "latched"}`,
+  held: () => "held — press Start",
+  stale: () => "stopped (stale)",
+  intervening: () => "intervening",
+  ok: () => "ok",
+};
+
+// The state that matters first (pill), then this episode's interventions: e-stops and faults
+// pinned on top, one row per other kind with its count and last time (episode time).
 function showSafety(safety) {
-  const latched = !!safety.latched;
+  const state = safety.state in safetyLabels ? safety.state : (safety.latched ? "latched" : "ok");
   const pill = $("safety-state");
-  pill.dataset.state = latched ? "latched" : (safety.stale ? "warn" : "ok");
-  pill.textContent = latched ? `e-stop: ${safety.latch_reason || "latched"}` : (safety.stale ? "stopped (stale)" : "ok");
+  pill.dataset.state = state;
+  pill.textContent = safetyLabels[state](safety);
   const counters = safety.counters || {};
-  $("safety-counters").replaceChildren(...Object.entries(counters).filter(([, v]) => typeof v === "number").map(([k, v]) => {
-    const span = document.createElement("span");
-    span.className = "counter";
-    span.append(`${k.replace(/_/g, " ")} `);
-    const b = document.createElement("b");
-    b.textContent = String(v);
-    span.append(b);
-    return span;
-  }));
-  const recent = (safety.recent || []).slice(-12).reverse();
-  $("interventions").replaceChildren(...recent.map((r) => {
+  $("safety-counters").replaceChildren(...Object.entries(counters)
+    .filter(([k, v]) => typeof v === "number" && (v > 0 || k === "total")).map(([k, v]) => {
+      const span = document.createElement("span");
+      span.className = "counter";
+      span.dataset.kind = k;
+      span.append(`${k.replace(/_/g, " ")} `);
+      const b = document.createElement("b");
+      b.textContent = String(v);
+      span.append(b);
+      return span;
+    }));
+  const rows = [];
+  for (const p of (safety.pinned || []).slice().reverse()) {
     const li = document.createElement("li");
-    const count = r.count > 1 ? ` ×${r.count}` : "";
-    li.textContent = `${fmt(r.time_s, 1)} s · ${r.kind}${count}: ${r.reason || ""}`;
-    return li;
-  }));
+    li.className = "pinned";
+    li.dataset.kind = p.kind;
+    li.textContent = `t=${fmt(p.time_s, 1)} s · ${p.kind.replace(/_/g, " ")}: ${p.reason || ""}`;
+    rows.push(li);
+  }
+  for (const g of safety.groups || []) {
+    if (g.latching) continue;  // pinned above, one row per event
+    const li = document.createElement("li");
+    li.dataset.kind = g.kind;
+    li.textContent = `${g.kind.replace(/_/g, " ")} ×${g.count} · last t=${fmt(g.last_s, 1)} s: ${g.reason || ""}`;
+    rows.push(li);
+  }
+  $("interventions").replaceChildren(...rows);
+}
+
+const stateLabels = { held: "held — press Start", estopped: "e-stopped", done: "episode over" };
+
+function showOutcome(s) {
+  const box = $("outcome");
+  const outcome = s.outcome || "";
+  box.dataset.outcome = outcome;
+  box.hidden = !outcome;
+  if (!outcome) { box.textContent = ""; return; }
+  const n = `Episode ${s.episode}`;
+  const texts = {
+    success: `${n} over: success after ${s.steps} steps`,
+    timeout: `${n} over: timeout (the step budget is spent) after ${s.steps} steps`,
+    stopped: `${n} over: the policy stopped short of the target after ${s.steps} steps`,
+  };
+  box.textContent = texts[outcome] ||
+    `${n} halted: ${outcome.replace(/_/g, " ")} after ${s.steps} steps — Reset e-stop and Start, or New episode`;
 }
 
 function showStatus(s) {
-  $("state").textContent = s.state || "—";
+  $("state").textContent = stateLabels[s.state] || s.state || "—";
   $("state").dataset.state = s.state || "";
+  $("held-banner").hidden = s.state !== "held";
   $("episode-number").textContent = s.episode ?? "—";
   $("target").textContent = s.target || "—";
   $("steps").textContent = String(s.steps ?? 0);
+  $("episode-time").textContent = typeof s.episode_time_s === "number" ? `${fmt(s.episode_time_s, 1)} s` : "—";
   $("success").textContent = s.success ? "yes" : "no";
   $("success").dataset.success = s.success ? "true" : "false";
   $("current-instruction").textContent = s.instruction || "—";
@@ -124,17 +188,61 @@ function showStatus(s) {
     ? `${ex.inference_calls} calls · p50 ${fmt((lat.p50 || 0) * 1e3, 1)} ms` + (ex.inference_errors ? ` · ${ex.inference_errors} errors` : "")
     : "—";
   showAction(s);
+  showOutcome(s);
   showSafety(s.safety || {});
+}
+
+// ---- connection -------------------------------------------------------------------------------
+const link = { lastOk: Date.now(), stale: false };  // a grace period before the first answer
+
+// Nothing shown may pass for live: grey the page, say so, clear what only a live server knows.
+function markStale() {
+  if (link.stale) return;
+  link.stale = true;
+  document.body.dataset.stale = "true";
+  $("stale-banner").hidden = false;
+  $("connection").dataset.state = "offline";
+  $("connection").textContent = "disconnected";
+  $("state").textContent = `unknown (was ${$("state").dataset.state || "—"})`;
+  $("state").dataset.state = "unknown";
+  $("held-banner").hidden = true;
+  $("loop").textContent = "—";
+  $("inference").textContent = "—";
+  $("safety-state").dataset.state = "unknown";
+  $("safety-state").textContent = "unknown (disconnected)";
+  camera.times = [];
+  $("frame-info").textContent = `${camera.frames} frames · no live camera`;
+}
+
+function markLive() {
+  link.lastOk = Date.now();
+  if (!link.stale) return;
+  link.stale = false;
+  document.body.dataset.stale = "false";
+  $("stale-banner").hidden = true;
+}
+
+function watchLink() {
+  const quiet = Date.now() - link.lastOk;
+  if (quiet > kStaleAfterMs) {
+    markStale();
+    $("stale-since").textContent = link.lastOk ? `(no answer for ${(quiet / 1000).toFixed(0)} s)` : "";
+  }
+  if (camera.last && performance.now() - camera.last > kStaleAfterMs && !link.stale) {
+    camera.times = [];
+    $("frame-info").textContent = `${camera.frames} frames · no new frames`;
+  }
 }
 
 async function pollStatus() {
   try {
-    showStatus(await api("GET", "/v1/status"));
+    const status = await api("GET", "/v1/status");
+    markLive();
+    showStatus(status);
     $("connection").dataset.state = "online";
     $("connection").textContent = "online";
   } catch (e) {
-    $("connection").dataset.state = "offline";
-    $("connection").textContent = "offline";
+    watchLink();
   }
   setTimeout(pollStatus, 250);
 }
@@ -251,8 +359,17 @@ function action(label, method, path, bodyFn) {
 
 $("instruction-form").addEventListener("submit", action("instruction sent", "POST", "/v1/instruction",
   () => ({ instruction: $("instruction").value.trim() })));
-$("estop").addEventListener("click", action("e-stop engaged", "POST", "/v1/estop", () => ({ reason: "operator e-stop (web UI)" })));
-$("reset").addEventListener("click", action("e-stop released", "POST", "/v1/reset"));
+const estop = action("e-stop engaged", "POST", "/v1/estop", () => ({ reason: "operator e-stop (web UI)" }));
+$("estop").addEventListener("click", estop);
+// Escape anywhere (even while typing an instruction) is the e-stop; capture phase, so no other
+// handler can swallow it.
+document.addEventListener("keydown", (event) => {
+  if (event.key !== "Escape" || event.repeat) return;
+  event.preventDefault();
+  estop();
+}, true);
+$("reset").addEventListener("click", action("e-stop released; press Start to move", "POST", "/v1/reset"));
+$("start").addEventListener("click", action("started", "POST", "/v1/start"));
 $("episode").addEventListener("click", action("new episode", "POST", "/v1/episode"));
 $("token-form").addEventListener("submit", (event) => {
   event.preventDefault();
@@ -263,5 +380,6 @@ $("token-form").addEventListener("submit", (event) => {
 });
 
 connectCamera();
+setInterval(watchLink, 500);
 pollStatus();
 pollScene();
