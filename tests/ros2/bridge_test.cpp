@@ -38,6 +38,8 @@ struct Rig {
           return s.images > 0 && s.states > 0 && s.clocks > 0;
         },
         20.0));
+    // And the bridge's readers are matched on the robot's side (see wait_for_subscribers).
+    EXPECT_TRUE(robot->wait_for_subscribers(std::chrono::seconds(20)));
   }
   std::unique_ptr<SimBridge> bridge;
   std::unique_ptr<Ros2Robot> robot;

@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <condition_variable>
 #include <mutex>
 
 #include "geometry_msgs/msg/TwistPubSubTypes.h"
@@ -37,6 +38,7 @@ struct FakeBase {
           last_v = t.linear().x();
           last_omega = t.angular().z();
           ++twists;
+          twist_arrived.notify_all();
         }) {}
 
   void publish_clock(double t) {
@@ -54,6 +56,12 @@ struct FakeBase {
     std::lock_guard lock(mutex);
     return twists;
   }
+  // Waits for the n-th twist to arrive (woken by the reader callback, not by polling); the
+  // timeout only bounds a failing test.
+  bool wait_twists(int n, std::chrono::seconds timeout = std::chrono::seconds(30)) {
+    std::unique_lock lock(mutex);
+    return twist_arrived.wait_for(lock, timeout, [&] { return twists >= n; });
+  }
   double v() {
     std::lock_guard lock(mutex);
     return last_v;
@@ -67,6 +75,7 @@ struct FakeBase {
   std::mutex mutex;
   double last_v = -1, last_omega = -1;
   int twists = 0;
+  std::condition_variable twist_arrived;
   Reader<geometry_msgs::msg::TwistPubSubType> cmd_vel;
 };
 
@@ -81,11 +90,15 @@ Ros2RobotConfig test_config(int domain) {
   return c;
 }
 
-void wait_connected(Ros2Robot&, FakeBase& base) {
+// Every writer on either side has matched its reader: matching is per side, so the base's
+// cmd_vel reader seeing the robot is not enough (the robot's writer may not see the reader yet,
+// and a twist it writes then is lost: the cause of a flaky NothingReceivedYet... under load).
+void wait_connected(Ros2Robot& robot, FakeBase& base) {
   ASSERT_TRUE(base.image.wait_matched(1, std::chrono::seconds(10)));
   ASSERT_TRUE(base.odom.wait_matched(1, std::chrono::seconds(10)));
   ASSERT_TRUE(base.clock.wait_matched(1, std::chrono::seconds(10)));
   ASSERT_TRUE(base.cmd_vel.wait_matched(1, std::chrono::seconds(10)));
+  ASSERT_TRUE(robot.wait_for_subscribers(std::chrono::seconds(10)));
 }
 
 TEST(Ros2Robot, ConfigIsValidated) {
@@ -128,7 +141,8 @@ TEST(Ros2Robot, StaleCameraStopsTheRobotWithinTPlusOnePeriod) {
         << "step " << k;
     const int before = base.twist_count();
     robot.apply({0.3, 0.0});
-    ASSERT_TRUE(eventually([&] { return base.twist_count() == before + 1; }));
+    ASSERT_TRUE(base.wait_twists(before + 1));
+    EXPECT_EQ(base.twist_count(), before + 1);
     if (base.v() == 0.0) {
       stopped_at = t;
     } else {
@@ -150,7 +164,8 @@ TEST(Ros2Robot, NothingReceivedYetMeansStopAndObserveThrows) {
   wait_connected(robot, base);
   EXPECT_THROW(robot.observe(), Error);
   robot.apply({0.3, 0.1});
-  ASSERT_TRUE(eventually([&] { return base.twist_count() == 1; }));
+  ASSERT_TRUE(base.wait_twists(1));
+  EXPECT_EQ(base.twist_count(), 1);
   EXPECT_EQ(base.v(), 0.0);
   EXPECT_THROW(robot.apply({0.3}), Error);
   EXPECT_THROW(robot.apply({NAN, 0.0}), Error);

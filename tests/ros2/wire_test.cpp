@@ -85,10 +85,17 @@ TEST(Ros2Wire, ExactRos2NamesReceiveAndAWrongTypeNameDoesNot) {
   RawReader unprefixed(domain, "chatter", "std_msgs::msg::dds_::String_", default_qos());
   auto node = std::make_shared<Participant>(ParticipantOptions{domain, true, "talker"});
   Writer<std_msgs::msg::StringPubSubType> writer(node, "/chatter", default_qos());
+  // Matching is per side: until the reader has matched the writer too, it ignores the writer's
+  // samples and later recovers only what the keep-last-10 history still holds (under load, CI
+  // once saw fewer than 20 arrive). And a burst longer than the history may overwrite samples
+  // not yet acknowledged, so each one is published after the previous arrived.
   ASSERT_TRUE(writer.wait_matched(1, std::chrono::seconds(10)));
-  for (int i = 0; i < 20; ++i) writer.publish(text("hello " + std::to_string(i)));
-  ASSERT_TRUE(eventually([&] { return right.listener.count() == 20; }, 10.0))
-      << right.listener.count();
+  ASSERT_TRUE(eventually([&] { return right.listener.matched.load() == 1; }, 10.0));
+  for (int i = 0; i < 20; ++i) {
+    writer.publish(text("hello " + std::to_string(i)));
+    ASSERT_TRUE(eventually([&] { return right.listener.count() == std::size_t(i) + 1; }, 10.0))
+        << "sample " << i << ", received " << right.listener.count();
+  }
   {
     std::lock_guard lock(right.listener.mutex);
     EXPECT_EQ(right.listener.received.front(), "hello 0");

@@ -563,6 +563,19 @@ void Ros2Robot::set_instruction_handler(std::function<void(const std::string&)> 
   impl_->instruction_handler = std::move(handler);
 }
 
+bool Ros2Robot::wait_for_subscribers(std::chrono::milliseconds timeout) const {
+  // The writers are fixed after construction, so no lock is needed to reach them.
+  const Impl& m = *impl_;
+  const auto deadline = Clock::now() + timeout;
+  auto left = [&] {
+    return std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
+  };
+  const bool action =
+      m.twist_mode() ? m.cmd_vel->wait_matched(1, left()) : m.trajectory->wait_matched(1, left());
+  return action && (!m.command || m.command->wait_matched(1, left())) &&
+         (!m.reset || m.reset->wait_matched(1, left()));
+}
+
 Ros2RobotStats Ros2Robot::stats() const {
   std::lock_guard lock(impl_->mutex);
   return impl_->stats;

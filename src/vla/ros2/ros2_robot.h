@@ -24,6 +24,7 @@
 // its QoS depth, and the robot keeps only the newest sample of each stream. Thread-safe.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -128,6 +129,12 @@ class Ros2Robot : public runtime::Robot {
   Ros2RobotStats stats() const;
   // The robot clock now (see above), seconds.
   double robot_time_s() const;
+  // Waits until every topic this robot writes (the action topic, and command_topic / reset_topic
+  // when set) has a subscriber matched on this robot's side; false after `timeout`. DDS matching
+  // is per side: a reader can see this writer before this writer sees it, and a sample written in
+  // between reaches nobody (volatile durability). A robot that never subscribes to libvla's own
+  // command/reset topics never matches them: set those topics to "" for it.
+  bool wait_for_subscribers(std::chrono::milliseconds timeout) const;
   const Ros2RobotConfig& config() const { return config_; }
 
  private:
