@@ -5,9 +5,14 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstring>
+#include <mutex>
+#include <utility>
 
 #include "vla/core/error.h"
+#include "vla/core/file_io.h"
+#include "vla/core/os_error.h"
 
 namespace vla::data {
 namespace fs = std::filesystem;
@@ -35,11 +40,84 @@ void check(herr_t status, const std::string& what) {
   if (status < 0) throw_io("HDF5: " + what + " failed");
 }
 
-void fsync_path(const fs::path& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY);
-  if (fd < 0) throw_io("cannot open " + path.string() + " to sync it");
-  ::fsync(fd);
+// Our errors name the file and what failed; HDF5's own stack dump on stderr would only bury
+// that one line.
+void quiet_hdf5() {
+  static std::once_flag once;
+  std::call_once(once, [] { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); });
+}
+
+// Opens an existing HDF5 file read-only. The OS is asked first, so a file that cannot be opened
+// says why (permission denied, ...) and one that opens but is no HDF5 file says it is damaged.
+hid_t open_for_reading(const fs::path& path) {
+  quiet_hdf5();
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw_io("cannot read '" + path.string() + "': " + os_reason(errno));
   ::close(fd);
+  const hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (id < 0) {
+    throw_bad_file("'" + path.string() +
+                   "' is not a readable HDF5 file (truncated or damaged): move it out of the "
+                   "way to record that episode again");
+  }
+  return id;
+}
+
+// An HDF5 file built in memory (core driver, no backing store). Its bytes reach the disk only
+// through write_file_atomic (temp + fsync + rename, every step checked), so a full disk fails
+// that one write and nothing torn is ever renamed into place. HDF5 writing the file itself
+// defers most writes to H5Fclose, whose failure a destructor cannot report.
+class MemoryFile {
+ public:
+  explicit MemoryFile(fs::path target) : target_(std::move(target)) {
+    quiet_hdf5();
+    H5 access(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "file access list");
+    check(H5Pset_fapl_core(access, 1 << 20, /*backing_store=*/0), "H5Pset_fapl_core");
+    // The name only identifies the file inside HDF5; nothing is created under it.
+    id_ = H5Fcreate((target_.string() + ".in-memory").c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access);
+    if (id_ < 0) throw_io("HDF5: cannot create " + target_.string() + " in memory");
+  }
+  ~MemoryFile() {
+    if (id_ >= 0) H5Fclose(id_);
+  }
+  MemoryFile(const MemoryFile&) = delete;
+  MemoryFile& operator=(const MemoryFile&) = delete;
+  operator hid_t() const { return id_; }
+
+  // Writes the finished file to its target atomically; every object in it must be closed.
+  void save() {
+    const std::string what = target_.string();
+    check(H5Fflush(id_, H5F_SCOPE_LOCAL), "flush of " + what);
+    const ssize_t size = H5Fget_file_image(id_, nullptr, 0);
+    if (size <= 0) throw_io("HDF5: cannot get the image of " + what);
+    std::string image(static_cast<std::size_t>(size), '\0');
+    if (H5Fget_file_image(id_, image.data(), image.size()) != size) {
+      throw_io("HDF5: cannot copy the image of " + what);
+    }
+    check(H5Fclose(std::exchange(id_, -1)), "close of " + what);
+    write_file_atomic(target_, image);
+  }
+
+ private:
+  fs::path target_;
+  hid_t id_ = -1;
+};
+
+// Temporaries are writes a crash interrupted: never complete, safe to delete. write_file_atomic
+// names them ".<name>.tmp<random>"; older versions wrote "<name>.tmp".
+void remove_temporaries(const fs::path& dir) {
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    const bool atomic_temp =
+        name.size() > 1 && name[0] == '.' && name.find(".tmp") != std::string::npos;
+    if (!atomic_temp && entry.path().extension() != ".tmp") continue;
+    std::error_code ec;
+    fs::remove(entry.path(), ec);
+    if (ec) {
+      throw_io("cannot remove the leftover temporary '" + entry.path().string() +
+               "': " + os_reason(ec.value()));
+    }
+  }
 }
 
 std::string demo_name(int i) {
@@ -185,21 +263,20 @@ void Episode::validate() const {
 
 EpisodeWriter::EpisodeWriter(fs::path dir, nlohmann::json env_args)
     : dir_(std::move(dir)), env_args_(std::move(env_args)) {
-  fs::create_directories(dir_ / kEpisodeDirName);
-  // Temporaries are episodes a crash interrupted: never complete, safe to delete.
-  for (const auto& entry : fs::directory_iterator(dir_ / kEpisodeDirName)) {
-    if (entry.path().extension() == ".tmp") fs::remove(entry.path());
+  std::error_code ec;
+  fs::create_directories(dir_ / kEpisodeDirName, ec);
+  if (ec) {
+    throw_io("cannot create '" + (dir_ / kEpisodeDirName).string() + "': " + os_reason(ec.value()));
   }
-  for (const auto& entry : fs::directory_iterator(dir_)) {
-    if (entry.path().extension() == ".tmp") fs::remove(entry.path());
-  }
+  remove_temporaries(dir_ / kEpisodeDirName);
+  remove_temporaries(dir_);
   // Completed episodes are contiguous from 0: each is renamed into place only when whole, and
   // the next one starts only after that.
   while (fs::exists(episode_path(dir_, count_))) {
-    H5 file(H5Fopen(episode_path(dir_, count_).c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
-            episode_path(dir_, count_).string());
+    const fs::path path = episode_path(dir_, count_);
+    H5 file(open_for_reading(path), H5Fclose, path.string());
     H5 group(H5Gopen2(file, ("/data/" + demo_name(count_)).c_str(), H5P_DEFAULT), H5Gclose,
-             demo_name(count_));
+             path.string() + ":/data/" + demo_name(count_));
     total_samples_ += read_scalar_attr<std::uint64_t>(group, "num_samples", H5T_NATIVE_UINT64);
     ++count_;
   }
@@ -209,11 +286,8 @@ EpisodeWriter::EpisodeWriter(fs::path dir, nlohmann::json env_args)
 void EpisodeWriter::append(const Episode& e) {
   e.validate();
   const int index = count_;
-  const fs::path final_path = episode_path(dir_, index);
-  const fs::path temp_path = final_path.string() + ".tmp";
+  MemoryFile file(episode_path(dir_, index));
   {
-    H5 file(H5Fcreate(temp_path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
-            temp_path.string());
     H5 data(H5Gcreate2(file, "data", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "/data");
     H5 demo(H5Gcreate2(data, demo_name(index).c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
             H5Gclose, demo_name(index));
@@ -288,20 +362,15 @@ void EpisodeWriter::append(const Episode& e) {
     write_scalar_attr<std::uint8_t>(demo, "success", H5T_NATIVE_UINT8, e.success ? 1 : 0);
     write_scalar_attr<std::uint64_t>(demo, "num_samples", H5T_NATIVE_UINT64, t);
   }
-  fsync_path(temp_path);
-  fs::rename(temp_path, final_path);
-  fsync_path(final_path.parent_path());
+  file.save();  // throws when the disk is full: count_ and the index stay as they were
   ++count_;
   total_samples_ += e.num_samples();
   write_index();
 }
 
 void EpisodeWriter::write_index() const {
-  const fs::path final_path = dir_ / kEpisodeIndexName;
-  const fs::path temp_path = final_path.string() + ".tmp";
+  MemoryFile file(dir_ / kEpisodeIndexName);
   {
-    H5 file(H5Fcreate(temp_path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
-            temp_path.string());
     H5 data(H5Gcreate2(file, "data", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "/data");
     write_scalar_attr<std::uint64_t>(data, "total", H5T_NATIVE_UINT64, total_samples_);
     write_scalar_attr<std::int64_t>(data, "num_demos", H5T_NATIVE_INT64, count_);
@@ -315,15 +384,13 @@ void EpisodeWriter::write_index() const {
             "external link " + demo_name(i));
     }
   }
-  fsync_path(temp_path);
-  fs::rename(temp_path, final_path);
+  file.save();
 }
 
 EpisodeReader::EpisodeReader(const fs::path& path)
     : index_path_(fs::is_directory(path) ? path / kEpisodeIndexName : path) {
   if (!fs::exists(index_path_)) throw_io("no episode index at " + index_path_.string());
-  H5 file(H5Fopen(index_path_.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
-          index_path_.string());
+  H5 file(open_for_reading(index_path_), H5Fclose, index_path_.string());
   H5 data(H5Gopen2(file, "/data", H5P_DEFAULT), H5Gclose, index_path_.string() + ":/data");
   count_ = static_cast<int>(read_scalar_attr<std::int64_t>(data, "num_demos", H5T_NATIVE_INT64));
   env_args_ = nlohmann::json::parse(read_string_attr(data, "env_args"), nullptr, false);
@@ -334,8 +401,7 @@ Episode EpisodeReader::read(int index) const {
     throw_invalid_argument("episode " + std::to_string(index) + " out of range [0, " +
                            std::to_string(count_) + ") in " + index_path_.string());
   }
-  H5 file(H5Fopen(index_path_.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
-          index_path_.string());
+  H5 file(open_for_reading(index_path_), H5Fclose, index_path_.string());
   const std::string where = "/data/" + demo_name(index);
   H5 demo(H5Gopen2(file, where.c_str(), H5P_DEFAULT), H5Gclose, index_path_.string() + ":" + where);
   Episode e;

@@ -114,6 +114,8 @@ int record_episodes(const std::filesystem::path& dir, const EpisodeRecorderOptio
   recording.seed = options.seed;
   recording.names = options.targets;
   recording.on_episode = options.on_episode;
+  // Datasets from before perturbed episodes existed were all clean.
+  recording.absent_settings = {{"expert_noise", config::to_json(ExpertNoise{})}};
   recording.run = [&](const EpisodeSlot& slot) {
     if (!env) env.emplace(options.env);
     // The perturbation draw has its own stream, so a clean episode i is the same episode with

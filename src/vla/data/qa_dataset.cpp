@@ -1,19 +1,16 @@
 #include "vla/data/qa_dataset.h"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <cerrno>
 #include <cstdio>
-#include <cstring>
 #include <nlohmann/json.hpp>
 
 #include "vla/core/error.h"
+#include "vla/core/file_append.h"
 #include "vla/core/file_io.h"
 #include "vla/core/image.h"
 #include "vla/core/rng.h"
 #include "vla/data/csv.h"
+#include "vla/data/recording_settings.h"
 #include "vla/sim/worlds/nav/scene_qa.h"
 
 namespace vla::data {
@@ -41,26 +38,6 @@ void check_record(const QaRecord& r, std::size_t index) {
 
 std::string row_text(const QaRecord& r) {
   return csv_row({r.image_file_name, r.question, r.answer});
-}
-
-// Appends and fsyncs: the rows are on disk before the next scene starts.
-void append_durably(const fs::path& path, const std::string& bytes) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
-  if (fd < 0) throw_io(path.string() + ": cannot open for appending: " + std::strerror(errno));
-  std::size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const std::string reason = std::strerror(errno);
-      ::close(fd);
-      throw_io(path.string() + ": append failed: " + reason);
-    }
-    done += static_cast<std::size_t>(n);
-  }
-  const bool synced = ::fsync(fd) == 0;
-  ::close(fd);
-  if (!synced) throw_io(path.string() + ": fsync failed");
 }
 
 nlohmann::json recording_json(const QaRecorderOptions& o) {
@@ -93,13 +70,7 @@ void check_or_write_recording(const fs::path& dir, const QaRecorderOptions& opti
   } catch (const nlohmann::json::exception& e) {
     throw_bad_file(path.string() + ": not valid JSON: " + e.what());
   }
-  for (const auto& [key, value] : wanted.items()) {
-    if (!found.contains(key) || found[key] != value) {
-      throw_bad_file(path.string() + ": this folder was recorded with " + key + " = " +
-                     (found.contains(key) ? found[key].dump() : "(missing)") + ", not " +
-                     value.dump() + "; use another --out or the same options");
-    }
-  }
+  check_same_settings(dir, found, wanted);
 }
 
 // Drops a torn last line (a crash mid-append) and returns the complete rows.
@@ -225,7 +196,7 @@ int record_qa_dataset(const fs::path& dir, const QaRecorderOptions& options) {
       text += row_text(r);
       ++rows;
     }
-    append_durably(csv, text);
+    append_file_durably(csv, text);  // on disk before the next scene starts
     if (options.progress) options.progress(rows, options.examples);
   }
   return rows;

@@ -2,12 +2,17 @@
 
 #include "vla/core/error.h"
 #include "vla/core/rng.h"
+#include "vla/data/recording_settings.h"
 
 namespace vla::data {
 
 int record_resumable(const std::filesystem::path& dir, const nlohmann::json& env_args,
                      const ResumableRecording& recording) {
   if (recording.names.empty()) throw_invalid_argument("recorder: no task names to record");
+  std::error_code ec;  // a folder we may not look into says so below, when it is opened
+  if (std::filesystem::exists(dir / kEpisodeIndexName, ec)) {
+    check_same_settings(dir, EpisodeReader(dir).env_args(), env_args, recording.absent_settings);
+  }
   EpisodeWriter writer(dir, env_args);
   for (int i = writer.num_episodes(); i < recording.episodes; ++i) {
     EpisodeSlot slot;

@@ -30,19 +30,27 @@ fs::path write_checkpoint(const fs::path& out_dir,
   const fs::path final_dir = root / name;
   fs::remove_all(tmp);
   fs::create_directories(tmp);
-  save_policy(tmp);
-  nlohmann::json j = {{"format", "libvla-trainer-state"},
-                      {"format_version", kTrainerStateVersion},
-                      {"step", s.step},
-                      {"stage", s.stage},
-                      {"stage_name", s.stage_name},
-                      {"stage_step", s.stage_step},
-                      {"cursor", s.cursor},
-                      {"optimizer_steps", s.optimizer_steps},
-                      {"trainable", s.trainable}};
-  write_file_atomic(tmp / "trainer_state.json", j.dump(2) + "\n");
-  safetensors::save(tmp / "trainer_state.safetensors", tensors,
-                    {{"format", "libvla-trainer-state"}});
+  // A failed write (a full disk) must leave `latest` and its checkpoint as they were, and give
+  // the space of the partial one back so that the run can go on once space is freed.
+  try {
+    save_policy(tmp);
+    nlohmann::json j = {{"format", "libvla-trainer-state"},
+                        {"format_version", kTrainerStateVersion},
+                        {"step", s.step},
+                        {"stage", s.stage},
+                        {"stage_name", s.stage_name},
+                        {"stage_step", s.stage_step},
+                        {"cursor", s.cursor},
+                        {"optimizer_steps", s.optimizer_steps},
+                        {"trainable", s.trainable}};
+    write_file_atomic(tmp / "trainer_state.json", j.dump(2) + "\n");
+    safetensors::save(tmp / "trainer_state.safetensors", tensors,
+                      {{"format", "libvla-trainer-state"}});
+  } catch (...) {
+    std::error_code ignored;
+    fs::remove_all(tmp, ignored);
+    throw;
+  }
   fs::remove_all(final_dir);  // a re-run of the same step after a resume
   fs::rename(tmp, final_dir);
   write_file_atomic(root / kLatestName, name + "\n");
