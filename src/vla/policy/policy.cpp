@@ -2,6 +2,7 @@
 
 #include <ATen/CPUGeneratorImpl.h>
 
+#include <cmath>
 #include <set>
 
 #include "vla/core/config_json.h"
@@ -15,6 +16,7 @@
 #include "vla/nn/vit.h"
 #include "vla/policy/heads/json_head.h"
 #include "vla/policy/heads/registry.h"
+#include "vla/policy/normalization_file.h"
 #include "vla/policy/text_decoding.h"
 #include "vla/text/hf_tokenizer.h"
 
@@ -272,6 +274,20 @@ PolicyOutput Policy::act(const Observation& obs, EpisodeState& state) const {
       torch::Tensor a = model_->head->sample(ctx, 1, state.generator);  // [1, H, D] normalized
       actions = model_->action_normalizer->unnormalize(a[0]);
     }
+    // No caller (robot, server, evaluation) may receive a NaN or Inf as an action.
+    if (!torch::isfinite(actions).all().item<bool>()) {
+      const torch::Tensor first = (~torch::isfinite(actions)).nonzero()[0];
+      const std::int64_t step = first[0].item<std::int64_t>(), dim = first[1].item<std::int64_t>();
+      const double x = actions[step][dim].item<double>();
+      throw Error(ErrorCategory::kInternal,
+                  "policy: the action chunk holds a non-finite value (step " +
+                      std::to_string(step) + ", dim " + std::to_string(dim) + " is " +
+                      (std::isnan(x) ? "NaN"
+                       : x > 0       ? "Inf"
+                                     : "-Inf") +
+                      "); this checkpoint's weights or normalization statistics do not give "
+                      "finite actions");
+    }
   }
   out.chunk.actions = actions.clone(at::MemoryFormat::Contiguous);
   out.chunk.start_s = obs.time_s;
@@ -321,14 +337,22 @@ std::shared_ptr<const Policy> Policy::load(const std::filesystem::path& dir) {
   } catch (const nlohmann::json::exception& e) {
     throw_bad_file(config_path + ": " + e.what());
   }
-  const auto config = config::from_json<PolicyConfig>(config_json, config_path);
   std::string tok;
   if (std::filesystem::exists(dir / "tokenizer.json")) tok = read_file(dir / "tokenizer.json");
-  auto policy = create(config, tok);
+  std::shared_ptr<Policy> policy;
+  try {
+    policy = create(config::from_json<PolicyConfig>(config_json, config_path), tok);
+  } catch (const Error& e) {
+    // validate()'s limits and rules name the key; say which file broke them.
+    const std::string what = e.what();
+    if (e.category() != ErrorCategory::kBadConfig || what.find(config_path) != std::string::npos)
+      throw;
+    throw_bad_config(config_path + ": " + what);
+  }
   auto loaded = safetensors::load(dir / "model.safetensors");
   const std::string file = (dir / "model.safetensors").string();
   std::set<std::string> expected;
-  std::string problems;
+  std::string problems, non_finite;
   torch::NoGradGuard no_grad;
   for (auto& [name, t] : policy->state_tensors()) {
     expected.insert(name);
@@ -343,12 +367,26 @@ std::shared_ptr<const Policy> Policy::load(const std::filesystem::path& dir) {
                   c10::str(t.sizes()) + " " + std::string(c10::toString(t.scalar_type()));
       continue;
     }
+    if (it->second.is_floating_point()) {
+      const std::int64_t bad = (~torch::isfinite(it->second)).sum().item<std::int64_t>();
+      if (bad > 0) {
+        non_finite += "\n  tensor '" + name + "': " + std::to_string(bad) + " of " +
+                      std::to_string(it->second.numel()) + " values are NaN or Inf";
+      }
+    }
     t.copy_(it->second);
   }
   for (const auto& [name, t] : loaded) {
     if (expected.count(name) == 0) problems += "\n  unexpected tensor '" + name + "'";
   }
   if (!problems.empty()) throw_bad_file(file + " does not match config.json:" + problems);
+  // A diverged or corrupted run: its actions would be NaN, so it is refused here, by name.
+  if (!non_finite.empty()) throw_bad_file(file + " holds non-finite weights:" + non_finite);
+  std::vector<std::pair<std::string, const NormalizerImpl*>> normalizers = {
+      {"action", policy->model_->action_normalizer.get()}};
+  if (policy->model_->state_normalizer)
+    normalizers.emplace_back("state", policy->model_->state_normalizer.get());
+  check_normalization_file(dir / "normalization.json", normalizers);
   policy->model_->eval();
   return policy;
 }

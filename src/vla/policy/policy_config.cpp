@@ -5,6 +5,85 @@
 
 namespace vla::policy {
 
+namespace {
+
+// Upper bounds on the size-like keys: far above any model this library trains or serves, low
+// enough that a typo (an extra digit, 2^40) is a config error and not a failed allocation.
+constexpr std::int64_t kMaxImageSize = 1024;
+constexpr std::int64_t kMaxCameras = 16;
+constexpr std::int64_t kMaxStateDim = 1024;
+constexpr std::int64_t kMaxInstructionTokens = 4096;
+constexpr std::int64_t kMaxChunkSize = 1024;
+constexpr std::int64_t kMaxActionDim = 256;
+constexpr std::int64_t kMaxActionTokens = 16384;  // chunk_size × action_dim (token head)
+constexpr std::int64_t kMaxVitPatches = 4096;
+constexpr std::int64_t kMaxWidth = 16384;     // hidden sizes, ResNet widths
+constexpr std::int64_t kMaxMlpWidth = 65536;  // intermediate sizes
+constexpr std::int64_t kMaxLayers = 256;
+constexpr std::int64_t kMaxHeads = 256;
+constexpr std::int64_t kMaxHeadDim = 1024;
+constexpr std::int64_t kMaxVocab = std::int64_t{1} << 20;
+constexpr std::int64_t kMaxChannels = 16;
+constexpr std::int64_t kMaxResNetStages = 8;
+constexpr std::int64_t kMaxBlocksPerStage = 64;
+constexpr std::int64_t kMaxLoraRank = 4096;
+constexpr std::int64_t kMaxLoraExperts = 64;
+
+void at_most(std::int64_t value, std::int64_t limit, const std::string& key) {
+  if (value > limit) {
+    throw_bad_config("policy." + key + " is " + std::to_string(value) + ", above its limit of " +
+                     std::to_string(limit));
+  }
+}
+
+// The nested encoder, backbone and adapter configs (vla_nn) check signs and divisibility; the
+// limits are the policy's, named by their keys in the policy config.
+void check_size_limits(const PolicyConfig& c) {
+  at_most(c.image_size, kMaxImageSize, "image_size");
+  at_most(static_cast<std::int64_t>(c.cameras.size()), kMaxCameras, "cameras (count)");
+  at_most(c.state_dim, kMaxStateDim, "state_dim");
+  at_most(c.max_instruction_tokens, kMaxInstructionTokens, "max_instruction_tokens");
+  at_most(c.chunk_size, kMaxChunkSize, "chunk_size");
+  at_most(c.action_dim, kMaxActionDim, "action_dim");
+  if (c.chunk_size > 0 && c.action_dim > 0)
+    at_most(c.chunk_size * c.action_dim, kMaxActionTokens, "chunk_size × action_dim");
+
+  at_most(c.vit.patch_size, kMaxImageSize, "vit.patch_size");
+  at_most(c.vit.channels, kMaxChannels, "vit.channels");
+  at_most(c.vit.hidden_size, kMaxWidth, "vit.hidden_size");
+  at_most(c.vit.num_layers, kMaxLayers, "vit.num_layers");
+  at_most(c.vit.num_heads, kMaxHeads, "vit.num_heads");
+  at_most(c.vit.intermediate_size, kMaxMlpWidth, "vit.intermediate_size");
+  if (c.vision_encoder == "vit" && c.vit.patch_size > 0 && c.image_size > 0) {
+    const std::int64_t side = c.image_size / c.vit.patch_size;
+    at_most(side * side, kMaxVitPatches, "vit patches ((image_size / vit.patch_size)²)");
+  }
+
+  at_most(c.resnet.channels, kMaxChannels, "resnet.channels");
+  at_most(static_cast<std::int64_t>(c.resnet.widths.size()), kMaxResNetStages,
+          "resnet.widths (count)");
+  for (std::int64_t w : c.resnet.widths) at_most(w, kMaxWidth, "resnet.widths[]");
+  at_most(c.resnet.blocks_per_stage, kMaxBlocksPerStage, "resnet.blocks_per_stage");
+  at_most(c.resnet.groups, kMaxWidth, "resnet.groups");
+
+  at_most(c.backbone.vocab_size, kMaxVocab, "backbone.vocab_size");
+  at_most(c.backbone.hidden_size, kMaxWidth, "backbone.hidden_size");
+  at_most(c.backbone.intermediate_size, kMaxMlpWidth, "backbone.intermediate_size");
+  at_most(c.backbone.num_layers, kMaxLayers, "backbone.num_hidden_layers");
+  at_most(c.backbone.num_heads, kMaxHeads, "backbone.num_attention_heads");
+  at_most(c.backbone.num_kv_heads, kMaxHeads, "backbone.num_key_value_heads");
+  at_most(c.backbone.head_dim, kMaxHeadDim, "backbone.head_dim");
+
+  at_most(c.expert.hidden_size, kMaxWidth, "expert.hidden_size");
+  at_most(c.expert.intermediate_size, kMaxMlpWidth, "expert.intermediate_size");
+  at_most(c.expert.num_layers, kMaxLayers, "expert.num_layers");
+
+  at_most(c.lora.rank, kMaxLoraRank, "lora.rank");
+  at_most(c.lora.num_experts, kMaxLoraExperts, "lora.num_experts");
+}
+
+}  // namespace
+
 void PolicyConfig::validate() const {
   if (format_version > kPolicyFormatVersion) {
     throw_bad_config("policy format_version " + std::to_string(format_version) +
@@ -14,6 +93,7 @@ void PolicyConfig::validate() const {
   if (cameras.empty() && !use_instruction && state_dim == 0) {
     throw_bad_config("policy has no inputs: set cameras, use_instruction or state_dim");
   }
+  check_size_limits(*this);
   if (image_size <= 0) throw_bad_config("image_size must be positive");
   if (state_dim < 0) throw_bad_config("state_dim must be >= 0");
   if (max_instruction_tokens <= 0) throw_bad_config("max_instruction_tokens must be positive");

@@ -8,7 +8,10 @@
 namespace vla::policy {
 
 void DiffusionConfig::validate() const {
-  if (train_steps < 2) throw_bad_config("policy.diffusion.train_steps must be >= 2");
+  if (train_steps < 2 || train_steps > 100000) {
+    throw_bad_config("policy.diffusion.train_steps must be in [2, 100000], got " +
+                     std::to_string(train_steps));
+  }
   if (schedule != "cosine" && schedule != "linear") {
     throw_bad_config("policy.diffusion.schedule must be cosine or linear, got '" + schedule + "'");
   }

@@ -5,8 +5,9 @@
 namespace vla::policy {
 
 void FlowConfig::validate() const {
-  if (steps <= 0)
-    throw_bad_config("policy.flow.steps must be positive, got " + std::to_string(steps));
+  // The upper limit: far above use, low enough to catch a typo before the first sample.
+  if (steps <= 0 || steps > 10000)
+    throw_bad_config("policy.flow.steps must be in [1, 10000], got " + std::to_string(steps));
   if (beta_a <= 0 || beta_b <= 0) throw_bad_config("policy.flow.beta_a/beta_b must be positive");
   if (time_scale <= 0 || time_scale > 1)
     throw_bad_config("policy.flow.time_scale must be in (0, 1]");

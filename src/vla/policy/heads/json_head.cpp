@@ -10,7 +10,8 @@ namespace vla::policy {
 
 void JsonHeadConfig::validate() const {
   if (temperature < 0) throw_bad_config("policy.json.temperature must be >= 0");
-  if (samples < 1) throw_bad_config("policy.json.samples must be >= 1");
+  if (samples < 1 || samples > 1024)
+    throw_bad_config("policy.json.samples must be in [1, 1024], got " + std::to_string(samples));
   if (!(decision_weight > 0) || !std::isfinite(decision_weight)) {
     throw_bad_config("policy.json.decision_weight must be a finite number > 0");
   }

@@ -6,7 +6,8 @@
 namespace vla::policy {
 
 void TokenConfig::validate() const {
-  if (bins < 2) throw_bad_config("policy.token.bins must be >= 2, got " + std::to_string(bins));
+  if (bins < 2 || bins > 65536)
+    throw_bad_config("policy.token.bins must be in [2, 65536], got " + std::to_string(bins));
   if (temperature < 0) throw_bad_config("policy.token.temperature must be >= 0");
   if (!(first_step_weight > 0) || first_step_weight > 1000) {
     throw_bad_config("policy.token.first_step_weight must be in (0, 1000], got " +
