@@ -5,12 +5,12 @@
 # (the same data as configs/nav_flow.yaml; 128 x 128 frames as `vla eval` renders, resized to 64.)
 # The expert set alone, and the x̂_0 loss weighted by clamp(SNR, 1, 5) (loss_weight: snr_clamp):
 # 52/102 closed-loop episodes against 46/102 with the Min-SNR weighting; nav_flow's DAgger sets
-# (data/nav_dagger5-7) or its own DAgger episodes made this head worse (docs/training.md).
+# (data/nav_dagger5-7) or its own DAgger episodes made this head worse (docs/experiments/nav.md).
 # Train:  vla train --config configs/nav_diffusion.yaml      (docs/training.md)
 policy:
   head: diffusion
   image_size: 64
-  state_dim: 0  # image + instruction only, as nav_flow (docs/training.md, "Closed-loop diagnosis")
+  state_dim: 0  # image + instruction only, as nav_flow (docs/experiments/nav.md, "Closed-loop diagnosis")
   chunk_size: 8
   action_dim: 2
   control_dt_s: 0.1  # nav control rate 10 Hz

@@ -43,7 +43,7 @@ eval_every: 100
 checkpoint_every: 500
 log_every: 20
 seed: 0
-threads: 2
+threads: 1  # as the results row in docs/training.md was trained
 out: runs/nav_json
 stages:
   - name: vlm_pretrain

@@ -5,7 +5,7 @@
 # (the same data as configs/nav_flow.yaml; 128 x 128 frames as `vla eval` renders, resized to 64.)
 # The expert set alone: with half of the batches from nav_flow's DAgger set (data/nav_dagger1) this
 # head reached 31/60 closed-loop episodes, on the expert set alone 48 of the same 60 (82/102; 63/102
-# with seed 1), and its own DAgger episodes made it worse (docs/training.md, "Results so far").
+# with seed 1), and its own DAgger episodes made it worse (docs/experiments/nav.md, "Results").
 # first_step_weight 8: the chunk's first-step tokens count 8 times in the loss (83/102 against 82;
 # 2 wrong-target stops against 7; with nav_flow's DAgger sets mixed in 52/102 against a collapse
 # to one constant twist).
@@ -13,7 +13,7 @@
 policy:
   head: token
   image_size: 64
-  state_dim: 0  # image + instruction only, as nav_flow (docs/training.md, "Closed-loop diagnosis")
+  state_dim: 0  # image + instruction only, as nav_flow (docs/experiments/nav.md, "Closed-loop diagnosis")
   chunk_size: 8
   action_dim: 2
   control_dt_s: 0.1  # nav control rate 10 Hz

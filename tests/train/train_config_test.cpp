@@ -38,19 +38,21 @@ TEST(TrainConfig, BindsRecipeAndOverrides) {
   EXPECT_EQ(c.total_steps(), 4 + 9);
 }
 
-// Every recipe under configs/ binds, and a DAgger round's `base:` chain (nav_flow_dagger7 ->
-// nav_flow_dagger -> nav_flow) gives nav_flow's model with the fine-tuning settings.
+// Every recipe under configs/ binds, and a DAgger round's `base:` chain (experiments/nav_demo/
+// nav_flow_dagger7 -> nav_flow_dagger -> ../../nav_flow) gives nav_flow's model with the
+// fine-tuning settings.
 TEST(TrainConfig, BuiltInRecipesLoadThroughTheirBases) {
   const std::filesystem::path configs = std::filesystem::path(VLA_TEST_DATA_DIR) / "../../configs";
   int count = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(configs)) {
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(configs)) {
     if (entry.path().extension() != ".yaml") continue;
     EXPECT_NO_THROW(load_train_config(entry.path().string(), {})) << entry.path();
     ++count;
   }
   EXPECT_GE(count, 10);
   const TrainConfig flow = load_train_config((configs / "nav_flow.yaml").string(), {});
-  const TrainConfig round = load_train_config((configs / "nav_flow_dagger7.yaml").string(), {});
+  const TrainConfig round =
+      load_train_config((configs / "experiments/nav_demo/nav_flow_dagger7.yaml").string(), {});
   EXPECT_EQ(config::dump(round.policy), config::dump(flow.policy));
   EXPECT_EQ(config::dump(round.data), config::dump(flow.data));
   EXPECT_DOUBLE_EQ(round.optim.lr, 3e-4);                               // from nav_flow_dagger.yaml
@@ -63,7 +65,8 @@ TEST(TrainConfig, BuiltInRecipesLoadThroughTheirBases) {
   EXPECT_EQ(round.init, "runs/nav_flow_dagger6/checkpoints/step_001500");
   // The JSON DAgger round: init instead of its base's transfer, its own vote, the rest of the
   // decoding settings from nav_json_transfer.
-  const TrainConfig json = load_train_config((configs / "nav_json_dagger.yaml").string(), {});
+  const TrainConfig json = load_train_config(
+      (configs / "experiments/nav_json_dagger/nav_json_dagger.yaml").string(), {});
   EXPECT_TRUE(json.transfer.from.empty());
   EXPECT_FALSE(json.init.empty());
   EXPECT_EQ(json.policy.json.vote, "median_distance");

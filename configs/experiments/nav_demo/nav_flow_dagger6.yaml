@@ -1,12 +1,13 @@
-# nav_flow_dagger6: a sixth DAgger round. The round-5 policy (configs/nav_flow_dagger5.yaml)
-# drives alone, half of the episodes on the ball, and is fine-tuned (init) on the expert
-# episodes and both of its DAgger sets, a third each.
-# Data: the two sets of configs/nav_flow_dagger5.yaml, then
+# nav_flow_dagger6: round 6 of models/nav_demo's DAgger chain (README.md here). The round-5
+# policy (nav_flow_dagger5.yaml) drives alone, half of the episodes on the ball, and is
+# fine-tuned (init) on the expert episodes and both of its DAgger sets, a third each.
+# Data: the two sets of nav_flow_dagger5.yaml, then
 #   vla record --task nav --interface twist --dagger-policy runs/nav_flow_dagger5/checkpoints/step_001500 \
 #     --dagger-beta 0 --dagger-max-steps 400 --episodes 300 --seed 8 --width 128 --height 128 \
 #     --targets ball,ball,medkit,trash_bin --out data/nav_dagger6
-# Train:  vla train --config configs/nav_flow_dagger6.yaml  (init = the round-5 checkpoint)
+# Train:  vla train --config configs/experiments/nav_demo/nav_flow_dagger6.yaml
 base: nav_flow_dagger.yaml  # nav_flow.yaml with the DAgger fine-tuning settings
+threads: 1  # as this round ran (nav_flow_dagger.yaml, round 1, ran on 2)
 out: runs/nav_flow_dagger6
 init: runs/nav_flow_dagger5/checkpoints/step_001500
 stages:

@@ -3,11 +3,11 @@
 # models/nav_demo instead of from scratch, with its tokenizer; the vision encoder stays frozen in
 # both stages (the flow policy's encoder already finds the targets: it steers to them), the rest
 # trains as in nav_json. Everything else as in nav_json, plus left-right mirrored frames
-# (data.augment.hflip). docs/training.md has the figures: with the round-7 models/nav_demo trunk
+# (data.augment.hflip). docs/experiments/nav.md has the figures: with the round-7 models/nav_demo trunk
 # and 10000 stage-2 steps, category accuracy 96.7% (vision only: 92.4%; from scratch 48.6%) and
 # QA 38.0% -> 38.3% across stage 2.
 # Data: as configs/nav_json.yaml.
-# Train:  vla train --config configs/nav_json_transfer.yaml   (transfer.from = models/nav_demo)
+# Train:  vla train --config configs/experiments/nav_json_dagger/nav_json_transfer.yaml   (transfer.from = models/nav_demo)
 policy:
   head: json
   image_size: 64
@@ -39,7 +39,7 @@ eval_every: 100
 checkpoint_every: 500
 log_every: 20
 seed: 0
-threads: 2
+threads: 1  # as the kept run was trained (docs/experiments/nav.md)
 out: runs/nav_json_transfer
 transfer: {from: models/nav_demo, modules: [vision, projector, camera_embed, backbone]}
 stages:

@@ -10,12 +10,12 @@
 #     --episodes 300 --seed 21 --width 64 --height 64 --targets ball,medkit,ball,trash_bin \
 #     --out data/nav_json_dagger1
 #   (4786 frames; 11 m 20 s beside a CI run)
-# Train:  vla train --config configs/nav_json_dagger.yaml  (init = the nav_json_transfer result;
+# Train:  vla train --config configs/experiments/nav_json_dagger/nav_json_dagger.yaml  (init = the nav_json_transfer result;
 #         5 m 32 s with threads=1 beside evaluations)
 # Evaluate with the camera the frames were recorded with, moves executed 0.6 m at a time:
 #   vla eval --policy runs/nav_json_dagger/checkpoints/step_003000 --closed-loop 17 --held-out \
 #     --width 64 --height 64 --max-move 0.6
-# docs/training.md has the figures: 96/102 closed loop (held-out 47/51), category accuracy 96.7%.
+# docs/experiments/nav.md has the figures: 96/102 closed loop (held-out 47/51), category accuracy 96.7%.
 base: nav_json_transfer.yaml
 policy:
   # Decoding only (init keeps the weights): a move's distance is the median of the k samples.

@@ -1,12 +1,14 @@
-# nav_flow_dagger7: the seventh DAgger round = models/nav_demo. The round-6 policy
-# (configs/nav_flow_dagger6.yaml) drives alone, half of the episodes on the ball, and is
-# fine-tuned (init) on the expert episodes and the three DAgger sets of rounds 5-7, a quarter each.
-# Data: the three sets of configs/nav_flow_dagger6.yaml, then
+# nav_flow_dagger7: round 7 of the DAgger chain, the last: its result is models/nav_demo
+# (README.md here). The round-6 policy (nav_flow_dagger6.yaml) drives alone, half of the episodes
+# on the ball, and is fine-tuned (init) on the expert episodes and the three DAgger sets of rounds
+# 5-7, a quarter each.
+# Data: the three sets of nav_flow_dagger6.yaml, then
 #   vla record --task nav --interface twist --dagger-policy runs/nav_flow_dagger6/checkpoints/step_001500 \
 #     --dagger-beta 0 --dagger-max-steps 400 --episodes 300 --seed 9 --width 128 --height 128 \
 #     --targets ball,ball,medkit,trash_bin --out data/nav_dagger7
-# Train:  vla train --config configs/nav_flow_dagger7.yaml  (init = the round-6 checkpoint)
+# Train:  vla train --config configs/experiments/nav_demo/nav_flow_dagger7.yaml
 base: nav_flow_dagger.yaml  # nav_flow.yaml with the DAgger fine-tuning settings
+threads: 1  # as this round ran (nav_flow_dagger.yaml, round 1, ran on 2)
 out: runs/nav_flow_dagger7
 init: runs/nav_flow_dagger6/checkpoints/step_001500
 stages:
