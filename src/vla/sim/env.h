@@ -53,9 +53,17 @@ struct Action {
 struct StepResult {
   Observation observation;
   double reward = 0.0;
-  bool done = false;  // success, or the step budget is spent (see info["truncated"])
-  // World-specific facts: "success", "collision", "rejected" + "reason", "truncated",
-  // "distance_m", "control_steps", ...
+  bool done = false;       // success, failure, or the step budget is spent (truncated)
+  bool success = false;    // the world's own success test holds after this step
+  bool failed = false;     // the episode can no longer succeed (tabletop: moved before the bell)
+  bool truncated = false;  // the step budget ran out without success or failure
+  bool collision = false;  // the robot touched something during the step
+  bool rejected = false;   // the action was not executed (malformed, out of range, episode over)
+  bool clamped = false;    // the action was executed within the world's limits, not as given
+  std::string reason;      // why it was rejected
+  int control_steps = 0;   // control periods the step took (a text command takes several)
+  // World-specific extras only ("distance_m", "command", "steps_done", ...). The typed fields
+  // above are also mirrored here until every reader of info is migrated (src/vla/data).
   nlohmann::json info = nlohmann::json::object();
 };
 
@@ -66,10 +74,16 @@ class Env {
   // Starts a new episode; every random choice derives from `seed`.
   virtual Observation reset(std::uint64_t seed, const TaskSpec& task) = 0;
   // Advances the episode. A malformed or out-of-range action is not executed: the result has
-  // info["rejected"] = true and info["reason"], and the state does not change.
+  // rejected = true and a reason, and the state does not change.
   virtual StepResult step(const Action& action) = 0;
+  // The current observation without stepping; renders the cameras when the env renders.
+  virtual Observation observe() = 0;
+  // One camera at any size, whether or not the env renders its observations.
+  virtual Image render_camera(const std::string& camera, int width, int height) = 0;
 
   virtual const TaskSpec& task() const = 0;
+  virtual int steps() const = 0;     // steps since reset
+  virtual bool success() const = 0;  // the world's own success test holds now
   virtual double physics_hz() const = 0;
   virtual double control_hz() const = 0;
 };

@@ -464,6 +464,11 @@ StepResult NavEnv::finish_step(nlohmann::json info, bool collided) {
   const bool truncated = !ok && steps_ >= max_steps_;
   result.reward = ok ? 1.0 : 0.0;
   result.done = ok || truncated;
+  result.success = ok;
+  result.truncated = truncated;
+  result.collision = collided;
+  result.control_steps = info.value("control_steps", 0);
+  result.clamped = info.value("clipped", false);
   done_ = result.done;
   info["success"] = ok;
   info["truncated"] = truncated;
@@ -485,6 +490,9 @@ StepResult NavEnv::step(const Action& action) {
     done_ = done_ || truncated;
     r.observation = observe(config_.render_depth ? &depth_ : nullptr);
     r.done = done_;
+    r.rejected = true;
+    r.reason = reason;
+    r.truncated = truncated;
     r.info = {{"rejected", true},
               {"reason", reason},
               {"success", false},

@@ -96,19 +96,21 @@ class NavEnv : public Env {
   TargetView view(const std::string& target) const;
   TargetView goal_view() const { return view(task_.target); }
   NavCategory category(const TargetView& view) const;
-  bool success() const;
+  bool success() const override;
   const Room& room() const;
   const std::vector<PlacedObject>& objects() const { return objects_; }
   const std::vector<Pose2>& path() const { return path_; }  // robot pose per control step
-  int steps() const { return steps_; }
+  int steps() const override { return steps_; }
+  const Twist& drive_setpoint() const { return controller_.setpoint(); }  // state's v, omega
 
   // Teleports the robot (zero velocity). Returns false, leaving the robot where it was, when
   // the pose is outside the room or in contact with anything.
   bool place_robot(const Pose2& pose);
 
-  // Renders the current state; `depth` (optional) receives metric depth of the front camera.
-  Observation observe(DepthImage* depth = nullptr);
-  Image render_camera(const std::string& camera, int width, int height);
+  Observation observe() override { return observe(nullptr); }
+  // Renders the current state; `depth` (may be null) receives metric depth of the front camera.
+  Observation observe(DepthImage* depth);
+  Image render_camera(const std::string& camera, int width, int height) override;
   const DepthImage& last_depth() const { return depth_; }
 
  private:

@@ -231,6 +231,7 @@ Observation TabletopEnv::start_episode(std::uint64_t seed, TabletopTask task,
   }
   step_done_.assign(active_steps_.size(), false);
   max_steps_ = static_cast<int>(std::lround(episode_s * config_.control_hz));
+  if (spec_.max_steps > 0) max_steps_ = spec_.max_steps;  // the task's own budget
   steps_ = 0;
   moved_ = false;
   success_ = false;
@@ -242,6 +243,28 @@ JointVector TabletopEnv::joint_positions() const {
   JointVector q{};
   for (int i = 0; i < kArmJoints; ++i) q[i] = data_->get()->qpos[ids_->qpos[i]];
   return q;
+}
+
+JointVector TabletopEnv::joint_velocities() const {
+  JointVector v{};
+  for (int i = 0; i < kArmJoints; ++i) v[i] = data_->get()->qvel[ids_->dof[i]];
+  return v;
+}
+
+double TabletopEnv::gripper_command() const {
+  return finger_target_ / (arm_spec().max_opening / 2);
+}
+
+std::vector<std::array<double, 3>> TabletopEnv::arm_points() const {
+  const mjModel* m = model_->get();
+  const mjData* d = data_->get();
+  std::vector<std::array<double, 3>> out;
+  for (const char* body : {"arm_base", "link1", "link2", "link3", "link4", "link5", "link6"}) {
+    const int id = mj_name2id(m, mjOBJ_BODY, body);
+    if (id >= 0) out.push_back({d->xpos[3 * id], d->xpos[3 * id + 1], d->xpos[3 * id + 2]});
+  }
+  out.push_back(tcp_pose().pos);
+  return out;
 }
 
 double TabletopEnv::gripper_opening() const {
@@ -349,6 +372,10 @@ StepResult TabletopEnv::step(const Action& action) {
     done_ = done_ || truncated;
     r.observation = observe();
     r.done = done_;
+    r.rejected = true;
+    r.reason = reason;
+    r.success = success_;
+    r.truncated = truncated;
     r.info = {{"rejected", true}, {"reason", reason},       {"success", success_},
               {"clamped", false}, {"truncated", truncated}, {"time_s", time_s()}};
     return r;
@@ -470,6 +497,11 @@ StepResult TabletopEnv::finish_step(nlohmann::json info) {
   result.observation = observe();
   result.reward = success_ ? 1.0 : 0.0;
   result.done = done_;
+  result.success = success_;
+  result.failed = failed;
+  result.truncated = truncated;
+  result.clamped = info.value("clamped", false);
+  result.control_steps = 1;
   info["success"] = success_;
   info["failed"] = failed;
   info["truncated"] = truncated;

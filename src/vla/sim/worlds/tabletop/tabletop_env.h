@@ -80,15 +80,19 @@ class TabletopEnv : public Env {
 
   // Privileged state for experts, labels and tests.
   JointVector joint_positions() const;
-  double gripper_opening() const;  // m
+  JointVector joint_velocities() const;  // rad/s
+  double gripper_opening() const;        // m
+  double gripper_command() const;        // the last applied s in [0, 1] (1 = fully open)
+  // The arm's joint origins from the base to the grasp point (world, m), for scene drawings.
+  std::vector<std::array<double, 3>> arm_points() const;
   JointVector home() const { return home_; }
   Pose tcp_pose() const;
   ObjectState object_state(const std::string& name) const;
   bool gripper_touches(const std::string& name) const;
   bool step_holds(std::size_t step) const;  // the step's detector, now
-  bool success() const { return success_; }
+  bool success() const override { return success_; }
   double time_s() const;
-  int steps() const { return steps_; }
+  int steps() const override { return steps_; }
   const ArmIk& ik() const { return *ik_; }
   // Bell family: whether this episode's track has a bell, and when it starts (else -1).
   bool bell_episode() const { return bell_time_s_ >= 0; }
@@ -99,8 +103,8 @@ class TabletopEnv : public Env {
   std::vector<double> joint_delta_action(const JointVector& target, double s) const;
   std::vector<double> ee_delta_action(const JointVector& target, double s) const;
 
-  Observation observe();
-  Image render_camera(const std::string& camera, int width, int height);
+  Observation observe() override;
+  Image render_camera(const std::string& camera, int width, int height) override;
   // The whole sound track from 0 to now (empty outside the bell family), for WAV export.
   AudioClip episode_audio() const;
 

@@ -1,0 +1,171 @@
+// World: what the layers above sim (record, train, eval, runtime, serve, ros2) know about a
+// simulated world — its tasks, instructions, observation and action features, how to make its
+// env and its scripted experts, its success rule, its label mirror and the scene data a user
+// interface draws. Each world implements it in sim/worlds/<world>/<world>_world.cpp; the
+// registry (registry.h) lists them. Above sim no file names a particular world: they take a
+// `const World&` and the `Env` it makes.
+//
+// Contract: a World is immutable and shared by threads (the registry hands out one instance per
+// world). Every method that takes an `Env&` must be given an env this world made; it reads the
+// world's privileged state through it (experts, success, scene), so it is not thread-safe with
+// respect to that env, as the env itself is not.
+#pragma once
+
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "vla/core/image.h"
+#include "vla/sim/env.h"
+#include "vla/sim/paraphrase_split.h"
+
+namespace vla::sim {
+
+struct CameraFeature {
+  std::string name;           // Observation::images key
+  int width = 0, height = 0;  // default size (EnvOptions can change it)
+  int channels = 3;           // 1: 8-bit depth
+  bool optional = false;      // rendered only when EnvOptions::extra_cameras names it
+};
+
+// One action interface a world takes, with its value layout and limits. Values beyond
+// min/max are clamped or rejected by the world (see its env); max_rate and max_rate_change
+// are what the world's actuators can follow (units per second, per second squared).
+struct ActionSpace {
+  ActionInterface interface = ActionInterface::kTwist;
+  std::vector<std::string> names;  // per value ("v", "omega"); text commands: their parameters
+  std::vector<double> min, max;
+  std::vector<double> max_rate;
+  std::vector<double> max_rate_change;
+  int dim() const { return static_cast<int>(names.size()); }
+};
+
+struct Features {
+  std::vector<CameraFeature> cameras;
+  std::vector<std::string> state;  // Observation::state, in order
+  bool audio = false;              // Observation::audio carries the microphone
+  // The interfaces the world takes; the first is the one a runtime drives control step by step.
+  std::vector<ActionSpace> actions;
+
+  // The space of `interface`; throws vla::Error (invalid argument) listing the ones there are.
+  const ActionSpace& action(ActionInterface interface) const;
+  bool takes(ActionInterface interface) const;
+};
+
+struct EnvOptions {
+  int image_width = 0, image_height = 0;      // every camera's size; 0 = the world's default
+  bool render = true;                         // false: no images (fast rollouts, on-demand renders)
+  std::vector<std::string> extra_cameras;     // optional cameras to render ("front_depth", "wrist")
+  double control_hz = 0.0, physics_hz = 0.0;  // 0 = the world's default
+  int max_steps = 0;  // step budget of the continuous interfaces; 0 = the world's default
+};
+
+// A scripted expert: from the env's privileged state, the next action. May keep a plan made
+// at its first call after a reset (one expert per episode).
+class Expert {
+ public:
+  virtual ~Expert() = default;
+  virtual Action next(const Env& env) = 0;
+};
+
+// Runs a text command (seed 001's JSON) as continuous control steps, so a runtime can pace,
+// watch and abort it (the env's own text interface runs a whole command in one step).
+class CommandRunner {
+ public:
+  virtual ~CommandRunner() = default;
+  // Parses and starts `text` from the env's state. Never throws on bad text: returns why it
+  // was refused, or "" when it started.
+  virtual std::string start(const std::string& text, const Env& env) = 0;
+  // The started command is the seed's stop ("move 0"): the robot says it has arrived.
+  virtual bool is_stop() const = 0;
+  // The next control step's action in the world's first (continuous) interface.
+  virtual Action next(const Env& env) = 0;
+  virtual bool finished() const = 0;
+  // Robot seconds after which a command still running is cut off.
+  virtual double max_duration_s() const = 0;
+};
+
+// How close "arrived" is, for worlds whose success is reaching a target (closed-loop eval).
+struct ArrivalTolerance {
+  double radius_m = 0.6;
+  double facing_deg = 20.0;
+};
+
+// An episode's end judged by the world's success rule from privileged state.
+struct Judgement {
+  bool success = false;      // the task is done (nav: at the named target, facing it)
+  std::string other_target;  // it ended at another target instead, else ""
+  double goal_distance_m = 0.0, goal_bearing_deg = 0.0;  // worlds with a goal place; else 0
+};
+
+// The robot's motion, for runtime status and the safety layer's workspace check.
+struct Motion {
+  std::vector<double> position;  // workspace coordinates (nav: x, y m)
+  std::vector<double> velocity;  // nav: v m/s, omega rad/s
+  bool at_rest = true;
+};
+
+// Where the robot and its goal are, for per-step traces; zeros where a world has no such notion.
+struct TracePoint {
+  double x = 0.0, y = 0.0, yaw = 0.0;  // the robot's last recorded planar pose (m, rad)
+  bool goal_visible = false;
+  double goal_distance_m = 0.0, goal_bearing_rad = 0.0;
+};
+
+struct Workspace {
+  std::vector<double> min, max;  // on Motion::position; empty = unbounded
+};
+
+// Left-right mirror of training labels (train's hflip): what a label becomes when the images
+// are mirrored.
+class LabelMirror {
+ public:
+  virtual ~LabelMirror() = default;
+  // The text-command label of the mirrored image; nullopt when the label cannot be mirrored
+  // (the example must then stay unmirrored).
+  virtual std::optional<std::string> mirror_command(const std::string& label) const = 0;
+};
+
+class World {
+ public:
+  virtual ~World() = default;
+
+  virtual std::string name() const = 0;
+  virtual std::string description() const = 0;
+  // Task targets (nav: objects; tabletop: task families), in the order the recorders cycle
+  // through them; the first is the default.
+  virtual std::vector<std::string> targets() const = 0;
+  // Throws vla::Error (invalid argument) naming the target and listing the known ones.
+  void check_target(const std::string& target) const;
+  virtual std::vector<std::string> instructions(const std::string& target,
+                                                InstructionSplit split) const = 0;
+  virtual const Features& features() const = 0;
+
+  virtual std::unique_ptr<Env> make_env(const EnvOptions& options) const = 0;
+  // Throws vla::Error (invalid argument) when the world has no expert for `interface`.
+  virtual std::unique_ptr<Expert> make_expert(ActionInterface interface) const = 0;
+  // nullptr when the world takes no text commands.
+  virtual std::unique_ptr<CommandRunner> make_command_runner() const { return nullptr; }
+
+  // The success rule. Worlds without a goal place ignore `tolerance`.
+  virtual Judgement judge(const Env& env, const ArrivalTolerance& tolerance) const = 0;
+  virtual Motion motion(const Env& env) const = 0;
+  virtual Workspace workspace(const Env& env) const { return {}; }
+  // The action that keeps the robot where it is (twist: zeros; arm: its current joints).
+  virtual std::vector<double> hold_action(const Env& env) const = 0;
+
+  // Scene data for user interfaces: JSON the web UI draws (web/app.js drawScene: "world",
+  // "bounds" or "room"/"ward", "walls", "objects", "path", "pose", "links", "target").
+  virtual nlohmann::json scene(const Env& env) const = 0;
+  // The episode's scene name (nav: the room), for reports.
+  virtual std::string scene_name(const Env& env) const { return ""; }
+  // A picture of the scene for reports and GIFs; empty when the world has none.
+  virtual Image map_image(const Env& env, double pixels_per_metre) const { return {}; }
+  virtual TracePoint trace_point(const Env& env) const { return {}; }
+  // nullptr when labels cannot be mirrored.
+  virtual const LabelMirror* mirror() const { return nullptr; }
+};
+
+}  // namespace vla::sim
