@@ -49,6 +49,8 @@ struct TrainSummary {
   std::vector<StageReport> stages;   // the stages started in this run
 };
 
+struct TrainingRun;  // training_run.h: the state of one run and its parts
+
 class Trainer {
  public:
   // Validates the config, opens and splits every dataset (errors name the file). Nothing is
@@ -56,16 +58,13 @@ class Trainer {
   Trainer(TrainConfig config, std::filesystem::path out_dir, TrainOptions options = {});
   ~Trainer();
   TrainSummary run();
-  // The policy being trained (after run(): the final weights — live, not EMA).
-  std::shared_ptr<policy::Policy> policy() const { return policy_; }
+  // The policy being trained (after run(): the final weights — live, not EMA); null before run().
+  std::shared_ptr<policy::Policy> policy() const;
 
  private:
-  struct Impl;
   TrainConfig config_;
-  std::filesystem::path out_dir_;
   TrainOptions options_;
-  std::shared_ptr<policy::Policy> policy_;
-  std::unique_ptr<Impl> impl_;
+  std::unique_ptr<TrainingRun> run_;
 };
 
 }  // namespace vla::train

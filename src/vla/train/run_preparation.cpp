@@ -1,0 +1,74 @@
+// TrainingRun: construction (datasets opened and split) and prepare() (see training_run.h).
+#include <cstdio>
+#include <map>
+
+#include "vla/core/config.h"
+#include "vla/core/error.h"
+#include "vla/core/file_io.h"
+#include "vla/train/initial_policy.h"
+#include "vla/train/training_run.h"
+#include "vla/train/transfer_weights.h"
+
+namespace vla::train {
+namespace fs = std::filesystem;
+
+TrainingRun::TrainingRun(const TrainConfig& config_in, fs::path out_dir_in,
+                         const TrainOptions& options_in)
+    : config(config_in), out_dir(std::move(out_dir_in)), options(options_in) {
+  config.validate();
+  stages = config.resolved_stages();
+  const auto& pc = config.policy;
+  if (pc.cameras.size() > 1) {
+    throw_bad_config("policy.cameras: datasets here hold one camera; give exactly one name");
+  }
+  spec.camera = pc.cameras.empty() ? "front" : pc.cameras[0];
+  spec.continuous = pc.head != "json";
+  spec.chunk_size = pc.chunk_size;
+  spec.action_dim = pc.action_dim;
+  spec.chunk_pad = config.data.chunk_pad;
+  // One open per distinct (kind, path): stages that share a dataset share its split.
+  std::map<std::pair<std::string, std::string>, SplitSources> opened;
+  for (const auto& stage : stages) {
+    std::vector<SplitSources> mix;
+    for (const auto& src : stage.data) {
+      const auto key = std::make_pair(src.kind, src.path);
+      if (opened.count(key) == 0) opened[key] = open_source(src, config.data, spec);
+      mix.push_back(opened[key]);
+    }
+    sources.push_back(std::move(mix));
+  }
+}
+
+void TrainingRun::say(const std::string& line) const {
+  if (options.progress) std::fprintf(stderr, "%s\n", line.c_str());
+}
+
+void TrainingRun::prepare() {
+  resuming = options.resume && has_checkpoint(out_dir);
+  if (options.resume && !resuming) say("no checkpoint in " + out_dir.string() + ": fresh start");
+  if (!options.resume && has_checkpoint(out_dir)) {
+    throw_invalid_argument(out_dir.string() +
+                           " already holds a training run; pass --resume to continue it or "
+                           "choose another --out");
+  }
+  fs::create_directories(out_dir);
+  write_file_atomic(out_dir / "config.yaml", config::dump(config));
+
+  if (resuming) {
+    resume_from_checkpoint();
+  } else if (!config.init.empty()) {
+    policy = load_init_policy(config.init, config.policy);
+    say("starting from the weights of " + config.init);
+  } else {
+    policy = create_fresh_policy(config, sources, spec);
+    if (!config.transfer.from.empty()) {
+      const std::size_t n = transfer_weights(*policy, config.transfer);
+      say("copied " + std::to_string(n) + " tensors from " + config.transfer.from);
+    }
+  }
+  policy->model()->train();
+  metrics = std::make_unique<MetricsLog>(out_dir / "metrics.jsonl",
+                                         resuming ? state.step : std::int64_t{-1});
+}
+
+}  // namespace vla::train

@@ -1,0 +1,92 @@
+// TrainingRun::train_step, log_step and batch_loss (see training_run.h).
+#include <cmath>
+
+#include "vla/core/error.h"
+#include "vla/train/lr_schedule.h"
+#include "vla/train/training_run.h"
+
+namespace vla::train {
+
+torch::Tensor TrainingRun::batch_loss(const LoaderBatch& b, std::size_t source_index,
+                                      const std::vector<SplitSources>& mix) const {
+  std::vector<Observation> obs;
+  std::vector<std::string> texts;
+  std::vector<torch::Tensor> actions;
+  for (const auto& e : b.examples) {
+    obs.push_back(e.observation);
+    texts.push_back(e.text);
+    if (!e.actions.empty()) {
+      actions.push_back(torch::tensor(e.actions).view({spec.chunk_size, spec.action_dim}));
+    }
+  }
+  if (mix[source_index].train->kind() == "qa") {
+    return policy->text_loss(policy->make_text_batch(obs, texts));
+  }
+  if (spec.continuous) return policy->loss(policy->make_batch(obs, actions));
+  return policy->loss(policy->make_batch(obs, {}, texts));
+}
+
+StepResult TrainingRun::train_step(BatchLoader& loader) {
+  const StageConfig& s = stage();
+  const auto& mix = sources[static_cast<std::size_t>(state.stage)];
+  StepResult out;
+  out.lr = learning_rate(s.schedule, s.lr, state.stage_step, s.steps);
+  optimizer->zero_grad();
+  double loss_sum = 0;
+  for (std::int64_t a = 0; a < s.grad_accum; ++a) {
+    const LoaderBatch b = loader.next();
+    torch::Tensor loss = batch_loss(b, b.source, mix);
+    if (!std::isfinite(loss.item<double>())) {
+      throw_invalid_argument("training diverged at step " + std::to_string(state.step + 1) +
+                             " (loss " + std::to_string(loss.item<double>()) +
+                             "); lower optim.lr or raise optim.clip_grad_norm");
+    }
+    (loss / static_cast<double>(s.grad_accum)).backward();
+    loss_sum += loss.item<double>();
+  }
+  out.grad_norm = clip_grad_norm(trainable, config.optim.clip_grad_norm);
+  optimizer->step(out.lr);
+  if (!ema.empty()) {
+    torch::NoGradGuard g;
+    const double n = static_cast<double>(optimizer->steps());
+    const double d = std::min(config.ema.decay, (1.0 + n) / (10.0 + n));
+    for (std::size_t i = 0; i < ema.size(); ++i) {
+      ema[i].mul_(d).add_(trainable[i].second.detach(), 1.0 - d);
+    }
+  }
+  ++state.step;
+  ++state.stage_step;
+  state.cursor = loader.cursor();
+  out.loss = loss_sum / static_cast<double>(s.grad_accum);
+  window.loss_sum += out.loss;
+  ++window.steps;
+  if (bar) {
+    bar->set_field("loss", out.loss);
+    bar->advance();
+  }
+  return out;
+}
+
+void TrainingRun::log_step(const StepResult& step, bool force) {
+  if (state.step % config.log_every != 0 && !force) return;
+  const StageConfig& s = stage();
+  const double secs =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - window.start).count();
+  MetricsRecord r;
+  r.step = state.step;
+  r.stage = s.name;
+  r.loss = window.loss_sum / static_cast<double>(window.steps);
+  r.lr = step.lr;
+  r.grad_norm = step.grad_norm;
+  r.examples_per_s = secs > 0
+                         ? static_cast<double>(window.steps * s.batch_size * s.grad_accum) / secs
+                         : MetricsRecord::kNone;
+  metrics->append(r);
+  if (options.on_metrics) options.on_metrics(r);
+  if (!std::isfinite(summary.first_loss)) summary.first_loss = r.loss;
+  summary.last_loss = r.loss;
+  if (bar && std::isfinite(r.examples_per_s)) bar->set_field("ex/s", r.examples_per_s);
+  window = LossWindow{};
+}
+
+}  // namespace vla::train

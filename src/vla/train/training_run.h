@@ -1,0 +1,110 @@
+// TrainingRun: the state of one Trainer::run() and its parts, each defined in the file named for
+// it (internal to vla_train; trainer.h is the public interface):
+//   run_preparation.cpp  the run directory, the starting policy (resume / init / fresh), metrics
+//   run_checkpoints.cpp  writing a checkpoint and reading one back for --resume
+//   stage_setup.cpp      a stage's trainable set, optimizer, EMA and batch loader
+//   train_step.cpp       one optimizer step over grad_accum micro-batches, its metrics line
+//   validation.cpp       the validation loss (fixed samples, fixed noise)
+// The torch RNG state is part of the run: every part that draws noise goes through it, and a
+// checkpoint saves it, so a resumed run continues exactly.
+#pragma once
+
+#include <torch/torch.h>
+
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "vla/core/progress.h"
+#include "vla/policy/policy.h"
+#include "vla/train/adamw.h"
+#include "vla/train/batch_loader.h"
+#include "vla/train/checkpoint.h"
+#include "vla/train/example_source.h"
+#include "vla/train/metrics_log.h"
+#include "vla/train/train_config.h"
+#include "vla/train/trainer.h"
+
+namespace vla::train {
+
+// The seed streams of one run (mix_seed(seed, stream)).
+inline constexpr std::uint64_t kStageStream = 100, kLoaderStream = 200, kLoraStream = 300,
+                               kValStream = 400;
+
+// What a resume checkpoint hands to the stage it resumes in.
+struct ResumePoint {
+  std::map<std::string, torch::Tensor> tensors;        // trainer_state.safetensors
+  std::map<std::string, torch::Tensor> ema_at_resume;  // the EMA weights the policy files held
+  bool mid_stage = false;  // resumed inside a stage: its optimizer state is restored
+};
+
+// One optimizer step's figures.
+struct StepResult {
+  double loss = 0;  // mean over the micro-batches
+  double lr = 0;
+  double grad_norm = 0;
+};
+
+// Training losses averaged over the steps since the last metrics line.
+struct LossWindow {
+  double loss_sum = 0;
+  std::int64_t steps = 0;
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+};
+
+struct TrainingRun {
+  TrainingRun(const TrainConfig& config, std::filesystem::path out_dir,
+              const TrainOptions& options);
+
+  // run_preparation.cpp: refuses a fresh run over an existing one, writes config.yaml, builds
+  // the starting policy (resumed, init or fresh) in training mode and opens metrics.jsonl.
+  void prepare();
+  // run_checkpoints.cpp
+  void resume_from_checkpoint();  // policy, state and `resume` from OUT/checkpoints/latest
+  void write_checkpoint();        // state, optimizer, RNG, EMA/live weights and the policy
+  torch::Tensor rng_state() const;
+  void set_rng_state(const torch::Tensor& state);
+  // stage_setup.cpp: the current stage (state.stage) ready to step, and its loader.
+  void begin_stage();
+  std::unique_ptr<BatchLoader> make_loader() const;
+  // train_step.cpp
+  StepResult train_step(BatchLoader& loader);
+  void log_step(const StepResult& step, bool force);  // every log_every steps, or when forced
+  torch::Tensor batch_loss(const LoaderBatch& batch, std::size_t source_index,
+                           const std::vector<SplitSources>& mix) const;
+  // validation.cpp
+  double validation_loss(std::int64_t stage_index);  // kNone when data.val_batches is 0
+  void validate_and_log();                           // for the current stage
+
+  void say(const std::string& line) const;
+  const StageConfig& stage() const { return stages[static_cast<std::size_t>(state.stage)]; }
+
+  const TrainConfig& config;
+  const std::filesystem::path out_dir;
+  const TrainOptions& options;
+  std::vector<StageConfig> stages;
+  // Per stage, per data-mix entry: the split dataset.
+  std::vector<std::vector<SplitSources>> sources;
+  SampleSpec spec;
+  std::shared_ptr<policy::Policy> policy;
+  bool resuming = false;
+  ResumePoint resume;
+
+  // Current stage.
+  std::unique_ptr<AdamW> optimizer;
+  AdamW::Named trainable;
+  std::vector<torch::Tensor> ema;  // shadows of `trainable` (ema.enabled)
+  std::unique_ptr<MetricsLog> metrics;
+  TrainerState state;
+
+  TrainSummary summary;
+  std::optional<ProgressBar> bar;  // counts this run's steps, so the rate and ETA are honest
+  LossWindow window;
+};
+
+}  // namespace vla::train

@@ -1,0 +1,52 @@
+// TrainingRun::validation_loss and validate_and_log (see training_run.h): the mean loss over the
+// first data.val_batches batches of each test half, in eval mode, with noise from a fixed seed;
+// the training RNG is left as it was.
+#include <cmath>
+
+#include "vla/core/rng.h"
+#include "vla/train/training_run.h"
+
+namespace vla::train {
+
+double TrainingRun::validation_loss(std::int64_t stage_index) {
+  const auto& mix = sources[static_cast<std::size_t>(stage_index)];
+  const auto batch =
+      static_cast<std::size_t>(stages[static_cast<std::size_t>(stage_index)].batch_size);
+  if (config.data.val_batches == 0) return MetricsRecord::kNone;
+  torch::NoGradGuard no_grad;
+  const torch::Tensor rng = rng_state();
+  torch::manual_seed(mix_seed(config.seed, kValStream));
+  policy->model()->eval();
+  double sum = 0;
+  int count = 0;
+  for (std::size_t s = 0; s < mix.size(); ++s) {
+    const auto& test = *mix[s].test;
+    const std::size_t limit = std::min<std::size_t>(
+        test.size(), static_cast<std::size_t>(config.data.val_batches) * batch);
+    for (std::size_t start = 0; start < limit; start += batch) {
+      LoaderBatch b;
+      for (std::size_t i = start; i < std::min(limit, start + batch); ++i) {
+        b.examples.push_back(test.get(i));
+      }
+      sum += batch_loss(b, s, mix).item<double>();
+      ++count;
+    }
+  }
+  policy->model()->train();
+  set_rng_state(rng);
+  return count > 0 ? sum / count : MetricsRecord::kNone;
+}
+
+void TrainingRun::validate_and_log() {
+  MetricsRecord r;
+  r.step = state.step;
+  r.stage = stage().name;
+  r.val_loss = validation_loss(state.stage);
+  if (!std::isfinite(r.val_loss)) return;
+  metrics->append(r);
+  if (options.on_metrics) options.on_metrics(r);
+  summary.last_val_loss = r.val_loss;
+  if (bar) bar->set_field("val", r.val_loss);
+}
+
+}  // namespace vla::train
