@@ -20,6 +20,10 @@ namespace vla::serve::testing {
 void write_tiny_policy(const std::filesystem::path& dir, const std::string& head = "flow",
                        std::uint64_t seed = 0);
 
+// The tiny flow policy built in memory with NaN action-normalizer means (Policy::load would
+// refuse such a checkpoint), as an ActionSource: every action it computes is NaN.
+std::shared_ptr<runtime::ActionSource> nan_policy_source();
+
 // The tiny policy of this test process, written once (per process: ctest runs tests in parallel).
 std::filesystem::path tiny_policy_dir(const std::string& head = "flow");
 

@@ -2,6 +2,8 @@
 // tokenizer) and saves it as a checkpoint; the rest of the fixture needs no torch.
 #include <unistd.h>
 
+#include <limits>
+
 #include "../policy/test_util.h"
 #include "serve_fixture.h"
 #include "vla/core/image.h"
@@ -18,6 +20,17 @@ void write_tiny_policy(const std::filesystem::path& dir, const std::string& head
   auto p = policy::Policy::create(config, policy::testing::command_tokenizer_json(), seed);
   p->model()->eval();
   p->save(dir);
+}
+
+std::shared_ptr<runtime::ActionSource> nan_policy_source() {
+  auto p = policy::Policy::create(policy::testing::tiny_policy_config("flow"),
+                                  policy::testing::command_tokenizer_json(), 0);
+  {
+    torch::NoGradGuard g;
+    p->model()->action_normalizer->mean.fill_(std::numeric_limits<float>::quiet_NaN());
+  }
+  p->model()->eval();
+  return runtime::make_policy_source(p);
 }
 
 std::filesystem::path tiny_policy_dir(const std::string& head) {

@@ -47,7 +47,12 @@ runtime::ActionRequest parse_act_request(const std::string& body,
     if (!state->is_array()) throw_invalid_argument("field 'state' must be an array of numbers");
     for (const auto& v : *state) {
       if (!v.is_number()) throw_invalid_argument("field 'state' must be an array of numbers");
-      obs.state.push_back(v.get<double>());
+      const double x = v.get<double>();
+      if (!std::isfinite(x)) {
+        throw_invalid_argument("field 'state': element " + std::to_string(obs.state.size()) +
+                               " is not a finite number");
+      }
+      obs.state.push_back(x);
     }
   }
   check_state_size(obs.state, info, "state");

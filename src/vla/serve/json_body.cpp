@@ -1,5 +1,7 @@
 #include "vla/serve/json_body.h"
 
+#include <vector>
+
 #include "vla/core/error.h"
 
 namespace vla::serve {
@@ -12,8 +14,30 @@ nlohmann::json parse_json_object(const std::string& body,
     throw_invalid_argument("the request body must be a JSON object, got an empty body");
   }
   nlohmann::json j;
+  // The object keys around the parser's position, so that an out-of-range number names its field.
+  std::vector<std::string> keys;
+  const nlohmann::json::parser_callback_t track = [&keys](int, nlohmann::json::parse_event_t event,
+                                                          nlohmann::json& parsed) {
+    using E = nlohmann::json::parse_event_t;
+    if (event == E::object_start) keys.emplace_back();
+    if (event == E::object_end && !keys.empty()) keys.pop_back();
+    if (event == E::key && !keys.empty()) keys.back() = parsed.get<std::string>();
+    return true;
+  };
   try {
-    j = nlohmann::json::parse(body);
+    j = nlohmann::json::parse(body, track);
+  } catch (const nlohmann::json::out_of_range& e) {
+    // nlohmann refuses a number beyond double's range (1e999) as out_of_range, not parse_error.
+    std::string field;
+    for (const auto& k : keys) {
+      if (!k.empty()) field += (field.empty() ? "" : ".") + k;
+    }
+    const std::string what = e.what();
+    const auto quote = what.find('\'');
+    const std::string number = quote == std::string::npos ? "" : " " + what.substr(quote);
+    throw_invalid_argument(
+        (field.empty() ? std::string("the request body") : "field '" + field + "'") +
+        " holds a number" + number + " outside the range of a double (finite numbers only)");
   } catch (const nlohmann::json::parse_error& e) {
     const std::string what = e.what();
     const bool utf8 = what.find("UTF-8") != std::string::npos;

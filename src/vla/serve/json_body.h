@@ -1,6 +1,7 @@
 // Parsing of JSON request bodies with the error messages a client can act on: invalid JSON
 // (with the byte offset), invalid UTF-8, not an object, unknown fields (each endpoint lists the
-// fields it accepts, so a typo like "instuction" is an error instead of being ignored).
+// fields it accepts, so a typo like "instuction" is an error instead of being ignored), numbers
+// beyond a double's range (1e999), named by the field that holds them.
 #pragma once
 
 #include <initializer_list>

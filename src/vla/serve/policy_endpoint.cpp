@@ -40,6 +40,12 @@ class PolicyConnection : public MessageHandler {
       runtime::ActionReply reply = source_->infer(decoded.request);
       reply.sequence = decoded.request.sequence;
       timing.infer_ms = ms_since(infer_start);
+      if (const std::string bad = non_finite_action(reply, /*as_float32=*/true); !bad.empty()) {
+        prev_total_ms_ = ms_since(start);
+        metrics_.increment("vla_policy_ws_messages_total", R"(result="internal_error")");
+        log::warn("serve: policy WebSocket: {}", bad);
+        return WsMessage{false, error_frame(bad)};
+      }
       WsMessage out{true, encode_policy_reply(reply, timing)};
       prev_total_ms_ = ms_since(start);
       metrics_.increment("vla_policy_ws_messages_total", R"(result="ok")");

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <map>
 #include <msgpack.hpp>
 #include <vector>
@@ -127,6 +128,12 @@ DecodedPolicyRequest decode_policy_request(std::string_view bytes,
                                std::to_string(a.shape.size()) + "-D");
       }
       obs.state = ndarray_to_doubles(a, leaf.key);
+      for (std::size_t i = 0; i < obs.state.size(); ++i) {
+        if (!std::isfinite(obs.state[i])) {
+          throw_invalid_argument("'" + leaf.key + "': element " + std::to_string(i) +
+                                 " is not a finite number");
+        }
+      }
       check_state_size(obs.state, info, leaf.key);
       have_state = true;
     } else if (rest == "prompt" || rest == "instruction" || rest == "task") {
@@ -154,7 +161,27 @@ DecodedPolicyRequest decode_policy_request(std::string_view bytes,
   return out;
 }
 
+std::string non_finite_action(const runtime::ActionReply& reply, bool as_float32) {
+  for (std::size_t i = 0; i < reply.actions.size(); ++i) {
+    for (std::size_t k = 0; k < reply.actions[i].size(); ++k) {
+      const double x = reply.actions[i][k];
+      if (std::isfinite(x) && (!as_float32 || std::isfinite(static_cast<float>(x)))) continue;
+      const std::string value = std::isnan(x)       ? "NaN"
+                                : !std::isfinite(x) ? (x > 0 ? "Inf" : "-Inf")
+                                                    : std::to_string(x) + ", beyond float32";
+      return "the policy produced a non-finite action (actions[" + std::to_string(i) + "][" +
+             std::to_string(k) + "] is " + value +
+             "); the server refuses to send it: its checkpoint's weights or normalization "
+             "statistics are broken";
+    }
+  }
+  return "";
+}
+
 std::string encode_policy_reply(const runtime::ActionReply& reply, const ServerTiming& timing) {
+  if (std::string bad = non_finite_action(reply, /*as_float32=*/true); !bad.empty()) {
+    throw Error(ErrorCategory::kInternal, bad);
+  }
   std::vector<std::vector<float>> rows;
   rows.reserve(reply.actions.size());
   for (const auto& row : reply.actions) rows.emplace_back(row.begin(), row.end());

@@ -48,7 +48,13 @@ struct ServerTiming {
   double decode_ms = 0.0;
   double prev_total_ms = -1.0;  // the previous request's total time on this connection
 };
+// Throws vla::Error (internal) on a non-finite action (non_finite_action): never a NaN on the wire.
 std::string encode_policy_reply(const runtime::ActionReply& reply, const ServerTiming& timing);
+
+// Empty when every action of `reply` is a finite number — as float32 too with `as_float32` (the
+// dtype of the msgpack reply, where 1e39 becomes Inf) — else a message for the client naming the
+// first one that is not. Both endpoints answer such a reply with an error, never with the actions.
+std::string non_finite_action(const runtime::ActionReply& reply, bool as_float32);
 
 // The metadata map sent on connect: what the policy reads and writes (str keys).
 nlohmann::json policy_metadata(const runtime::ActionSourceInfo& info);
