@@ -30,6 +30,16 @@ if(TARGET vla_serve)  # /v1/act requests/s and p99 at 1, 4, 16 loopback clients
   add_dependencies(benchmarks serve_bench)
 endif()
 
+# The slowloris scenario of docs/serve.md (60 s, prints its figures): the serve tests' fixture
+# (tiny policy + SimRobot session) and their slow-client load, so it needs the test targets.
+if(TARGET vla_serve AND TARGET serve_test_fixture)
+  set(serve_tests_dir ${PROJECT_SOURCE_DIR}/tests/serve)
+  add_executable(slowloris_bench slowloris_bench.cpp ${serve_tests_dir}/slow_attack.cpp
+                                 ${serve_tests_dir}/test_client.cpp)
+  target_link_libraries(slowloris_bench PRIVATE serve_test_fixture vla_serve vla_text vla_warnings)
+  add_dependencies(benchmarks slowloris_bench)
+endif()
+
 if(TARGET vla_ros2)  # ROS 2 bridge on loopback: camera-to-command latency, image throughput
   add_executable(ros2_bench ros2_bench.cpp)
   target_link_libraries(ros2_bench PRIVATE vla_ros2 vla_warnings)

@@ -5,7 +5,7 @@
 #   serve_browser_e2e  — tests/web/e2e.mjs in headless Chromium (only when node, chromium and
 #                        web/node_modules exist; see tests/web/README.md)
 vla_add_test(serve_tests MODULE serve
-  SOURCES codec_test.cpp protocol_decode_test.cpp http_parts_test.cpp
+  SOURCES codec_test.cpp protocol_decode_test.cpp http_parts_test.cpp access_test.cpp
   LIBS vla_serve)
 # The fixture (tiny policy + server), compiled once for the suite and the checkpoint writer;
 # tiny_policy.cpp is the suite's only torch translation unit.
@@ -14,7 +14,7 @@ target_link_libraries(serve_test_fixture PUBLIC vla_serve vla_text vla_torch PRI
 target_compile_definitions(serve_test_fixture PRIVATE VLA_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
 vla_use_torch_pch(serve_test_fixture)
 vla_add_test(serve_server_tests MODULE serve
-  SOURCES api_test.cpp protocol_test.cpp test_client.cpp
+  SOURCES api_test.cpp protocol_test.cpp test_client.cpp hardening_test.cpp slow_attack.cpp
   LIBS serve_test_fixture vla_serve vla_text)
 
 # The tiny checkpoint writer (browser test, trying `vla serve` before a trained policy exists).

@@ -123,6 +123,10 @@ WsFrame WsClient::read() {
   return WsFrame{impl_->ws.got_binary(), beast::buffers_to_string(impl_->buffer.data())};
 }
 
+int WsClient::close_code() const {
+  return static_cast<int>(impl_->ws.reason().code);
+}
+
 void WsClient::close() {
   beast::error_code ec;
   impl_->ws.close(websocket::close_code::normal, ec);

@@ -41,6 +41,8 @@ class WsClient {
   void send_text(const std::string& data);
   WsFrame read();  // throws std::runtime_error when the connection closed
   void close();
+  // The code of the close frame the server sent (1001 going away, ...); 0 when none came.
+  int close_code() const;
 
  private:
   struct Impl;

@@ -1,6 +1,7 @@
 #include "vla/serve/access.h"
 
 #include <algorithm>
+#include <boost/asio/ip/address.hpp>
 #include <cctype>
 
 namespace vla::serve {
@@ -25,9 +26,62 @@ std::optional<std::string> origin_authority(std::string_view origin) {
 
 }  // namespace
 
+namespace {
+
+// An IPv4 literal in 127/8 written exactly as inet_ntop writes it, so that no resolver (and no
+// browser) could read the same text as a name.
+bool is_loopback_v4(const std::string& text) {
+  boost::system::error_code ec;
+  const auto a = boost::asio::ip::make_address_v4(text, ec);
+  return !ec && a.is_loopback() && a.to_string() == text;
+}
+
+bool is_loopback_v6(const std::string& text) {
+  if (text.find('%') != std::string::npos) return false;  // a scope id names an interface
+  boost::system::error_code ec;
+  const auto a = boost::asio::ip::make_address_v6(text, ec);
+  if (ec) return false;
+  if (a.is_loopback()) return true;
+  return a.is_v4_mapped() &&
+         boost::asio::ip::make_address_v4(boost::asio::ip::v4_mapped, a).is_loopback();
+}
+
+bool all_digits(std::string_view s) {
+  return std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c) != 0; });
+}
+
+}  // namespace
+
 bool is_loopback_host(std::string_view host) {
   const std::string h = lower(host);
-  return h == "localhost" || h == "::1" || h == "[::1]" || h.starts_with("127.");
+  if (h == "localhost") return true;
+  if (h.size() > 2 && h.front() == '[' && h.back() == ']') {
+    return is_loopback_v6(h.substr(1, h.size() - 2));
+  }
+  if (h.find(':') != std::string::npos) return is_loopback_v6(h);  // a bare bind address
+  return is_loopback_v4(h);
+}
+
+std::optional<Authority> parse_authority(std::string_view text) {
+  Authority out;
+  std::string_view rest;
+  if (text.starts_with("[")) {
+    const auto close = text.find(']');
+    if (close == std::string_view::npos || close < 2) return std::nullopt;
+    out.host = std::string(text.substr(0, close + 1));
+    rest = text.substr(close + 1);
+  } else {
+    const auto colon = text.find(':');
+    out.host = std::string(text.substr(0, colon));
+    if (colon != std::string_view::npos) rest = text.substr(colon);
+    if (out.host.empty() || out.host.find_first_of("[]") != std::string::npos) return std::nullopt;
+  }
+  if (!rest.empty()) {
+    if (rest.front() != ':') return std::nullopt;
+    out.port = std::string(rest.substr(1));
+    if (out.port.empty() || out.port.size() > 5 || !all_digits(out.port)) return std::nullopt;
+  }
+  return out;
 }
 
 bool tokens_equal(std::string_view a, std::string_view b) {
@@ -65,11 +119,19 @@ std::string host_of(std::string_view host_and_port) {
 
 std::optional<Response> AccessPolicy::check(const Request& request, bool needs_token) const {
   const std::string host = lower(request.header("host").value_or(""));
-  if (loopback_bind_ && !host.empty() && !is_loopback_host(host_of(host))) {
-    return error_response(
-        403, "this server is bound to loopback; Host '" + host + "' is not a loopback name");
+  const auto origin = request.header("origin");
+  if (loopback_bind_ && !host.empty()) {
+    const auto authority = parse_authority(host);
+    const bool loopback = authority && is_loopback_host(authority->host);
+    // openpi's client connects to ws://0.0.0.0:PORT (which reaches loopback); a page in a browser
+    // always sends an Origin, so it cannot use this name to get past the check.
+    const bool any_address = authority && authority->host == "0.0.0.0" && !origin;
+    if (!loopback && !any_address) {
+      return error_response(
+          403, "this server is bound to loopback; Host '" + host + "' is not a loopback name");
+    }
   }
-  if (auto origin = request.header("origin")) {
+  if (origin) {
     const auto authority = origin_authority(*origin);
     if (!authority || *authority != host) {
       return error_response(403, "cross-origin request refused: Origin '" + std::string(*origin) +

@@ -12,6 +12,8 @@
 #include <boost/beast/websocket/rfc6455.hpp>
 #include <cctype>
 #include <chrono>
+#include <future>
+#include <mutex>
 #include <thread>
 #include <vector>
 
@@ -58,6 +60,98 @@ Request to_plain(const http::request<http::string_body>& req, const std::string&
   return out;
 }
 
+class HttpSession;
+
+// Where a connection is in its request cycle; decides which one is shed when the server is full.
+enum class Phase {
+  kHead,      // no complete request head yet (fresh, or a next request begun): sheddable first
+  kIdle,      // keep-alive, waiting for the next request's first byte: sheddable second
+  kBusy,      // reading a body, handling, writing: never shed
+  kUpgraded,  // a WebSocket: never shed
+};
+
+// One admitted TCP connection; lives as long as its slot (the HTTP session, then the WebSocket
+// session it was handed to).
+struct Connection {
+  Phase phase = Phase::kHead;
+  std::chrono::steady_clock::time_point since;  // when the phase began
+  bool shed = false;
+  std::weak_ptr<HttpSession> session;
+};
+
+// The admitted connections and the shedding rule. Slowloris-style clients never complete a
+// request head; when all slots are taken, the newcomer gets the slot of the one that has gone
+// longest without completing one, so slow clients cannot keep others out however many there
+// are (and wherever they come from), while a client that sends its request promptly is
+// through the head phase long before it is the oldest.
+class ConnectionTable {
+ public:
+  struct Admission {
+    std::shared_ptr<Connection> connection;  // null: refused (every slot busy or upgraded)
+    std::shared_ptr<HttpSession> victim;     // to close, when one was shed for it
+    Phase victim_phase = Phase::kHead;
+  };
+
+  Admission admit(int max_connections) {
+    std::lock_guard lock(mutex_);
+    Admission out;
+    const int live = static_cast<int>(open_.size()) - shedding_;
+    if (live >= max_connections) {
+      // Shed connections count until their sessions end; bound them too.
+      if (static_cast<int>(open_.size()) >= 2 * max_connections) return out;
+      Connection* victim = oldest(Phase::kHead);
+      if (!victim) victim = oldest(Phase::kIdle);
+      if (!victim) return out;
+      victim->shed = true;
+      ++shedding_;
+      out.victim = victim->session.lock();
+      out.victim_phase = victim->phase;
+    }
+    auto* c = new Connection;
+    c->since = std::chrono::steady_clock::now();
+    open_.push_back(c);
+    out.connection = std::shared_ptr<Connection>(c, [this](Connection* c) { release(c); });
+    return out;
+  }
+
+  void attach(Connection& c, const std::shared_ptr<HttpSession>& session) {
+    std::lock_guard lock(mutex_);
+    c.session = session;
+  }
+
+  // False when the connection has been shed meanwhile (its owner then closes it).
+  bool set_phase(Connection& c, Phase phase) {
+    std::lock_guard lock(mutex_);
+    if (c.shed) return false;
+    c.phase = phase;
+    c.since = std::chrono::steady_clock::now();
+    return true;
+  }
+
+ private:
+  Connection* oldest(Phase phase) const {
+    Connection* best = nullptr;
+    for (Connection* c : open_) {
+      if (c->shed || c->phase != phase) continue;
+      if (!best || c->since < best->since) best = c;
+    }
+    return best;
+  }
+
+  void release(Connection* c) {
+    {
+      std::lock_guard lock(mutex_);
+      std::erase(open_, c);
+      if (c->shed) --shedding_;
+    }
+    delete c;
+  }
+
+  std::mutex mutex_;
+  std::vector<Connection*> open_;  // at most 2 × max_connections: a scan is cheap
+  int shedding_ = 0;
+};
+
 }  // namespace
 
 struct HttpServer::Impl {
@@ -66,11 +160,12 @@ struct HttpServer::Impl {
   WebSocketRoutes websockets;
   Metrics& metrics;
   AccessPolicy access;
+  // Declared before work and ioc: sessions still queued in either release their slots and
+  // leave the registry when those are destroyed.
+  ConnectionTable connections;
+  detail::WebSocketRegistry websocket_sessions;
   WorkQueue work;
   detail::ServerContext context;
-  // Declared before ioc: sessions still queued in the context release their slots when it is
-  // destroyed.
-  std::atomic<int> connections{0};
   net::io_context ioc;
   std::optional<tcp::acceptor> acceptor;
   std::vector<std::thread> threads;
@@ -84,21 +179,18 @@ struct HttpServer::Impl {
         metrics(m),
         access(config.token, config.loopback()),
         work(config.worker_threads, static_cast<std::size_t>(config.max_queued_jobs)),
-        context{config, work, metrics},
+        context{config, work, metrics, websocket_sessions},
         ioc(config.io_threads) {}
 
   void accept();
-  detail::ConnectionSlot take_slot() {
-    ++connections;
-    return detail::ConnectionSlot(static_cast<void*>(nullptr), [this](void*) { --connections; });
-  }
+  void admit(tcp::socket socket);
 };
 
 namespace {
 
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
  public:
-  HttpSession(tcp::socket socket, HttpServer::Impl& server, detail::ConnectionSlot slot)
+  HttpSession(tcp::socket socket, HttpServer::Impl& server, std::shared_ptr<Connection> slot)
       : stream_(std::move(socket)), server_(server), slot_(std::move(slot)) {
     beast::error_code ec;
     const auto ep = stream_.socket().remote_endpoint(ec);
@@ -106,17 +198,47 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   }
 
   void start() {
+    // The head deadline runs from accept: a connection that sends nothing is as slow as one
+    // that sends its head a byte at a time.
     net::dispatch(stream_.get_executor(), [self = shared_from_this()] { self->read_header(); });
+  }
+
+  // Closes on the session's strand: the connection table gave its slot to a newcomer.
+  void shed() {
+    net::post(stream_.get_executor(), [self = shared_from_this()] { self->close(); });
   }
 
  private:
   const ServerConfig& config() const { return server_.config; }
 
+  bool enter(Phase phase) {
+    if (server_.connections.set_phase(*slot_, phase)) return true;
+    close();  // shed meanwhile
+    return false;
+  }
+
+  // Keep-alive: wait (idle_timeout_s) for the next request's first byte, then give its head
+  // header_timeout_s like a fresh connection's.
+  void next_request() {
+    if (buffer_.size() > 0) {  // pipelined: already begun
+      if (enter(Phase::kHead)) read_header();
+      return;
+    }
+    if (!enter(Phase::kIdle)) return;
+    stream_.expires_after(seconds(config().idle_timeout_s));
+    stream_.async_read_some(buffer_.prepare(4096),
+                            [self = shared_from_this()](beast::error_code ec, std::size_t n) {
+                              if (ec) return self->on_read_error(ec);
+                              self->buffer_.commit(n);
+                              if (self->enter(Phase::kHead)) self->read_header();
+                            });
+  }
+
   void read_header() {
     parser_.emplace();
     parser_->header_limit(static_cast<std::uint32_t>(config().max_header_bytes));
     parser_->body_limit(config().max_body_bytes);
-    stream_.expires_after(seconds(config().idle_timeout_s));
+    stream_.expires_after(seconds(config().header_timeout_s));
     http::async_read_header(
         stream_, buffer_, *parser_,
         [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_header(ec); });
@@ -142,8 +264,11 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       }
       return close();
     }
-    if (ec == http::error::end_of_stream || ec == net::error::eof ||
-        ec == net::error::connection_reset || ec == net::error::operation_aborted) {
+    // Transport failures (the peer went away, mid-request or not, or the connection was shed
+    // and closed under a pending read) are no malformed request: only HTTP parse errors are.
+    static const auto& http_errors = http::make_error_code(http::error::end_of_stream).category();
+    if (ec == http::error::end_of_stream || ec == http::error::partial_message ||
+        ec.category() != http_errors) {
       return close();
     }
     server_.metrics.increment("vla_http_rejected_total", R"(reason="malformed")");
@@ -152,6 +277,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 
   void on_header(beast::error_code ec) {
     if (ec) return on_read_error(ec);
+    if (!enter(Phase::kBusy)) return;
     auto& req = parser_->get();
     if (beast::websocket::is_upgrade(req)) return upgrade();
     // curl and others wait for this before sending a large body.
@@ -236,7 +362,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
         stream_, *res,
         [self = shared_from_this(), res, keep_alive](beast::error_code ec, std::size_t) {
           if (ec) return self->close();
-          if (keep_alive) return self->read_header();
+          if (keep_alive) return self->next_request();
           self->close();
         });
   }
@@ -290,6 +416,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       keep_alive_ = false;
       return respond(error_response(404, "no WebSocket endpoint at " + path), "websocket", start);
     }
+    if (!enter(Phase::kUpgraded)) return;
     server_.metrics.increment("vla_ws_connections_total", "path=\"" + path + "\"");
     detail::UpgradeRequest upgrade = parser_->release();
     if (message != server_.websockets.message.end()) {
@@ -309,7 +436,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 
   beast::tcp_stream stream_;
   HttpServer::Impl& server_;
-  detail::ConnectionSlot slot_;
+  std::shared_ptr<Connection> slot_;
   std::string peer_;
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::string_body>> parser_;
@@ -333,16 +460,31 @@ void refuse_connection(tcp::socket& socket) {
 
 }  // namespace
 
+void HttpServer::Impl::admit(tcp::socket socket) {
+  ConnectionTable::Admission a = connections.admit(config.max_connections);
+  if (!a.connection) {
+    metrics.increment("vla_http_rejected_total", R"(reason="too_many_connections")");
+    return refuse_connection(socket);
+  }
+  if (a.victim) {
+    metrics.increment("vla_http_shed_total", a.victim_phase == Phase::kHead
+                                                 ? R"(reason="incomplete_head")"
+                                                 : R"(reason="idle_keep_alive")");
+    a.victim->shed();
+  }
+  auto session = std::make_shared<HttpSession>(std::move(socket), *this, a.connection);
+  connections.attach(*a.connection, session);
+  session->start();
+}
+
 void HttpServer::Impl::accept() {
+  // Never blocks: admission is a table lookup, a refusal a non-blocking write.
   acceptor->async_accept(net::make_strand(ioc), [this](beast::error_code ec, tcp::socket socket) {
     if (ec) {
-      if (ec == net::error::operation_aborted) return;  // stop()
+      if (ec == net::error::operation_aborted || !acceptor->is_open()) return;  // stop()
       log::warn("serve: accept failed: {}", ec.message());
-    } else if (connections.load() >= config.max_connections) {
-      metrics.increment("vla_http_rejected_total", R"(reason="too_many_connections")");
-      refuse_connection(socket);
     } else {
-      std::make_shared<HttpSession>(std::move(socket), *this, take_slot())->start();
+      admit(std::move(socket));
     }
     accept();
   });
@@ -370,7 +512,7 @@ void HttpServer::start() {
     throw_io("cannot resolve the bind address '" + s.config.host + "': " + ec.message());
   }
   const tcp::endpoint endpoint = endpoints.begin()->endpoint();
-  s.acceptor.emplace(s.ioc);
+  s.acceptor.emplace(net::make_strand(s.ioc));  // stop() closes it on its strand
   s.acceptor->open(endpoint.protocol(), ec);
   if (!ec) s.acceptor->set_option(net::socket_base::reuse_address(true), ec);
   if (!ec) s.acceptor->bind(endpoint, ec);
@@ -403,6 +545,20 @@ void HttpServer::stop() {
   Impl& s = *impl_;
   if (!s.running) return;
   s.running = false;
+  // No new connections, then a close frame (1001) to every WebSocket, a bounded wait for their
+  // handshakes, and only then the I/O threads end.
+  std::promise<void> closed;
+  net::post(s.acceptor->get_executor(), [&s, &closed] {
+    beast::error_code ignored;
+    s.acceptor->close(ignored);
+    closed.set_value();
+  });
+  closed.get_future().wait();
+  s.websocket_sessions.shut_down();
+  if (!s.websocket_sessions.wait_until_empty(seconds(s.config.shutdown_timeout_s))) {
+    log::debug("serve: some WebSockets did not finish their close handshake in {} s",
+               s.config.shutdown_timeout_s);
+  }
   s.ioc.stop();
   for (auto& t : s.threads) {
     if (t.joinable()) t.join();

@@ -16,6 +16,8 @@ Server::Server(ServerConfig config, std::shared_ptr<runtime::ActionSource> sourc
   metrics_.set_help("vla_http_requests_total", "HTTP requests answered, by route and status");
   metrics_.set_help("vla_http_request_seconds", "HTTP request handling time, by route");
   metrics_.set_help("vla_http_rejected_total", "Requests refused before routing, by reason");
+  metrics_.set_help("vla_http_shed_total",
+                    "Connections closed to admit a new one when full, by what they were doing");
   metrics_.set_help("vla_act_infer_seconds", "Policy inference time of POST /v1/act");
   metrics_.set_help("vla_policy_ws_seconds", "Policy WebSocket request time (decode + infer)");
   metrics_.set_help("vla_policy_ws_messages_total", "Policy WebSocket requests, by result");

@@ -27,7 +27,9 @@ void ServerConfig::validate() const {
   if (max_body_bytes < 1024) bad("max_body_bytes", "must be at least 1024");
   if (max_header_bytes < 1024) bad("max_header_bytes", "must be at least 1024");
   if (max_ws_message_bytes < 1024) bad("max_ws_message_bytes", "must be at least 1024");
+  if (!(header_timeout_s > 0)) bad("header_timeout_s", "must be positive");
   if (!(read_timeout_s > 0)) bad("read_timeout_s", "must be positive");
+  if (!(shutdown_timeout_s >= 0)) bad("shutdown_timeout_s", "must not be negative");
   if (!(idle_timeout_s > 0)) bad("idle_timeout_s", "must be positive");
   if (!(ws_idle_timeout_s > 0)) bad("ws_idle_timeout_s", "must be positive");
   if (!(camera_fps > 0 && camera_fps <= 60)) bad("camera_fps", "must be in (0, 60]");

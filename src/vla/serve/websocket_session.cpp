@@ -2,6 +2,7 @@
 // and a push session for the camera. One of the two Beast translation units.
 #include "vla/serve/websocket_session.h"
 
+#include <boost/asio/dispatch.hpp>
 #include <boost/asio/steady_timer.hpp>
 #include <boost/beast/websocket.hpp>
 #include <chrono>
@@ -15,9 +16,50 @@ namespace beast = boost::beast;
 namespace websocket = beast::websocket;
 namespace net = boost::asio;
 
+std::uint64_t WebSocketRegistry::join(const std::shared_ptr<Member>& member) {
+  std::uint64_t id = 0;
+  bool tell = false;
+  {
+    std::lock_guard lock(mutex_);
+    id = next_id_++;
+    members_[id] = member;
+    tell = shutting_down_;
+  }
+  if (tell) member->going_away();
+  return id;
+}
+
+void WebSocketRegistry::leave(std::uint64_t id) {
+  {
+    std::lock_guard lock(mutex_);
+    members_.erase(id);
+  }
+  left_.notify_all();
+}
+
+void WebSocketRegistry::shut_down() {
+  std::vector<std::shared_ptr<Member>> open;
+  {
+    std::lock_guard lock(mutex_);
+    shutting_down_ = true;
+    for (const auto& [id, weak] : members_) {
+      if (auto m = weak.lock()) open.push_back(std::move(m));
+    }
+  }
+  // Outside the lock: a member whose last reference is dropped here leaves from its destructor.
+  for (const auto& m : open) m->going_away();
+}
+
+bool WebSocketRegistry::wait_until_empty(std::chrono::steady_clock::duration timeout) {
+  std::unique_lock lock(mutex_);
+  return left_.wait_for(lock, timeout, [this] { return members_.empty(); });
+}
+
 namespace {
 
 using WsStream = websocket::stream<beast::tcp_stream>;
+
+const websocket::close_reason kGoingAway(websocket::close_code::going_away, "server shutting down");
 
 std::chrono::steady_clock::duration seconds(double s) {
   return std::chrono::duration_cast<std::chrono::steady_clock::duration>(
@@ -43,7 +85,8 @@ bool quiet_error(beast::error_code ec) {
          ec == net::error::eof || ec == net::error::connection_reset || ec == beast::error::timeout;
 }
 
-class MessageSession : public std::enable_shared_from_this<MessageSession> {
+class MessageSession : public WebSocketRegistry::Member,
+                       public std::enable_shared_from_this<MessageSession> {
  public:
   MessageSession(beast::tcp_stream stream, std::unique_ptr<MessageHandler> handler,
                  const ServerContext& context, ConnectionSlot slot)
@@ -51,12 +94,18 @@ class MessageSession : public std::enable_shared_from_this<MessageSession> {
         handler_(std::move(handler)),
         context_(context),
         slot_(std::move(slot)) {}
+  ~MessageSession() override {
+    if (registry_id_) context_.websockets.leave(registry_id_);
+  }
 
   void run(UpgradeRequest upgrade) {
     configure(ws_, context_.config);
     upgrade_ = std::move(upgrade);
     ws_.async_accept(upgrade_, [self = shared_from_this()](beast::error_code ec) {
       if (ec) return;
+      // Only an accepted stream can be closed with a frame.
+      self->registry_id_ = self->context_.websockets.join(self);
+      if (self->closing_) return;
       if (auto hello = self->handler_->greeting()) {
         self->write(std::move(*hello));
       } else {
@@ -96,12 +145,24 @@ class MessageSession : public std::enable_shared_from_this<MessageSession> {
     }
   }
 
+ public:
+  void going_away() override {
+    net::dispatch(ws_.get_executor(), [self = shared_from_this()] {
+      if (self->closing_) return;
+      self->closing_ = true;
+      // Beast allows a close beside the pending read or write; both then end with an error.
+      self->ws_.async_close(kGoingAway, [self](beast::error_code) {});
+    });
+  }
+
+ private:
   void write(WsMessage message) {
+    if (closing_) return;  // a reply computed while the server began to stop
     out_ = std::move(message);
     ws_.binary(out_.binary);
     ws_.async_write(net::buffer(out_.data),
                     [self = shared_from_this()](beast::error_code ec, std::size_t) {
-                      if (ec) return;
+                      if (ec || self->closing_) return;
                       self->read();
                     });
   }
@@ -113,9 +174,12 @@ class MessageSession : public std::enable_shared_from_this<MessageSession> {
   UpgradeRequest upgrade_;
   beast::flat_buffer buffer_;
   WsMessage out_;
+  std::uint64_t registry_id_ = 0;
+  bool closing_ = false;
 };
 
-class StreamSession : public std::enable_shared_from_this<StreamSession> {
+class StreamSession : public WebSocketRegistry::Member,
+                      public std::enable_shared_from_this<StreamSession> {
  public:
   StreamSession(beast::tcp_stream stream, std::shared_ptr<FrameSource> source,
                 const ServerContext& context, ConnectionSlot slot)
@@ -124,6 +188,19 @@ class StreamSession : public std::enable_shared_from_this<StreamSession> {
         source_(std::move(source)),
         context_(context),
         slot_(std::move(slot)) {}
+  ~StreamSession() override {
+    if (registry_id_) context_.websockets.leave(registry_id_);
+  }
+
+  void going_away() override {
+    net::dispatch(ws_.get_executor(), [self = shared_from_this()] {
+      if (self->closing_) return;
+      self->closing_ = true;
+      self->closed_ = true;  // no more frames
+      self->timer_.cancel();
+      self->ws_.async_close(kGoingAway, [self](beast::error_code) {});
+    });
+  }
 
   void run(UpgradeRequest upgrade) {
     configure(ws_, context_.config);
@@ -132,6 +209,8 @@ class StreamSession : public std::enable_shared_from_this<StreamSession> {
     upgrade_ = std::move(upgrade);
     ws_.async_accept(upgrade_, [self = shared_from_this()](beast::error_code ec) {
       if (ec) return;
+      self->registry_id_ = self->context_.websockets.join(self);
+      if (self->closing_) return;
       self->ws_.binary(true);
       self->read();
       self->tick();
@@ -194,8 +273,10 @@ class StreamSession : public std::enable_shared_from_this<StreamSession> {
   beast::flat_buffer buffer_;
   std::shared_ptr<const std::string> current_;  // the frame being written
   std::uint64_t last_id_ = 0;
+  std::uint64_t registry_id_ = 0;
   bool writing_ = false;
   bool closed_ = false;
+  bool closing_ = false;
 };
 
 }  // namespace
