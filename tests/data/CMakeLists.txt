@@ -6,3 +6,9 @@ vla_add_test(data_tests MODULE data SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/write_fa
 vla_add_test(data_torch_tests MODULE data TORCH
              SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/checkpoint_write_fault_torch_test.cpp
              LIBS vla_train)
+# `vla record` run as a user would (disk full on a 1 MB tmpfs where mounting is allowed, other
+# settings, another user's folder); kept here rather than in tests/cli to read the datasets back.
+vla_add_test(data_record_cli_tests MODULE data
+             SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/record_cli_test.cpp LIBS vla_data)
+target_compile_definitions(data_record_cli_tests PRIVATE VLA_BINARY="$<TARGET_FILE:vla>")
+add_dependencies(data_record_cli_tests vla)

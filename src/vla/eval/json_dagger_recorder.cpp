@@ -9,6 +9,7 @@
 #include "vla/core/file_io.h"
 #include "vla/core/image.h"
 #include "vla/core/rng.h"
+#include "vla/data/recording_settings.h"
 #include "vla/sim/worlds/nav/nav_expert.h"
 
 namespace vla::eval {
@@ -126,15 +127,7 @@ int record_json_dagger_frames(const std::filesystem::path& dir, const policy::Po
       throw_bad_file(settings_path.string() + " is not valid JSON: " + ex.what());
     }
     // Recordings from before --dagger-max-move executed every move whole.
-    if (!stored.contains("max_move_m")) stored["max_move_m"] = 0.0;
-    for (const auto& [key, value] : settings.items()) {
-      const auto it = stored.find(key);
-      const std::string was = it == stored.end() ? "(absent)" : it->dump();
-      if (was != value.dump()) {
-        throw_bad_config(dir.string() + " was recorded with " + key + " = " + was +
-                         ", this run has " + value.dump() + ": use another --out");
-      }
-    }
+    data::check_same_settings(dir, stored, settings, {{"max_move_m", 0.0}});
     if (std::filesystem::exists(csv_path)) records = data::read_frame_csv(csv_path);
     for (const auto& r : records) {
       const int i = episode_of(r.image_file_name);
