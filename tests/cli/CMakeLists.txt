@@ -2,3 +2,10 @@
 vla_add_test(cli_tests MODULE cli SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.cpp LIBS vla_core)
 target_compile_definitions(cli_tests PRIVATE VLA_BINARY="$<TARGET_FILE:vla>")
 add_dependencies(cli_tests vla)
+
+# Broken copies of models/nav_demo through `vla eval` (the checkpoint checks of Policy::load).
+vla_add_test(cli_checkpoint_tests MODULE cli
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/checkpoint_cli_test.cpp LIBS vla_core)
+target_compile_definitions(cli_checkpoint_tests PRIVATE VLA_BINARY="$<TARGET_FILE:vla>"
+  VLA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(cli_checkpoint_tests vla)
