@@ -14,7 +14,8 @@ target_link_libraries(serve_test_fixture PUBLIC vla_serve vla_text vla_torch PRI
 target_compile_definitions(serve_test_fixture PRIVATE VLA_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
 vla_use_torch_pch(serve_test_fixture)
 vla_add_test(serve_server_tests MODULE serve
-  SOURCES api_test.cpp protocol_test.cpp test_client.cpp hardening_test.cpp slow_attack.cpp
+  SOURCES api_test.cpp estop_reset_test.cpp protocol_test.cpp bad_input_test.cpp test_client.cpp
+          hardening_test.cpp slow_attack.cpp
   LIBS serve_test_fixture vla_serve vla_text)
 
 # The tiny checkpoint writer (browser test, trying `vla serve` before a trained policy exists).
@@ -65,6 +66,22 @@ if(VLA_NODE AND VLA_CHROMIUM AND EXISTS ${playwright_dir} AND TARGET vla)
   if(e2e_needs_policy)
     set_tests_properties(serve_browser_e2e PROPERTIES FIXTURES_REQUIRED serve_e2e_policy)
   endif()
+
+  # Operator safety in the UI (tests/web/safety_e2e.mjs): reset holds until Start, the pill
+  # shows clamps, e-stops stay listed, Escape e-stops, the E-STOP stays on screen at 400 px,
+  # a killed server turns the page stale. Always the tiny untrained policy: no success needed.
+  set(safety_e2e_dir ${CMAKE_CURRENT_BINARY_DIR}/safety_e2e)
+  add_test(NAME serve_browser_safety_policy
+           COMMAND serve_tiny_policy ${safety_e2e_dir}/tiny_policy)
+  set_tests_properties(serve_browser_safety_policy PROPERTIES
+    LABELS serve FIXTURES_SETUP serve_safety_policy)
+  add_test(NAME serve_browser_safety
+           COMMAND ${VLA_NODE} ${PROJECT_SOURCE_DIR}/tests/web/safety_e2e.mjs
+                   --vla $<TARGET_FILE:vla> --chromium ${VLA_CHROMIUM}
+                   --checkpoint ${safety_e2e_dir}/tiny_policy --out ${safety_e2e_dir} --hold-s 3)
+  set_tests_properties(serve_browser_safety PROPERTIES
+    LABELS "serve;browser" TIMEOUT 150 FIXTURES_REQUIRED serve_safety_policy
+    ENVIRONMENT "PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1")
 else()
   message(STATUS "serve: browser end-to-end test skipped (needs node, chromium and "
                  "web/node_modules: run scripts/setup)")

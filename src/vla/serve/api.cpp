@@ -1,6 +1,7 @@
 #include "vla/serve/api.h"
 
 #include "vla/core/error.h"
+#include "vla/core/log.h"
 #include "vla/serve/act_request.h"
 #include "vla/serve/json_body.h"
 #include "vla/serve/policy_protocol.h"
@@ -82,6 +83,7 @@ Router Api::make_router() const {
   r.add({"POST", "/v1/instruction", bind(&Api::instruction), false, true});
   r.add({"POST", "/v1/estop", bind(&Api::estop), false, true});
   r.add({"POST", "/v1/reset", bind(&Api::reset), false, true});
+  r.add({"POST", "/v1/start", bind(&Api::start), false, true});
   r.add({"POST", "/v1/episode", bind(&Api::episode), true, true});
   r.add({"GET", "/v1/status", bind(&Api::status), false, true});
   r.add({"GET", "/v1/scene", bind(&Api::scene), false, true});
@@ -94,6 +96,11 @@ Response Api::act(const Request& request) const {
   runtime::ActionReply reply = source_->infer(parsed);
   reply.sequence = parsed.sequence;
   metrics_.observe("vla_act_infer_seconds", "", reply.latency_s);
+  // JSON has no NaN: nlohmann would write null, which a client could take for an action.
+  if (const std::string bad = non_finite_action(reply, /*as_float32=*/false); !bad.empty()) {
+    log::warn("serve: POST /v1/act: {}", bad);
+    return error_response(500, bad);
+  }
   return ok(act_reply_json(reply));
 }
 
@@ -119,8 +126,19 @@ Response Api::estop(const Request& request) const {
 Response Api::reset(const Request& request) const {
   return with_session([&] {
     parse_json_object(request.body, {}, /*empty_ok=*/true);
-    session().reset_estop();
-    return ok({{"ok", true}, {"estopped", false}});
+    runtime::Session& s = session();
+    s.reset_estop();
+    // Released, not restarted: the robot stays stopped until POST /v1/start.
+    const runtime::SafetySnapshot safety = s.status().safety;
+    return ok({{"ok", true}, {"estopped", safety.latched}, {"held", safety.held}});
+  });
+}
+
+Response Api::start(const Request& request) const {
+  return with_session([&] {
+    parse_json_object(request.body, {}, /*empty_ok=*/true);
+    session().start();
+    return ok({{"ok", true}, {"state", runtime::to_string(session().status().state)}});
   });
 }
 

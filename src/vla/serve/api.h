@@ -7,7 +7,8 @@
 //   POST /v1/act          one inference, stateless (act_request.h)  [blocking: worker pool]
 //   POST /v1/instruction  {"instruction": "..."} → starts / changes the episode's task
 //   POST /v1/estop        {"reason"?: "..."} → latches the safety layer's e-stop
-//   POST /v1/reset        {} → releases the e-stop latch
+//   POST /v1/reset        {} → releases the e-stop latch into "held": the robot stays stopped
+//   POST /v1/start        {} → the operator's start after a reset (400 while latched / no task)
 //   POST /v1/episode      {"seed"?, "target"?, "instruction"?} → new episode  [blocking]
 //   GET  /v1/status       the session's status (runtime::to_json) + "server"
 //   GET  /v1/scene        map data: room, objects, robot pose and path (Robot::scene)
@@ -38,6 +39,7 @@ class Api {
   Response instruction(const Request& request) const;
   Response estop(const Request& request) const;
   Response reset(const Request& request) const;
+  Response start(const Request& request) const;
   Response episode(const Request& request) const;
   Response status(const Request& request) const;
   Response scene(const Request& request) const;
