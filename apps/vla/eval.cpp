@@ -1,6 +1,6 @@
 // `vla eval`: evaluate a policy checkpoint — the seed-001 offline protocol on a frame dataset's
-// test split and/or closed-loop episodes in the nav world — and write report.md, report.html,
-// results.json and the plots into --out. A thin layer over vla::eval.
+// test split and/or closed-loop episodes in any world (--world, sim/registry.h) — and write
+// report.md, report.html, results.json and the plots into --out. A thin layer over vla::eval.
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -15,6 +15,7 @@
 #include "vla/eval/report.h"
 #include "vla/eval/step_trace_csv.h"
 #include "vla/policy/policy.h"
+#include "vla/sim/registry.h"
 
 namespace vla::app {
 
@@ -30,13 +31,15 @@ void add_eval_command(CLI::App& app) {
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
-      "eval",
-      "Evaluate a policy: seed-001 offline metrics, closed-loop nav episodes and/or visual QA");
+      "eval", "Evaluate a policy: seed-001 offline metrics, closed-loop episodes and/or visual QA");
   cmd->add_option("--policy", o->policy, "policy checkpoint directory (config.json, ...)");
+  cmd->add_option("--world", o->cl.world, "closed loop: the world (default: the first listed)")
+      ->check(CLI::IsMember(sim::world_names()));
   cmd->add_option("--expert", o->expert,
-                  "closed loop only: drive with the nav world's scripted expert instead of a "
-                  "policy (twist or json interface), under the same plan and success rule")
-      ->check(CLI::IsMember({"twist", "json"}));
+                  "closed loop only: drive with the world's scripted expert instead of a policy, "
+                  "in the named action interface (nav: twist or json; tabletop: joint_position), "
+                  "under the same plan and success rule")
+      ->check(CLI::IsMember({"twist", "json", "joint_position", "joint_delta", "ee_delta"}));
   cmd->add_option("--offline", o->offline,
                   "frame dataset directory (labels.csv + images/): run the seed-001 protocol on "
                   "its test split (JSON policies)");
@@ -88,9 +91,9 @@ void add_eval_command(CLI::App& app) {
       ->check(CLI::IsMember({"none", "ensemble"}))
       ->capture_default_str();
   cmd->add_option("--targets", o->cl.targets,
-                  "closed loop: targets to run, comma-separated (default: ball, medkit, trash_bin)")
-      ->delimiter(',')
-      ->check(CLI::IsMember({"ball", "medkit", "trash_bin"}));
+                  "closed loop: targets to run, comma-separated (default: every target of the "
+                  "world; nav: ball, medkit, trash_bin)")
+      ->delimiter(',');
   cmd->add_option("--trace", o->trace,
                   "closed loop: write one CSV row per control step (pose, goal view, the action "
                   "sent and the scripted expert's action in the same state)");
@@ -108,6 +111,14 @@ void add_eval_command(CLI::App& app) {
     if (!o->expert.empty() && (!o->offline.empty() || !o->qa.empty() || o->closed_loop == 0)) {
       throw CLI::ValidationError("vla eval",
                                  "--expert runs closed-loop episodes only (--closed-loop N)");
+    }
+    if (o->closed_loop > 0) {
+      // An unknown target of the world is a usage error, named before anything is loaded.
+      try {
+        o->cl.validate();
+      } catch (const Error& e) {
+        throw CLI::ValidationError("vla eval", e.what());
+      }
     }
     std::shared_ptr<const policy::Policy> policy;
     eval::EvalRun run;
@@ -149,8 +160,9 @@ void add_eval_command(CLI::App& app) {
       o->cl.episodes_per_target = o->closed_loop;
       o->cl.held_out = o->held_out;
       o->cl.seed = o->seed;
-      const int total =
-          o->closed_loop * static_cast<int>(o->cl.targets.size()) * (o->held_out ? 2 : 1);
+      const std::size_t targets =
+          o->cl.targets.empty() ? o->cl.sim_world().targets().size() : o->cl.targets.size();
+      const int total = o->closed_loop * static_cast<int>(targets) * (o->held_out ? 2 : 1);
       ProgressBar bar("episodes", total);
       int successes = 0;
       auto on_episode = [&](int done, int, const eval::EpisodeResult& e) {

@@ -1,5 +1,5 @@
-// `vla serve`: the deployed system — the nav simulator driven by a policy through the runtime
-// (50 Hz control, safety layer), behind the web UI, the REST API and the openpi-compatible
+// `vla serve`: the deployed system — a simulated world (--task) driven by a policy through the
+// runtime (50 Hz control, safety layer), behind the web UI, the REST API and the openpi-compatible
 // policy WebSocket. Thin: parse flags, build the session and the server, wait for a signal.
 #include <unistd.h>
 
@@ -18,6 +18,7 @@
 #include "vla/runtime/runtime_config.h"
 #include "vla/runtime/session.h"
 #include "vla/serve/server.h"
+#include "vla/sim/registry.h"
 #ifdef VLA_HAVE_ROS2
 #include "vla/ros2/ros2_session.h"
 #endif
@@ -49,11 +50,11 @@ void add_serve_command(CLI::App& app) {
   struct Options {
     std::string host = "127.0.0.1";
     int port = 8000;
-    std::string task = "nav";
+    std::string task = sim::world_names().front();
     std::string checkpoint;
     std::string token;
     std::uint64_t seed = 0;
-    std::string target = "medkit";
+    std::string target;  // "" = the world's first
     std::string episode_log;
     std::vector<std::string> overrides;
     std::string robot = "sim";
@@ -68,19 +69,21 @@ void add_serve_command(CLI::App& app) {
   cmd->add_option("--port", o->port, "TCP port (0 = any free port)")
       ->check(CLI::Range(0, 65535))
       ->capture_default_str();
-  cmd->add_option("--task", o->task, "world")->check(CLI::IsMember({"nav"}))->capture_default_str();
+  cmd->add_option("--task", o->task, "world")
+      ->check(CLI::IsMember(sim::world_names()))
+      ->capture_default_str();
   cmd->add_option("--checkpoint", o->checkpoint,
                   "policy checkpoint directory (default: models/nav_demo)");
   cmd->add_option("--token", o->token,
                   "token required on /v1/ endpoints and WebSockets (Authorization: Bearer T)");
   cmd->add_option("--seed", o->seed, "layout seed of the first episode")->capture_default_str();
-  cmd->add_option("--target", o->target, "target of the first episode")
-      ->check(CLI::IsMember({"ball", "medkit", "trash_bin"}))
-      ->capture_default_str();
+  cmd->add_option("--target", o->target,
+                  "target of the first episode (default: the world's first; nav: ball, medkit, "
+                  "trash_bin; tabletop: a task family)");
   cmd->add_option("--episode-log", o->episode_log, "directory to log deployed episodes to (HDF5)");
   cmd->add_option("--set", o->overrides,
                   "override a runtime config key: --set executor.control_hz=50 (repeatable)");
-  cmd->add_option("--robot", o->robot, "sim (the nav simulator, in-process) or ros2 (over DDS)")
+  cmd->add_option("--robot", o->robot, "sim (the --task simulator, in-process) or ros2 (over DDS)")
       ->check(CLI::IsMember({"sim", "ros2"}))
       ->capture_default_str();
   cmd->add_option("--ros-domain", o->ros_domain, "ROS 2 domain id (--robot ros2)")
@@ -95,8 +98,14 @@ void add_serve_command(CLI::App& app) {
     runtime::RuntimeConfig runtime_config = config::load<runtime::RuntimeConfig>("", o->overrides);
     runtime_config.world = o->task;
     runtime_config.seed = o->seed;
-    runtime_config.target = o->target;
+    runtime_config.target =
+        o->target.empty() ? runtime_config.sim_world().targets().front() : o->target;
     runtime_config.episode_log_dir = o->episode_log;
+    try {  // an unknown target of the world is a usage error
+      runtime_config.sim_world().check_target(runtime_config.target);
+    } catch (const Error& e) {
+      throw CLI::ValidationError("vla serve", e.what());
+    }
     runtime_config.validate();
 
     serve::ServerConfig server_config;
@@ -124,6 +133,20 @@ void add_serve_command(CLI::App& app) {
       throw_invalid_argument("--robot ros2: this vla was built without the ros2 module");
 #endif
     } else {
+      // The policy must speak the world's interface: its continuous actions, or text commands
+      // where the world takes them.
+      const sim::World& world = runtime_config.sim_world();
+      const sim::ActionSpace& space = world.features().actions.front();
+      const runtime::ActionSourceInfo info = source->info();
+      const bool text =
+          info.json_commands && world.features().takes(sim::ActionInterface::kJsonCommand);
+      if (!text && info.action_dim != space.dim()) {
+        throw_invalid_argument("the policy at '" + checkpoint.string() + "' emits " +
+                               std::to_string(info.action_dim) + " action values, the " +
+                               world.name() + " world takes " + std::to_string(space.dim()) + " (" +
+                               sim::to_string(space.interface) +
+                               "): pass --checkpoint of a policy trained in that world");
+      }
       session = runtime::make_sim_session(runtime_config, source);
     }
     serve::Server server(server_config, source, session);

@@ -1,5 +1,6 @@
-// Arrival (closed-loop success) from world state: the scripted expert's finished episode counts
-// as arrived at the named target; turning the robot away or asking about another target does not.
+// Arrival (closed-loop success) by the world's rule: the scripted expert's finished nav episode
+// counts as arrived at the named target; a tighter radius or facing tolerance, or the episode's
+// start, does not.
 #include "vla/eval/arrival.h"
 
 #include <gtest/gtest.h>
@@ -7,28 +8,28 @@
 #include <numbers>
 
 #include "vla/core/error.h"
-#include "vla/sim/nav_command.h"
-#include "vla/sim/worlds/nav/nav_expert.h"
+#include "vla/sim/registry.h"
 
 namespace vla::eval {
 namespace {
 
 TEST(Arrival, ExpertEpisodeArrivesTurningAwayDoesNot) {
-  sim::nav::NavConfig cfg;
-  cfg.render = false;  // geometry only
-  sim::nav::NavEnv env(cfg);
+  const sim::World& world = sim::find_world("nav");
+  sim::EnvOptions o;
+  o.render = false;  // geometry only
+  auto env = world.make_env(o);
   sim::TaskSpec task;
   task.target = "ball";
-  env.reset(7, task);
+  env->reset(7, task);
+  auto expert = world.make_expert(sim::ActionInterface::kJsonCommand);
   bool success = false;
   for (int i = 0; i < 40 && !success; ++i) {
-    const sim::StepResult r =
-        env.step(sim::Action::command(sim::to_json(sim::nav::json_expert(env))));
-    success = r.info.value("success", false);
+    const sim::StepResult r = env->step(expert->next(*env));
+    success = r.success;
     if (r.done) break;
   }
   ASSERT_TRUE(success) << "the expert should reach the ball from seed 7";
-  const Arrival a = check_arrival(env, ArrivalCriteria{});
+  const Arrival a = check_arrival(world, *env, ArrivalCriteria{});
   EXPECT_TRUE(a.at_goal);
   EXPECT_LE(a.goal_distance_m, 0.6);
   EXPECT_LE(std::abs(a.goal_bearing_deg), 20.0);
@@ -37,16 +38,19 @@ TEST(Arrival, ExpertEpisodeArrivesTurningAwayDoesNot) {
   // A tighter radius than where the expert stopped fails.
   ArrivalCriteria tight;
   tight.radius_m = a.goal_distance_m * 0.5;
-  EXPECT_FALSE(check_arrival(env, tight).at_goal);
+  EXPECT_FALSE(check_arrival(world, *env, tight).at_goal);
 
-  // Facing away: same place, yaw + 90°.
-  sim::Pose2 p = env.robot_pose();
-  p.yaw += std::numbers::pi / 2;
-  if (env.place_robot(p)) {
-    const Arrival away = check_arrival(env, ArrivalCriteria{});
-    EXPECT_FALSE(away.at_goal);
-    EXPECT_GT(std::abs(away.goal_bearing_deg), 20.0);
+  // Facing: a facing tolerance under the bearing the expert stopped at fails.
+  if (std::abs(a.goal_bearing_deg) > 0.01) {
+    ArrivalCriteria narrow;
+    narrow.facing_deg = std::abs(a.goal_bearing_deg) / 2;
+    EXPECT_FALSE(check_arrival(world, *env, narrow).at_goal);
   }
+  // Where the episode starts (the goal 1.2-5 m away) is not arrival.
+  env->reset(7, task);
+  const Arrival start = check_arrival(world, *env, ArrivalCriteria{});
+  EXPECT_FALSE(start.at_goal);
+  EXPECT_GT(start.goal_distance_m, 0.6);
   ArrivalCriteria bad;
   bad.facing_deg = 0;
   EXPECT_THROW(bad.validate(), Error);

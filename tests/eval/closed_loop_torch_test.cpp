@@ -42,10 +42,12 @@ TEST(ClosedLoop, ThreeJsonEpisodesWriteTheReport) {
       });
   EXPECT_EQ(calls, 3);
   EXPECT_EQ(r.interface, "json");
+  EXPECT_EQ(r.config.world, "nav");  // the registry's first
+  ASSERT_EQ(r.config.targets, (std::vector<std::string>{"ball", "medkit", "trash_bin"}));
   ASSERT_EQ(r.episodes.size(), 3u);
   for (std::size_t i = 0; i < 3; ++i) {
     const EpisodeResult& e = r.episodes[i];
-    EXPECT_EQ(e.target, cfg.targets[i]);
+    EXPECT_EQ(e.target, r.config.targets[i]);  // the world's targets, in order
     EXPECT_GE(e.steps, 1);
     EXPECT_LE(e.steps, 3);
     EXPECT_FALSE(e.instruction.empty());

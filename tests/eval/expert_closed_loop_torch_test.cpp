@@ -132,10 +132,10 @@ TEST(ClosedLoopBlend, EnsembleAveragesTheChunksCoveringAStep) {
     cfg.ensemble_m = 0.0;
     DriverFactory make = [](std::uint64_t) -> Driver {
       auto calls = std::make_shared<int>(0);
-      return [calls](const sim::nav::NavEnv&, const Observation&) {
+      return [calls](const sim::Env&, const Observation&) {
         const double v = (*calls)++ % 2 == 0 ? 0.0 : 0.2;
         DriverStep step;
-        step.twists.assign(4, {v, 0.3});
+        step.rows.assign(4, {v, 0.3});
         return step;
       };
     };

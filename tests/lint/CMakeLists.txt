@@ -1,3 +1,7 @@
 # Formatting is checked like any other test (label lint).
 add_test(NAME lint.clang_format COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/lint)
 set_tests_properties(lint.clang_format PROPERTIES LABELS lint)
+# Worlds are plugins: only a world's folder and the registry include its headers (label lint).
+add_test(NAME lint.world_includes COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/world_includes.sh
+                                          ${PROJECT_SOURCE_DIR})
+set_tests_properties(lint.world_includes PROPERTIES LABELS lint)

@@ -1,14 +1,17 @@
-// SimRobot: the nav world as a Robot — twists move it, collisions stop it (and latch the safety
-// layer), JSON commands run period by period and can be aborted.
+// SimRobot: a world as a Robot — the nav base: twists move it, collisions stop it (and latch the
+// safety layer), JSON commands run period by period and can be aborted; the tabletop arm: joint
+// targets move it, both cameras render, the scene shows the arm, text commands are refused.
 #include "vla/runtime/sim_robot.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
 #include "vla/core/error.h"
 #include "vla/runtime/safety.h"
+#include "vla/sim/registry.h"
 
 namespace vla::runtime {
 namespace {
@@ -143,6 +146,68 @@ TEST(SimRobot, LimitsAndSceneDescribeTheEpisode) {
   robot.reset(5, "ball");
   EXPECT_EQ(robot.status().steps, 0);
   EXPECT_THROW(robot.reset(5, "unicorn"), Error);
+}
+
+TEST(SimRobot, TabletopArmMovesToJointTargetsAndShowsBothCameras) {
+  SimRobotConfig c = small_config();
+  c.control_hz = 10.0;
+  SimRobot robot(sim::find_world("tabletop"), c, 1, "");
+  EXPECT_EQ(robot.world().name(), "tabletop");
+  const RobotStatus before = robot.status();
+  EXPECT_EQ(before.target, "pick_place");  // the world's first target
+  ASSERT_EQ(before.state.size(), 7u);
+  const ActionLimits l = robot.limits();
+  ASSERT_EQ(l.dim(), 7);
+  EXPECT_NO_THROW(l.validate());
+  std::vector<double> hold = robot.hold_action();
+  ASSERT_EQ(hold.size(), 7u);
+  std::vector<double> target = hold;
+  target[0] += 0.3;  // shoulder pan, within one period's step limit
+  for (int i = 0; i < 20; ++i) robot.apply(target);
+  const RobotStatus after = robot.status();
+  EXPECT_EQ(after.steps, 20);
+  EXPECT_NEAR(after.state[0], target[0], 0.05);
+  EXPECT_THROW(robot.apply({0.0, 0.0}), Error);  // a twist is not an arm action
+
+  const Observation obs = robot.observe();
+  ASSERT_TRUE(obs.images.count("overhead"));
+  ASSERT_TRUE(obs.images.count("front"));
+  EXPECT_EQ(obs.images.at("front").width, 32);
+  const nlohmann::json scene = robot.scene();
+  EXPECT_EQ(scene["world"], "tabletop");
+  EXPECT_GE(scene["links"].size(), 3u);
+  EXPECT_FALSE(scene["objects"].empty());
+
+  const CommandOutcome out =
+      robot.execute_command(R"({"action": "move", "params": {"distance": 1}})", {});
+  EXPECT_FALSE(out.executed);
+  EXPECT_NE(out.reason.find("tabletop"), std::string::npos) << out.reason;
+  EXPECT_THROW(robot.reset(2, "unicorn"), Error);
+  robot.reset(2, "attribute");
+  EXPECT_EQ(robot.status().target, "attribute");
+}
+
+TEST(SimRobot, TestOnlyProbeWorldIsARobotByNameAlone) {
+  SimRobot robot(sim::find_world("probe"), small_config(), 5, "right");
+  const ActionLimits l = robot.limits();
+  ASSERT_EQ(l.dim(), 2);
+  EXPECT_NO_THROW(l.validate());
+  const Observation obs = robot.observe();
+  ASSERT_TRUE(obs.images.count("front"));
+  EXPECT_EQ(obs.images.at("front").width, 32);
+  // Straight at the right mark (0.6, 0) in steps of at most 0.1 m per axis.
+  for (int i = 0; i < 40 && !robot.status().episode_done; ++i) {
+    const RobotStatus st = robot.status();
+    robot.apply(
+        {std::clamp(0.6 - st.position[0], -0.1, 0.1), std::clamp(0.0 - st.position[1], -0.1, 0.1)});
+  }
+  const RobotStatus done = robot.status();
+  EXPECT_TRUE(done.episode_done);
+  EXPECT_TRUE(done.success);
+  const nlohmann::json scene = robot.scene();
+  EXPECT_EQ(scene["world"], "probe");
+  EXPECT_TRUE(scene["success"].get<bool>());
+  EXPECT_EQ(scene["objects"].size(), 2u);
 }
 
 }  // namespace

@@ -1,11 +1,6 @@
 #include "vla/eval/arrival.h"
 
-#include <cmath>
-#include <limits>
-#include <numbers>
-
 #include "vla/core/error.h"
-#include "vla/sim/worlds/nav/nav_layout.h"
 
 namespace vla::eval {
 
@@ -16,26 +11,13 @@ void ArrivalCriteria::validate() const {
   }
 }
 
-Arrival check_arrival(const sim::nav::NavEnv& env, const ArrivalCriteria& c) {
-  const double facing_rad = c.facing_deg * std::numbers::pi / 180.0;
-  auto at = [&](const sim::nav::TargetView& v) {
-    return v.present && v.distance_m <= c.radius_m && std::abs(v.bearing_rad) <= facing_rad;
-  };
+Arrival check_arrival(const sim::World& world, const sim::Env& env, const ArrivalCriteria& c) {
+  const sim::Judgement j = world.judge(env, sim::ArrivalTolerance{c.radius_m, c.facing_deg});
   Arrival out;
-  const std::string& goal = env.task().target;
-  const sim::nav::TargetView gv = env.view(goal);
-  out.at_goal = at(gv);
-  out.goal_distance_m = gv.distance_m;
-  out.goal_bearing_deg = gv.bearing_rad * 180.0 / std::numbers::pi;
-  double nearest = std::numeric_limits<double>::infinity();
-  for (const auto& spec : sim::nav::target_specs()) {
-    if (spec.name == goal) continue;
-    const sim::nav::TargetView v = env.view(spec.name);
-    if (at(v) && v.distance_m < nearest) {
-      nearest = v.distance_m;
-      out.other_target = spec.name;
-    }
-  }
+  out.at_goal = j.success;
+  out.other_target = j.other_target;
+  out.goal_distance_m = j.goal_distance_m;
+  out.goal_bearing_deg = j.goal_bearing_deg;
   return out;
 }
 

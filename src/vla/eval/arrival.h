@@ -1,15 +1,16 @@
-// Where an episode ended, judged from the nav world's privileged state: is the robot within
-// `radius_m` of a target and facing it (|bearing| <= facing_deg)? Used for closed-loop success
-// (the named target) and the wrong-target rate (some other target).
+// Where an episode ended, judged by the world's success rule (sim::World::judge) from its
+// privileged state: for nav, is the robot within `radius_m` of a target and facing it
+// (|bearing| <= facing_deg)? Used for closed-loop success (the named target) and the
+// wrong-target rate (some other target). Worlds without a goal place ignore the criteria.
 //
-// Distances are NavEnv::view(): horizontal metres from the front camera to the target's
-// surface; bearing is the horizontal angle from the camera axis. Visibility is not required:
-// a robot pressed against the target may not see its centre, but it has arrived.
+// Nav distances are horizontal metres from the front camera to the target's surface; bearing is
+// the horizontal angle from the camera axis. Visibility is not required: a robot pressed against
+// the target may not see its centre, but it has arrived.
 #pragma once
 
 #include <string>
 
-#include "vla/sim/worlds/nav/nav_env.h"
+#include "vla/sim/world.h"
 
 namespace vla::eval {
 
@@ -25,12 +26,14 @@ struct ArrivalCriteria {
 };
 
 struct Arrival {
-  bool at_goal = false;      // at the task's target
+  bool at_goal = false;      // the world's success rule holds (nav: at the task's target)
   std::string other_target;  // the nearest other present target the robot is at, else ""
   double goal_distance_m = 0.0;
   double goal_bearing_deg = 0.0;
 };
 
-Arrival check_arrival(const sim::nav::NavEnv& env, const ArrivalCriteria& criteria);
+// `env` must have been made by `world`.
+Arrival check_arrival(const sim::World& world, const sim::Env& env,
+                      const ArrivalCriteria& criteria);
 
 }  // namespace vla::eval

@@ -9,25 +9,27 @@
 #include "vla/runtime/chunk_scheduler.h"
 #include "vla/sim/env.h"
 #include "vla/sim/nav_command.h"
-#include "vla/sim/worlds/nav/nav_env.h"
-#include "vla/sim/worlds/nav/nav_expert.h"
-#include "vla/sim/worlds/nav/nav_layout.h"
-#include "vla/sim/worlds/nav/top_down_map.h"
+#include "vla/sim/registry.h"
 
 namespace vla::eval {
 
+const sim::World& ClosedLoopConfig::sim_world() const {
+  try {
+    return sim::find_world(world.empty() ? sim::world_names().front() : world);
+  } catch (const Error& e) {
+    throw_bad_config(std::string("closed_loop.world: ") + e.what());
+  }
+}
+
 void ClosedLoopConfig::validate() const {
+  const sim::World& w = sim_world();
   if (episodes_per_target < 1) throw_bad_config("closed_loop.episodes_per_target must be >= 1");
-  if (targets.empty()) throw_bad_config("closed_loop.targets must not be empty");
   for (const auto& t : targets) {
-    bool known = false;
-    std::string names;
-    for (const auto& s : sim::nav::target_specs()) {
-      known = known || s.name == t;
-      names += (names.empty() ? "" : ", ") + s.name;
+    try {
+      w.check_target(t);
+    } catch (const Error& e) {
+      throw_bad_config(std::string("closed_loop.targets: ") + e.what());
     }
-    if (!known)
-      throw_bad_config("closed_loop.targets: unknown target '" + t + "' (known: " + names + ")");
   }
   if (layouts != "both" && layouts != "seen" && layouts != "unseen") {
     throw_bad_config("closed_loop.layouts must be \"both\", \"seen\" or \"unseen\", got \"" +
@@ -84,15 +86,16 @@ GroupStats aggregate(const std::vector<EpisodeResult>& episodes, const std::stri
 
 namespace {
 
-// Recorder target order (data/episode_recorder.h): seen layouts index its episodes with it.
-const std::vector<std::string> kRecorderTargets = {"ball", "medkit", "trash_bin"};
-
-// One GIF frame: the front camera (scaled to the map's height) beside the top-down map.
-Image gif_frame(sim::nav::NavEnv& env, const Observation& obs) {
-  Image map = sim::nav::draw_top_down_map(env, 15.0);
+// One GIF frame: the first camera (scaled to the map's height) beside the world's map; the
+// camera alone where the world draws no map.
+Image gif_frame(const sim::World& world, const sim::Env& env, const Observation& obs) {
+  const std::string camera = world.features().cameras.front().name;
+  auto it = obs.images.find(camera);
+  const bool has_camera = it != obs.images.end() && it->second.channels == 3;
+  Image map = world.map_image(env, 15.0);
+  if (map.empty()) return has_camera ? it->second : Image{};
   if (map.channels != 3) return {};
-  auto it = obs.images.find("front");
-  if (it == obs.images.end() || it->second.channels != 3) return map;
+  if (!has_camera) return map;
   Image cam = resize(it->second, map.height, map.height);
   Image out(cam.width + map.width, map.height, 3);
   for (int y = 0; y < out.height; ++y) {
@@ -119,11 +122,21 @@ ClosedLoopResult run_closed_loop(
         "closed-loop evaluation needs the policy in eval mode (model()->eval())");
   }
   const bool json = policy.config().head == "json";
-  if (!json && policy.config().action_dim != 2) {
-    throw_invalid_argument(
-        "closed-loop evaluation in the nav world needs twist actions [v, omega] (action_dim 2) or "
-        "a JSON-command policy; this policy has head \"" +
-        policy.config().head + "\" with action_dim " + std::to_string(policy.config().action_dim));
+  const sim::World& world = config.sim_world();
+  const sim::ActionSpace& space = world.features().actions.front();
+  if (json && !world.features().takes(sim::ActionInterface::kJsonCommand)) {
+    throw_invalid_argument("closed-loop evaluation: the " + world.name() +
+                           " world takes no JSON commands, and this policy has head \"json\"");
+  }
+  if (!json && policy.config().action_dim != space.dim()) {
+    throw_invalid_argument("closed-loop evaluation in the " + world.name() + " world needs " +
+                           sim::to_string(space.interface) + " actions (action_dim " +
+                           std::to_string(space.dim()) + ")" +
+                           (world.features().takes(sim::ActionInterface::kJsonCommand)
+                                ? " or a JSON-command policy"
+                                : "") +
+                           "; this policy has head \"" + policy.config().head +
+                           "\" with action_dim " + std::to_string(policy.config().action_dim));
   }
   const auto& cams = policy.config().cameras;
   const bool depth = std::find(cams.begin(), cams.end(), "front_depth") != cams.end();
@@ -131,7 +144,7 @@ ClosedLoopResult run_closed_loop(
   DriverFactory make = [&policy, json, sample_seed](std::uint64_t episode_seed) -> Driver {
     auto state = std::make_shared<policy::EpisodeState>(
         policy.new_episode(mix_seed(sample_seed ^ episode_seed, 1)));
-    return [&policy, json, state](const sim::nav::NavEnv&, const Observation& obs) {
+    return [&policy, json, state](const sim::Env&, const Observation& obs) {
       policy::PolicyOutput out = policy.act(obs, *state);
       DriverStep step;
       if (json) {
@@ -141,8 +154,9 @@ ClosedLoopResult run_closed_loop(
         return step;
       }
       torch::Tensor a = out.chunk.actions.to(torch::kDouble).contiguous();
+      const auto* p = a.data_ptr<double>();
       for (std::int64_t i = 0; i < a.size(0); ++i) {
-        step.twists.push_back({a[i][0].item<double>(), a[i][1].item<double>()});
+        step.rows.emplace_back(p + i * a.size(1), p + (i + 1) * a.size(1));
       }
       return step;
     };
@@ -154,21 +168,27 @@ ClosedLoopResult run_closed_loop_expert(
     const std::string& interface, const ClosedLoopConfig& config,
     const std::function<void(int, int, const EpisodeResult&)>& on_episode,
     const StepObserver& on_step) {
-  if (interface != "json" && interface != "twist") {
-    throw_invalid_argument("expert interface must be \"json\" or \"twist\", got \"" + interface +
-                           "\"");
+  const sim::World& world = config.sim_world();
+  const sim::ActionInterface chosen = sim::parse_action_interface(interface);
+  const bool json = chosen == sim::ActionInterface::kJsonCommand;
+  if (!json && chosen != world.features().actions.front().interface) {
+    throw_invalid_argument(
+        "expert interface \"" + interface + "\": closed loop drives the " + world.name() +
+        " world in " + sim::to_string(world.features().actions.front().interface) +
+        (world.features().takes(sim::ActionInterface::kJsonCommand) ? " or json" : ""));
   }
-  const bool json = interface == "json";
-  DriverFactory make = [json](std::uint64_t) -> Driver {
-    return [json](const sim::nav::NavEnv& env, const Observation&) {
+  world.make_expert(chosen);  // throws now, naming the interface, when the world has none
+  DriverFactory make = [&world, chosen, json](std::uint64_t) -> Driver {
+    std::shared_ptr<sim::Expert> expert = world.make_expert(chosen);
+    return [expert, json](const sim::Env& env, const Observation&) {
       DriverStep step;
+      sim::Action a = expert->next(env);
       if (json) {
-        const sim::NavCommand c = sim::nav::json_expert(env);
-        step.command_text = sim::to_json(c);
-        step.stop_command = c.is_stop();
+        const sim::NavCommandParse c = sim::parse_nav_command(a.text);
+        step.stop_command = c.command && c.command->is_stop();
+        step.command_text = std::move(a.text);
       } else {
-        const sim::Twist t = sim::nav::twist_expert(env);
-        step.twists.push_back({t.v, t.omega});
+        step.rows.push_back(std::move(a.values));
       }
       return step;
     };
@@ -181,24 +201,35 @@ ClosedLoopResult run_closed_loop_with(
     const std::function<void(int, int, const EpisodeResult&)>& on_episode,
     const StepObserver& on_step) {
   config.validate();
+  const sim::World& world = config.sim_world();
+  const sim::ActionInterface interface =
+      json ? sim::ActionInterface::kJsonCommand : world.features().actions.front().interface;
+  world.features().action(interface);  // throws when the world does not take it
+  const bool twist = interface == sim::ActionInterface::kTwist;
   ClosedLoopResult res;
   res.config = config;
-  res.interface = json ? "json" : "twist";
+  res.config.world = world.name();
+  // The recorder's target order: seen layouts index its episodes with it.
+  const std::vector<std::string> recorder_targets = world.targets();
+  if (res.config.targets.empty()) res.config.targets = recorder_targets;
+  res.interface = sim::to_string(interface);
 
-  sim::nav::NavConfig env_cfg;
-  env_cfg.image_width = config.image_width;
-  env_cfg.image_height = config.image_height;
-  env_cfg.render_depth = render_depth;
-  sim::nav::NavEnv env(env_cfg);
+  sim::EnvOptions env_options;
+  env_options.image_width = config.image_width;
+  env_options.image_height = config.image_height;
+  if (render_depth) env_options.extra_cameras = {"front_depth"};
+  const std::unique_ptr<sim::Env> env_owner = world.make_env(env_options);
+  sim::Env& env = *env_owner;
+  std::unique_ptr<sim::Expert> trace_expert;  // traced runs: what the expert would send
 
   // The plan: per target, episode j is seen or unseen, run once per paraphrase set.
   std::vector<EpisodePlan> plan;
   const std::uint64_t unseen_base = mix_seed(config.seed, 0x756E7365656EULL);  // "unseen"
-  const auto n_targets = kRecorderTargets.size();
-  for (std::size_t t = 0; t < config.targets.size(); ++t) {
-    const std::string& target = config.targets[t];
-    const auto rec = std::find(kRecorderTargets.begin(), kRecorderTargets.end(), target);
-    const std::uint64_t rec_index = static_cast<std::uint64_t>(rec - kRecorderTargets.begin());
+  const auto n_targets = recorder_targets.size();
+  for (std::size_t t = 0; t < res.config.targets.size(); ++t) {
+    const std::string& target = res.config.targets[t];
+    const auto rec = std::find(recorder_targets.begin(), recorder_targets.end(), target);
+    const std::uint64_t rec_index = static_cast<std::uint64_t>(rec - recorder_targets.begin());
     int seen = 0, unseen = 0;
     for (int j = 0; j < config.episodes_per_target; ++j) {
       const bool is_seen = config.layouts == "seen" || (config.layouts == "both" && j % 2 == 0);
@@ -224,8 +255,7 @@ ClosedLoopResult run_closed_loop_with(
   for (const EpisodePlan& p : plan) {
     sim::TaskSpec task;
     task.target = p.target;
-    task.action_interface =
-        json ? sim::ActionInterface::kJsonCommand : sim::ActionInterface::kTwist;
+    task.action_interface = interface;
     task.held_out_instructions = p.paraphrases == "held_out";
     task.max_steps = config.max_steps;
     Observation obs = env.reset(p.seed, task);
@@ -236,14 +266,14 @@ ClosedLoopResult run_closed_loop_with(
     e.instruction = env.task().instruction;
     e.paraphrases = p.paraphrases;
     e.layout = p.layout;
-    e.room = env.room().name;
+    e.room = world.scene_name(env);
     e.seed = p.seed;
     const bool record = done < config.gif_episodes;
     int gif_frames = 0;
     auto maybe_frame = [&](const Observation& o, bool force) {
       if (!record || gif_frames >= kMaxGifFramesPerEpisode) return;
       if (!force && env.steps() % frame_every != 0) return;
-      Image f = gif_frame(env, o);
+      Image f = gif_frame(world, env, o);
       if (f.empty()) return;
       if (!res.gif_frames.empty() &&
           (f.width != res.gif_frames[0].width || f.height != res.gif_frames[0].height)) {
@@ -264,34 +294,39 @@ ClosedLoopResult run_closed_loop_with(
     std::uint64_t chunk_sequence = 0;
     // One env step. A traced run first records the state the driver acted on and what the
     // expert would send there (only traced runs pay for the expert's query).
-    auto take_step = [&](const sim::Action& a, double v, double omega, const std::string& command) {
+    // The trace's expert is made per episode (it may keep a plan), and only for traced runs.
+    if (on_step) trace_expert = world.make_expert(interface);
+    auto take_step = [&](const sim::Action& a, const std::string& command) {
       StepTrace t;
       if (on_step) {
         t.episode = done;
         t.step = env.steps();
-        t.pose = env.path().empty() ? sim::Pose2{} : env.path().back();
-        t.goal = env.goal_view();
-        t.v = v;
-        t.omega = omega;
+        const sim::TracePoint p = world.trace_point(env);
+        t.pose = sim::Pose2{p.x, p.y, p.yaw};
+        t.goal.visible = p.goal_visible;
+        t.goal.distance_m = p.goal_distance_m;
+        t.goal.bearing_rad = p.goal_bearing_rad;
+        t.v = a.values.size() > 0 ? a.values[0] : 0.0;
+        t.omega = a.values.size() > 1 ? a.values[1] : 0.0;
         t.command = command;
+        const sim::Action x = trace_expert->next(env);
         if (json) {
-          t.expert_command = sim::to_json(sim::nav::json_expert(env));
+          t.expert_command = x.text;
         } else {
-          const sim::Twist x = sim::nav::twist_expert(env);
-          t.expert_v = x.v;
-          t.expert_omega = x.omega;
+          t.expert_v = x.values.size() > 0 ? x.values[0] : 0.0;
+          t.expert_omega = x.values.size() > 1 ? x.values[1] : 0.0;
         }
       }
       sim::StepResult r = env.step(a);
       if (on_step) {
-        t.collision = r.info.value("collision", false);
+        t.collision = r.collision;
         on_step(t);
       }
-      e.collisions += r.info.value("collision", false) ? 1 : 0;
-      e.rejected += r.info.value("rejected", false) ? 1 : 0;
+      e.collisions += r.collision ? 1 : 0;
+      e.rejected += r.rejected ? 1 : 0;
       env_done = r.done;
-      env_success = r.info.value("success", false);
-      e.truncated = r.info.value("truncated", false);
+      env_success = r.success;
+      e.truncated = r.truncated;
       obs = std::move(r.observation);
       maybe_frame(obs, env_done);
     };
@@ -299,39 +334,38 @@ ClosedLoopResult run_closed_loop_with(
       const DriverStep next = drive(env, obs);
       if (json) {
         const std::string sent = sim::shorten_move(next.command_text, config.max_move_m);
-        take_step(sim::Action::command(sent), 0.0, 0.0, sent);
+        take_step(sim::Action::command(sent), sent);
         if (next.stop_command) e.stopped = true;
         continue;
       }
-      if (next.twists.empty())
-        throw Error(ErrorCategory::kInternal, "closed loop: the driver returned no twist rows");
+      if (next.rows.empty())
+        throw Error(ErrorCategory::kInternal, "closed loop: the driver returned no action rows");
       const std::size_t rows =
           config.replan_every > 0
               ? std::min<std::size_t>(static_cast<std::size_t>(config.replan_every),
-                                      next.twists.size())
-              : next.twists.size();
+                                      next.rows.size())
+              : next.rows.size();
       if (config.blend != "none") {
         const double now = static_cast<double>(env.steps());
         runtime::Chunk chunk;
         chunk.sequence = ++chunk_sequence;
         chunk.start_s = now;
         chunk.dt_s = 1.0;
-        for (const auto& row : next.twists) chunk.actions.push_back({row[0], row[1]});
+        for (const auto& row : next.rows) chunk.actions.push_back(row);
         scheduler.offer(std::move(chunk), now);
       }
       for (std::size_t i = 0; i < rows && !env_done && !e.stopped; ++i) {
-        double v = next.twists[i][0], w = next.twists[i][1];
+        std::vector<double> row = next.rows[i];
         if (config.blend != "none") {
           // The middle of step t's interval: every chunk whose rows cover t contributes.
           const auto blended = scheduler.action_at(static_cast<double>(env.steps()) + 0.5);
-          if (blended) {
-            v = (*blended)[0];
-            w = (*blended)[1];
-          }
+          if (blended) row = *blended;
         }
-        take_step(sim::Action::twist(v, w), v, w, "");
+        take_step(sim::Action::vector(row), "");
+        // A twist policy stops by standing still; other interfaces end when the env says so.
+        if (!twist || row.size() < 2) continue;
         const bool slow =
-            std::abs(v) < config.stop_speed_mps && std::abs(w) < config.stop_yaw_rate_rps;
+            std::abs(row[0]) < config.stop_speed_mps && std::abs(row[1]) < config.stop_yaw_rate_rps;
         still = slow ? still + 1 : 0;
         if (still >= config.stop_hold_steps) e.stopped = true;
       }
@@ -340,7 +374,7 @@ ClosedLoopResult run_closed_loop_with(
     if (env_success) e.stopped = true;
     if (e.stopped) e.truncated = false;
     e.steps = env.steps();
-    const Arrival arrival = check_arrival(env, config.arrival);
+    const Arrival arrival = check_arrival(world, env, config.arrival);
     e.final_distance_m = arrival.goal_distance_m;
     e.final_bearing_deg = arrival.goal_bearing_deg;
     e.success = e.stopped && arrival.at_goal;

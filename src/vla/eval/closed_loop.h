@@ -1,22 +1,24 @@
-// Closed-loop evaluation in the nav world: N seeded episodes per target, the policy driving.
+// Closed-loop evaluation in any world (sim/world.h, `world`): N seeded episodes per target, the
+// policy (or the world's scripted expert) driving.
 //
 // Interfaces: a JSON-command policy (head "json") sends one command per env step; a continuous
-// policy's chunk rows [v m/s, omega rad/s] are executed as twist steps, re-planning after
-// `replan_every` rows (0 = the whole chunk), optionally blended over the overlapping chunks
-// (`blend`: ACT temporal ensembling, as the runtime's ChunkScheduler does in `vla serve`).
+// policy's chunk rows (the world's first action interface: nav [v m/s, omega rad/s], tabletop
+// joint targets) are executed one per env step, re-planning after `replan_every` rows (0 = the
+// whole chunk), optionally blended over the overlapping chunks (`blend`: ACT temporal
+// ensembling, as the runtime's ChunkScheduler does in `vla serve`).
 //
 // An episode ends when the env ends it (its own success test or the step budget), or when the
 // policy stops: a JSON "move 0.0" command, or `stop_hold_steps` consecutive twist actions under
-// the stop speeds. Success = it ended before the budget ran out with the robot within
-// arrival.radius_m of the named target facing it (arrival.h); wrong target = it ended at another
-// target instead.
+// the stop speeds. Success = it ended before the budget ran out and the world's success rule
+// holds (World::judge; nav: within arrival.radius_m of the named target facing it, arrival.h);
+// wrong target = it ended at another target instead.
 //
 // Layouts: every scene (room, furniture, placements, lighting) is drawn from the reset seed.
 // A "seen" layout reuses the seed the episode recorder gave its episode i (mix_seed(train_seed,
-// i), target targets[i % T]), so the policy trained on that very scene; an "unseen" layout uses
-// a seed stream no recorder uses. With layouts = "both", episodes alternate seen/unseen.
+// i), target World::targets()[i % T]), so the policy trained on that very scene; an "unseen" layout
+// uses a seed stream no recorder uses. With layouts = "both", episodes alternate seen/unseen.
 // Paraphrases: "train" samples the instruction from the training paraphrases, "held_out" from
-// the held-out ones (nav/instructions.h); with held_out set every episode runs once per set with
+// the held-out ones (World::instructions); with held_out set every episode runs once per set with
 // the same seed, so the two rows are paired.
 #pragma once
 
@@ -30,19 +32,21 @@
 #include "vla/eval/arrival.h"
 #include "vla/eval/wilson_interval.h"
 #include "vla/policy/policy.h"
-#include "vla/sim/worlds/nav/nav_env.h"
+#include "vla/sim/drive_controller.h"
+#include "vla/sim/world.h"
 
 namespace vla::eval {
 
 struct ClosedLoopConfig {
+  std::string world;  // sim/registry.h; "" = the first listed
   int episodes_per_target = 10;
-  std::vector<std::string> targets = {"ball", "medkit", "trash_bin"};
-  std::uint64_t seed = 0;        // unseen layouts and the policy's sampling
-  std::uint64_t train_seed = 0;  // the episode recorder's seed (seen layouts)
-  std::string layouts = "both";  // "both" | "seen" | "unseen"
-  bool held_out = false;         // also run every episode with a held-out paraphrase
-  int max_steps = 0;             // 0 = the world's budget (40 commands / 600 control steps)
-  int replan_every = 0;          // twist: chunk rows executed before re-planning; 0 = all
+  std::vector<std::string> targets;  // empty = every target of the world
+  std::uint64_t seed = 0;            // unseen layouts and the policy's sampling
+  std::uint64_t train_seed = 0;      // the episode recorder's seed (seen layouts)
+  std::string layouts = "both";      // "both" | "seen" | "unseen"
+  bool held_out = false;             // also run every episode with a held-out paraphrase
+  int max_steps = 0;                 // 0 = the world's budget (40 commands / 600 control steps)
+  int replan_every = 0;              // twist: chunk rows executed before re-planning; 0 = all
   // JSON: a move executes at most this far (m) before the policy is asked again; 0 = the whole
   // move. The JSON counterpart of replan_every: the policy re-looks before it has driven past
   // what a noisy distance estimate made of the target.
@@ -62,6 +66,7 @@ struct ClosedLoopConfig {
 
   template <class V>
   void visit(V& v) {
+    v("world", world);
     v("episodes_per_target", episodes_per_target);
     v("targets", targets);
     v("seed", seed);
@@ -83,13 +88,15 @@ struct ClosedLoopConfig {
     v("gif_frame_every", gif_frame_every);
   }
   void validate() const;  // throws kBadConfig naming the field
+  // The world named by `world` (the registry's first when empty); throws kBadConfig.
+  const sim::World& sim_world() const;
 };
 
 struct EpisodeResult {
   std::string target, instruction;
   std::string paraphrases;  // "train" | "held_out"
   std::string layout;       // "seen" | "unseen"
-  std::string room;
+  std::string room;         // World::scene_name (nav: the room)
   std::uint64_t seed = 0;
   bool success = false;
   bool stopped = false;    // the policy stopped (or the env ended the episode on arrival)
@@ -114,7 +121,7 @@ struct GroupStats {
 
 struct ClosedLoopResult {
   ClosedLoopConfig config;
-  std::string interface;  // "json" | "twist"
+  std::string interface;  // sim::to_string(ActionInterface): "json" | "twist" | ...
   std::vector<EpisodeResult> episodes;
   // all/all first, then per paraphrase set, per layout, and each (paraphrases, layout) pair.
   std::vector<GroupStats> groups;
@@ -122,29 +129,33 @@ struct ClosedLoopResult {
 };
 
 // One control step of a closed-loop episode, for per-step traces (`vla eval --trace`): the pose
-// and goal view the driver acted on, what it sent, and what the scripted expert would have sent
-// there (twist_expert; json_expert's command for the json interface).
+// and goal view the driver acted on (World::trace_point), what it sent, and what the world's
+// scripted expert would have sent there.
 struct StepTrace {
   int episode = 0;  // index in the plan
   int step = 0;     // env steps before this one
   sim::Pose2 pose;
-  sim::nav::TargetView goal;
-  double v = 0.0, omega = 0.0;                // twist interface
-  double expert_v = 0.0, expert_omega = 0.0;  // twist interface
+  struct Goal {
+    bool visible = false;
+    double distance_m = 0.0, bearing_rad = 0.0;
+  } goal;
+  double v = 0.0, omega = 0.0;                // continuous interfaces: the first two values
+  double expert_v = 0.0, expert_omega = 0.0;  // continuous interfaces
   std::string command, expert_command;        // json interface
   bool collision = false;                     // this step ended in contact
 };
 using StepObserver = std::function<void(const StepTrace&)>;
 
 // What drives the robot in one closed-loop episode: called with the env after every re-plan
-// point, it returns the next JSON command (json interface) or the next twist rows [v, omega]
-// (twist interface; executed up to replan_every of them before it is called again).
+// point, it returns the next JSON command (json interface) or the next action rows (the
+// world's continuous interface, e.g. twists [v, omega]; executed up to replan_every of them
+// before it is called again).
 struct DriverStep {
-  std::string command_text;                   // json interface
-  bool stop_command = false;                  // json: the command is the seed's stop
-  std::vector<std::array<double, 2>> twists;  // twist interface: [v m/s, omega rad/s] rows
+  std::string command_text;               // json interface
+  bool stop_command = false;              // json: the command is the seed's stop
+  std::vector<std::vector<double>> rows;  // continuous interface, one row per env step
 };
-using Driver = std::function<DriverStep(const sim::nav::NavEnv&, const Observation&)>;
+using Driver = std::function<DriverStep(const sim::Env&, const Observation&)>;
 // Makes the driver of one episode (fresh per-episode state) from the episode's reset seed.
 using DriverFactory = std::function<Driver(std::uint64_t episode_seed)>;
 
@@ -159,16 +170,17 @@ ClosedLoopResult run_closed_loop(
     const std::function<void(int, int, const EpisodeResult&)>& on_episode = {},
     const StepObserver& on_step = {});
 
-// The same plan and success rule with any driver: `json` picks the action interface,
-// `render_depth` adds the front depth camera. run_closed_loop() is this with the policy.
+// The same plan and success rule with any driver: `json` picks the text-command interface
+// (else the world's first), `render_depth` adds the front depth camera. run_closed_loop() is
+// this with the policy.
 ClosedLoopResult run_closed_loop_with(
     const DriverFactory& make_driver, bool json, bool render_depth, const ClosedLoopConfig& config,
     const std::function<void(int, int, const EpisodeResult&)>& on_episode = {},
     const StepObserver& on_step = {});
 
-// The scripted expert of the nav world (sim/worlds/nav/nav_expert.h) under the same protocol:
-// twist_expert() one row per step for "twist", json_expert() for "json". The ceiling a cloned
-// policy can reach, and a check that the success rule matches what the expert data shows.
+// The world's scripted expert (World::make_expert) under the same protocol, in the interface
+// named `interface` ("twist", "json", "joint_position", ...). The ceiling a cloned policy can
+// reach, and a check that the success rule matches what the expert data shows.
 ClosedLoopResult run_closed_loop_expert(
     const std::string& interface, const ClosedLoopConfig& config,
     const std::function<void(int, int, const EpisodeResult&)>& on_episode = {},

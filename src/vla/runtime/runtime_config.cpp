@@ -3,16 +3,26 @@
 #include <cmath>
 
 #include "vla/core/error.h"
-#include "vla/sim/worlds/nav/nav_layout.h"
+#include "vla/sim/registry.h"
 
 namespace vla::runtime {
 
-void RuntimeConfig::validate() const {
-  if (world != "nav") throw_bad_config("runtime.world must be \"nav\" (the only world so far)");
+const sim::World& RuntimeConfig::sim_world() const {
   try {
-    sim::nav::target_spec(target);
+    return sim::find_world(world.empty() ? sim::world_names().front() : world);
   } catch (const Error& e) {
-    throw_bad_config(std::string("runtime.target: ") + e.what());
+    throw_bad_config(std::string("runtime.world: ") + e.what());
+  }
+}
+
+void RuntimeConfig::validate() const {
+  const sim::World& w = sim_world();
+  if (!target.empty()) {
+    try {
+      w.check_target(target);
+    } catch (const Error& e) {
+      throw_bad_config(std::string("runtime.target: ") + e.what());
+    }
   }
   if (!(frame_hz > 0 && frame_hz <= 60)) throw_bad_config("runtime.frame_hz must be in (0, 60]");
   if (log_every < 1) throw_bad_config("runtime.log_every must be >= 1");

@@ -10,15 +10,19 @@
 #include "vla/runtime/safety.h"
 #include "vla/runtime/sim_robot.h"
 
+namespace vla::sim {
+class World;
+}
+
 namespace vla::runtime {
 
 struct RuntimeConfig {
-  std::string world = "nav";      // the simulated robot's world (only "nav" so far)
-  std::uint64_t seed = 0;         // layout of the first episode
-  std::string target = "medkit";  // its target
-  double frame_hz = 15.0;         // camera frames the session renders for streaming
-  std::string episode_log_dir;    // "" = no episode logging
-  int log_every = 5;              // control ticks per logged sample (50 Hz / 5 = 10 Hz)
+  std::string world;       // the simulated robot's world (sim/registry.h); "" = the first listed
+  std::uint64_t seed = 0;  // layout of the first episode
+  std::string target;      // its target; "" = the world's first
+  double frame_hz = 15.0;  // camera frames the session renders for streaming
+  std::string episode_log_dir;  // "" = no episode logging
+  int log_every = 5;            // control ticks per logged sample (50 Hz / 5 = 10 Hz)
   SimRobotConfig robot;
   ExecutorConfig executor;
   SafetyConfig safety;
@@ -40,6 +44,9 @@ struct RuntimeConfig {
   // Throws kBadConfig naming the field (nested configs included; robot.control_hz must equal
   // executor.control_hz so the simulation runs in real time).
   void validate() const;
+  // The world named by `world` (the registry's first when empty); throws kBadConfig listing
+  // the known worlds.
+  const sim::World& sim_world() const;
 };
 
 }  // namespace vla::runtime

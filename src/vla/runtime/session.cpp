@@ -370,7 +370,8 @@ nlohmann::json Session::scene() const {
 std::unique_ptr<Session> make_sim_session(const RuntimeConfig& config,
                                           std::shared_ptr<ActionSource> source) {
   config.validate();
-  auto robot = std::make_shared<SimRobot>(config.robot, config.seed, config.target);
+  auto robot =
+      std::make_shared<SimRobot>(config.sim_world(), config.robot, config.seed, config.target);
   return std::make_unique<Session>(config, std::move(robot), std::move(source));
 }
 

@@ -1,38 +1,24 @@
 #include "vla/runtime/sim_robot.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 
 #include "vla/core/error.h"
-#include "vla/sim/drive_controller.h"
-#include "vla/sim/nav_command.h"
-#include "vla/sim/worlds/nav/nav_env.h"
-#include "vla/sim/worlds/nav/nav_layout.h"
-#include "vla/sim/worlds/nav/nav_model.h"
-#include "vla/sim/worlds/nav/top_down_map.h"
+#include "vla/sim/registry.h"
+#include "vla/sim/world.h"
 
 namespace vla::runtime {
-namespace {
-
-constexpr double kAtRest = 1e-6;  // |v|, |omega| under this: the base stands still
-constexpr std::size_t kMaxScenePath = 400;
-
-nlohmann::json rect_json(const sim::nav::Rect& r) {
-  return {{"x0", r.x0()}, {"y0", r.y0()}, {"x1", r.x1()}, {"y1", r.y1()}};
-}
-
-}  // namespace
 
 void SimRobotConfig::validate() const {
   if (image_width < 8 || image_width > 640 || image_height < 8 || image_height > 480) {
     throw_bad_config("robot.image_width must be in [8, 640] and robot.image_height in [8, 480]");
   }
-  if (!(control_hz > 0) || !(physics_hz >= 200)) {
-    throw_bad_config("robot.control_hz must be > 0 and robot.physics_hz >= 200");
+  if (!(control_hz > 0) || !(physics_hz == 0 || physics_hz >= 200)) {
+    throw_bad_config(
+        "robot.control_hz must be > 0 and robot.physics_hz >= 200 (or 0, the world's default)");
   }
   const double ratio = physics_hz / control_hz;
-  if (std::abs(ratio - std::round(ratio)) > 1e-9) {
+  if (physics_hz > 0 && std::abs(ratio - std::round(ratio)) > 1e-9) {
     throw_bad_config("robot.physics_hz must be a whole multiple of robot.control_hz");
   }
   if (max_steps < 1) throw_bad_config("robot.max_steps must be >= 1");
@@ -41,17 +27,20 @@ void SimRobotConfig::validate() const {
 }
 
 SimRobot::SimRobot(SimRobotConfig config, std::uint64_t seed, const std::string& target)
-    : config_(std::move(config)) {
+    : SimRobot(sim::find_world(sim::world_names().front()), std::move(config), seed, target) {}
+
+SimRobot::SimRobot(const sim::World& world, SimRobotConfig config, std::uint64_t seed,
+                   const std::string& target)
+    : world_(world), config_(std::move(config)) {
   config_.validate();
-  sim::nav::NavConfig nav;
-  nav.image_width = config_.image_width;
-  nav.image_height = config_.image_height;
-  nav.control_hz = config_.control_hz;
-  nav.physics_hz = config_.physics_hz;
-  nav.render = false;  // stepping stays cheap; observe() renders on demand
-  nav.render_depth = false;
-  nav.max_twist_steps = config_.max_steps;
-  env_ = std::make_unique<sim::nav::NavEnv>(nav);
+  sim::EnvOptions o;
+  o.image_width = config_.image_width;
+  o.image_height = config_.image_height;
+  o.control_hz = config_.control_hz;
+  o.physics_hz = config_.physics_hz;
+  o.render = false;  // stepping stays cheap; observe() renders on demand
+  o.max_steps = config_.max_steps;
+  env_ = world_.make_env(o);
   reset(seed, target);
 }
 
@@ -59,62 +48,69 @@ SimRobot::~SimRobot() = default;
 
 void SimRobot::reset(std::uint64_t seed, const std::string& target) {
   sim::TaskSpec task;
-  task.target = target;
-  task.action_interface = sim::ActionInterface::kTwist;
+  task.target = target.empty() ? world_.targets().front() : target;
+  task.action_interface = world_.features().actions.front().interface;
   task.max_steps = config_.max_steps;
+  world_.check_target(task.target);
   std::lock_guard lock(mutex_);
-  env_->reset(seed, task);  // validates the target name
+  env_->reset(seed, task);
   seed_ = seed;
   collision_ = done_ = success_ = policy_stopped_ = false;
 }
 
 Observation SimRobot::observe() {
   std::lock_guard lock(mutex_);
-  Observation obs = env_->observe();  // state and time; no renderer in the env
-  obs.images["front"] =
-      env_->render_camera(sim::nav::kFrontCamera, config_.image_width, config_.image_height);
+  Observation obs = env_->observe();  // state and time; the env itself does not render
+  for (const auto& cam : world_.features().cameras) {
+    if (cam.optional) continue;
+    obs.images[cam.name] = env_->render_camera(cam.name, config_.image_width, config_.image_height);
+  }
   return obs;
 }
 
-void SimRobot::step_locked(double v, double omega) {
+void SimRobot::step_locked(const std::vector<double>& action) {
   if (done_) return;
-  const sim::StepResult r = env_->step(sim::Action::twist(v, omega));
-  collision_ = r.info.value("collision", false);
-  success_ = r.info.value("success", false);
+  const sim::StepResult r = env_->step(sim::Action::vector(action));
+  collision_ = r.collision;
+  success_ = r.success;
   done_ = r.done;
 }
 
 void SimRobot::apply(const std::vector<double>& action) {
-  if (action.size() != 2) {
-    throw_invalid_argument("nav robot action needs 2 values [v, omega], got " +
-                           std::to_string(action.size()));
+  const sim::ActionSpace& space = world_.features().actions.front();
+  if (static_cast<int>(action.size()) != space.dim()) {
+    std::string names;
+    for (const auto& n : space.names) names += (names.empty() ? "" : ", ") + n;
+    throw_invalid_argument(world_.name() + " robot action needs " + std::to_string(space.dim()) +
+                           " values [" + names + "], got " + std::to_string(action.size()));
   }
-  if (!std::isfinite(action[0]) || !std::isfinite(action[1])) {
-    throw_invalid_argument("nav robot action values must be finite");
+  if (!std::all_of(action.begin(), action.end(), [](double v) { return std::isfinite(v); })) {
+    throw_invalid_argument(world_.name() + " robot action values must be finite");
   }
   std::lock_guard lock(mutex_);
-  step_locked(action[0], action[1]);
+  step_locked(action);
 }
 
 void SimRobot::stop() {
   std::lock_guard lock(mutex_);
-  const Observation obs = env_->observe();
   // At rest the world is left alone, so a latched stop does not spend the episode budget.
-  if (std::abs(obs.state[3]) < kAtRest && std::abs(obs.state[4]) < kAtRest) return;
-  step_locked(0.0, 0.0);
+  if (world_.motion(*env_).at_rest) return;
+  step_locked(world_.hold_action(*env_));
 }
 
 CommandOutcome SimRobot::execute_command(const std::string& json, const CommandTick& tick) {
   CommandOutcome out;
-  const double period = control_period_s();
-  sim::DriveController controller;
-  double max_command_s = 0.0;
+  std::unique_ptr<sim::CommandRunner> runner = world_.make_command_runner();
+  if (!runner) {
+    out.reason = "the " + world_.name() + " world takes no text commands";
+    return out;
+  }
   double start_time = 0.0;
   {
     std::lock_guard lock(mutex_);
-    const sim::NavCommandParse parsed = sim::parse_nav_command(json, env_->config().command_limits);
-    if (!parsed.command) {
-      out.reason = parsed.reason;
+    const std::string refused = runner->start(json, *env_);
+    if (!refused.empty()) {
+      out.reason = refused;
       return out;
     }
     if (done_) {
@@ -122,8 +118,7 @@ CommandOutcome SimRobot::execute_command(const std::string& json, const CommandT
       return out;
     }
     out.executed = true;
-    const sim::NavCommand& cmd = *parsed.command;
-    if (cmd.is_stop()) {
+    if (runner->is_stop()) {
       // Seed 001: "move 0" is the policy saying it has arrived.
       policy_stopped_ = true;
       done_ = true;
@@ -131,9 +126,6 @@ CommandOutcome SimRobot::execute_command(const std::string& json, const CommandT
       out.completed = true;
       return out;
     }
-    controller = sim::DriveController(env_->config().drive);
-    controller.start(cmd, env_->robot_pose());
-    max_command_s = env_->config().max_command_s;
     start_time = env_->observe().time_s;
   }
   // One control period per lock, so observers (camera stream, status) interleave.
@@ -141,8 +133,7 @@ CommandOutcome SimRobot::execute_command(const std::string& json, const CommandT
     RobotStatus st;
     {
       std::lock_guard lock(mutex_);
-      const sim::Twist twist = controller.update_command(env_->robot_pose(), period);
-      step_locked(twist.v, twist.omega);
+      step_locked(runner->next(*env_).values);
       ++out.control_steps;
       st = status_locked();
       out.duration_s = st.time_s - start_time;
@@ -152,7 +143,7 @@ CommandOutcome SimRobot::execute_command(const std::string& json, const CommandT
       out.reason = "collision";
       break;
     }
-    if (controller.finished()) {
+    if (runner->finished()) {
       out.completed = true;
       break;
     }
@@ -160,9 +151,9 @@ CommandOutcome SimRobot::execute_command(const std::string& json, const CommandT
       out.reason = "the episode ended";
       break;
     }
-    if (out.duration_s > max_command_s) {
+    if (out.duration_s > runner->max_duration_s()) {
       out.timed_out = true;
-      out.reason = "the command ran past " + std::to_string(max_command_s) + " s";
+      out.reason = "the command ran past " + std::to_string(runner->max_duration_s()) + " s";
       break;
     }
     if (tick && !tick(st)) {
@@ -171,15 +162,13 @@ CommandOutcome SimRobot::execute_command(const std::string& json, const CommandT
       break;
     }
   }
-  {
-    // Brake to rest within the drive's limits before handing back: the world's drive lags the
-    // command controller's setpoint by its acceleration limit, even at a completed goal.
-    for (int i = 0; i < 100; ++i) {
-      std::lock_guard lock(mutex_);
-      const Observation obs = env_->observe();
-      if (done_ || (std::abs(obs.state[3]) < kAtRest && std::abs(obs.state[4]) < kAtRest)) break;
-      step_locked(0.0, 0.0);
-    }
+  // Brake to rest within the drive's limits before handing back: the world's drive lags the
+  // command controller's setpoint by its acceleration limit, even at a completed goal. One
+  // period per lock, as above.
+  for (int i = 0; i < 100; ++i) {
+    std::lock_guard lock(mutex_);
+    if (done_ || world_.motion(*env_).at_rest) break;
+    step_locked(world_.hold_action(*env_));
   }
   return out;
 }
@@ -187,10 +176,11 @@ CommandOutcome SimRobot::execute_command(const std::string& json, const CommandT
 RobotStatus SimRobot::status_locked() const {
   RobotStatus s;
   const Observation obs = env_->observe();
+  const sim::Motion m = world_.motion(*env_);
   s.time_s = obs.time_s;
   s.state = obs.state;
-  s.position = {obs.state[0], obs.state[1]};
-  s.velocity = {obs.state[3], obs.state[4]};
+  s.position = m.position;
+  s.velocity = m.velocity;
   s.collision = collision_;
   s.episode_done = done_;
   s.success = success_;
@@ -206,62 +196,40 @@ RobotStatus SimRobot::status() const {
 
 ActionLimits SimRobot::limits() const {
   std::lock_guard lock(mutex_);
-  const sim::DriveLimits& d = env_->config().drive;
+  const sim::ActionSpace& space = world_.features().actions.front();
   ActionLimits l;
-  l.names = {"v", "omega"};
-  l.min = {-d.max_speed_mps, -d.max_yaw_rate_rps};
-  l.max = {d.max_speed_mps, d.max_yaw_rate_rps};
-  l.max_velocity = {d.max_accel_mps2, d.max_yaw_accel_rps2};
-  l.max_acceleration = {config_.jerk_limit, config_.jerk_limit};
-  l.max_step = {kUnlimited, kUnlimited};
-  const sim::nav::Rect& b = env_->room().bounds;
-  const double m = config_.workspace_margin_m;
-  l.workspace_min = {b.x0() + m, b.y0() + m};
-  l.workspace_max = {b.x1() - m, b.y1() - m};
-  l.max_command_distance_m = env_->config().command_limits.max_distance_m;
-  l.max_command_angle_deg = env_->config().command_limits.max_angle_deg;
+  l.names = space.names;
+  l.min = space.min;
+  l.max = space.max;
+  l.max_velocity = space.max_rate;
+  // The world's own limit on the rate's change where it has one, else the configured jerk.
+  for (double a : space.max_rate_change) {
+    l.max_acceleration.push_back(std::isfinite(a) ? a : config_.jerk_limit);
+  }
+  l.max_step.assign(space.names.size(), kUnlimited);
+  const sim::Workspace w = world_.workspace(*env_);
+  const double margin = config_.workspace_margin_m;
+  for (std::size_t i = 0; i < w.min.size() && i < w.max.size(); ++i) {
+    l.workspace_min.push_back(w.min[i] + margin);
+    l.workspace_max.push_back(w.max[i] - margin);
+  }
+  if (world_.features().takes(sim::ActionInterface::kJsonCommand)) {
+    const sim::ActionSpace& cmd = world_.features().action(sim::ActionInterface::kJsonCommand);
+    l.max_command_distance_m = cmd.max[0];
+    l.max_command_angle_deg = cmd.max[1];
+  }
   return l;
+}
+
+std::vector<double> SimRobot::hold_action() const {
+  std::lock_guard lock(mutex_);
+  return world_.hold_action(*env_);
 }
 
 nlohmann::json SimRobot::scene() const {
   std::lock_guard lock(mutex_);
-  const sim::nav::Layout& layout = sim::nav::ward_layout();
-  nlohmann::json j;
-  j["world"] = "nav";
+  nlohmann::json j = world_.scene(*env_);
   j["seed"] = seed_;
-  j["target"] = env_->task().target;
-  j["instruction"] = env_->task().instruction;
-  j["ward"] = rect_json(layout.outer);
-  j["room"] = {{"name", env_->room().name}, {"bounds", rect_json(env_->room().bounds)}};
-  j["walls"] = nlohmann::json::array();
-  for (const auto& w : layout.walls) {
-    j["walls"].push_back({{"cx", w.cx}, {"cy", w.cy}, {"hx", w.hx}, {"hy", w.hy}});
-  }
-  j["objects"] = nlohmann::json::array();
-  for (const auto& o : env_->objects()) {
-    if (!o.present) continue;
-    j["objects"].push_back({{"name", o.name},
-                            {"x", o.x},
-                            {"y", o.y},
-                            {"yaw", o.yaw},
-                            {"half_x", o.half_x},
-                            {"half_y", o.half_y},
-                            {"circle", o.circle},
-                            {"goal", o.name == env_->task().target}});
-  }
-  // The path, thinned evenly to a size a browser redraws cheaply; the last pose always kept.
-  const auto& path = env_->path();
-  j["path"] = nlohmann::json::array();
-  const std::size_t stride = std::max<std::size_t>(1, path.size() / kMaxScenePath + 1);
-  for (std::size_t i = 0; i < path.size(); i += stride) {
-    j["path"].push_back({path[i].x, path[i].y});
-  }
-  if (!path.empty() && (path.size() - 1) % stride != 0) {
-    j["path"].push_back({path.back().x, path.back().y});
-  }
-  const sim::Pose2 pose = env_->robot_pose();
-  j["pose"] = {{"x", pose.x}, {"y", pose.y}, {"yaw", pose.yaw}};
-  j["steps"] = env_->steps();
   j["done"] = done_;
   j["success"] = success_;
   j["collision"] = collision_;
@@ -270,7 +238,7 @@ nlohmann::json SimRobot::scene() const {
 
 Image SimRobot::map_image(double pixels_per_metre) const {
   std::lock_guard lock(mutex_);
-  return sim::nav::draw_top_down_map(*env_, pixels_per_metre);
+  return world_.map_image(*env_, pixels_per_metre);
 }
 
 std::string SimRobot::task_instruction() const {

@@ -1,12 +1,12 @@
-// SimRobot: the nav world (sim/worlds/nav) as a Robot — a differential-drive base taking body
-// twists [v m/s, omega rad/s], one control period per apply().
+// SimRobot: a simulated world (sim/world.h) as a Robot, one control period per apply(), in the
+// world's first (continuous) action interface: the nav base takes body twists [v m/s, omega
+// rad/s], the tabletop arm joint-position targets [q_1..q_6 rad, gripper s].
 //
-// The world steps without rendering (NavConfig::render = false, fast) at control_hz (default
-// 50, physics 200 Hz); observe() renders the front camera on demand. JSON commands run through
-// the drive controller (sim/drive_controller.h) one control period at a time, so they can be
-// paced, watched and aborted; the world itself always uses the twist interface, with the
-// episode budget in control periods (max_steps). A command "move 0" means the policy considers
-// itself arrived: the episode ends there.
+// The world steps without rendering (EnvOptions::render = false, fast) at control_hz (default
+// 50); observe() renders the world's cameras on demand. Text commands (seed 001's JSON, worlds
+// with a CommandRunner) run one control period at a time, so they can be paced, watched and
+// aborted; the episode budget counts control periods (max_steps). A command "move 0" means the
+// policy considers itself arrived: the episode ends there.
 // Collision: a contact during a period halts the drive (the world does) and is reported in
 // status().collision until the next apply. Thread-safe (one mutex around the world).
 #pragma once
@@ -21,17 +21,18 @@
 #include "vla/core/image.h"
 #include "vla/runtime/robot.h"
 
-namespace vla::sim::nav {
-class NavEnv;
-}
+namespace vla::sim {
+class Env;
+class World;
+}  // namespace vla::sim
 
 namespace vla::runtime {
 
 struct SimRobotConfig {
-  int image_width = 128;  // front camera
+  int image_width = 128;  // every camera
   int image_height = 128;
-  double control_hz = 50.0;  // physics 200 Hz must be a whole multiple
-  double physics_hz = 200.0;
+  double control_hz = 50.0;  // physics_hz must be a whole multiple
+  double physics_hz = 0.0;   // 0 = the world's default (nav 200, tabletop 500)
   int max_steps = 3000;      // control periods per episode (60 s at 50 Hz)
   double jerk_limit = 20.0;  // safety limit on the twist's second derivative (m/s³, rad/s³)
   double workspace_margin_m = 0.0;  // workspace = the episode room shrunk by this
@@ -51,9 +52,12 @@ struct SimRobotConfig {
 
 class SimRobot : public Robot {
  public:
-  // Resets to episode (seed, target) at once.
+  // Resets to episode (seed, target) at once; target "" = the world's first.
+  SimRobot(const sim::World& world, SimRobotConfig config = SimRobotConfig{},
+           std::uint64_t seed = 0, const std::string& target = "");
+  // The registry's default world (its first).
   explicit SimRobot(SimRobotConfig config = SimRobotConfig{}, std::uint64_t seed = 0,
-                    const std::string& target = "medkit");
+                    const std::string& target = "");
   ~SimRobot() override;
 
   Observation observe() override;
@@ -64,21 +68,24 @@ class SimRobot : public Robot {
   void reset(std::uint64_t seed, const std::string& target) override;
   nlohmann::json scene() const override;
   ActionLimits limits() const override;
-  std::vector<double> hold_action() const override { return {0.0, 0.0}; }
+  std::vector<double> hold_action() const override;
   double control_period_s() const override { return 1.0 / config_.control_hz; }
 
-  // The top-down map (walls, furniture, targets, robot, path), `pixels_per_metre` scale.
+  // The world's picture of the scene (nav: the top-down map), `pixels_per_metre` scale; empty
+  // when the world has none.
   Image map_image(double pixels_per_metre = 30.0) const;
   std::string task_instruction() const;  // the world's sampled instruction
   const SimRobotConfig& config() const { return config_; }
+  const sim::World& world() const { return world_; }
 
  private:
-  void step_locked(double v, double omega);
+  void step_locked(const std::vector<double>& action);
   RobotStatus status_locked() const;
 
+  const sim::World& world_;
   SimRobotConfig config_;
   mutable std::mutex mutex_;
-  std::unique_ptr<sim::nav::NavEnv> env_;
+  std::unique_ptr<sim::Env> env_;
   std::uint64_t seed_ = 0;
   bool collision_ = false;
   bool done_ = false;

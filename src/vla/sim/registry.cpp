@@ -3,6 +3,9 @@
 #include "vla/core/error.h"
 #include "vla/sim/worlds/nav/nav_world.h"
 #include "vla/sim/worlds/tabletop/tabletop_world.h"
+#if VLA_TEST_WORLDS
+#include "vla/sim/worlds/probe/probe_world.h"
+#endif
 
 namespace vla::sim {
 namespace {
@@ -12,8 +15,11 @@ using WorldGetter = const World& (*)();
 // One line per world.
 const std::vector<WorldGetter>& worlds() {
   static const std::vector<WorldGetter> list = {
-      &nav::nav_world,
-      &tabletop::tabletop_world,
+    &nav::nav_world,
+    &tabletop::tabletop_world,
+#if VLA_TEST_WORLDS
+    &probe::probe_world,  // test-only (CMake option VLA_TEST_WORLDS)
+#endif
   };
   return list;
 }

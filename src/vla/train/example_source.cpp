@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <map>
+#include <optional>
 
 #include "vla/core/error.h"
 #include "vla/core/image.h"
@@ -9,13 +10,22 @@
 #include "vla/data/frame_dataset.h"
 #include "vla/data/qa_dataset.h"
 #include "vla/data/split.h"
-#include "vla/sim/nav_command.h"
-#include "vla/sim/worlds/nav/nav_expert.h"
+#include "vla/sim/registry.h"
 
 namespace vla::train {
 namespace {
 
 namespace fs = std::filesystem;
+
+// Frame sets hold seed-001 text-command labels and do not name their world (a data/ format
+// change still to do): their mirror is that of the first listed world taking text commands.
+const sim::LabelMirror* text_command_mirror() {
+  for (const auto& name : sim::world_names()) {
+    const sim::World& w = sim::find_world(name);
+    if (w.mirror() && w.features().takes(sim::ActionInterface::kJsonCommand)) return w.mirror();
+  }
+  return nullptr;
+}
 
 // One row of a CSV-with-images set (frames, qa), shared by both halves of the split.
 struct ImageRow {
@@ -44,10 +54,11 @@ class ImageRowSource : public ExampleSource {
   }
   bool mirror(Example& e) const override {
     if (kind() != "frames") return false;
-    const sim::NavCommandParse parsed = sim::parse_nav_command(e.text);
-    if (!parsed.command) return false;
-    const sim::NavCommand mirrored = sim::nav::mirrored_label(*parsed.command);
-    if (!(mirrored == *parsed.command)) e.text = sim::to_json(mirrored);
+    const sim::LabelMirror* mirror = text_command_mirror();
+    if (!mirror) return false;
+    std::optional<std::string> mirrored = mirror->mirror_command(e.text);
+    if (!mirrored) return false;
+    e.text = std::move(*mirrored);
     return true;
   }
   std::vector<std::string> texts() const override {

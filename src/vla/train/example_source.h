@@ -47,7 +47,7 @@ class ExampleSource {
   // Rewrites `example`'s target into the one for its left-right mirror image (the images are
   // mirrored by the caller): true when the source knows that target, false (example untouched)
   // when it does not, and then the example must not be mirrored. Frame sets: the turn toward a
-  // visible target changes direction (sim::nav::mirrored_label). QA answers and twist episodes
+  // visible target changes direction (sim::World::mirror). QA answers and twist episodes
   // (whose search turn has one direction) are never mirrored.
   virtual bool mirror(Example& example) const { return false; }
   // Every instruction / command / question / answer text (tokenizer training).
