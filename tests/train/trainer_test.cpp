@@ -439,6 +439,28 @@ TEST(Trainer, TransferCopiesTheNamedModulesOfAnotherHeadsCheckpoint) {
   EXPECT_NE(msg.find("exclude each other"), std::string::npos) << msg;
 }
 
+TEST(Trainer, TransferRefusesNonFiniteSourceWeightsNamingTheTensor) {
+  const fs::path dir = fresh_dir("transfer_nan");
+  testing::record_twist_episodes(dir / "episodes");
+  const std::string data = "data.path=" + (dir / "episodes").string();
+  Trainer(tiny_config("tiny_flow.yaml", {data, "steps=1"}), dir / "flow", quiet()).run();
+  const fs::path flow = latest_checkpoint(dir / "flow");
+  // One NaN in one vision tensor of the source checkpoint.
+  auto tensors = tensors_of(flow, "model.safetensors");
+  const std::string patch = "vision.embeddings.patch_embedding.weight";
+  ASSERT_TRUE(tensors.count(patch));
+  tensors.at(patch).view(-1)[3] = std::nan("");
+  safetensors::save(flow / "model.safetensors",
+                    safetensors::NamedTensors(tensors.begin(), tensors.end()));
+  const std::string msg = error_of([&] {
+    Trainer(tiny_config("tiny_flow.yaml", {data, "steps=1", "transfer.from=" + flow.string(),
+                                           "transfer.modules=[vision]"}),
+            dir / "copy", quiet())
+        .run();
+  });
+  EXPECT_NE(msg.find("tensor '" + patch + "' holds NaN or Inf"), std::string::npos) << msg;
+}
+
 TEST(Trainer, TransferOfTokenEmbeddingsNeedsTheSameVocabulary) {
   const fs::path dir = fresh_dir("transfer_vocab");
   testing::record_twist_episodes(dir / "episodes");

@@ -87,6 +87,12 @@ std::size_t transfer_weights(policy::Policy& policy, const TransferConfig& confi
       throw_bad_config("transfer: " + name + " is " + shape_text(it->second) + " in " +
                        config.from + ", " + shape_text(dst) + " in this policy");
     }
+    // A diverged source run would seed this one with NaN (Policy::load refuses such
+    // checkpoints for the same reason; this path reads the file directly).
+    if (it->second.is_floating_point() && !torch::isfinite(it->second).all().item<bool>()) {
+      throw_bad_file("transfer: " + file.string() + ": tensor '" + name +
+                     "' holds NaN or Inf values");
+    }
     dst.copy_(it->second.to(dst.dtype()));
   }
   return chosen.size();
