@@ -4,6 +4,7 @@
 #include <string>
 
 #include "vla/core/error.h"
+#include "vla/core/rng_torch.h"
 
 namespace vla::nn {
 
@@ -13,12 +14,14 @@ LinearImpl::LinearImpl(std::int64_t in_features, std::int64_t out_features, bool
     throw_invalid_argument("Linear: features must be positive, got in=" +
                            std::to_string(in_features) + " out=" + std::to_string(out_features));
   }
-  // PyTorch's nn.Linear initialisation: U(-1/sqrt(in), 1/sqrt(in)) for weight and bias.
+  // PyTorch's nn.Linear initialisation: U(-1/sqrt(in), 1/sqrt(in)) for weight and bias, from
+  // the caller's TorchGeneratorScope if any (vla/core/rng_torch.h).
   const double bound = 1.0 / std::sqrt(static_cast<double>(in_features));
-  weight = register_parameter("weight",
-                              torch::empty({out_features, in_features}).uniform_(-bound, bound));
+  const auto gen = scoped_torch_generator();
+  weight = register_parameter(
+      "weight", torch::empty({out_features, in_features}).uniform_(-bound, bound, gen));
   if (with_bias)
-    bias = register_parameter("bias", torch::empty({out_features}).uniform_(-bound, bound));
+    bias = register_parameter("bias", torch::empty({out_features}).uniform_(-bound, bound, gen));
 }
 
 void LinearImpl::add_adapter(const AdapterOptions& options) {
@@ -36,13 +39,15 @@ void LinearImpl::add_adapter(const AdapterOptions& options) {
   // PEFT's default: A ~ kaiming_uniform(a = sqrt(5)) = U(-1/sqrt(in), 1/sqrt(in)); B = 0.
   const double bound = 1.0 / std::sqrt(static_cast<double>(in_));
   torch::NoGradGuard no_grad;
+  const auto gen = scoped_torch_generator();  // apply_lora's seed (lora.cpp)
   if (e == 1) {
-    lora_A_ = register_parameter("lora_A", torch::empty({r, in_}).uniform_(-bound, bound));
+    lora_A_ = register_parameter("lora_A", torch::empty({r, in_}).uniform_(-bound, bound, gen));
     lora_B_ = register_parameter("lora_B", torch::zeros({out_, r}));
   } else {
-    lora_A_ = register_parameter("lora_A", torch::empty({e, r, in_}).uniform_(-bound, bound));
+    lora_A_ = register_parameter("lora_A", torch::empty({e, r, in_}).uniform_(-bound, bound, gen));
     lora_B_ = register_parameter("lora_B", torch::zeros({e, out_, r}));
     scale_head_ = register_module("lora_scale_head", torch::nn::Linear(in_, e));
+    if (gen) redraw_torch_default_init(*scale_head_, *gen);
   }
 }
 
@@ -78,7 +83,10 @@ torch::Tensor LinearImpl::forward(const torch::Tensor& x) {
   if (!has_adapter() || merged_) return y;
   torch::Tensor xa = x;
   if (adapter_.dropout > 0.0 && is_training()) {
-    xa = torch::dropout(x, adapter_.dropout, /*train=*/true);
+    // torch::dropout's mask, drawn from the caller's TorchGeneratorScope (the trainer's run
+    // generator; torch::dropout takes none).
+    const double keep = 1.0 - adapter_.dropout;
+    xa = x * torch::empty_like(x).bernoulli_(keep, scoped_torch_generator()).div_(keep);
   }
   const double scale = adapter_.alpha / static_cast<double>(adapter_.rank);
   if (!is_moe()) {

@@ -1,6 +1,7 @@
 #include "vla/nn/llama.h"
 
 #include "vla/core/error.h"
+#include "vla/core/rng_torch.h"
 #include "vla/nn/attention_mask.h"
 #include "vla/nn/decoder_kernel.h"
 #include "vla/nn/training_ops.h"
@@ -96,7 +97,8 @@ LlamaModelImpl::LlamaModelImpl(const LlamaConfig& c) {
   embed_tokens = register_module("embed_tokens", torch::nn::Embedding(c.vocab_size, c.hidden_size));
   {
     torch::NoGradGuard no_grad;
-    embed_tokens->weight.normal_(0.0, 0.02);  // HF initializer_range
+    // HF initializer_range; the caller's TorchGeneratorScope if any (Policy::create).
+    embed_tokens->weight.normal_(0.0, 0.02, scoped_torch_generator());
   }
   layers = register_module("layers", torch::nn::ModuleList());
   for (std::int64_t i = 0; i < c.num_layers; ++i) {

@@ -4,6 +4,7 @@
 #include <set>
 
 #include "vla/core/error.h"
+#include "vla/core/rng_torch.h"
 
 namespace vla::nn {
 namespace {
@@ -101,7 +102,9 @@ std::vector<std::string> apply_lora(torch::nn::Module& root, const LoraConfig& c
   config.validate();
   if (!config.enabled()) throw_bad_config("lora.rank is 0 (adapters disabled): nothing to apply");
   const LoraBias bias_mode = parse_lora_bias(config.bias);
-  torch::manual_seed(seed);  // adapter A initialisation is reproducible
+  // Adapter A initialisation is reproducible: drawn from `seed` alone (libtorch's global
+  // generator is left alone).
+  const TorchGeneratorScope scope(make_torch_generator(seed));
   std::vector<std::string> adapted;
   std::set<const torch::nn::Module*> adapted_modules;
   for (const auto& item : root.named_modules("", /*include_self=*/false)) {

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "vla/core/error.h"
+#include "vla/core/rng_torch.h"
 #include "vla/nn/vit_kernel.h"
 
 namespace vla::nn {
@@ -79,7 +80,9 @@ VitEncoderImpl::VitEncoderImpl(const VitConfig& config) : config_(config) {
   const std::int64_t grid = config_.image_size / config_.patch_size;
   if (config_.positions == "learned") {
     position_embedding_ = embeddings->register_parameter(
-        "position_embedding", torch::randn({config_.num_patches(), config_.hidden_size}) * 0.02);
+        "position_embedding",
+        torch::randn({config_.num_patches(), config_.hidden_size}, scoped_torch_generator()) *
+            0.02);
   } else {
     position_embedding_ = embeddings->register_buffer(
         "position_embedding", sinusoidal_positions_2d(grid, config_.hidden_size));

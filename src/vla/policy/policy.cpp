@@ -10,6 +10,7 @@
 #include "vla/core/file_io.h"
 #include "vla/core/image.h"
 #include "vla/core/image_torch.h"
+#include "vla/core/rng_torch.h"
 #include "vla/core/safetensors_torch.h"
 #include "vla/nn/attention_mask.h"
 #include "vla/nn/resnet.h"
@@ -42,7 +43,9 @@ PolicyModelImpl::PolicyModelImpl(const PolicyConfig& c,
     }
     projector = register_module("projector", nn::Projector(feat, w));
     camera_embed = register_parameter(
-        "camera_embed", torch::randn({static_cast<std::int64_t>(c.cameras.size()), w}) * 0.02);
+        "camera_embed",
+        torch::randn({static_cast<std::int64_t>(c.cameras.size()), w}, scoped_torch_generator()) *
+            0.02);
   }
   if (c.state_dim > 0) {
     state_proj = register_module("state_proj", nn::Linear(c.state_dim, w));
@@ -51,7 +54,8 @@ PolicyModelImpl::PolicyModelImpl(const PolicyConfig& c,
   }
   backbone = register_module("backbone", nn::LlamaForCausalLM(c.backbone));
   head = register_module("head", make_head(c, std::move(tokenizer)));
-  answer_begin = register_parameter("answer_begin", torch::randn({w}) * 0.02);
+  answer_begin =
+      register_parameter("answer_begin", torch::randn({w}, scoped_torch_generator()) * 0.02);
   action_normalizer =
       register_module("action_normalizer",
                       Normalizer(c.action_dim, parse_norm_mode(c.resolved_action_normalization())));
@@ -74,8 +78,13 @@ std::shared_ptr<Policy> Policy::create(PolicyConfig config, const std::string& t
   config.validate();
   p->config_ = config;
   p->config_.lora = nn::LoraConfig::disabled();  // enable_lora records it again
-  torch::manual_seed(seed);
-  p->model_ = PolicyModel(p->config_, p->tokenizer_);
+  {
+    // Every initial weight is drawn from `seed` alone, whatever else the process draws.
+    const at::Generator gen = make_torch_generator(seed);
+    const TorchGeneratorScope scope(gen);
+    p->model_ = PolicyModel(p->config_, p->tokenizer_);
+    redraw_torch_default_init(*p->model_, gen);  // torch's own Conv2d layers (vision)
+  }
   if (config.lora.enabled()) p->enable_lora(config.lora, seed);
   return p;
 }
@@ -205,7 +214,8 @@ HeadContext Policy::encode_prefix(const PolicyBatch& batch, bool need_hidden) co
   return ctx;
 }
 
-torch::Tensor Policy::loss(const PolicyBatch& batch) const {
+torch::Tensor Policy::loss(const PolicyBatch& batch, c10::optional<at::Generator> generator) const {
+  const TorchGeneratorScope scope(std::move(generator));  // head noise, LoRA dropout
   // Every head's loss reads the prefix through its cache only.
   HeadContext ctx = encode_prefix(batch, /*need_hidden=*/false);
   if (config_.head == "json") {
@@ -226,8 +236,10 @@ PolicyBatch Policy::make_text_batch(const std::vector<Observation>& observations
   return batch;
 }
 
-torch::Tensor Policy::text_loss(const PolicyBatch& batch) const {
+torch::Tensor Policy::text_loss(const PolicyBatch& batch,
+                                c10::optional<at::Generator> generator) const {
   if (!batch.answer_ids.defined()) throw_invalid_argument("text_loss needs answer_ids");
+  const TorchGeneratorScope scope(std::move(generator));  // LoRA dropout
   return teacher_forced_loss(encode_prefix(batch), model_->answer_begin, batch.answer_ids);
 }
 
@@ -330,6 +342,10 @@ void Policy::save(const std::filesystem::path& dir) const {
 }
 
 std::shared_ptr<const Policy> Policy::load(const std::filesystem::path& dir) {
+  return load_for_training(dir);
+}
+
+std::shared_ptr<Policy> Policy::load_for_training(const std::filesystem::path& dir) {
   const std::string config_path = (dir / "config.json").string();
   nlohmann::json config_json;
   try {

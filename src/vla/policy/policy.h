@@ -81,6 +81,9 @@ class Policy {
   static std::shared_ptr<Policy> create(PolicyConfig config, const std::string& tokenizer_json,
                                         std::uint64_t seed = 0);
   static std::shared_ptr<const Policy> load(const std::filesystem::path& dir);
+  // load() for a trainer that goes on changing the weights (resume, init): the caller owns the
+  // only reference, in eval mode as load() leaves it.
+  static std::shared_ptr<Policy> load_for_training(const std::filesystem::path& dir);
   void save(const std::filesystem::path& dir) const;
 
   EpisodeState new_episode(std::uint64_t seed) const;
@@ -93,14 +96,18 @@ class Policy {
   // need_hidden = false: the caller reads only prefix_kv (see forward_embeds); ctx.prefix may
   // then be undefined.
   HeadContext encode_prefix(const PolicyBatch& batch, bool need_hidden = true) const;
-  torch::Tensor loss(const PolicyBatch& batch) const;  // scalar, differentiable
+  // Scalar, differentiable. `generator`: the noise of flow/diffusion heads and LoRA dropout
+  // (nullopt: libtorch's default generator).
+  torch::Tensor loss(const PolicyBatch& batch,
+                     c10::optional<at::Generator> generator = c10::nullopt) const;
 
   // Vision-language skills of the backbone (VLM pretraining, co-training, forgetting checks):
   // the observation's instruction is the question, the answer is free text the LM writes after
   // the prefix. Any head; needs a tokenizer.
   PolicyBatch make_text_batch(const std::vector<Observation>& observations,
                               const std::vector<std::string>& answers) const;
-  torch::Tensor text_loss(const PolicyBatch& batch) const;  // scalar, differentiable
+  torch::Tensor text_loss(const PolicyBatch& batch,
+                          c10::optional<at::Generator> generator = c10::nullopt) const;
   std::string answer(const Observation& observation, std::int64_t max_tokens = 48) const;
 
   // Attaches LoRA adapters (freezing everything else) and records them in the config, so

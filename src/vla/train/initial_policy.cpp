@@ -96,7 +96,7 @@ void fit_normalizers(policy::Policy& policy, const TrainConfig& config,
 std::shared_ptr<policy::Policy> load_init_policy(const std::string& dir,
                                                  policy::PolicyConfig wanted) {
   if (!fs::is_directory(dir)) throw_bad_config("init: " + dir + " is not a checkpoint directory");
-  auto loaded = std::const_pointer_cast<policy::Policy>(policy::Policy::load(dir));
+  std::shared_ptr<policy::Policy> loaded = policy::Policy::load_for_training(dir);
   const policy::PolicyConfig& have = loaded->config();
   // What Policy::create resolves (policy.cpp) is not a difference of architecture.
   wanted.action_normalization = wanted.resolved_action_normalization();

@@ -1,7 +1,5 @@
 // TrainingRun: its checkpoints, written and read back for --resume (see training_run.h; the
 // directory layout is checkpoint.h's).
-#include <ATen/CPUGeneratorImpl.h>
-
 #include <mutex>
 
 #include "vla/core/error.h"
@@ -10,16 +8,14 @@
 namespace vla::train {
 namespace fs = std::filesystem;
 
-torch::Tensor TrainingRun::rng_state() const {
-  auto gen = at::detail::getDefaultCPUGenerator();
-  std::lock_guard<std::mutex> lock(gen.mutex());
-  return gen.get_state().clone();
+torch::Tensor TrainingRun::rng_state() {
+  std::lock_guard<std::mutex> lock(generator.mutex());
+  return generator.get_state().clone();
 }
 
 void TrainingRun::set_rng_state(const torch::Tensor& rng) {
-  auto gen = at::detail::getDefaultCPUGenerator();
-  std::lock_guard<std::mutex> lock(gen.mutex());
-  gen.set_state(rng);
+  std::lock_guard<std::mutex> lock(generator.mutex());
+  generator.set_state(rng);
 }
 
 void TrainingRun::write_checkpoint() {
@@ -65,9 +61,7 @@ void TrainingRun::resume_from_checkpoint() {
                      "', which this config's stages do not have at index " +
                      std::to_string(state.stage));
   }
-  // Policy::load gives a read-only policy; this one was created mutable (Policy::create) and
-  // training owns it alone.
-  policy = std::const_pointer_cast<policy::Policy>(policy::Policy::load(dir));
+  policy = policy::Policy::load_for_training(dir);
   // With EMA the policy files hold the EMA weights and the live ones ride in the state.
   torch::NoGradGuard g;
   for (auto& p : policy->model()->named_parameters(true)) {

@@ -5,6 +5,8 @@
 #include "vla/core/config.h"
 #include "vla/core/error.h"
 #include "vla/core/file_io.h"
+#include "vla/core/rng.h"
+#include "vla/core/rng_torch.h"
 #include "vla/train/initial_policy.h"
 #include "vla/train/training_run.h"
 #include "vla/train/transfer_weights.h"
@@ -14,7 +16,10 @@ namespace fs = std::filesystem;
 
 TrainingRun::TrainingRun(const TrainConfig& config_in, fs::path out_dir_in,
                          const TrainOptions& options_in)
-    : config(config_in), out_dir(std::move(out_dir_in)), options(options_in) {
+    : config(config_in),
+      out_dir(std::move(out_dir_in)),
+      options(options_in),
+      generator(make_torch_generator(mix_seed(config.seed, kStageStream))) {
   config.validate();
   stages = config.resolved_stages();
   const auto& pc = config.policy;

@@ -5,6 +5,7 @@
 
 #include "vla/core/error.h"
 #include "vla/core/rng.h"
+#include "vla/core/rng_torch.h"
 #include "vla/train/param_patterns.h"
 #include "vla/train/training_run.h"
 
@@ -23,7 +24,6 @@ std::vector<std::string> start_stage_parameters(policy::Policy& policy, const St
                                                 std::int64_t stage_index, std::uint64_t seed,
                                                 StageReport& report) {
   const std::string key = "stages[" + std::to_string(stage_index) + "]";
-  torch::manual_seed(mix_seed(seed, kStageStream + static_cast<std::uint64_t>(stage_index)));
   std::set<std::string> adapter;
   if (stage.lora.enabled()) {
     report.lora_layers = policy.enable_lora(stage.lora, mix_seed(seed, kLoraStream + stage_index));
@@ -98,6 +98,8 @@ void TrainingRun::begin_stage() {
   } else {
     state.stage_step = 0;
     state.cursor = 0;
+    generator =
+        make_torch_generator(mix_seed(config.seed, kStageStream + static_cast<std::uint64_t>(si)));
   }
   report.parameters = policy->parameters();
   say("stage " + std::to_string(si + 1) + "/" + std::to_string(stages.size()) + " '" + s.name +

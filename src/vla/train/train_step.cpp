@@ -8,7 +8,8 @@
 namespace vla::train {
 
 torch::Tensor TrainingRun::batch_loss(const LoaderBatch& b, std::size_t source_index,
-                                      const std::vector<SplitSources>& mix) const {
+                                      const std::vector<SplitSources>& mix,
+                                      at::Generator& noise) const {
   std::vector<Observation> obs;
   std::vector<std::string> texts;
   std::vector<torch::Tensor> actions;
@@ -20,10 +21,10 @@ torch::Tensor TrainingRun::batch_loss(const LoaderBatch& b, std::size_t source_i
     }
   }
   if (mix[source_index].train->kind() == "qa") {
-    return policy->text_loss(policy->make_text_batch(obs, texts));
+    return policy->text_loss(policy->make_text_batch(obs, texts), noise);
   }
-  if (spec.continuous) return policy->loss(policy->make_batch(obs, actions));
-  return policy->loss(policy->make_batch(obs, {}, texts));
+  if (spec.continuous) return policy->loss(policy->make_batch(obs, actions), noise);
+  return policy->loss(policy->make_batch(obs, {}, texts), noise);
 }
 
 StepResult TrainingRun::train_step(BatchLoader& loader) {
@@ -35,7 +36,7 @@ StepResult TrainingRun::train_step(BatchLoader& loader) {
   double loss_sum = 0;
   for (std::int64_t a = 0; a < s.grad_accum; ++a) {
     const LoaderBatch b = loader.next();
-    torch::Tensor loss = batch_loss(b, b.source, mix);
+    torch::Tensor loss = batch_loss(b, b.source, mix, generator);
     if (!std::isfinite(loss.item<double>())) {
       throw_invalid_argument("training diverged at step " + std::to_string(state.step + 1) +
                              " (loss " + std::to_string(loss.item<double>()) +

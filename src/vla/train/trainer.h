@@ -9,8 +9,10 @@
 // end. A stage starts by attaching its LoRA adapters (if any), setting requires_grad from its
 // `trainable` patterns and building a fresh optimizer; frozen tensors are never written.
 //
-// Determinism: the same config and seed give the same weights; a run resumed from a checkpoint
-// continues exactly as the uninterrupted run would (same batches, optimizer moments, RNG).
+// Determinism: the same config and seed give the same weights, whatever else the process draws
+// from libtorch's global generator (the run owns its generator: training_run.h); a run resumed
+// from a checkpoint continues exactly as the uninterrupted run would (same batches, optimizer
+// moments, RNG).
 #pragma once
 
 #include <cstdint>

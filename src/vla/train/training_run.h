@@ -5,10 +5,13 @@
 //   stage_setup.cpp      a stage's trainable set, optimizer, EMA and batch loader
 //   train_step.cpp       one optimizer step over grad_accum micro-batches, its metrics line
 //   validation.cpp       the validation loss (fixed samples, fixed noise)
-// The torch RNG state is part of the run: every part that draws noise goes through it, and a
-// checkpoint saves it, so a resumed run continues exactly.
+// Randomness: the run owns its torch generator (`generator`, reseeded from the run's seed at each
+// stage start); the losses draw their noise from it and a checkpoint saves its state, so a resumed
+// run continues exactly and nothing else the process draws (libtorch's global generator) changes
+// a run. Weights are initialised from explicit seeds (Policy::create, enable_lora).
 #pragma once
 
+#include <ATen/core/Generator.h>
 #include <torch/torch.h>
 
 #include <chrono>
@@ -67,7 +70,7 @@ struct TrainingRun {
   // run_checkpoints.cpp
   void resume_from_checkpoint();  // policy, state and `resume` from OUT/checkpoints/latest
   void write_checkpoint();        // state, optimizer, RNG, EMA/live weights and the policy
-  torch::Tensor rng_state() const;
+  torch::Tensor rng_state();      // of `generator` (its mutex is taken)
   void set_rng_state(const torch::Tensor& state);
   // stage_setup.cpp: the current stage (state.stage) ready to step, and its loader.
   void begin_stage();
@@ -76,7 +79,7 @@ struct TrainingRun {
   StepResult train_step(BatchLoader& loader);
   void log_step(const StepResult& step, bool force);  // every log_every steps, or when forced
   torch::Tensor batch_loss(const LoaderBatch& batch, std::size_t source_index,
-                           const std::vector<SplitSources>& mix) const;
+                           const std::vector<SplitSources>& mix, at::Generator& noise) const;
   // validation.cpp
   double validation_loss(std::int64_t stage_index);  // kNone when data.val_batches is 0
   void validate_and_log();                           // for the current stage
@@ -94,6 +97,7 @@ struct TrainingRun {
   std::shared_ptr<policy::Policy> policy;
   bool resuming = false;
   ResumePoint resume;
+  at::Generator generator;  // the training noise (rng_state() is what checkpoints keep)
 
   // Current stage.
   std::unique_ptr<AdamW> optimizer;

@@ -1,9 +1,10 @@
 // TrainingRun::validation_loss and validate_and_log (see training_run.h): the mean loss over the
-// first data.val_batches batches of each test half, in eval mode, with noise from a fixed seed;
-// the training RNG is left as it was.
+// first data.val_batches batches of each test half, in eval mode, with noise from a generator of
+// its own (a fixed seed): the run's generator is not touched.
 #include <cmath>
 
 #include "vla/core/rng.h"
+#include "vla/core/rng_torch.h"
 #include "vla/train/training_run.h"
 
 namespace vla::train {
@@ -14,8 +15,7 @@ double TrainingRun::validation_loss(std::int64_t stage_index) {
       static_cast<std::size_t>(stages[static_cast<std::size_t>(stage_index)].batch_size);
   if (config.data.val_batches == 0) return MetricsRecord::kNone;
   torch::NoGradGuard no_grad;
-  const torch::Tensor rng = rng_state();
-  torch::manual_seed(mix_seed(config.seed, kValStream));
+  at::Generator noise = make_torch_generator(mix_seed(config.seed, kValStream));
   policy->model()->eval();
   double sum = 0;
   int count = 0;
@@ -28,12 +28,11 @@ double TrainingRun::validation_loss(std::int64_t stage_index) {
       for (std::size_t i = start; i < std::min(limit, start + batch); ++i) {
         b.examples.push_back(test.get(i));
       }
-      sum += batch_loss(b, s, mix).item<double>();
+      sum += batch_loss(b, s, mix, noise).item<double>();
       ++count;
     }
   }
   policy->model()->train();
-  set_rng_state(rng);
   return count > 0 ? sum / count : MetricsRecord::kNone;
 }
 

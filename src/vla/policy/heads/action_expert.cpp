@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "vla/core/error.h"
+#include "vla/core/rng_torch.h"
 #include "vla/nn/attention_mask.h"
 #include "vla/nn/blas.h"
 
@@ -42,7 +43,8 @@ ActionExpertImpl::ActionExpertImpl(const ExpertConfig& config, const nn::LlamaCo
   }
   norm_ = register_module("norm", nn::RMSNorm(w, backbone.rms_norm_eps));
   action_out_proj_ = register_module("action_out_proj", nn::Linear(w, action_dim));
-  step_embed_ = register_parameter("step_embed", torch::randn({horizon, w}) * 0.02);
+  step_embed_ =
+      register_parameter("step_embed", torch::randn({horizon, w}, scoped_torch_generator()) * 0.02);
 }
 
 ActionExpertImpl::Prepared ActionExpertImpl::prepare(const HeadContext& ctx,

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "vla/core/error.h"
+#include "vla/core/rng_torch.h"
 
 namespace vla::policy {
 
@@ -72,9 +73,10 @@ DiffusionHead::DiffusionHead(const DiffusionConfig& config, const ExpertConfig& 
 
 torch::Tensor DiffusionHead::loss(const HeadContext& ctx, const torch::Tensor& x0) {
   const std::int64_t b = x0.size(0);
-  torch::Tensor t = torch::randint(0, config_.train_steps, {b}, torch::kLong);
+  const auto gen = scoped_torch_generator();  // Policy::loss's generator
+  torch::Tensor t = torch::randint(0, config_.train_steps, {b}, gen, torch::kLong);
   torch::Tensor abar = diffusion_alphas_cumprod(config_).index_select(0, t).view({b, 1, 1});
-  torch::Tensor eps = torch::randn_like(x0);
+  torch::Tensor eps = torch::randn(x0.sizes(), gen, x0.options());
   torch::Tensor xt = abar.sqrt() * x0 + (1.0 - abar).sqrt() * eps;
   torch::Tensor x0_hat = expert_->forward(ctx, xt, t.to(torch::kFloat) / config_.train_steps);
   torch::Tensor snr = abar / (1.0 - abar);

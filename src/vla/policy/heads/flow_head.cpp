@@ -1,6 +1,7 @@
 #include "vla/policy/heads/flow_head.h"
 
 #include "vla/core/error.h"
+#include "vla/core/rng_torch.h"
 
 namespace vla::policy {
 
@@ -27,15 +28,17 @@ FlowMatchingHead::FlowMatchingHead(const FlowConfig& config, const ExpertConfig&
 
 torch::Tensor FlowMatchingHead::sample_time(std::int64_t n) const {
   // Beta(a, b) as a ratio of Gamma draws.
-  torch::Tensor ga = torch::_standard_gamma(torch::full({n}, config_.beta_a));
-  torch::Tensor gb = torch::_standard_gamma(torch::full({n}, config_.beta_b));
+  const auto gen = scoped_torch_generator();  // Policy::loss's generator
+  torch::Tensor ga = torch::_standard_gamma(torch::full({n}, config_.beta_a), gen);
+  torch::Tensor gb = torch::_standard_gamma(torch::full({n}, config_.beta_b), gen);
   torch::Tensor x = ga / (ga + gb);
   return config_.time_scale * (1.0 - x);
 }
 
 torch::Tensor FlowMatchingHead::loss(const HeadContext& ctx, const torch::Tensor& actions) {
   const std::int64_t b = actions.size(0);
-  torch::Tensor eps = torch::randn_like(actions);
+  // Noise from Policy::loss's generator (vla/core/rng_torch.h).
+  torch::Tensor eps = torch::randn(actions.sizes(), scoped_torch_generator(), actions.options());
   torch::Tensor tau = sample_time(b);
   torch::Tensor t3 = tau.view({b, 1, 1});
   torch::Tensor noisy = t3 * actions + (1.0 - t3) * eps;

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "vla/core/error.h"
+#include "vla/core/rng_torch.h"
 #include "vla/nn/attention_mask.h"
 #include "vla/policy/text_decoding.h"
 
@@ -39,7 +40,8 @@ JsonCommandHead::JsonCommandHead(const JsonHeadConfig& config, const nn::LlamaCo
   next_state_ = torch::full({states, backbone.vocab_size}, -1, torch::kLong);
   next_state_.narrow(1, 0, v).copy_(torch::tensor(table, torch::kLong).view({states, v}));
   allowed_ = next_state_ >= 0;
-  begin_ = register_parameter("begin", torch::randn({backbone.hidden_size}) * 0.02);
+  begin_ = register_parameter(
+      "begin", torch::randn({backbone.hidden_size}, scoped_torch_generator()) * 0.02);
   for (int st = 0; st < grammar_.num_states(); ++st) {
     int continuations = 0;
     for (int c = 0; c < 128; ++c) {

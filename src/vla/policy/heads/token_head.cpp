@@ -1,6 +1,7 @@
 #include "vla/policy/heads/token_head.h"
 
 #include "vla/core/error.h"
+#include "vla/core/rng_torch.h"
 #include "vla/nn/attention_mask.h"
 
 namespace vla::policy {
@@ -22,11 +23,11 @@ TokenHead::TokenHead(const TokenConfig& config, const nn::LlamaConfig& backbone,
   const std::int64_t w = backbone.hidden_size;
   action_embed_ = register_module("action_embed", torch::nn::Embedding(config_.bins, w));
   slot_embed_ = register_module("slot_embed", torch::nn::Embedding(horizon * action_dim, w));
-  begin_ = register_parameter("begin", torch::randn({w}) * 0.02);
+  begin_ = register_parameter("begin", torch::randn({w}, scoped_torch_generator()) * 0.02);
   action_lm_head_ = register_module("action_lm_head", nn::Linear(w, config_.bins, false));
   torch::NoGradGuard g;
-  action_embed_->weight.normal_(0, 0.02);
-  slot_embed_->weight.normal_(0, 0.02);
+  action_embed_->weight.normal_(0, 0.02, scoped_torch_generator());  // Policy::create's seed
+  slot_embed_->weight.normal_(0, 0.02, scoped_torch_generator());
 }
 
 torch::Tensor TokenHead::tokenize(const torch::Tensor& actions) const {
