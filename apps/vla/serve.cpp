@@ -54,7 +54,7 @@ void add_serve_command(CLI::App& app) {
     std::string checkpoint;
     std::string token;
     std::uint64_t seed = 0;
-    std::string target;  // "" = the world's first
+    std::string target;  // "" = the world's default (nav: medkit)
     std::string episode_log;
     std::vector<std::string> overrides;
     std::string robot = "sim";
@@ -78,8 +78,8 @@ void add_serve_command(CLI::App& app) {
                   "token required on /v1/ endpoints and WebSockets (Authorization: Bearer T)");
   cmd->add_option("--seed", o->seed, "layout seed of the first episode")->capture_default_str();
   cmd->add_option("--target", o->target,
-                  "target of the first episode (default: the world's first; nav: ball, medkit, "
-                  "trash_bin; tabletop: a task family)");
+                  "target of the first episode (default: the world's; nav: medkit of ball, "
+                  "medkit, trash_bin; tabletop: pick_place, or another task family)");
   cmd->add_option("--episode-log", o->episode_log, "directory to log deployed episodes to (HDF5)");
   cmd->add_option("--set", o->overrides,
                   "override a runtime config key: --set executor.control_hz=50 (repeatable)");
@@ -99,7 +99,7 @@ void add_serve_command(CLI::App& app) {
     runtime_config.world = o->task;
     runtime_config.seed = o->seed;
     runtime_config.target =
-        o->target.empty() ? runtime_config.sim_world().targets().front() : o->target;
+        o->target.empty() ? runtime_config.sim_world().default_target() : o->target;
     runtime_config.episode_log_dir = o->episode_log;
     try {  // an unknown target of the world is a usage error
       runtime_config.sim_world().check_target(runtime_config.target);

@@ -126,6 +126,13 @@ TEST(SimRobot, JsonCommandsRunToCompletionPeriodByPeriod) {
   EXPECT_TRUE(robot.status().episode_done);
 }
 
+TEST(SimRobot, WithoutAWorldOrTargetItIsNavAtMedkitAsBefore) {
+  SimRobot robot(small_config());
+  EXPECT_EQ(robot.world().name(), "nav");
+  EXPECT_EQ(robot.status().target, "medkit");
+  EXPECT_EQ(robot.scene()["target"], "medkit");
+}
+
 TEST(SimRobot, LimitsAndSceneDescribeTheEpisode) {
   SimRobot robot(small_config(), 4, "medkit");
   const ActionLimits l = robot.limits();
@@ -154,7 +161,7 @@ TEST(SimRobot, TabletopArmMovesToJointTargetsAndShowsBothCameras) {
   SimRobot robot(sim::find_world("tabletop"), c, 1, "");
   EXPECT_EQ(robot.world().name(), "tabletop");
   const RobotStatus before = robot.status();
-  EXPECT_EQ(before.target, "pick_place");  // the world's first target
+  EXPECT_EQ(before.target, "pick_place");  // the world's default target
   ASSERT_EQ(before.state.size(), 7u);
   const ActionLimits l = robot.limits();
   ASSERT_EQ(l.dim(), 7);

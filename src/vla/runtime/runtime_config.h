@@ -19,7 +19,7 @@ namespace vla::runtime {
 struct RuntimeConfig {
   std::string world;       // the simulated robot's world (sim/registry.h); "" = the first listed
   std::uint64_t seed = 0;  // layout of the first episode
-  std::string target;      // its target; "" = the world's first
+  std::string target;      // its target; "" = the world's default (nav: medkit)
   double frame_hz = 15.0;  // camera frames the session renders for streaming
   std::string episode_log_dir;  // "" = no episode logging
   int log_every = 5;            // control ticks per logged sample (50 Hz / 5 = 10 Hz)

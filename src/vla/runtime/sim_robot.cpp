@@ -48,7 +48,7 @@ SimRobot::~SimRobot() = default;
 
 void SimRobot::reset(std::uint64_t seed, const std::string& target) {
   sim::TaskSpec task;
-  task.target = target.empty() ? world_.targets().front() : target;
+  task.target = target.empty() ? world_.default_target() : target;
   task.action_interface = world_.features().actions.front().interface;
   task.max_steps = config_.max_steps;
   world_.check_target(task.target);

@@ -52,7 +52,7 @@ struct SimRobotConfig {
 
 class SimRobot : public Robot {
  public:
-  // Resets to episode (seed, target) at once; target "" = the world's first.
+  // Resets to episode (seed, target) at once; target "" = the world's default target.
   SimRobot(const sim::World& world, SimRobotConfig config = SimRobotConfig{},
            std::uint64_t seed = 0, const std::string& target = "");
   // The registry's default world (its first).

@@ -135,8 +135,10 @@ class World {
   virtual std::string name() const = 0;
   virtual std::string description() const = 0;
   // Task targets (nav: objects; tabletop: task families), in the order the recorders cycle
-  // through them; the first is the default.
+  // through them.
   virtual std::vector<std::string> targets() const = 0;
+  // The target of an episode nobody named one for (vla serve, SimRobot); the first by default.
+  virtual std::string default_target() const { return targets().front(); }
   // Throws vla::Error (invalid argument) naming the target and listing the known ones.
   void check_target(const std::string& target) const;
   virtual std::vector<std::string> instructions(const std::string& target,

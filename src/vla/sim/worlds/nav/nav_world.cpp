@@ -120,6 +120,7 @@ class NavWorld : public World {
     for (const auto& s : target_specs()) out.push_back(s.name);
     return out;
   }
+  std::string default_target() const override { return "medkit"; }  // vla serve's, as before
   std::vector<std::string> instructions(const std::string& target,
                                         InstructionSplit split) const override {
     return nav::instructions(target, split);
