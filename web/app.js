@@ -297,7 +297,7 @@ function drawScene(scene) {
     const p = pointOf(o);
     const isTarget = o.goal === true || o.name === scene.target;
     const isItem = o.name in objectColours;
-    ctx.fillStyle = objectColours[o.name] || "#cbd5e1";
+    ctx.fillStyle = o.colour || objectColours[o.name] || "#cbd5e1";
     ctx.save();
     ctx.translate(X(p.x), Y(p.y));
     ctx.rotate(-(p.yaw || 0));
@@ -319,6 +319,14 @@ function drawScene(scene) {
     }
   }
 
+  // An arm (scene.links: its joint origins, base first) seen from above.
+  const links = (scene.links || []).map(pointOf);
+  if (links.length > 1) {
+    ctx.strokeStyle = "#0f172a"; ctx.lineWidth = 4; ctx.beginPath();
+    links.forEach((p, i) => (i ? ctx.lineTo(X(p.x), Y(p.y)) : ctx.moveTo(X(p.x), Y(p.y))));
+    ctx.stroke();
+  }
+
   const path = (scene.path || []).map(pointOf);
   if (path.length > 1) {
     ctx.strokeStyle = "#2563eb"; ctx.lineWidth = 2; ctx.beginPath();
@@ -333,7 +341,8 @@ function drawScene(scene) {
     ctx.beginPath(); ctx.arc(X(r.x), Y(r.y), 7, 0, 2 * Math.PI); ctx.fill();
     ctx.strokeStyle = "#1d4ed8"; ctx.lineWidth = 2; ctx.beginPath();
     ctx.moveTo(X(r.x), Y(r.y));
-    ctx.lineTo(X(r.x + 0.6 * Math.cos(yaw)), Y(r.y + 0.6 * Math.sin(yaw)));
+    const heading = links.length > 1 ? 0.08 : 0.6;  // an arm's tool is short, a base's view long
+    ctx.lineTo(X(r.x + heading * Math.cos(yaw)), Y(r.y + heading * Math.sin(yaw)));
     ctx.stroke();
     $("map-info").textContent = `robot (${fmt(r.x)}, ${fmt(r.y)}) m, ${fmt(yaw * 180 / Math.PI, 0)}°`;
   }

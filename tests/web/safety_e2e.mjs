@@ -168,10 +168,20 @@ async function main() {
 
     // The step budget runs out: the page marks the end of the episode and how it ended.
     check(await page.$eval("#outcome", (e) => e.hidden), "no outcome banner while the episode runs");
-    await waitFor(async () => (await attr("#state", "data-state")) === "done", 30000, "the episode to end (400 steps)");
+    // The tiny policy is untrained, so where it creeps is an accident of its weights: the episode
+    // ends by the 400-step budget (a timeout) or, if it reaches furniture first, by a collision
+    // latch. Either way the banner must show the outcome the server reports.
+    const serverOutcome = () => page.evaluate(async () => (await (await fetch("/v1/status")).json()).outcome || "");
+    const ended = async () => {
+      const state = await attr("#state", "data-state");
+      const outcome = await serverOutcome();
+      return state === "done" || (state === "estopped" && outcome === "collision") ? outcome : "";
+    };
+    const outcome = await waitFor(ended, 30000, "the episode to end (400 steps or a collision)");
+    check(outcome === "timeout" || outcome === "collision", `the server reports the end: "${outcome}"`);
     await waitFor(async () => !(await page.$eval("#outcome", (e) => e.hidden)), 5000, "the outcome banner");
-    check((await attr("#outcome", "data-outcome")) === "timeout", "the outcome is a timeout");
-    check((await text("#outcome")).includes("timeout"), `the banner says so: "${await text("#outcome")}"`);
+    check((await attr("#outcome", "data-outcome")) === outcome, `the banner's outcome is the server's (${outcome})`);
+    check((await text("#outcome")).includes(outcome), `the banner says so: "${await text("#outcome")}"`);
     await page.screenshot({ path: path.join(args.out, "safety-outcome.png") });
 
     // The server goes away: the page must say its data is stale.
