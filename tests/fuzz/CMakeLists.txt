@@ -21,7 +21,8 @@ add_executable(safetensors_fuzz
   safetensors_fuzz.cpp
   ${PROJECT_SOURCE_DIR}/src/vla/core/safetensors.cpp
   ${PROJECT_SOURCE_DIR}/src/vla/core/error.cpp
-  ${PROJECT_SOURCE_DIR}/src/vla/core/file_io.cpp)
+  ${PROJECT_SOURCE_DIR}/src/vla/core/file_io.cpp
+  ${PROJECT_SOURCE_DIR}/src/vla/core/os_error.cpp)
 target_include_directories(safetensors_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_options(safetensors_fuzz PRIVATE ${VLA_FUZZ_SANITIZERS} -fno-omit-frame-pointer)
 target_link_options(safetensors_fuzz PRIVATE ${VLA_FUZZ_SANITIZERS})
