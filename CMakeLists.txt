@@ -46,8 +46,12 @@ include(cmake/vla_test.cmake)
 
 # Modules in dependency order (see DESIGN.md): each one only links the ones above it.
 # A module folder joins the build once it has a CMakeLists.txt.
-set(VLA_MODULES core text audio nn policy sim data train eval runtime serve ros2 CACHE STRING
-    "Modules to build (a subset speeds up work on one module)")
+set(VLA_MODULES core text audio nn policy sim data collect train eval runtime serve ros2 CACHE
+    STRING "Modules to build (a subset speeds up work on one module)")
+# A build tree configured before collect existed keeps the old list in its cache.
+if(NOT "collect" IN_LIST VLA_MODULES AND "data" IN_LIST VLA_MODULES AND "policy" IN_LIST VLA_MODULES)
+  list(APPEND VLA_MODULES collect)
+endif()
 foreach(module IN LISTS VLA_MODULES)
   if(EXISTS ${PROJECT_SOURCE_DIR}/src/vla/${module}/CMakeLists.txt)
     add_subdirectory(src/vla/${module})

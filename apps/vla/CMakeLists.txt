@@ -10,8 +10,8 @@ if(TARGET vla_ros2)
 endif()
 target_link_libraries(vla PRIVATE vla_core_torch mujoco::mujoco CLI11::CLI11 vla_warnings ${CMAKE_DL_LIBS})
 # Module libraries join the app as they appear.
-foreach(lib vla_text vla_audio vla_nn vla_policy vla_sim vla_data vla_train vla_eval
-            vla_runtime vla_serve vla_ros2)
+foreach(lib vla_text vla_audio vla_nn vla_policy vla_sim vla_data vla_collect vla_train
+            vla_eval vla_runtime vla_serve vla_ros2)
   if(TARGET ${lib})
     target_link_libraries(vla PRIVATE ${lib})
   endif()

@@ -5,14 +5,17 @@
 #include <string>
 
 #include "commands.h"
+#include "vla/collect/dagger_recorder.h"
+#include "vla/collect/episode_recorder.h"
+#include "vla/collect/frame_recorder.h"
+#include "vla/collect/json_dagger_recorder.h"
+#include "vla/collect/qa_recorder.h"
+#include "vla/collect/tabletop_recorder.h"
 #include "vla/core/error.h"
 #include "vla/core/progress.h"
-#include "vla/data/episode_recorder.h"
-#include "vla/data/frame_recorder.h"
+#include "vla/data/episode_dataset.h"
+#include "vla/data/frame_dataset.h"
 #include "vla/data/qa_dataset.h"
-#include "vla/data/tabletop_recorder.h"
-#include "vla/eval/dagger_recorder.h"
-#include "vla/eval/json_dagger_recorder.h"
 #include "vla/policy/policy.h"
 #include "vla/sim/worlds/tabletop/tabletop_instructions.h"
 
@@ -21,10 +24,10 @@ namespace {
 
 // DAgger frames for a JSON-command policy (json_dagger_recorder.h), with a progress bar.
 void record_json_dagger(const std::string& out, const policy::Policy& policy,
-                        eval::JsonDaggerOptions options) {
+                        collect::JsonDaggerOptions options) {
   ProgressBar bar("dagger episodes", options.episodes);
   int successes = 0, frames = 0, corrected = 0, invalid = 0;
-  options.on_episode = [&](int, const eval::JsonDaggerEpisode& e) {
+  options.on_episode = [&](int, const collect::JsonDaggerEpisode& e) {
     successes += e.success ? 1 : 0;
     frames += static_cast<int>(e.frames.size());
     corrected += e.corrected_stops;
@@ -33,7 +36,7 @@ void record_json_dagger(const std::string& out, const policy::Policy& policy,
     bar.set_field("frames", frames);
     bar.advance();
   };
-  const int total = eval::record_json_dagger_frames(out, policy, options);
+  const int total = collect::record_json_dagger_frames(out, policy, options);
   bar.finish();
   std::cout << "episodes in " << out << "/" << data::kFrameCsvName << ": " << total << " ("
             << frames << " new frames; " << successes << " new episodes reached the target, "
@@ -48,7 +51,7 @@ void add_record_command(CLI::App& app) {
     std::string task = "nav";
     std::string out;
     int frames = 0;
-    double rotate_from_m = data::FrameRecorderOptions{}.rotate_from_m;
+    double rotate_from_m = collect::FrameRecorderOptions{}.rotate_from_m;
     int episodes = 0;
     int qa = 0;
     int questions_per_image = 3;
@@ -56,9 +59,9 @@ void add_record_command(CLI::App& app) {
     std::string interface = "json";
     int width = 128, height = 128;
     bool held_out = false;
-    data::ExpertNoise noise;
+    collect::ExpertNoise noise;
     std::string dagger_policy;
-    eval::DaggerOptions dagger;
+    collect::DaggerOptions dagger;
     double dagger_max_move_m = 0.0;
     std::vector<std::string> families;  // tabletop
     std::vector<std::string> targets;   // nav episodes; empty = the recorders' default
@@ -82,7 +85,7 @@ void add_record_command(CLI::App& app) {
                   "frames: nearest camera distance (m) of the rotate-left/right frames (0.7 keeps "
                   "the seed-size set as recorded so far; nearer adds off-centre views close to the "
                   "target)")
-      ->check(CLI::Range(data::kMinRotateFromM, data::kMaxRotateFromM))
+      ->check(CLI::Range(collect::kMinRotateFromM, collect::kMaxRotateFromM))
       ->capture_default_str();
   cmd->add_option("--episodes", o->episodes,
                   "number of expert episodes wanted in OUT/episodes.hdf5 (resumes)")
@@ -143,7 +146,7 @@ void add_record_command(CLI::App& app) {
     if (o->task == "tabletop") {
       // Tabletop records expert episodes only (joint targets + both delta spaces, every
       // camera, annotations, the bell family's sound).
-      data::TabletopRecorderOptions options;
+      collect::TabletopRecorderOptions options;
       options.env.image_width = o->width;
       options.env.image_height = o->height;
       options.episodes = o->episodes > 0 ? o->episodes : 10;
@@ -156,7 +159,7 @@ void add_record_command(CLI::App& app) {
         bar.set_field("success", successes);
         bar.advance();
       };
-      const int total = data::record_tabletop_episodes(o->out, options);
+      const int total = collect::record_tabletop_episodes(o->out, options);
       bar.finish();
       std::cout << "episodes in " << o->out << "/" << data::kEpisodeIndexName << ": " << total
                 << " (" << successes << " new successes)\n";
@@ -167,15 +170,15 @@ void add_record_command(CLI::App& app) {
     env.image_height = o->height;
     const bool frames = o->frames > 0 || (o->episodes == 0 && o->qa == 0);
     if (frames) {
-      data::FrameRecorderOptions options;
+      collect::FrameRecorderOptions options;
       options.env = env;
       options.seed = o->seed;
       options.held_out_instructions = o->held_out;
       options.rotate_from_m = o->rotate_from_m;
-      if (o->frames > 0) options.counts = data::FrameCounts::proportional(o->frames / 3);
+      if (o->frames > 0) options.counts = collect::FrameCounts::proportional(o->frames / 3);
       ProgressBar bar("frames", options.counts.total() * 3);
       options.progress = [&bar](int, int) { bar.advance(); };
-      const auto recorded = data::record_frame_dataset(o->out, options);
+      const auto recorded = collect::record_frame_dataset(o->out, options);
       bar.finish();
       std::cout << "wrote " << recorded.size() << " frames and " << data::kFrameCsvName << " to "
                 << o->out << "\n";
@@ -191,7 +194,7 @@ void add_record_command(CLI::App& app) {
                               " for this policy (head " + policy->config().head + ")");
       }
       if (json_policy) {
-        eval::JsonDaggerOptions options;
+        collect::JsonDaggerOptions options;
         options.env = env;
         options.episodes = o->episodes;
         options.seed = o->seed;
@@ -203,7 +206,7 @@ void add_record_command(CLI::App& app) {
         record_json_dagger(o->out, *policy, options);
         return;
       }
-      eval::DaggerOptions& options = o->dagger;
+      collect::DaggerOptions& options = o->dagger;
       options.env = env;
       options.episodes = o->episodes;
       options.seed = o->seed;
@@ -216,14 +219,14 @@ void add_record_command(CLI::App& app) {
         bar.set_field("policy success", successes);
         bar.advance();
       };
-      const int total = eval::record_dagger_episodes(o->out, *policy, options);
+      const int total = collect::record_dagger_episodes(o->out, *policy, options);
       bar.finish();
       std::cout << "episodes in " << o->out << "/" << data::kEpisodeIndexName << ": " << total
                 << " (" << successes << " new ones where the policy reached the target)\n";
       return;
     }
     if (o->episodes > 0) {
-      data::EpisodeRecorderOptions options;
+      collect::EpisodeRecorderOptions options;
       options.env = env;
       options.episodes = o->episodes;
       options.seed = o->seed;
@@ -237,13 +240,13 @@ void add_record_command(CLI::App& app) {
         bar.set_field("success", successes);
         bar.advance();
       };
-      const int total = data::record_episodes(o->out, options);
+      const int total = collect::record_episodes(o->out, options);
       bar.finish();
       std::cout << "episodes in " << o->out << "/" << data::kEpisodeIndexName << ": " << total
                 << " (" << successes << " new successes)\n";
     }
     if (o->qa > 0) {
-      data::QaRecorderOptions options;
+      collect::QaRecorderOptions options;
       options.env = env;
       options.examples = o->qa;
       options.questions_per_image = o->questions_per_image;
@@ -252,7 +255,7 @@ void add_record_command(CLI::App& app) {
       ProgressBar bar("qa rows", o->qa);
       // `done` counts rows already on disk too, so a resumed run jumps to where it was.
       options.progress = [&bar](int done, int) { bar.advance(done - bar.done()); };
-      const int total = data::record_qa_dataset(o->out, options);
+      const int total = collect::record_qa_dataset(o->out, options);
       bar.finish();
       std::cout << "QA rows in " << o->out << "/" << data::kQaCsvName << ": " << total << "\n";
     }

@@ -9,12 +9,13 @@
 #include <filesystem>
 #include <string>
 
+#include "vla/collect/episode_recorder.h"
+#include "vla/collect/frame_recorder.h"
+#include "vla/collect/qa_recorder.h"
 #include "vla/core/error.h"
 #include "vla/core/file_append.h"
 #include "vla/core/file_io.h"
 #include "vla/data/episode_dataset.h"
-#include "vla/data/episode_recorder.h"
-#include "vla/data/frame_recorder.h"
 #include "vla/data/qa_dataset.h"
 #include "vla/runtime/episode_log.h"
 
@@ -56,8 +57,8 @@ WriteFault fail_writes_to(const std::string& file_name) {
   };
 }
 
-data::EpisodeRecorderOptions tiny_episodes(int n) {
-  data::EpisodeRecorderOptions o;
+collect::EpisodeRecorderOptions tiny_episodes(int n) {
+  collect::EpisodeRecorderOptions o;
   o.episodes = n;
   o.seed = 3;
   o.action_interface = sim::ActionInterface::kTwist;
@@ -124,7 +125,7 @@ TEST(WriteFault, FailedAppendLeavesTheFileAsItWas) {
 // dataset exactly as an uninterrupted run records it.
 TEST(WriteFault, EpisodesKeepWhatWasCompletedAndResume) {
   const fs::path whole = fresh_dir("fault_episodes_whole");
-  ASSERT_EQ(data::record_episodes(whole, tiny_episodes(3)), 3);
+  ASSERT_EQ(collect::record_episodes(whole, tiny_episodes(3)), 3);
   const auto demo0 = fs::file_size(whole / data::kEpisodeDirName / "demo_0.hdf5");
   const auto index = fs::file_size(whole / data::kEpisodeIndexName);
   for (const std::size_t free_bytes : {std::size_t{0}, index + 10, index + demo0 + 10,
@@ -133,7 +134,7 @@ TEST(WriteFault, EpisodesKeepWhatWasCompletedAndResume) {
     const fs::path dir = fresh_dir("fault_episodes");
     {
       ScopedWriteFault full(disk_full_after(free_bytes));
-      const Error e = error_of([&] { data::record_episodes(dir, tiny_episodes(3)); });
+      const Error e = error_of([&] { collect::record_episodes(dir, tiny_episodes(3)); });
       EXPECT_EQ(e.category(), ErrorCategory::kIo);
       EXPECT_NE(std::string(e.what()).find("no space left on device"), std::string::npos);
       EXPECT_NE(std::string(e.what()).find(dir.string()), std::string::npos) << e.what();
@@ -150,7 +151,7 @@ TEST(WriteFault, EpisodesKeepWhatWasCompletedAndResume) {
       ASSERT_EQ(reader.size(), on_disk);
       for (int i = 0; i < on_disk; ++i) EXPECT_NO_THROW(reader.read(i));
     }
-    ASSERT_EQ(data::record_episodes(dir, tiny_episodes(3)), 3);
+    ASSERT_EQ(collect::record_episodes(dir, tiny_episodes(3)), 3);
     expect_same_episodes(whole, dir);
   }
 }
@@ -185,18 +186,18 @@ TEST(WriteFault, EpisodeLogKeepsTheDatasetConsistent) {
 }
 
 TEST(WriteFault, FramesLeaveNoTornImageOrLabels) {
-  data::FrameRecorderOptions o;
+  collect::FrameRecorderOptions o;
   o.targets = {"ball"};
-  o.counts = data::FrameCounts::proportional(7);
+  o.counts = collect::FrameCounts::proportional(7);
   o.seed = 5;
   o.env.image_width = 16;
   o.env.image_height = 16;
   const fs::path whole = fresh_dir("fault_frames_whole");
-  data::record_frame_dataset(whole, o);
+  collect::record_frame_dataset(whole, o);
   const fs::path dir = fresh_dir("fault_frames");
   {
     ScopedWriteFault full(disk_full_after(3 * fs::file_size(whole / data::kFrameCsvName)));
-    const Error e = error_of([&] { data::record_frame_dataset(dir, o); });
+    const Error e = error_of([&] { collect::record_frame_dataset(dir, o); });
     EXPECT_NE(std::string(e.what()).find("no space left on device"), std::string::npos);
     EXPECT_NE(std::string(e.what()).find(".png"), std::string::npos) << e.what();
   }
@@ -205,19 +206,19 @@ TEST(WriteFault, FramesLeaveNoTornImageOrLabels) {
   for (const auto& e : fs::directory_iterator(dir / data::kFrameImageDir)) {
     EXPECT_EQ(read_file(e.path()), read_file(whole / data::kFrameImageDir / e.path().filename()));
   }
-  data::record_frame_dataset(dir, o);
+  collect::record_frame_dataset(dir, o);
   EXPECT_EQ(read_file(dir / data::kFrameCsvName), read_file(whole / data::kFrameCsvName));
 }
 
 TEST(WriteFault, QaRowsStayWholeAndResume) {
-  data::QaRecorderOptions o;
+  collect::QaRecorderOptions o;
   o.examples = 9;
   o.questions_per_image = 3;
   o.seed = 5;
   o.env.image_width = 16;
   o.env.image_height = 16;
   const fs::path whole = fresh_dir("fault_qa_whole");
-  ASSERT_EQ(data::record_qa_dataset(whole, o), 9);
+  ASSERT_EQ(collect::record_qa_dataset(whole, o), 9);
   const fs::path dir = fresh_dir("fault_qa");
   // The second scene's rows cannot be appended: the first scene's stay, nothing partial.
   int appends = 0;
@@ -226,14 +227,14 @@ TEST(WriteFault, QaRowsStayWholeAndResume) {
       if (target.filename() != data::kQaCsvName || step != WriteStep::kWrite) return 0;
       return ++appends >= 3 ? ENOSPC : 0;  // the header, scene 0's rows, then full
     });
-    const Error e = error_of([&] { data::record_qa_dataset(dir, o); });
+    const Error e = error_of([&] { collect::record_qa_dataset(dir, o); });
     EXPECT_NE(std::string(e.what()).find((dir / data::kQaCsvName).string()), std::string::npos)
         << e.what();
     EXPECT_NE(std::string(e.what()).find("no space left on device"), std::string::npos);
   }
   EXPECT_EQ(data::read_qa_csv(dir / data::kQaCsvName).size(), 3u);
   EXPECT_TRUE(temporaries(dir).empty());
-  ASSERT_EQ(data::record_qa_dataset(dir, o), 9);
+  ASSERT_EQ(collect::record_qa_dataset(dir, o), 9);
   EXPECT_EQ(read_file(dir / data::kQaCsvName), read_file(whole / data::kQaCsvName));
 }
 

@@ -13,21 +13,21 @@ cd "${1:-$(dirname "$0")/../..}"
 # Still to migrate onto sim::World (issue 23, phase 2).
 allow=(
   # The collect/ move: every recorder over a World.
-  src/vla/data/episode_recorder.cpp
-  src/vla/data/episode_recorder.h
-  src/vla/data/frame_recorder.cpp
-  src/vla/data/frame_recorder.h
-  src/vla/data/qa_dataset.cpp
-  src/vla/data/qa_dataset.h
-  src/vla/data/tabletop_recorder.cpp
-  src/vla/data/tabletop_recorder.h
-  src/vla/eval/dagger_recorder.cpp
-  src/vla/eval/dagger_recorder.h
-  src/vla/eval/json_dagger_recorder.cpp
-  src/vla/eval/json_dagger_recorder.h
+  src/vla/collect/dagger_recorder.cpp
+  src/vla/collect/dagger_recorder.h
+  src/vla/collect/episode_recorder.cpp
+  src/vla/collect/episode_recorder.h
+  src/vla/collect/frame_recorder.cpp
+  src/vla/collect/frame_recorder.h
+  src/vla/collect/json_dagger_recorder.cpp
+  src/vla/collect/json_dagger_recorder.h
+  src/vla/collect/qa_recorder.cpp
+  src/vla/collect/qa_recorder.h
+  src/vla/collect/tabletop_recorder.cpp
+  src/vla/collect/tabletop_recorder.h
   apps/vla/record.cpp
-  tests/eval/dagger_recorder_torch_test.cpp
-  tests/eval/json_dagger_recorder_torch_test.cpp
+  tests/collect/dagger_recorder_torch_test.cpp
+  tests/collect/json_dagger_recorder_torch_test.cpp
   # One ROS 2 bridge over World (today one per world).
   src/vla/ros2/tabletop_bridge.cpp
   src/vla/ros2/tabletop_bridge.h

@@ -7,10 +7,10 @@
 #include <string>
 #include <vector>
 
+#include "vla/collect/episode_recorder.h"
+#include "vla/collect/frame_recorder.h"
+#include "vla/collect/qa_recorder.h"
 #include "vla/core/error.h"
-#include "vla/data/episode_recorder.h"
-#include "vla/data/frame_recorder.h"
-#include "vla/data/qa_dataset.h"
 #include "vla/train/train_config.h"
 
 namespace vla::train::testing {
@@ -46,34 +46,34 @@ inline sim::nav::NavConfig tiny_env() {
 
 // `n` twist episodes (state 5-D, actions [v, ω]).
 inline std::filesystem::path record_twist_episodes(const std::filesystem::path& dir, int n = 5) {
-  data::EpisodeRecorderOptions o;
+  collect::EpisodeRecorderOptions o;
   o.episodes = n;
   o.seed = 11;
   o.action_interface = sim::ActionInterface::kTwist;
   o.env = tiny_env();
-  data::record_episodes(dir, o);
+  collect::record_episodes(dir, o);
   return dir;
 }
 
 // A seed-001 frame set: 7 frames per target (Table 4.1 proportions), two targets.
 inline std::filesystem::path record_frames(const std::filesystem::path& dir) {
-  data::FrameRecorderOptions o;
+  collect::FrameRecorderOptions o;
   o.targets = {"ball", "medkit"};
-  o.counts = data::FrameCounts::proportional(7);
+  o.counts = collect::FrameCounts::proportional(7);
   o.seed = 5;
   o.env = tiny_env();
-  data::record_frame_dataset(dir, o);
+  collect::record_frame_dataset(dir, o);
   return dir;
 }
 
 // A scene QA set: 6 scenes × 3 questions.
 inline std::filesystem::path record_qa(const std::filesystem::path& dir) {
-  data::QaRecorderOptions o;
+  collect::QaRecorderOptions o;
   o.examples = 18;
   o.questions_per_image = 3;
   o.seed = 2;
   o.env = tiny_env();
-  data::record_qa_dataset(dir, o);
+  collect::record_qa_dataset(dir, o);
   return dir;
 }
 

@@ -1,5 +1,5 @@
-# vla_data: episode datasets (HDF5, robomimic-like) and frame datasets (CSV + PNG, seed 001),
-# and the recorders that fill them from the simulator's scripted experts.
+# vla_data: dataset formats only — episode datasets (HDF5, robomimic-like), frame datasets and
+# scene QA sets (CSV + PNG, seed 001). The recorders that fill them live in vla_collect.
 find_package(HDF5 REQUIRED COMPONENTS C CXX)
 file(GLOB data_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(vla_data STATIC ${data_sources})

@@ -2,16 +2,10 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <nlohmann/json.hpp>
 
 #include "vla/core/error.h"
-#include "vla/core/file_append.h"
 #include "vla/core/file_io.h"
-#include "vla/core/image.h"
-#include "vla/core/rng.h"
 #include "vla/data/csv.h"
-#include "vla/data/recording_settings.h"
-#include "vla/sim/worlds/nav/scene_qa.h"
 
 namespace vla::data {
 namespace {
@@ -40,70 +34,17 @@ std::string row_text(const QaRecord& r) {
   return csv_row({r.image_file_name, r.question, r.answer});
 }
 
-nlohmann::json recording_json(const QaRecorderOptions& o) {
-  return {{"format", "libvla-qa-1"},
-          {"world", "nav"},
-          {"seed", o.seed},
-          {"questions_per_image", o.questions_per_image},
-          {"held_out_questions", o.held_out_questions},
-          {"image_width", o.env.image_width},
-          {"image_height", o.env.image_height},
-          {"fovy_deg", o.env.fovy_deg},
-          {"centre_band", o.env.centre_band}};
-}
-
-// A resumed run must draw rows from the same options, or the file would mix two datasets.
-void check_or_write_recording(const fs::path& dir, const QaRecorderOptions& options) {
-  const fs::path path = dir / kQaRecordingName;
-  const nlohmann::json wanted = recording_json(options);
-  if (!fs::exists(path)) {
-    if (fs::exists(dir / kQaCsvName)) {
-      throw_bad_file((dir / kQaCsvName).string() + " exists without " + kQaRecordingName +
-                     "; record into an empty folder");
-    }
-    write_file_atomic(path, wanted.dump(2) + "\n");
-    return;
-  }
-  nlohmann::json found;
-  try {
-    found = nlohmann::json::parse(read_file(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw_bad_file(path.string() + ": not valid JSON: " + e.what());
-  }
-  check_same_settings(dir, found, wanted);
-}
-
-// Drops a torn last line (a crash mid-append) and returns the complete rows.
-std::vector<QaRecord> open_rows(const fs::path& csv) {
-  if (!fs::exists(csv) || fs::file_size(csv) == 0) {
-    write_file_atomic(csv, std::string(kQaCsvHeader) + "\n");
-    return {};
-  }
-  const std::string text = read_file(csv);
-  const std::size_t last_newline = text.rfind('\n');
-  if (last_newline == std::string::npos) {  // the header itself was torn
-    write_file_atomic(csv, std::string(kQaCsvHeader) + "\n");
-    return {};
-  }
-  if (last_newline + 1 != text.size()) fs::resize_file(csv, last_newline + 1);
-  return read_qa_csv(csv);
-}
-
 }  // namespace
+
+std::string qa_csv_line(const QaRecord& record, std::size_t index) {
+  check_record(record, index);
+  return row_text(record);
+}
 
 std::string qa_image_name(int index) {
   char name[32];
   std::snprintf(name, sizeof name, "qa_%06d.png", index);
   return name;
-}
-
-void QaRecorderOptions::validate() const {
-  if (examples < 0) throw_bad_config("qa recorder: examples must be >= 0");
-  if (questions_per_image < 1 || questions_per_image > 16) {
-    throw_bad_config("qa recorder: questions_per_image must be in [1, 16]");
-  }
-  if (!env.render) throw_bad_config("qa recorder: env.render must be true (rows need images)");
-  env.validate();
 }
 
 void write_qa_csv(const fs::path& path, const std::vector<QaRecord>& records) {
@@ -154,52 +95,6 @@ std::vector<QaRecord> read_qa_csv(const fs::path& path) {
   }
   if (text.empty()) throw_bad_file(path.string() + ":1: empty file; expected the header");
   return records;
-}
-
-int record_qa_dataset(const fs::path& dir, const QaRecorderOptions& options) {
-  options.validate();
-  fs::create_directories(dir / kQaImageDir);
-  check_or_write_recording(dir, options);
-  const fs::path csv = dir / kQaCsvName;
-  const std::vector<QaRecord> existing = open_rows(csv);
-  const int q = options.questions_per_image;
-  for (std::size_t i = 0; i < existing.size(); ++i) {
-    const std::string expected = qa_image_name(static_cast<int>(i) / q);
-    if (existing[i].image_file_name != expected) {
-      throw_bad_file(csv.string() + ":" + std::to_string(i + 2) + ": image_file_name '" +
-                     existing[i].image_file_name + "', expected '" + expected +
-                     "' (rows must be in recording order)");
-    }
-  }
-  int rows = static_cast<int>(existing.size());
-  if (rows >= options.examples) return rows;
-
-  sim::nav::NavConfig config = options.env;
-  config.render_depth = false;  // QA rows use the colour image only
-  sim::nav::NavEnv env(config);
-  const auto split = options.held_out_questions ? sim::nav::InstructionSplit::kHeldOut
-                                                : sim::nav::InstructionSplit::kTrain;
-  for (int scene = rows / q; rows < options.examples; ++scene) {
-    const std::uint64_t scene_seed = mix_seed(options.seed, static_cast<std::uint64_t>(scene));
-    sim::nav::sample_qa_scene(env, scene_seed);
-    const sim::nav::SceneFacts facts = sim::nav::scene_facts(env);
-    const auto questions = sim::nav::sample_questions(facts, q, mix_seed(scene_seed, 0x717565),
-                                                      split);  // "que"
-    const std::string image = qa_image_name(scene);
-    // The image first: a row on disk always has its image.
-    write_png(dir / kQaImageDir / image, env.observe().images.at("front"));
-    std::string text;
-    for (int k = rows - scene * q; k < q && scene * q + k < options.examples; ++k) {
-      const QaRecord r{image, questions[static_cast<std::size_t>(k)].question,
-                       questions[static_cast<std::size_t>(k)].answer};
-      check_record(r, static_cast<std::size_t>(scene * q + k));
-      text += row_text(r);
-      ++rows;
-    }
-    append_file_durably(csv, text);  // on disk before the next scene starts
-    if (options.progress) options.progress(rows, options.examples);
-  }
-  return rows;
 }
 
 }  // namespace vla::data

@@ -1,5 +1,5 @@
-// The scene QA dataset (VLM pretraining: captioning + visual question answering on `nav`
-// images), recorded from simulator state (sim/worlds/nav/scene_qa.h):
+// The scene QA dataset format (VLM pretraining: captioning + visual question answering on a
+// world's images; the recorder is collect/qa_recorder.h):
 //
 //   DIR/qa.csv                image_file_name,question,answer
 //   DIR/images/qa_000012.png  front camera, one image per scene, several questions each
@@ -15,13 +15,10 @@
 //    re-run continues at the first missing row with no duplicates and no gaps.
 #pragma once
 
-#include <cstdint>
+#include <cstddef>
 #include <filesystem>
-#include <functional>
 #include <string>
 #include <vector>
-
-#include "vla/sim/worlds/nav/nav_env.h"
 
 namespace vla::data {
 
@@ -44,23 +41,11 @@ void write_qa_csv(const std::filesystem::path& path, const std::vector<QaRecord>
 // without three fields, an empty field, an image name with a path in it, an unterminated quote.
 std::vector<QaRecord> read_qa_csv(const std::filesystem::path& path);
 
-struct QaRecorderOptions {
-  int examples = 3000;  // rows wanted in DIR/qa.csv (existing rows count)
-  int questions_per_image = 3;
-  std::uint64_t seed = 0;
-  bool held_out_questions = false;  // questions from the held-out paraphrases
-  sim::nav::NavConfig env;
-  std::function<void(int done, int total)> progress;  // optional, after every scene
-
-  // Throws vla::Error (bad config) naming the field.
-  void validate() const;
-};
-
 // The image name of scene `index` ("qa_000012.png").
 std::string qa_image_name(int index);
 
-// Records (or resumes) DIR/qa.csv + DIR/images; returns the number of rows afterwards. Throws
-// vla::Error (bad file) when DIR holds a recording made with different options.
-int record_qa_dataset(const std::filesystem::path& dir, const QaRecorderOptions& options);
+// Record `index`'s CSV line (with its line break), as write_qa_csv writes it; appenders use it.
+// Throws vla::Error (invalid argument) naming the record, as write_qa_csv does.
+std::string qa_csv_line(const QaRecord& record, std::size_t index);
 
 }  // namespace vla::data

@@ -2,16 +2,18 @@
 // the stored state, settings land in env_args, recording resumes, bad options are refused.
 #include <gtest/gtest.h>
 
-#include "tiny_policy.h"
+#include "../eval/tiny_policy.h"
+#include "vla/collect/dagger_recorder.h"
 #include "vla/core/error.h"
 #include "vla/data/episode_dataset.h"
-#include "vla/eval/dagger_recorder.h"
 #include "vla/sim/worlds/nav/nav_expert.h"
 
-namespace vla::eval {
+namespace vla::collect {
 namespace {
 
-DaggerOptions small_options() {
+namespace testing = eval::testing;
+
+DaggerOptions small_twist_options() {
   DaggerOptions o;
   o.episodes = 2;
   o.seed = 5;
@@ -25,7 +27,7 @@ DaggerOptions small_options() {
 TEST(Dagger, LabelsThePolicysStatesWithTheExpertAndResumes) {
   auto policy = testing::tiny_policy("flow");
   const auto dir = testing::temp_dir("dagger");
-  DaggerOptions o = small_options();
+  DaggerOptions o = small_twist_options();
   int called = 0;
   o.on_episode = [&](int, const data::Episode&) { ++called; };
   EXPECT_EQ(record_dagger_episodes(dir, *policy, o), 2);
@@ -69,9 +71,9 @@ TEST(Dagger, LabelsThePolicysStatesWithTheExpertAndResumes) {
 TEST(Dagger, RefusesJsonPoliciesAndBadOptions) {
   const auto dir = testing::temp_dir("dagger_bad");
   auto json = testing::tiny_policy("json");
-  EXPECT_THROW(record_dagger_episodes(dir, *json, small_options()), Error);
+  EXPECT_THROW(record_dagger_episodes(dir, *json, small_twist_options()), Error);
   auto flow = testing::tiny_policy("flow");
-  DaggerOptions bad = small_options();
+  DaggerOptions bad = small_twist_options();
   bad.beta = 1.5;
   try {
     record_dagger_episodes(dir, *flow, bad);
@@ -82,4 +84,4 @@ TEST(Dagger, RefusesJsonPoliciesAndBadOptions) {
 }
 
 }  // namespace
-}  // namespace vla::eval
+}  // namespace vla::collect

@@ -1,17 +1,17 @@
-#include "vla/eval/dagger_recorder.h"
+#include "vla/collect/dagger_recorder.h"
 
 #include <algorithm>
 #include <cmath>
 #include <optional>
 
+#include "vla/collect/episode_recorder.h"
+#include "vla/collect/resumable_recording.h"
 #include "vla/core/config_json.h"
 #include "vla/core/error.h"
 #include "vla/core/rng.h"
-#include "vla/data/episode_recorder.h"
-#include "vla/data/resumable_recording.h"
 #include "vla/sim/worlds/nav/nav_expert.h"
 
-namespace vla::eval {
+namespace vla::collect {
 
 void DaggerOptions::validate() const {
   auto bad = [](const std::string& what) {
@@ -58,7 +58,7 @@ data::Episode run_dagger_episode(sim::nav::NavEnv& env, const policy::Policy& po
   int still = 0;
   while (true) {
     // The observation the label belongs to is stored with it (robomimic convention).
-    data::append_nav_frame(e, obs, env);
+    append_nav_frame(e, obs, env);
     e.states.push_back(obs.state);
     const sim::Twist label = sim::nav::twist_expert(env);
     e.actions.push_back({label.v, label.omega});
@@ -103,7 +103,7 @@ int record_dagger_episodes(const std::filesystem::path& dir, const policy::Polic
                              {"action_interface", "twist"},
                              {"seed", options.seed},
                              {"targets", options.targets},
-                             {"env_kwargs", data::nav_env_kwargs(options.env)},
+                             {"env_kwargs", nav_env_kwargs(options.env)},
                              {"dagger",
                               {{"policy", options.policy_dir},
                                {"beta", options.beta},
@@ -114,16 +114,16 @@ int record_dagger_episodes(const std::filesystem::path& dir, const policy::Polic
                                {"stop_hold_steps", options.stop_hold_steps},
                                {"labels", "twist_expert"}}}};
   std::optional<sim::nav::NavEnv> env;  // built on the first missing episode
-  data::ResumableRecording recording;
+  ResumableRecording recording;
   recording.episodes = options.episodes;
   recording.seed = options.seed;
   recording.names = options.targets;
   recording.on_episode = options.on_episode;
-  recording.run = [&](const data::EpisodeSlot& slot) {
+  recording.run = [&](const EpisodeSlot& slot) {
     if (!env) env.emplace(options.env);
     return run_dagger_episode(*env, policy, slot.seed, slot.task, options);
   };
-  return data::record_resumable(dir, env_args, recording);
+  return record_resumable(dir, env_args, recording);
 }
 
-}  // namespace vla::eval
+}  // namespace vla::collect

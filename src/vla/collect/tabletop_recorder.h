@@ -19,22 +19,22 @@
 #include "vla/data/episode_dataset.h"
 #include "vla/sim/worlds/tabletop/tabletop_env.h"
 
-namespace vla::data {
+namespace vla::collect {
 
 struct TabletopRecorderOptions {
   int episodes = 10;  // total wanted in DIR (existing ones count)
   std::uint64_t seed = 0;
   std::vector<std::string> families = {"pick_place"};
   sim::tabletop::TabletopConfig env;
-  std::function<void(int index, const Episode&)> on_episode;  // optional
+  std::function<void(int index, const data::Episode&)> on_episode;  // optional
 };
 
 // Runs one expert episode (no file I/O).
-Episode run_tabletop_episode(sim::tabletop::TabletopEnv& env, std::uint64_t seed,
-                             const std::string& family);
+data::Episode run_tabletop_episode(sim::tabletop::TabletopEnv& env, std::uint64_t seed,
+                                   const std::string& family);
 
 // Returns the number of episodes in DIR afterwards.
 int record_tabletop_episodes(const std::filesystem::path& dir,
                              const TabletopRecorderOptions& options);
 
-}  // namespace vla::data
+}  // namespace vla::collect

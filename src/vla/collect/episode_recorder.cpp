@@ -1,15 +1,15 @@
-#include "vla/data/episode_recorder.h"
+#include "vla/collect/episode_recorder.h"
 
 #include <algorithm>
 #include <cmath>
 
+#include "vla/collect/resumable_recording.h"
 #include "vla/core/config_json.h"
 #include "vla/core/error.h"
 #include "vla/core/rng.h"
-#include "vla/data/resumable_recording.h"
 #include "vla/sim/worlds/nav/nav_expert.h"
 
-namespace vla::data {
+namespace vla::collect {
 
 void ExpertNoise::validate() const {
   auto bad = [](const std::string& what) {
@@ -21,9 +21,10 @@ void ExpertNoise::validate() const {
   if (!(v_std_mps >= 0.0) || !(omega_std_rps >= 0.0)) bad("v_std_mps, omega_std_rps must be >= 0");
 }
 
-Episode run_expert_episode(sim::nav::NavEnv& env, std::uint64_t seed, const std::string& target,
-                           sim::ActionInterface interface, const ExpertNoise& noise,
-                           std::optional<std::uint64_t> noise_seed) {
+data::Episode run_expert_episode(sim::nav::NavEnv& env, std::uint64_t seed,
+                                 const std::string& target, sim::ActionInterface interface,
+                                 const ExpertNoise& noise,
+                                 std::optional<std::uint64_t> noise_seed) {
   const bool perturbed = noise_seed.has_value() && interface == sim::ActionInterface::kTwist;
   Rng noise_rng(noise_seed.value_or(0));
   int burst_left = 0;
@@ -32,7 +33,7 @@ Episode run_expert_episode(sim::nav::NavEnv& env, std::uint64_t seed, const std:
   task.target = target;
   task.action_interface = interface;
   Observation obs = env.reset(seed, task);
-  Episode e;
+  data::Episode e;
   e.instruction = env.task().instruction;
   e.seed = seed;
   e.target = target;
@@ -81,7 +82,7 @@ Episode run_expert_episode(sim::nav::NavEnv& env, std::uint64_t seed, const std:
   return e;
 }
 
-void append_nav_frame(Episode& e, const Observation& obs, const sim::nav::NavEnv& env) {
+void append_nav_frame(data::Episode& e, const Observation& obs, const sim::nav::NavEnv& env) {
   if (!obs.images.count("front")) return;
   e.front.push_back(obs.images.at("front"));
   const auto& depth = env.last_depth().metres;
@@ -129,4 +130,4 @@ int record_episodes(const std::filesystem::path& dir, const EpisodeRecorderOptio
   return record_resumable(dir, env_args, recording);
 }
 
-}  // namespace vla::data
+}  // namespace vla::collect

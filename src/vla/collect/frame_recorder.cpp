@@ -1,4 +1,4 @@
-#include "vla/data/frame_recorder.h"
+#include "vla/collect/frame_recorder.h"
 
 #include <cmath>
 #include <cstdio>
@@ -11,7 +11,7 @@
 #include "vla/sim/worlds/nav/instructions.h"
 #include "vla/sim/worlds/nav/nav_expert.h"
 
-namespace vla::data {
+namespace vla::collect {
 namespace {
 
 using sim::nav::NavCategory;
@@ -83,7 +83,7 @@ std::vector<RecordedFrame> record_frame_dataset(const std::filesystem::path& dir
     throw Error(ErrorCategory::kInvalidArgument, m.str());
   }
   sim::nav::NavEnv env(options.env);
-  const auto images = dir / kFrameImageDir;
+  const auto images = dir / data::kFrameImageDir;
   std::filesystem::create_directories(images);
   const auto split = options.held_out_instructions ? sim::nav::InstructionSplit::kHeldOut
                                                    : sim::nav::InstructionSplit::kTrain;
@@ -159,11 +159,11 @@ std::vector<RecordedFrame> record_frame_dataset(const std::filesystem::path& dir
       }
     }
   }
-  std::vector<FrameRecord> records;
+  std::vector<data::FrameRecord> records;
   records.reserve(frames.size());
   for (const auto& f : frames) records.push_back(f.record);
-  write_frame_csv(dir / kFrameCsvName, records);
+  data::write_frame_csv(dir / data::kFrameCsvName, records);
   return frames;
 }
 
-}  // namespace vla::data
+}  // namespace vla::collect

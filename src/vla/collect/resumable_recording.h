@@ -14,7 +14,7 @@
 
 #include "vla/data/episode_dataset.h"
 
-namespace vla::data {
+namespace vla::collect {
 
 struct EpisodeSlot {
   int index = 0;           // position in the dataset
@@ -28,8 +28,8 @@ struct ResumableRecording {
   std::vector<std::string> names;  // task names, taken round-robin; must not be empty
   // Runs one episode. Called only for indices not yet on disk, in order, so a world's
   // environment can be built lazily on the first call (a complete dataset builds nothing).
-  std::function<Episode(const EpisodeSlot&)> run;
-  std::function<void(int index, const Episode&)> on_episode;  // optional
+  std::function<data::Episode(const EpisodeSlot&)> run;
+  std::function<void(int index, const data::Episode&)> on_episode;  // optional
   // env_args keys that older recordings did not store, with the value they were recorded with.
   nlohmann::json absent_settings = nlohmann::json::object();
 };
@@ -42,4 +42,4 @@ struct ResumableRecording {
 int record_resumable(const std::filesystem::path& dir, const nlohmann::json& env_args,
                      const ResumableRecording& recording);
 
-}  // namespace vla::data
+}  // namespace vla::collect

@@ -1,21 +1,24 @@
 // A resumed recording with other settings is refused before anything is written, naming each
 // setting that differs; the same settings resume; older recordings without a newer key resume.
-#include "vla/data/recording_settings.h"
+#include "vla/collect/recording_settings.h"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <string>
 
+#include "vla/collect/episode_recorder.h"
 #include "vla/core/config_json.h"
 #include "vla/core/error.h"
 #include "vla/data/episode_dataset.h"
-#include "vla/data/episode_recorder.h"
 
-namespace vla::data {
+namespace vla::collect {
 namespace {
 
 namespace fs = std::filesystem;
+using data::EpisodeReader;
+using data::EpisodeWriter;
+using data::kEpisodeDirName;
 
 fs::path fresh_dir(const std::string& name) {
   const fs::path dir = fs::path(VLA_TEST_TMP_DIR) / name;
@@ -109,4 +112,4 @@ TEST(RecordingSettings, EpisodesFromBeforeExpertNoiseStillResume) {
 }
 
 }  // namespace
-}  // namespace vla::data
+}  // namespace vla::collect

@@ -13,7 +13,7 @@
 #include "vla/data/frame_dataset.h"
 #include "vla/sim/worlds/nav/nav_env.h"
 
-namespace vla::data {
+namespace vla::collect {
 
 struct FrameCounts {  // per target (Table 4.1)
   int no_target = 100;
@@ -43,7 +43,7 @@ struct FrameRecorderOptions {
 };
 
 struct RecordedFrame {
-  FrameRecord record;
+  data::FrameRecord record;
   sim::nav::NavCategory category;
   sim::nav::TargetView view;
 };
@@ -58,4 +58,4 @@ std::vector<RecordedFrame> record_frame_dataset(const std::filesystem::path& dir
 std::string frame_file_name(sim::nav::NavCategory category, const std::string& target,
                             double distance_m, int index);
 
-}  // namespace vla::data
+}  // namespace vla::collect

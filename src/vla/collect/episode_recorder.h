@@ -21,7 +21,7 @@
 #include "vla/sim/env.h"
 #include "vla/sim/worlds/nav/nav_env.h"
 
-namespace vla::data {
+namespace vla::collect {
 
 struct ExpertNoise {
   double fraction = 0.0;       // share of episodes perturbed (episode i is when its draw < this)
@@ -47,23 +47,24 @@ struct EpisodeRecorderOptions {
   sim::ActionInterface action_interface = sim::ActionInterface::kJsonCommand;
   sim::nav::NavConfig env;
   ExpertNoise noise;
-  std::function<void(int index, const Episode&)> on_episode;  // optional
+  std::function<void(int index, const data::Episode&)> on_episode;  // optional
 };
 
 // Runs one expert episode (no file I/O). With `noise_seed` set, the twist episode is perturbed
 // by `noise` (see above), its bursts drawn from that seed.
-Episode run_expert_episode(sim::nav::NavEnv& env, std::uint64_t seed, const std::string& target,
-                           sim::ActionInterface interface, const ExpertNoise& noise = {},
-                           std::optional<std::uint64_t> noise_seed = std::nullopt);
+data::Episode run_expert_episode(sim::nav::NavEnv& env, std::uint64_t seed,
+                                 const std::string& target, sim::ActionInterface interface,
+                                 const ExpertNoise& noise = {},
+                                 std::optional<std::uint64_t> noise_seed = std::nullopt);
 
 // Returns the number of episodes in DIR afterwards.
 int record_episodes(const std::filesystem::path& dir, const EpisodeRecorderOptions& options);
 
 // How every nav recorder stores the frame an action was chosen from: obs's front image and
 // the env's depth image of that frame in millimetres (clamped to uint16), when rendered.
-void append_nav_frame(Episode& e, const Observation& obs, const sim::nav::NavEnv& env);
+void append_nav_frame(data::Episode& e, const Observation& obs, const sim::nav::NavEnv& env);
 
 // The "env_kwargs" of a nav dataset's env_args: the settings that decide what was recorded.
 nlohmann::json nav_env_kwargs(const sim::nav::NavConfig& env);
 
-}  // namespace vla::data
+}  // namespace vla::collect

@@ -1,14 +1,17 @@
+#include "vla/collect/tabletop_recorder.h"
+
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
 
-#include "fresh_dir.h"
+#include "../sim/fresh_dir.h"
 #include "vla/data/episode_dataset.h"
-#include "vla/data/tabletop_recorder.h"
 
-namespace vla::data {
+namespace vla::collect {
 namespace {
 
+using data::Episode;
+using data::EpisodeReader;
 using vla::testing::fresh_dir;
 
 TabletopRecorderOptions small_options() {
@@ -66,4 +69,4 @@ TEST(TabletopRecorder, WritesCamerasBothActionSpacesAnnotationsAudioAndResumes) 
 }
 
 }  // namespace
-}  // namespace vla::data
+}  // namespace vla::collect

@@ -1,18 +1,18 @@
-#include "vla/eval/json_dagger_recorder.h"
+#include "vla/collect/json_dagger_recorder.h"
 
 #include <cstdio>
 #include <optional>
 #include <set>
 
+#include "vla/collect/recording_settings.h"
 #include "vla/core/config_json.h"
 #include "vla/core/error.h"
 #include "vla/core/file_io.h"
 #include "vla/core/image.h"
 #include "vla/core/rng.h"
-#include "vla/data/recording_settings.h"
 #include "vla/sim/worlds/nav/nav_expert.h"
 
-namespace vla::eval {
+namespace vla::collect {
 namespace {
 
 std::string frame_name(int episode, int step) {
@@ -127,7 +127,7 @@ int record_json_dagger_frames(const std::filesystem::path& dir, const policy::Po
       throw_bad_file(settings_path.string() + " is not valid JSON: " + ex.what());
     }
     // Recordings from before --dagger-max-move executed every move whole.
-    data::check_same_settings(dir, stored, settings, {{"max_move_m", 0.0}});
+    check_same_settings(dir, stored, settings, {{"max_move_m", 0.0}});
     if (std::filesystem::exists(csv_path)) records = data::read_frame_csv(csv_path);
     for (const auto& r : records) {
       const int i = episode_of(r.image_file_name);
@@ -158,4 +158,4 @@ int record_json_dagger_frames(const std::filesystem::path& dir, const policy::Po
   return static_cast<int>(have.size());
 }
 
-}  // namespace vla::eval
+}  // namespace vla::collect

@@ -1,11 +1,11 @@
-#include "vla/data/recording_settings.h"
+#include "vla/collect/recording_settings.h"
 
 #include <string>
 #include <vector>
 
 #include "vla/core/error.h"
 
-namespace vla::data {
+namespace vla::collect {
 namespace {
 
 std::string shown(const nlohmann::json* value) {
@@ -54,4 +54,4 @@ void check_same_settings(const std::filesystem::path& dir, nlohmann::json stored
                    "; use another --out, or the settings it was recorded with");
 }
 
-}  // namespace vla::data
+}  // namespace vla::collect

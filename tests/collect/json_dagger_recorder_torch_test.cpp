@@ -3,19 +3,21 @@
 // refused, twist policies and bad options too.
 #include <gtest/gtest.h>
 
-#include "tiny_policy.h"
+#include "../eval/tiny_policy.h"
+#include "vla/collect/json_dagger_recorder.h"
 #include "vla/core/error.h"
 #include "vla/core/file_io.h"
 #include "vla/core/image.h"
 #include "vla/core/rng.h"
 #include "vla/data/frame_dataset.h"
-#include "vla/eval/json_dagger_recorder.h"
 #include "vla/sim/worlds/nav/nav_expert.h"
 
-namespace vla::eval {
+namespace vla::collect {
 namespace {
 
-JsonDaggerOptions small_options() {
+namespace testing = eval::testing;
+
+JsonDaggerOptions small_json_options() {
   JsonDaggerOptions o;
   o.episodes = 2;
   o.seed = 5;
@@ -40,7 +42,7 @@ std::string message_of(const std::function<void()>& f) {
 TEST(JsonDagger, EveryFrameIsTheStateSeenAndTheExpertsCommandForIt) {
   auto policy = testing::tiny_policy("json");
   const auto dir = testing::temp_dir("json_dagger_replay");
-  JsonDaggerOptions o = small_options();
+  JsonDaggerOptions o = small_json_options();
   o.episodes = 1;
   o.beta = 1.0;
   EXPECT_EQ(record_json_dagger_frames(dir, *policy, o), 1);
@@ -69,7 +71,7 @@ TEST(JsonDagger, EveryFrameIsTheStateSeenAndTheExpertsCommandForIt) {
 TEST(JsonDagger, ResumesAndRefusesOtherSettings) {
   auto policy = testing::tiny_policy("json");
   const auto dir = testing::temp_dir("json_dagger_resume");
-  JsonDaggerOptions o = small_options();
+  JsonDaggerOptions o = small_json_options();
   int called = 0;
   o.on_episode = [&](int, const JsonDaggerEpisode& e) {
     ++called;
@@ -113,25 +115,25 @@ TEST(JsonDagger, RefusesAForeignFrameDatasetTwistPoliciesAndBadOptions) {
   data::write_frame_csv(foreign / data::kFrameCsvName,
                         {{"1.50_from_ball_1.png", "go to the ball", "{}"}});
   const std::string m =
-      message_of([&] { record_json_dagger_frames(foreign, *json, small_options()); });
+      message_of([&] { record_json_dagger_frames(foreign, *json, small_json_options()); });
   EXPECT_NE(m.find("dagger.json"), std::string::npos) << m;
 
   const auto dir = testing::temp_dir("json_dagger_bad");
   auto flow = testing::tiny_policy("flow");
   const std::string twist =
-      message_of([&] { record_json_dagger_frames(dir, *flow, small_options()); });
+      message_of([&] { record_json_dagger_frames(dir, *flow, small_json_options()); });
   EXPECT_NE(twist.find("head json"), std::string::npos) << twist;
   EXPECT_FALSE(std::filesystem::exists(dir / kJsonDaggerSettingsName));  // refused up front
 
-  JsonDaggerOptions bad = small_options();
+  JsonDaggerOptions bad = small_json_options();
   bad.beta = -0.1;
   const std::string beta = message_of([&] { record_json_dagger_frames(dir, *json, bad); });
   EXPECT_NE(beta.find("beta"), std::string::npos) << beta;
-  bad = small_options();
+  bad = small_json_options();
   bad.max_move_m = -0.5;
   const std::string move = message_of([&] { record_json_dagger_frames(dir, *json, bad); });
   EXPECT_NE(move.find("max_move_m"), std::string::npos) << move;
 }
 
 }  // namespace
-}  // namespace vla::eval
+}  // namespace vla::collect

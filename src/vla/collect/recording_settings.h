@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-namespace vla::data {
+namespace vla::collect {
 
 // Throws vla::Error (bad config) when `stored` (the recording's settings) and `wanted` (this
 // run's) differ in any key; objects are compared key by key. A key missing from `stored` takes
@@ -17,4 +17,4 @@ void check_same_settings(const std::filesystem::path& dir, nlohmann::json stored
                          const nlohmann::json& wanted,
                          const nlohmann::json& absent = nlohmann::json::object());
 
-}  // namespace vla::data
+}  // namespace vla::collect

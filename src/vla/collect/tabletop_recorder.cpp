@@ -1,23 +1,23 @@
-#include "vla/data/tabletop_recorder.h"
+#include "vla/collect/tabletop_recorder.h"
 
 #include <optional>
 
+#include "vla/collect/resumable_recording.h"
 #include "vla/core/error.h"
-#include "vla/data/resumable_recording.h"
 #include "vla/sim/worlds/tabletop/tabletop_expert.h"
 #include "vla/sim/worlds/tabletop/tabletop_task_source.h"
 
-namespace vla::data {
+namespace vla::collect {
 
-Episode run_tabletop_episode(sim::tabletop::TabletopEnv& env, std::uint64_t seed,
-                             const std::string& family) {
+data::Episode run_tabletop_episode(sim::tabletop::TabletopEnv& env, std::uint64_t seed,
+                                   const std::string& family) {
   sim::TaskSpec task;
   task.target = family;
   task.action_interface = sim::ActionInterface::kJointPosition;
   Observation obs = env.reset(seed, task);
   sim::tabletop::TabletopExpert expert;
   expert.reset(env);
-  Episode e;
+  data::Episode e;
   e.instruction = env.task().instruction;
   e.seed = seed;
   e.target = family;
@@ -81,4 +81,4 @@ int record_tabletop_episodes(const std::filesystem::path& dir,
   return record_resumable(dir, env_args, recording);
 }
 
-}  // namespace vla::data
+}  // namespace vla::collect

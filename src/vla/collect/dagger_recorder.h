@@ -21,7 +21,7 @@
 #include "vla/policy/policy.h"
 #include "vla/sim/worlds/nav/nav_env.h"
 
-namespace vla::eval {
+namespace vla::collect {
 
 struct DaggerOptions {
   int episodes = 10;  // total wanted in DIR (existing ones count)
@@ -52,4 +52,4 @@ data::Episode run_dagger_episode(sim::nav::NavEnv& env, const policy::Policy& po
 int record_dagger_episodes(const std::filesystem::path& dir, const policy::Policy& policy,
                            const DaggerOptions& options);
 
-}  // namespace vla::eval
+}  // namespace vla::collect

@@ -30,7 +30,7 @@
 #include "vla/policy/policy.h"
 #include "vla/sim/worlds/nav/nav_env.h"
 
-namespace vla::eval {
+namespace vla::collect {
 
 inline constexpr const char* kJsonDaggerSettingsName = "dagger.json";
 
@@ -66,4 +66,4 @@ JsonDaggerEpisode run_json_dagger_episode(sim::nav::NavEnv& env, const policy::P
 int record_json_dagger_frames(const std::filesystem::path& dir, const policy::Policy& policy,
                               const JsonDaggerOptions& options);
 
-}  // namespace vla::eval
+}  // namespace vla::collect
