@@ -1,5 +1,5 @@
-// libvla robot console: polls /v1/status and /v1/scene, shows the camera from the /v1/camera
-// WebSocket (JPEG frames), and sends instructions and e-stop / reset / start / new-episode
+// libvla robot console: polls /v1/status and /v1/scene, shows the world's cameras from the
+// /v1/camera WebSocket (JPEG frames; the policy's camera large), and sends instructions and e-stop / reset / start / new-episode
 // commands. When the server stops answering, everything on the page is marked stale (banner,
 // greyed values, fps cleared) instead of showing the last values as if live. E-STOP: the sticky
 // button in the header, or the Escape key anywhere on the page.
@@ -54,34 +54,111 @@ async function api(method, path, body) {
   return data;
 }
 
-// ---- camera ---------------------------------------------------------------------------------
-const camera = { frames: 0, url: null, socket: null, times: [], last: 0 };
+// ---- cameras ----------------------------------------------------------------------------------
+// The big picture is the policy's camera (/v1/camera without a name). A world with more cameras
+// (/v1/scene "cameras") gets one tile per other camera below it (/v1/camera?name=NAME), and every
+// picture is labelled with its camera, the policy's input marked; a one-camera world shows just
+// the picture, as before.
+const camera = { name: "", img: null, frames: 0, url: null, socket: null, times: [], last: 0 };
+const tiles = [];  // the other cameras' views, same fields as `camera`
+let cameraNames = "";
 
-function connectCamera() {
+function cameraUrl(name) {
   const scheme = location.protocol === "https:" ? "wss:" : "ws:";
-  const query = token ? "?token=" + encodeURIComponent(token) : "";
-  const socket = new WebSocket(`${scheme}//${location.host}/v1/camera${query}`);
+  const params = new URLSearchParams();
+  if (name) params.set("name", name);
+  if (token) params.set("token", token);
+  const query = params.toString() ? "?" + params.toString() : "";
+  return `${scheme}//${location.host}/v1/camera${query}`;
+}
+
+function frameRate(view) {
+  return view.times.length / 2;
+}
+
+// Streams one camera into view.img; reconnects after a second unless the view was dropped.
+function connectView(view, onFrame, onClose) {
+  const socket = new WebSocket(cameraUrl(view.name));
   socket.binaryType = "blob";
-  camera.socket = socket;
+  view.socket = socket;
   socket.onmessage = (event) => {
     const url = URL.createObjectURL(event.data);
-    const img = $("camera");
-    img.onload = () => { if (camera.url && camera.url !== url) URL.revokeObjectURL(camera.url); camera.url = url; };
+    const img = view.img;
+    img.onload = () => { if (view.url && view.url !== url) URL.revokeObjectURL(view.url); view.url = url; };
     img.src = url;
-    camera.frames += 1;
-    img.dataset.frames = String(camera.frames);
+    view.frames += 1;
+    img.dataset.frames = String(view.frames);
     const now = performance.now();
-    camera.last = now;
-    camera.times.push(now);
-    while (camera.times.length && now - camera.times[0] > 2000) camera.times.shift();
-    const fps = camera.times.length / 2;
-    $("frame-info").textContent = `${camera.frames} frames · ${fps.toFixed(1)} fps`;
+    view.last = now;
+    view.times.push(now);
+    while (view.times.length && now - view.times[0] > 2000) view.times.shift();
+    onFrame(view);
   };
   socket.onclose = () => {
-    camera.times = [];
-    $("frame-info").textContent = `${camera.frames} frames · camera disconnected`;
-    setTimeout(connectCamera, 1000);
+    view.times = [];
+    onClose(view);
+    if (!view.dropped) setTimeout(() => connectView(view, onFrame, onClose), 1000);
   };
+}
+
+function connectCamera() {
+  camera.img = $("camera");
+  connectView(camera,
+    () => { $("frame-info").textContent = `${camera.frames} frames · ${frameRate(camera).toFixed(1)} fps`; },
+    () => { $("frame-info").textContent = `${camera.frames} frames · camera disconnected`; });
+}
+
+function tileInfo(view, text) {
+  view.info.textContent = text;
+}
+
+// Builds the tiles once per list of cameras (the list is the world's: it does not change).
+function showCameras(list) {
+  const cameras = Array.isArray(list) ? list : [];
+  const names = cameras.map((c) => `${c.name}${c.policy_input ? "*" : ""}`).join(",");
+  if (names === cameraNames) return;
+  cameraNames = names;
+  for (const view of tiles.splice(0)) {
+    view.dropped = true;
+    if (view.socket) view.socket.close();
+  }
+  const grid = $("camera-grid");
+  const label = $("camera-label");
+  const several = cameras.length > 1;
+  const main = cameras.find((c) => c.policy_input);
+  label.hidden = !several || !main;
+  if (main) {
+    label.textContent = `${main.name} · policy input`;
+    $("camera").dataset.camera = main.name;
+  }
+  grid.hidden = !several;
+  grid.replaceChildren();
+  if (!several) return;
+  for (const c of cameras) {
+    if (main && c.name === main.name) continue;
+    const figure = document.createElement("figure");
+    figure.className = "camera-tile";
+    figure.dataset.camera = c.name;
+    const img = document.createElement("img");
+    img.alt = `${c.name} camera`;
+    img.dataset.frames = "0";
+    img.dataset.camera = c.name;
+    if (c.width > 0 && c.height > 0) img.style.aspectRatio = `${c.width} / ${c.height}`;
+    const caption = document.createElement("figcaption");
+    const title = document.createElement("b");
+    title.textContent = c.name + (c.policy_input ? " · policy input" : "");
+    const info = document.createElement("span");
+    info.className = "muted";
+    info.textContent = ` ${c.width}×${c.height} · no frames yet`;
+    caption.append(title, info);
+    figure.append(img, caption);
+    grid.append(figure);
+    const view = { name: c.name, img, info, frames: 0, url: null, socket: null, times: [], last: 0 };
+    tiles.push(view);
+    connectView(view,
+      (v) => tileInfo(v, ` ${v.frames} frames · ${frameRate(v).toFixed(1)} fps`),
+      (v) => tileInfo(v, ` ${v.frames} frames · camera disconnected`));
+  }
 }
 
 // ---- status -----------------------------------------------------------------------------------
@@ -212,6 +289,10 @@ function markStale() {
   $("safety-state").textContent = "unknown (disconnected)";
   camera.times = [];
   $("frame-info").textContent = `${camera.frames} frames · no live camera`;
+  for (const view of tiles) {
+    view.times = [];
+    tileInfo(view, ` ${view.frames} frames · no live camera`);
+  }
 }
 
 function markLive() {
@@ -231,6 +312,12 @@ function watchLink() {
   if (camera.last && performance.now() - camera.last > kStaleAfterMs && !link.stale) {
     camera.times = [];
     $("frame-info").textContent = `${camera.frames} frames · no new frames`;
+  }
+  for (const view of tiles) {
+    if (view.last && performance.now() - view.last > kStaleAfterMs && !link.stale) {
+      view.times = [];
+      tileInfo(view, ` ${view.frames} frames · no new frames`);
+    }
   }
 }
 
@@ -258,10 +345,20 @@ function rectOf(r) {
   return r && r.x0 !== undefined ? { x0: r.x0, x1: r.x1, y0: r.y0, y1: r.y1 } : null;
 }
 
-// The room of this episode, with a margin so the walls around it show.
+// The room of this episode, with a margin so the walls around it show (0.5 m; less around a
+// room under 3 m, a table), widened to take in an arm that reaches beyond it.
 function sceneBounds(scene) {
   const room = rectOf(scene.room && scene.room.bounds) || rectOf(scene.ward);
-  if (room) return { x0: room.x0 - 0.5, x1: room.x1 + 0.5, y0: room.y0 - 0.5, y1: room.y1 + 0.5 };
+  if (room) {
+    const m = Math.min(0.5, 0.15 * Math.max(room.x1 - room.x0, room.y1 - room.y0));
+    const b = { x0: room.x0 - m, x1: room.x1 + m, y0: room.y0 - m, y1: room.y1 + m };
+    for (const p of [...(scene.links || []).map(pointOf), ...(scene.links ? [pointOf(scene.pose)] : [])]) {
+      if (!isFinite(p.x) || !isFinite(p.y)) continue;
+      b.x0 = Math.min(b.x0, p.x - 0.05); b.x1 = Math.max(b.x1, p.x + 0.05);
+      b.y0 = Math.min(b.y0, p.y - 0.05); b.y1 = Math.max(b.y1, p.y + 0.05);
+    }
+    return b;
+  }
   const pts = [...(scene.path || []).map(pointOf), ...(scene.objects || []).map(pointOf), pointOf(scene.pose)];
   const xs = pts.map((p) => p.x).filter(isFinite), ys = pts.map((p) => p.y).filter(isFinite);
   if (!xs.length) return { x0: -5, x1: 5, y0: -5, y1: 5 };
@@ -320,12 +417,16 @@ function drawScene(scene) {
   }
 
   // An arm (scene.links: its joint origins, base first) seen from above.
+  // Its joints' canvas positions go to data-arm (what was drawn where, for tests).
   const links = (scene.links || []).map(pointOf);
   if (links.length > 1) {
-    ctx.strokeStyle = "#0f172a"; ctx.lineWidth = 4; ctx.beginPath();
+    ctx.save();
+    ctx.strokeStyle = "#0f172a"; ctx.lineWidth = 4; ctx.lineCap = ctx.lineJoin = "round"; ctx.beginPath();
     links.forEach((p, i) => (i ? ctx.lineTo(X(p.x), Y(p.y)) : ctx.moveTo(X(p.x), Y(p.y))));
     ctx.stroke();
+    ctx.restore();
   }
+  canvas.dataset.arm = JSON.stringify(links.length > 1 ? links.map((p) => [X(p.x), Y(p.y)]) : []);
 
   const path = (scene.path || []).map(pointOf);
   if (path.length > 1) {
@@ -349,7 +450,11 @@ function drawScene(scene) {
 }
 
 async function pollScene() {
-  try { drawScene(await api("GET", "/v1/scene")); } catch (e) { /* shown by the status poll */ }
+  try {
+    const scene = await api("GET", "/v1/scene");
+    drawScene(scene);
+    showCameras(scene.cameras);
+  } catch (e) { /* shown by the status poll */ }
   setTimeout(pollScene, 500);
 }
 
@@ -386,6 +491,7 @@ $("token-form").addEventListener("submit", (event) => {
   sessionStorage.setItem("vla-token", token);
   $("token-form").hidden = true;
   if (camera.socket) camera.socket.close();
+  for (const view of tiles) if (view.socket) view.socket.close();
 });
 
 connectCamera();

@@ -3,19 +3,20 @@
 #   serve_server_tests — a real Server over a real Session (SimRobot + a tiny Policy saved to a
 #                        temp dir), driven by the suite's own Beast client (test_client.cpp)
 #   serve_browser_e2e  — tests/web/e2e.mjs in headless Chromium (only when node, chromium and
-#                        web/node_modules exist; see tests/web/README.md)
+#                        web/node_modules exist; see tests/web/README.md); likewise
+#                        serve_browser_safety (safety_e2e.mjs), serve_browser_world (world_e2e.mjs)
 vla_add_test(serve_tests MODULE serve
   SOURCES codec_test.cpp protocol_decode_test.cpp http_parts_test.cpp access_test.cpp
   LIBS vla_serve)
 # The fixture (tiny policy + server), compiled once for the suite and the checkpoint writer;
-# tiny_policy.cpp is the suite's only torch translation unit.
-add_library(serve_test_fixture OBJECT tiny_policy.cpp)
+# tiny_policy.cpp and world_policy.cpp are the suite's only torch translation units.
+add_library(serve_test_fixture OBJECT tiny_policy.cpp world_policy.cpp)
 target_link_libraries(serve_test_fixture PUBLIC vla_serve vla_text vla_torch PRIVATE vla_warnings)
 target_compile_definitions(serve_test_fixture PRIVATE VLA_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
 vla_use_torch_pch(serve_test_fixture)
 vla_add_test(serve_server_tests MODULE serve
   SOURCES api_test.cpp estop_reset_test.cpp protocol_test.cpp bad_input_test.cpp test_client.cpp
-          hardening_test.cpp slow_attack.cpp
+          hardening_test.cpp slow_attack.cpp world_serve_test.cpp
   LIBS serve_test_fixture vla_serve vla_text)
 
 # The tiny checkpoint writer (browser test, trying `vla serve` before a trained policy exists).
@@ -81,6 +82,23 @@ if(VLA_NODE AND VLA_CHROMIUM AND EXISTS ${playwright_dir} AND TARGET vla)
                    --checkpoint ${safety_e2e_dir}/tiny_policy --out ${safety_e2e_dir} --hold-s 3)
   set_tests_properties(serve_browser_safety PROPERTIES
     LABELS "serve;browser" TIMEOUT 150 FIXTURES_REQUIRED serve_safety_policy
+    ENVIRONMENT "PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1")
+
+  # A world with two cameras and an arm (tests/web/world_e2e.mjs): `vla serve --task tabletop`
+  # with a tiny untrained policy of the tabletop's shape; both pictures live and not blank, the
+  # arm drawn on the map. Bounded by the script itself (55 s).
+  set(world_e2e_dir ${CMAKE_CURRENT_BINARY_DIR}/world_e2e)
+  add_test(NAME serve_browser_world_policy
+           COMMAND serve_tiny_policy ${world_e2e_dir}/tiny_tabletop --world tabletop)
+  set_tests_properties(serve_browser_world_policy PROPERTIES
+    LABELS serve FIXTURES_SETUP serve_world_policy)
+  add_test(NAME serve_browser_world
+           COMMAND ${VLA_NODE} ${PROJECT_SOURCE_DIR}/tests/web/world_e2e.mjs
+                   --vla $<TARGET_FILE:vla> --chromium ${VLA_CHROMIUM}
+                   --checkpoint ${world_e2e_dir}/tiny_tabletop --out ${world_e2e_dir}
+                   --task tabletop --timeout-s 55)
+  set_tests_properties(serve_browser_world PROPERTIES
+    LABELS "serve;browser" TIMEOUT 90 FIXTURES_REQUIRED serve_world_policy
     ENVIRONMENT "PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1")
 else()
   message(STATUS "serve: browser end-to-end test skipped (needs node, chromium and "

@@ -1,11 +1,13 @@
 #include "vla/runtime/session.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include "vla/core/config_json.h"
 #include "vla/core/error.h"
 #include "vla/core/log.h"
 #include "vla/runtime/sim_robot.h"
+#include "vla/sim/world.h"
 
 namespace vla::runtime {
 namespace {
@@ -147,6 +149,18 @@ nlohmann::json to_json(const SessionStatus& s) {
   return j;
 }
 
+nlohmann::json to_json(const std::vector<SessionCamera>& cameras) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const SessionCamera& c : cameras) {
+    out.push_back({{"name", c.name},
+                   {"width", c.width},
+                   {"height", c.height},
+                   {"channels", c.channels},
+                   {"policy_input", c.policy_input}});
+  }
+  return out;
+}
+
 Session::Session(RuntimeConfig config, std::shared_ptr<Robot> robot,
                  std::shared_ptr<ActionSource> source)
     : config_(std::move(config)), robot_(std::move(robot)), source_(std::move(source)) {
@@ -206,11 +220,9 @@ void Session::frame_loop() {
     }
     try {
       Observation obs = robot_->observe();
-      auto it = obs.images.find(camera_name());
-      if (it == obs.images.end() && !obs.images.empty()) it = obs.images.begin();
-      if (it != obs.images.end()) {
+      if (!obs.images.empty()) {
         std::lock_guard lock(frame_mutex_);
-        frame_ = std::move(it->second);
+        frames_ = std::move(obs.images);
         ++frame_id_;
       }
       if (episode_over_.exchange(false)) {
@@ -235,10 +247,7 @@ void Session::on_tick(const TickRecord& tick) {
   step.action_text = tick.command;
   step.reward = tick.robot.success ? 1.0 : 0.0;
   step.done = tick.robot.episode_done;
-  {
-    std::lock_guard lock(frame_mutex_);
-    if (frame_) step.frame = *frame_;
-  }
+  if (std::optional<Image> frame = latest_frame()) step.frame = std::move(*frame);
   log_->record(std::move(step));
 }
 
@@ -358,13 +367,40 @@ SessionStatus Session::status() const {
 }
 
 std::optional<Image> Session::latest_frame(std::uint64_t* frame_id) const {
+  return latest_frame("", frame_id);
+}
+
+std::optional<Image> Session::latest_frame(const std::string& camera,
+                                           std::uint64_t* frame_id) const {
   std::lock_guard lock(frame_mutex_);
   if (frame_id != nullptr) *frame_id = frame_id_;
-  return frame_;
+  auto it = frames_.find(camera.empty() ? camera_name() : camera);
+  // A robot without the policy's camera name still shows its picture (the first it has).
+  if (it == frames_.end() && camera.empty()) it = frames_.begin();
+  if (it == frames_.end()) return std::nullopt;
+  return it->second;
+}
+
+std::vector<SessionCamera> Session::cameras() const {
+  std::vector<SessionCamera> out;
+  for (const sim::CameraFeature& c : config_.sim_world().features().cameras) {
+    if (c.optional) continue;  // rendered only on request; the robot's observe() leaves them out
+    SessionCamera cam;
+    cam.name = c.name;
+    cam.width = config_.robot.image_width;  // SimRobot renders every camera at this size
+    cam.height = config_.robot.image_height;
+    cam.channels = c.channels;
+    cam.policy_input =
+        std::find(info_.cameras.begin(), info_.cameras.end(), c.name) != info_.cameras.end();
+    out.push_back(std::move(cam));
+  }
+  return out;
 }
 
 nlohmann::json Session::scene() const {
-  return robot_->scene();
+  nlohmann::json j = robot_->scene();
+  j["cameras"] = to_json(cameras());
+  return j;
 }
 
 std::unique_ptr<Session> make_sim_session(const RuntimeConfig& config,

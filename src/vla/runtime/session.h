@@ -7,7 +7,8 @@
 // advance — until start() or a new instruction: a reset never restarts motion by itself.
 // Safety counters, groups and pinned events are per episode; the status carries the episode
 // clock so times can be shown relative to the episode. Camera frames are rendered by the session's
-// own thread at frame_hz, whatever the number of viewers; latest_frame() hands out the newest.
+// own thread at frame_hz, whatever the number of viewers: every camera of one observation at once
+// (one frame id for all); latest_frame() hands out the newest, cameras() says which exist.
 // Every method is thread-safe (concurrent HTTP handlers); none blocks for longer than a stop of
 // the executor (new_episode) or one frame copy.
 #pragma once
@@ -15,12 +16,14 @@
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "vla/core/image.h"
 #include "vla/runtime/action_source.h"
@@ -59,6 +62,17 @@ struct SessionStatus {
 };
 nlohmann::json to_json(const SessionStatus& status);
 
+// One camera the session streams: a camera the world declares (sim::World::features(), the
+// optional ones left out), at the size the robot renders it.
+struct SessionCamera {
+  std::string name;  // Observation::images key ("front", "overhead")
+  int width = 0, height = 0;
+  int channels = 3;
+  bool policy_input = false;  // the policy reads it (ActionSourceInfo::cameras)
+};
+// [{"name", "width", "height", "channels", "policy_input"}, ...]
+nlohmann::json to_json(const std::vector<SessionCamera>& cameras);
+
 class Session {
  public:
   // Validates `config`; resets the robot to (config.seed, config.target).
@@ -81,9 +95,15 @@ class Session {
   void new_episode(std::uint64_t seed, const std::string& target = "");
 
   SessionStatus status() const;
-  // The newest camera frame and its id (ids grow by one per rendered frame); nullopt before
-  // the first frame.
+  // The newest frame of the policy's (first) camera and its id (ids grow by one per rendered
+  // observation); nullopt before the first frame.
   std::optional<Image> latest_frame(std::uint64_t* frame_id = nullptr) const;
+  // The same for camera `camera` ("" = the policy's); nullopt before its first frame or for a
+  // camera the robot does not deliver (cameras() lists those that exist).
+  std::optional<Image> latest_frame(const std::string& camera, std::uint64_t* frame_id) const;
+  // The world's cameras in its order, the policy's input marked.
+  std::vector<SessionCamera> cameras() const;
+  // The robot's scene (Robot::scene) with "cameras": to_json(cameras()).
   nlohmann::json scene() const;
 
   std::shared_ptr<ActionSource> source() const { return source_; }
@@ -118,7 +138,7 @@ class Session {
 
   mutable std::mutex frame_mutex_;
   std::condition_variable frame_wake_;
-  std::optional<Image> frame_;
+  std::map<std::string, Image> frames_;  // the newest observation's images, by camera
   std::uint64_t frame_id_ = 0;
   bool frames_stop_ = false;
   std::thread frame_thread_;

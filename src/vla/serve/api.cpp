@@ -3,6 +3,7 @@
 #include "vla/core/error.h"
 #include "vla/core/log.h"
 #include "vla/serve/act_request.h"
+#include "vla/serve/camera_stream.h"
 #include "vla/serve/json_body.h"
 #include "vla/serve/policy_protocol.h"
 #include "vla/serve/web_assets.h"
@@ -37,6 +38,7 @@ Api::Api(std::shared_ptr<runtime::ActionSource> source, std::shared_ptr<runtime:
       image_limits_(image_limits),
       started_(std::chrono::steady_clock::now()) {
   if (session_) {
+    cameras_ = std::make_shared<CameraStreams>(session_);
     std::weak_ptr<runtime::Session> weak = session_;
     metrics_.add_gauge_source("vla_session", [weak]() -> nlohmann::json {
       auto s = weak.lock();
@@ -87,6 +89,7 @@ Router Api::make_router() const {
   r.add({"POST", "/v1/episode", bind(&Api::episode), true, true});
   r.add({"GET", "/v1/status", bind(&Api::status), false, true});
   r.add({"GET", "/v1/scene", bind(&Api::scene), false, true});
+  r.add({"GET", "/v1/camera", bind(&Api::camera), true, true});
   r.add({"GET", "/v1/info", bind(&Api::info), false, true});
   return r;
 }
@@ -170,6 +173,33 @@ Response Api::status(const Request&) const {
 
 Response Api::scene(const Request&) const {
   return with_session([&] { return ok(session().scene()); });
+}
+
+Response Api::camera(const Request& request) const {
+  return with_session([&] {
+    session();
+    const std::string name = camera_query(request);
+    std::shared_ptr<CameraStream> stream;
+    try {
+      stream = cameras_->camera(name);
+    } catch (const Error& e) {
+      return error_response(404, e.what());
+    }
+    std::optional<Frame> frame = stream->newer_than(0);
+    if (!frame) {
+      Response busy =
+          error_response(503, "no frame from camera '" +
+                                  (name.empty() ? std::string("(policy)") : name) + "' yet; retry");
+      busy.headers["Retry-After"] = "1";
+      return busy;
+    }
+    Response res;
+    res.content_type = "image/jpeg";
+    res.body = *frame->bytes;
+    res.headers["Cache-Control"] = "no-store";
+    res.headers["X-Frame-Id"] = std::to_string(frame->id);
+    return res;
+  });
 }
 
 Response Api::info(const Request&) const {

@@ -11,7 +11,10 @@
 //   POST /v1/start        {} → the operator's start after a reset (400 while latched / no task)
 //   POST /v1/episode      {"seed"?, "target"?, "instruction"?} → new episode  [blocking]
 //   GET  /v1/status       the session's status (runtime::to_json) + "server"
-//   GET  /v1/scene        map data: room, objects, robot pose and path (Robot::scene)
+//   GET  /v1/scene        map data: room, objects, robot pose and path (Robot::scene), and
+//                         "cameras": the world's cameras (Session::cameras)
+//   GET  /v1/camera       ?name=NAME: that camera's newest frame as JPEG (no name: the policy's
+//                         camera; 404 for a camera the world has not, 503 before its first frame)
 //   GET  /v1/info         the action source's info and the protocol metadata
 // Session endpoints answer 404 when the server runs without a session (policy server only).
 #pragma once
@@ -27,12 +30,17 @@
 
 namespace vla::serve {
 
+class CameraStreams;
+
 class Api {
  public:
   Api(std::shared_ptr<runtime::ActionSource> source, std::shared_ptr<runtime::Session> session,
       Metrics& metrics, ImageLimits image_limits = {});
   // Every route above (and one GET route per embedded web asset).
   Router make_router() const;
+  // The camera WebSocket's endpoint (the same JPEG caches as GET /v1/camera); null without a
+  // session.
+  std::shared_ptr<CameraStreams> camera_streams() const { return cameras_; }
 
  private:
   Response act(const Request& request) const;
@@ -44,10 +52,12 @@ class Api {
   Response status(const Request& request) const;
   Response scene(const Request& request) const;
   Response info(const Request& request) const;
+  Response camera(const Request& request) const;
   runtime::Session& session() const;  // throws a 404-mapped error when there is none
 
   std::shared_ptr<runtime::ActionSource> source_;
   std::shared_ptr<runtime::Session> session_;
+  std::shared_ptr<CameraStreams> cameras_;  // null without a session
   runtime::ActionSourceInfo info_;
   Metrics& metrics_;
   ImageLimits image_limits_;

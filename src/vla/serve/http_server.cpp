@@ -416,6 +416,15 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       keep_alive_ = false;
       return respond(error_response(404, "no WebSocket endpoint at " + path), "websocket", start);
     }
+    std::shared_ptr<FrameSource> frames;
+    if (message == server_.websockets.message.end()) {
+      try {  // which stream of the path (a camera by name): unknown ones before the upgrade
+        frames = stream->second->open(request);
+      } catch (const Error& e) {
+        keep_alive_ = false;
+        return respond(error_response(404, e.what()), "websocket", start);
+      }
+    }
     if (!enter(Phase::kUpgraded)) return;
     server_.metrics.increment("vla_ws_connections_total", "path=\"" + path + "\"");
     detail::UpgradeRequest upgrade = parser_->release();
@@ -423,7 +432,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       detail::run_message_websocket(std::move(stream_), std::move(upgrade),
                                     message->second->open(request), server_.context, slot_);
     } else {
-      detail::run_stream_websocket(std::move(stream_), std::move(upgrade), stream->second,
+      detail::run_stream_websocket(std::move(stream_), std::move(upgrade), std::move(frames),
                                    server_.context, slot_);
     }
   }

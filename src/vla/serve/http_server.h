@@ -31,7 +31,7 @@ namespace vla::serve {
 
 struct WebSocketRoutes {
   std::map<std::string, std::shared_ptr<MessageEndpoint>> message;  // path → endpoint
-  std::map<std::string, std::shared_ptr<FrameSource>> streams;      // path → push stream
+  std::map<std::string, std::shared_ptr<StreamEndpoint>> streams;   // path → push stream
 };
 
 class HttpServer {

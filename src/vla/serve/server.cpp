@@ -26,7 +26,8 @@ Server::Server(ServerConfig config, std::shared_ptr<runtime::ActionSource> sourc
   auto policy = std::make_shared<PolicyEndpoint>(source_, metrics_);
   ws.message["/"] = policy;  // openpi clients connect to ws://host:port
   ws.message["/v1/policy"] = policy;
-  if (session_) ws.streams["/v1/camera"] = std::make_shared<CameraStream>(session_);
+  // ?name=NAME picks a camera; without it the policy's, as the one-camera page asks.
+  if (session_) ws.streams["/v1/camera"] = api_->camera_streams();
   http_ =
       std::make_unique<HttpServer>(std::move(config), api_->make_router(), std::move(ws), metrics_);
 }

@@ -4,7 +4,10 @@
 //   MessageEndpoint — request/reply (the openpi policy protocol): open() makes the per-connection
 //                     handler; its greeting() is sent first; every client message gets exactly
 //                     one reply, computed on the worker pool (it may block), in order.
-//   FrameSource     — a server-push stream (the camera): the session polls newer_than() at the
+//   StreamEndpoint  — a server-push stream (the cameras): open() picks the FrameSource one
+//                     connection watches from its upgrade request (e.g. ?name=wrist), or throws
+//                     vla::Error (answered 404 before the upgrade) for one it does not serve.
+//   FrameSource     — what such a connection sends: the session polls newer_than() at the
 //                     stream's rate and sends what is new; a slow client skips frames instead of
 //                     queueing them (latest frame wins), so memory stays bounded per viewer.
 #pragma once
@@ -49,6 +52,13 @@ class FrameSource {
   virtual ~FrameSource() = default;
   // The newest frame if its id is greater than `id`; nullopt otherwise (or before the first).
   virtual std::optional<Frame> newer_than(std::uint64_t id) = 0;
+};
+
+class StreamEndpoint {
+ public:
+  virtual ~StreamEndpoint() = default;
+  // `upgrade` is the HTTP request that opened the connection (already access-checked).
+  virtual std::shared_ptr<FrameSource> open(const Request& upgrade) = 0;
 };
 
 }  // namespace vla::serve

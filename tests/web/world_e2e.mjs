@@ -1,0 +1,220 @@
+// Browser test of a world with several cameras and an arm (run by CTest as serve_browser_world):
+// `vla serve --task tabletop` with a tiny untrained policy of the tabletop's shape (front camera +
+// joint state -> 10 x 7 joint targets; `serve_tiny_policy DIR --world tabletop`), headless
+// Chromium through playwright-core. From what the server says (/v1/scene), it checks what the
+// page draws:
+//   - one picture per camera the world declares (overhead and front), each receiving frames, at
+//     the declared size, not blank (a spread of pixel values), the policy's input labelled;
+//   - under an instruction the steps advance;
+//   - the map draws the arm: at the canvas positions of its links' segments (data-arm) the
+//     pixels are the arm's colour.
+// Bounded: everything within --timeout-s (default 55 s). Screenshot OUT/world-tabletop.png.
+//
+//   node tests/web/world_e2e.mjs --vla build/bin/vla --chromium /usr/bin/chromium \
+//        --checkpoint DIR --out build/world_e2e [--task tabletop]
+import { spawn } from "node:child_process";
+import { createRequire } from "node:module";
+import fs from "node:fs";
+import os from "node:os";
+import path from "node:path";
+import { fileURLToPath } from "node:url";
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const require = createRequire(path.join(here, "..", "..", "web", "package.json"));
+process.env.PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD = "1";
+const { chromium } = require("playwright-core");
+
+function parseArgs(argv) {
+  const args = { vla: "build/bin/vla", chromium: "/usr/bin/chromium", checkpoint: "", out: "world-e2e-out",
+                 task: "tabletop", timeoutS: 55 };
+  for (let i = 2; i < argv.length; i++) {
+    const key = argv[i];
+    const value = () => argv[++i];
+    if (key === "--vla") args.vla = value();
+    else if (key === "--chromium") args.chromium = value();
+    else if (key === "--checkpoint") args.checkpoint = value();
+    else if (key === "--out") args.out = value();
+    else if (key === "--task") args.task = value();
+    else if (key === "--timeout-s") args.timeoutS = Number(value());
+    else throw new Error(`unknown argument ${key}`);
+  }
+  if (!args.checkpoint) throw new Error("--checkpoint DIR is required");
+  return args;
+}
+
+const log = (...m) => console.log("[world-e2e]", ...m);
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+
+function startServer(args) {
+  const serveArgs = ["serve", "--port", "0", "--task", args.task, "--seed", "3", "--checkpoint", args.checkpoint];
+  log("starting", args.vla, serveArgs.join(" "));
+  const child = spawn(args.vla, serveArgs, { stdio: ["ignore", "pipe", "pipe"] });
+  let errors = "";
+  const url = new Promise((resolve, reject) => {
+    let out = "";
+    const timer = setTimeout(() => reject(new Error("vla serve printed no URL within 30 s")), 30000);
+    child.stdout.on("data", (chunk) => {
+      out += chunk;
+      const m = out.match(/vla serve: (http:\/\/\S+)/);
+      if (m) { clearTimeout(timer); resolve(m[1]); }
+    });
+    child.stderr.on("data", (chunk) => { errors = (errors + chunk).slice(-2000); });
+    child.on("exit", (code) => { clearTimeout(timer); reject(new Error(`vla serve exited early (${code}): ${errors}`)); });
+  });
+  return { child, url };
+}
+
+async function waitFor(predicate, timeoutMs, what) {
+  const until = Date.now() + timeoutMs;
+  for (;;) {
+    const value = await predicate();
+    if (value) return value;
+    if (Date.now() > until) throw new Error(`timed out waiting for ${what}`);
+    await sleep(100);
+  }
+}
+
+function check(ok, what) {
+  if (!ok) throw new Error(what);
+  log("ok:", what);
+}
+
+// Every camera picture on the page: its camera, frames, natural size and pixel spread.
+function pictures(page) {
+  return page.evaluate(async () => {
+    const imgs = [document.getElementById("camera"), ...document.querySelectorAll("#camera-grid img")];
+    const visible = imgs.filter((img) => img.offsetParent !== null);
+    // A frame may be arriving: wait until the current one is decoded (a newer src rejects).
+    await Promise.all(visible.map((img) => (img.src ? img.decode().catch(() => {}) : null)));
+    return visible.map((img) => {
+      let range = 0;
+      if (img.complete && img.naturalWidth > 0) {
+        const c = document.createElement("canvas");
+        c.width = img.naturalWidth; c.height = img.naturalHeight;
+        const ctx = c.getContext("2d");
+        ctx.drawImage(img, 0, 0);
+        const d = ctx.getImageData(0, 0, c.width, c.height).data;
+        let lo = 255, hi = 0;
+        for (let i = 0; i < d.length; i += 4) {
+          for (let k = 0; k < 3; k++) { lo = Math.min(lo, d[i + k]); hi = Math.max(hi, d[i + k]); }
+        }
+        range = hi - lo;
+      }
+      return { camera: img.dataset.camera || "", frames: Number(img.dataset.frames || 0),
+               width: img.naturalWidth, height: img.naturalHeight, range };
+    });
+  });
+}
+
+// The arm on the map: at each link segment's midpoint (data-arm, canvas pixels) is the pixel the
+// arm's colour (#0f172a)? Returns [segments, hits].
+function armOnMap(page) {
+  return page.evaluate(() => {
+    const canvas = document.getElementById("map");
+    const points = JSON.parse(canvas.dataset.arm || "[]");
+    const ctx = canvas.getContext("2d");
+    let hits = 0;
+    for (let i = 1; i < points.length; i++) {
+      const x = Math.round((points[i - 1][0] + points[i][0]) / 2);
+      const y = Math.round((points[i - 1][1] + points[i][1]) / 2);
+      const d = ctx.getImageData(x, y, 1, 1).data;
+      if (Math.abs(d[0] - 15) + Math.abs(d[1] - 23) + Math.abs(d[2] - 42) < 30 && d[3] > 200) hits++;
+    }
+    return [Math.max(points.length - 1, 0), hits];
+  });
+}
+
+async function run(args, server) {
+  const url = await server.url;
+  log("server at", url);
+  const profile = fs.mkdtempSync(path.join(os.tmpdir(), "vla-world-e2e-chromium-"));
+  let context = null;
+  let page = null;
+  try {
+    context = await chromium.launchPersistentContext(profile, {
+      executablePath: args.chromium,
+      headless: true,
+      args: ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
+             "--disable-component-update", "--disable-sync", "--no-first-run"],
+      viewport: { width: 1280, height: 1000 },
+    });
+    page = context.pages()[0] || (await context.newPage());
+    page.on("console", (m) => { if (m.type() === "error") log("page error:", m.text()); });
+    await page.goto(url);
+    await waitFor(async () => (await page.getAttribute("#connection", "data-state")) === "online", 15000,
+      "the page to connect");
+
+    // What the server says the world has.
+    const scene = await page.evaluate(async () => (await fetch("/v1/scene")).json());
+    const cameras = scene.cameras || [];
+    log("world", scene.world, "cameras", JSON.stringify(cameras));
+    check(scene.world === args.task, `the scene is the ${args.task} world's`);
+    check(cameras.length >= 2, `the world declares several cameras (${cameras.map((c) => c.name).join(", ")})`);
+    const policyCamera = cameras.find((c) => c.policy_input);
+    check(policyCamera !== undefined, "one of them is the policy's input");
+
+    // One picture per camera, all live, at the declared size, not blank.
+    const ready = async () => {
+      const list = await pictures(page);
+      return list.length === cameras.length && list.every((p) => p.frames >= 3 && p.width > 0) ? list : null;
+    };
+    const shown = await waitFor(ready, 20000, `${cameras.length} camera pictures with 3 frames each`);
+    log("pictures", JSON.stringify(shown));
+    for (const c of cameras) {
+      const p = shown.find((s) => s.camera === c.name);
+      check(p !== undefined, `camera ${c.name} is shown`);
+      check(p.width === c.width && p.height === c.height, `camera ${c.name} is ${c.width}×${c.height} (${p.width}×${p.height})`);
+      check(p.range > 40, `camera ${c.name} is not blank (pixel spread ${p.range})`);
+    }
+    const label = await page.textContent("#camera-label");
+    check(!(await page.$eval("#camera-label", (e) => e.hidden)) && label.includes(policyCamera.name) &&
+      label.includes("policy input"), `the big picture is labelled as the policy's input ("${label}")`);
+
+    // The episode runs.
+    await page.fill("#instruction", "put the red cube in the bin");
+    await page.click("#send");
+    await waitFor(async () => Number(await page.textContent("#steps")) >= 10, 15000, "10 control steps");
+    check(true, "steps advance under the instruction");
+
+    // The arm is drawn where its links are.
+    check((scene.links || []).length >= 3, `the scene has the arm's links (${(scene.links || []).length})`);
+    const [segments, hits] = await waitFor(async () => {
+      const r = await armOnMap(page);
+      return r[0] > 0 ? r : null;
+    }, 5000, "the map to draw the arm");
+    check(segments === scene.links.length - 1, `the map drew ${segments} arm segments from the scene's links`);
+    check(hits * 2 >= segments, `the arm's colour lies under ${hits} of its ${segments} segment midpoints`);
+    await page.screenshot({ path: path.join(args.out, `world-${args.task}.png`), fullPage: true });
+  } catch (e) {
+    if (page) await page.screenshot({ path: path.join(args.out, "world-failed.png"), fullPage: true }).catch(() => {});
+    throw e;
+  } finally {
+    if (context) await context.close().catch((e) => log("closing the browser failed:", e.message));
+    fs.rmSync(profile, { recursive: true, force: true });
+  }
+}
+
+async function main() {
+  const args = parseArgs(process.argv);
+  fs.mkdirSync(args.out, { recursive: true });
+  const server = startServer(args);
+  let failed = null;
+  let timer = null;
+  try {
+    const limit = new Promise((_, reject) => {
+      timer = setTimeout(() => reject(new Error(`the test took longer than ${args.timeoutS} s`)), args.timeoutS * 1000);
+    });
+    await Promise.race([run(args, server), limit]);
+  } catch (e) {
+    failed = e;
+  }
+  clearTimeout(timer);
+  if (server.child.exitCode === null && server.child.signalCode === null) server.child.kill("SIGKILL");
+  if (failed) {
+    console.error("[world-e2e] FAILED:", failed.message);
+    process.exit(1);
+  }
+  log("passed");
+}
+
+main().catch((e) => { console.error("[world-e2e] FAILED:", e); process.exit(1); });
