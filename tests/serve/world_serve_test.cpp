@@ -218,8 +218,9 @@ TEST(WorldServe, TabletopStepsServesTheArmAndBothCamerasAtTheWorldsSize) {
   const json scene = body_json(http_request(w->server->port(), "GET", "/v1/scene"));
   EXPECT_GE(scene["links"].size(), 3u) << "the arm";
   // Two cameras, two pictures: overhead and front are different views.
-  EXPECT_NE(fetch_camera(w->server->port(), "overhead").body,
-            fetch_camera(w->server->port(), "front").body);
+  EXPECT_TRUE(fetch_camera(w->server->port(), "overhead").body !=
+              fetch_camera(w->server->port(), "front").body)
+      << "GET /v1/camera?name=overhead and ?name=front answered the same picture";
 }
 
 }  // namespace
