@@ -16,8 +16,8 @@
 #include <map>
 #include <vector>
 
+#include "vla/core/json_command.h"
 #include "vla/policy/heads/flow_head.h"
-#include "vla/policy/json_command.h"
 #include "vla/policy/policy.h"
 #include "vla/text/bpe_trainer.h"
 
@@ -31,11 +31,10 @@ const std::string& tokenizer_json() {
     std::vector<std::string> corpus;
     for (int i = 0; i < 50; ++i) {
       corpus.push_back(
-          vla::policy::JsonCommand{vla::policy::JsonCommand::Kind::kMove, 0.1 * i, 0, false}
+          vla::JsonCommand{vla::JsonCommand::Kind::kMove, 0.1 * i, 0, false}.to_json_text());
+      corpus.push_back(
+          vla::JsonCommand{vla::JsonCommand::Kind::kRotate, 0, 10.0 * (i % 3 + 1), i % 2 == 0}
               .to_json_text());
-      corpus.push_back(vla::policy::JsonCommand{vla::policy::JsonCommand::Kind::kRotate, 0,
-                                                10.0 * (i % 3 + 1), i % 2 == 0}
-                           .to_json_text());
       corpus.push_back("pick up the red cube and place it in the bowl");
       corpus.push_back("go to the medical kit");
     }

@@ -24,7 +24,7 @@
 #include <vector>
 
 #include "vla/core/image.h"
-#include "vla/policy/json_command.h"
+#include "vla/core/json_command.h"
 #include "vla/policy/policy.h"
 #include "vla/runtime/policy_source.h"
 #include "vla/serve/base64.h"
@@ -47,8 +47,7 @@ std::filesystem::path bench_checkpoint() {
     corpus.push_back("go to the red ball");
     corpus.push_back("find the medical kit and move to it");
     corpus.push_back(
-        vla::policy::JsonCommand{vla::policy::JsonCommand::Kind::kMove, 0.25 * i, 0, false}
-            .to_json_text());
+        vla::JsonCommand{vla::JsonCommand::Kind::kMove, 0.25 * i, 0, false}.to_json_text());
   }
   vla::text::BpeTrainerConfig tokenizer;
   tokenizer.vocab_size = 300;

@@ -23,9 +23,9 @@
 
 #include "harness/fixtures.h"
 #include "harness/suite.h"
+#include "vla/core/json_command.h"
 #include "vla/nn/training_memory.h"
 #include "vla/nn/training_ops.h"
-#include "vla/policy/json_command.h"
 #include "vla/train/adamw.h"
 
 namespace {
@@ -123,8 +123,7 @@ int main(int argc, char** argv) {
   for (std::int64_t i = 0; i < b; ++i) {
     if (c.head == "json") {
       commands.push_back(
-          vla::policy::JsonCommand{vla::policy::JsonCommand::Kind::kMove, 0.5, 0, false}
-              .to_json_text());
+          vla::JsonCommand{vla::JsonCommand::Kind::kMove, 0.5, 0, false}.to_json_text());
     } else {
       actions.push_back(torch::randn({c.chunk_size, c.action_dim}));
     }

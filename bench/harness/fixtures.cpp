@@ -2,7 +2,7 @@
 
 #include <vector>
 
-#include "vla/policy/json_command.h"
+#include "vla/core/json_command.h"
 #include "vla/text/bpe_trainer.h"
 
 namespace vla::bench {
@@ -15,11 +15,9 @@ const std::string& bench_tokenizer_json() {
   static const std::string json = [] {
     std::vector<std::string> corpus;
     for (int i = 0; i < 50; ++i) {
-      corpus.push_back(
-          policy::JsonCommand{policy::JsonCommand::Kind::kMove, 0.1 * i, 0, false}.to_json_text());
-      corpus.push_back(
-          policy::JsonCommand{policy::JsonCommand::Kind::kRotate, 0, 10.0 * (i % 3 + 1), i % 2 == 0}
-              .to_json_text());
+      corpus.push_back(JsonCommand{JsonCommand::Kind::kMove, 0.1 * i, 0, false}.to_json_text());
+      corpus.push_back(JsonCommand{JsonCommand::Kind::kRotate, 0, 10.0 * (i % 3 + 1), i % 2 == 0}
+                           .to_json_text());
       corpus.push_back("go to the medical kit and stop next to it");
       corpus.push_back("drive to the red ball");
     }

@@ -15,13 +15,13 @@
 #include "harness/reference_case.h"
 #include "harness/stats.h"
 #include "vla/core/config.h"
+#include "vla/core/json_command.h"
 #include "vla/nn/blas.h"
 #include "vla/nn/packed_gemm.h"
 #include "vla/nn/training_memory.h"
 #include "vla/policy/heads/flow_head.h"
 #include "vla/policy/heads/json_head.h"
 #include "vla/policy/heads/token_head.h"
-#include "vla/policy/json_command.h"
 #ifdef VLA_BENCH_HAS_TRAIN
 #include "vla/train/adamw.h"
 #endif
@@ -389,8 +389,7 @@ json bench_training(const SuitePolicy& bp, int iters) {
   torch::manual_seed(3);
   for (std::int64_t i = 0; i < b; ++i) {
     if (head == "json") {
-      commands.push_back(
-          policy::JsonCommand{policy::JsonCommand::Kind::kMove, 0.5, 0, false}.to_json_text());
+      commands.push_back(JsonCommand{JsonCommand::Kind::kMove, 0.5, 0, false}.to_json_text());
     } else {
       actions.push_back(torch::randn({c.chunk_size, c.action_dim}));
     }

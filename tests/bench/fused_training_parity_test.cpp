@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "harness/fixtures.h"
+#include "vla/core/json_command.h"
 #include "vla/nn/training_ops.h"
-#include "vla/policy/json_command.h"
 
 namespace vla::bench {
 namespace {
@@ -49,8 +49,7 @@ void check(const policy::PolicyConfig& c) {
   for (std::int64_t i = 0; i < b; ++i) {
     if (c.head == "json") {
       commands.push_back(
-          policy::JsonCommand{policy::JsonCommand::Kind::kMove, 0.25 * (i + 1), 0, false}
-              .to_json_text());
+          JsonCommand{JsonCommand::Kind::kMove, 0.25 * (i + 1), 0, false}.to_json_text());
     } else {
       actions.push_back(torch::randn({c.chunk_size, c.action_dim}));
     }

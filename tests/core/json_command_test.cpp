@@ -2,8 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
+#include <ostream>
 #include <string>
 
 namespace vla {
@@ -43,6 +46,31 @@ struct PrintCase {
   JsonCommand command;
   const char* text;
 };
+
+// Parameters print as letters, digits, dots and underscores (CTest names the tests by them).
+std::string plain(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    if (std::isalnum(static_cast<unsigned char>(c)) || c == '.') {
+      out += c;
+    } else if (!out.empty() && out.back() != '_') {
+      out += '_';
+    }
+  }
+  return out;
+}
+
+// The value printed, not the text: move(0.0) and move(-0.0) print the same text.
+void PrintTo(const PrintCase& c, std::ostream* os) {
+  char value[40];
+  const JsonCommand& m = c.command;
+  const double v = m.kind == JsonCommand::Kind::kMove ? m.distance_m : m.angle_deg;
+  std::snprintf(value, sizeof value, "%s%.17g", std::signbit(v) ? "minus" : "", std::abs(v));
+  *os << (m.kind == JsonCommand::Kind::kMove ? "move_" : "rotate_") << value
+      << (m.kind == JsonCommand::Kind::kMove ? ""
+          : m.is_clockwise                   ? "_cw"
+                                             : "_ccw");
+}
 
 class JsonCommandPrints : public ::testing::TestWithParam<PrintCase> {};
 
@@ -135,6 +163,10 @@ struct BadCase {
   const char* text;
   const char* reason_part;
 };
+
+void PrintTo(const BadCase& c, std::ostream* os) {
+  *os << plain(c.text);
+}
 
 class JsonCommandRejects : public ::testing::TestWithParam<BadCase> {};
 

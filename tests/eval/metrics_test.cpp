@@ -22,11 +22,11 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 constexpr double kTenDeg = 10.0 * kPi / 180.0;
 
-policy::JsonCommand move(double d) {
-  return {policy::JsonCommand::Kind::kMove, d, 0, false};
+JsonCommand move(double d) {
+  return {JsonCommand::Kind::kMove, d, 0, false};
 }
-policy::JsonCommand rotate(double deg, bool cw) {
-  return {policy::JsonCommand::Kind::kRotate, 0, deg, cw};
+JsonCommand rotate(double deg, bool cw) {
+  return {JsonCommand::Kind::kRotate, 0, deg, cw};
 }
 
 TEST(RiemannianDistance, HandComputedCases) {
@@ -153,7 +153,7 @@ TEST(CommandCategory, VoteIsLabelFreeAndDoesNotPoolMismatchedKinds) {
   // what the samples decide: six moves forward beat four search turns.
   const auto label = move(1.5);
   std::vector<Polar> polars;
-  std::vector<std::optional<policy::JsonCommand>> commands;
+  std::vector<std::optional<JsonCommand>> commands;
   for (int i = 0; i < 10; ++i) {
     const auto c = i < 4 ? rotate(30, false) : move(1.0 + 0.1 * i);
     const PolarPrediction p = polar_of_prediction(c.to_json_text(), label);
@@ -169,8 +169,8 @@ TEST(CommandCategory, VoteIsLabelFreeAndDoesNotPoolMismatchedKinds) {
 
 TEST(CommandCategory, VoteTiesInvalidSamplesAndSignatures) {
   // 2 × left, 2 × right, 1 invalid: a tie between categories goes to the one seen first.
-  std::vector<std::optional<policy::JsonCommand>> c = {
-      std::nullopt, rotate(10, true), rotate(10, false), rotate(10, false), rotate(10, true)};
+  std::vector<std::optional<JsonCommand>> c = {std::nullopt, rotate(10, true), rotate(10, false),
+                                               rotate(10, false), rotate(10, true)};
   EXPECT_EQ(vote_category(c), std::optional<std::size_t>(1));
   // Within the winning category the most frequent signature stands for it.
   c = {move(0.5), move(2.0), move(2.0), rotate(30, false)};

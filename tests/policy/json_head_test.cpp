@@ -37,19 +37,22 @@ TEST(CommandGrammar, AcceptsExactlyTheCanonicalCommands) {
 }
 
 TEST(JsonCommand, ParseVoteAndSignature) {
-  auto m = parse_command(R"({"action": "move", "params": {"distance": 1.5}})");
+  auto m = parse_json_command(R"({"action": "move", "params": {"distance": 1.5}})").command;
   ASSERT_TRUE(m);
   EXPECT_EQ(m->signature(), (std::pair<double, double>{1.5, 0.0}));
-  auto r = parse_command(R"({"action": "rotate", "params": {"angle": 90, "is_clockwise": true}})");
+  auto r =
+      parse_json_command(R"({"action": "rotate", "params": {"angle": 90, "is_clockwise": true}})")
+          .command;
   ASSERT_TRUE(r);
   EXPECT_NEAR(r->signature().second, -M_PI / 2, 1e-12);
-  EXPECT_FALSE(parse_command(R"({"action": "move", "params": {"distance": "far"}})"));
-  EXPECT_FALSE(parse_command(R"({"action": "move"})"));
-  EXPECT_FALSE(parse_command("not json"));
-  EXPECT_EQ(parse_command(m->to_json_text()), m);
+  EXPECT_FALSE(parse_json_command(R"({"action": "move", "params": {"distance": "far"}})").command);
+  EXPECT_FALSE(parse_json_command(R"({"action": "move"})").command);
+  EXPECT_FALSE(parse_json_command("not json").command);
+  EXPECT_EQ(parse_json_command(m->to_json_text()).command, m);
   // 3 × rotate-left 10°, 2 × move 1.5, 1 invalid: the rotation wins; its first index is 1.
   auto rot =
-      parse_command(R"({"action": "rotate", "params": {"angle": 10, "is_clockwise": false}})");
+      parse_json_command(R"({"action": "rotate", "params": {"angle": 10, "is_clockwise": false}})")
+          .command;
   std::vector<std::optional<JsonCommand>> votes = {m, rot, std::nullopt, m, rot, rot};
   EXPECT_EQ(majority_vote(votes), std::optional<std::size_t>(1));
   // A tie goes to the signature seen first.
@@ -59,11 +62,13 @@ TEST(JsonCommand, ParseVoteAndSignature) {
 
 TEST(JsonHead, MedianDistanceVoteTakesTheMedianMoveOfTheWinningAction) {
   auto move = [](double d) {
-    return parse_command(R"({"action": "move", "params": {"distance": )" + std::to_string(d) +
-                         "}}");
+    return parse_json_command(R"({"action": "move", "params": {"distance": )" + std::to_string(d) +
+                              "}}")
+        .command;
   };
   auto left =
-      parse_command(R"({"action": "rotate", "params": {"angle": 10, "is_clockwise": false}})");
+      parse_json_command(R"({"action": "rotate", "params": {"angle": 10, "is_clockwise": false}})")
+          .command;
   // Four moves (all different: under the seed's vote the first, 2.5, wins), two rotations, one
   // invalid: a move wins, and its distance is the lower middle one, 1.2 at index 5.
   const std::vector<std::optional<JsonCommand>> samples = {move(2.5),    left,      move(0.9), left,
@@ -104,7 +109,7 @@ TEST(JsonHead, TenThousandUntrainedSamplesAtTemperature1p5AreAllValid) {
   std::set<std::string> distinct;
   for (int round = 0; round < 5; ++round) {
     for (const auto& text : head.generate(ctx, 2000, 1.5, gen)) {
-      auto cmd = parse_command(text);
+      auto cmd = parse_json_command(text).command;
       if (cmd) ++valid;
       ASSERT_TRUE(cmd) << text;
       moves += cmd->kind == JsonCommand::Kind::kMove;
@@ -142,7 +147,7 @@ TEST(JsonHead, LearnsACommandAndMajorityVotePicksTheMostFrequent) {
     auto g1 = at::detail::createCPUGenerator(seed);
     auto texts = head.generate(ctx, 10, 1.0, g1);
     std::map<std::pair<double, double>, int> counts;
-    for (const auto& t : texts) ++counts[parse_command(t)->signature()];
+    for (const auto& t : texts) ++counts[parse_json_command(t).command->signature()];
     int top = 0;
     for (const auto& [sig, n] : counts) top = std::max(top, n);
     auto g2 = at::detail::createCPUGenerator(seed);

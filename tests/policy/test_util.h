@@ -10,10 +10,10 @@
 
 #include "../../bench/harness/tiny_configs.h"
 #include "vla/core/error.h"
+#include "vla/core/json_command.h"
 #include "vla/nn/attention_mask.h"
 #include "vla/nn/llama.h"
 #include "vla/policy/heads/action_head.h"
-#include "vla/policy/json_command.h"
 #include "vla/policy/policy_config.h"
 #include "vla/text/bpe_trainer.h"
 

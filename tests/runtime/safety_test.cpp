@@ -315,11 +315,12 @@ TEST(Safety, JsonCommandsAreClampedOrRefused) {
   SafetyLayer safety(l, kPeriod);
   CommandCheck c = safety.check_command(R"({"action": "move", "params": {"distance": 4.5}})", 0);
   EXPECT_TRUE(c.allowed);
-  EXPECT_EQ(c.command, R"({"action": "move", "params": {"distance": 2}})");
+  // The canonical text, as in the recorded labels (vla::JsonCommand::to_json_text).
+  EXPECT_EQ(c.command, R"({"action": "move", "params": {"distance": 2.0}})");
   c = safety.check_command(
       R"({"action": "rotate", "params": {"angle": 120, "is_clockwise": true}})", 0);
   EXPECT_TRUE(c.allowed);
-  EXPECT_NE(c.command.find("90"), std::string::npos);
+  EXPECT_EQ(c.command, R"({"action": "rotate", "params": {"angle": 90, "is_clockwise": true}})");
   EXPECT_FALSE(safety.check_command("{not json", 0).allowed);
   const SafetyCounters n = safety.snapshot().counters;
   EXPECT_EQ(n.command_clamp, 2);

@@ -6,6 +6,7 @@
 
 #include "vla/core/error.h"
 #include "vla/core/rng.h"
+#include "vla/policy/heads/registry.h"
 #include "vla/runtime/chunk_scheduler.h"
 #include "vla/sim/env.h"
 #include "vla/sim/nav_command.h"
@@ -121,12 +122,13 @@ ClosedLoopResult run_closed_loop(
     throw_invalid_argument(
         "closed-loop evaluation needs the policy in eval mode (model()->eval())");
   }
-  const bool json = policy.config().head == "json";
+  const bool json = policy::describe_head(policy.config().head).emits_commands;
   const sim::World& world = config.sim_world();
   const sim::ActionSpace& space = world.features().actions.front();
   if (json && !world.features().takes(sim::ActionInterface::kJsonCommand)) {
     throw_invalid_argument("closed-loop evaluation: the " + world.name() +
-                           " world takes no JSON commands, and this policy has head \"json\"");
+                           " world takes no JSON commands, and this policy's head \"" +
+                           policy.config().head + "\" emits them");
   }
   if (!json && policy.config().action_dim != space.dim()) {
     throw_invalid_argument("closed-loop evaluation in the " + world.name() + " world needs " +

@@ -5,8 +5,8 @@
 
 namespace vla::eval {
 
-std::string command_category(const policy::JsonCommand& c) {
-  if (c.kind == policy::JsonCommand::Kind::kMove) return c.distance_m > 0.0 ? "centre" : "stop";
+std::string command_category(const JsonCommand& c) {
+  if (c.kind == JsonCommand::Kind::kMove) return c.distance_m > 0.0 ? "centre" : "stop";
   if (c.is_clockwise) return "right";
   return c.angle_deg >= 20.0 ? "not_visible" : "left";
 }
@@ -31,8 +31,7 @@ std::size_t most_frequent(const std::vector<std::size_t>& members, const std::ve
 
 }  // namespace
 
-std::optional<std::size_t> vote_category(
-    const std::vector<std::optional<policy::JsonCommand>>& samples) {
+std::optional<std::size_t> vote_category(const std::vector<std::optional<JsonCommand>>& samples) {
   std::vector<std::size_t> valid;
   std::vector<std::string> category(samples.size());
   std::vector<std::pair<double, double>> signature(samples.size());

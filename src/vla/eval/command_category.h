@@ -20,7 +20,7 @@
 #include <string>
 #include <vector>
 
-#include "vla/policy/json_command.h"
+#include "vla/core/json_command.h"
 
 namespace vla::eval {
 
@@ -28,13 +28,12 @@ inline constexpr std::array<const char*, 5> kCommandCategories = {"not_visible",
                                                                   "centre", "stop"};
 
 // One of kCommandCategories.
-std::string command_category(const policy::JsonCommand& command);
+std::string command_category(const JsonCommand& command);
 
 // Index of the sample that stands for the winning category: the category with the most samples
 // (invalid samples, std::nullopt, do not vote; ties go to the category seen first), and within
 // it the most frequent command signature (ties: seen first). std::nullopt when no sample is
 // valid.
-std::optional<std::size_t> vote_category(
-    const std::vector<std::optional<policy::JsonCommand>>& samples);
+std::optional<std::size_t> vote_category(const std::vector<std::optional<JsonCommand>>& samples);
 
 }  // namespace vla::eval

@@ -30,9 +30,9 @@ namespace {
 
 constexpr double kDeg = 180.0 / std::numbers::pi;
 
-policy::JsonCommand parse_label(const data::FrameRecord& r, const std::filesystem::path& csv,
-                                std::size_t row) {
-  auto label = policy::parse_command(r.output);
+JsonCommand parse_label(const data::FrameRecord& r, const std::filesystem::path& csv,
+                        std::size_t row) {
+  auto label = parse_json_command(r.output).command;
   if (!label) {
     throw_bad_file(csv.string() + ": row " + std::to_string(row + 2) + " (" + r.image_file_name +
                    "): column 'output' is not a valid JSON command: " + r.output);
@@ -94,7 +94,7 @@ OfflineResult run_offline(const policy::Policy& policy, const std::filesystem::p
   int done = 0;
   for (std::size_t idx : test) {
     const data::FrameRecord& r = records[idx];
-    const policy::JsonCommand label = parse_label(r, csv, idx);
+    const JsonCommand label = parse_label(r, csv, idx);
     Observation obs;
     const std::filesystem::path image = frames_dir / data::kFrameImageDir / r.image_file_name;
     if (!std::filesystem::exists(image)) {
@@ -115,7 +115,7 @@ OfflineResult run_offline(const policy::Policy& policy, const std::filesystem::p
     s.label_category = command_category(label);
     std::vector<Polar> polars;
     std::vector<PolarPrediction> preds;
-    std::vector<std::optional<policy::JsonCommand>> commands;
+    std::vector<std::optional<JsonCommand>> commands;
     for (const std::string& t : texts) {
       preds.push_back(polar_of_prediction(t, label, config.require_label_keys));
       polars.push_back(preds.back().polar);

@@ -8,16 +8,15 @@
 
 namespace vla::eval {
 
-Polar polar_of(const policy::JsonCommand& command) {
+Polar polar_of(const JsonCommand& command) {
   const auto [distance, angle] = command.signature();
-  return command.kind == policy::JsonCommand::Kind::kMove ? Polar{distance, 0.0}
-                                                          : Polar{0.0, angle};
+  return command.kind == JsonCommand::Kind::kMove ? Polar{distance, 0.0} : Polar{0.0, angle};
 }
 
-PolarPrediction polar_of_prediction(const std::string& text, const policy::JsonCommand& label,
+PolarPrediction polar_of_prediction(const std::string& text, const JsonCommand& label,
                                     bool require_label_keys) {
   PolarPrediction out;
-  out.command = policy::parse_command(text);
+  out.command = parse_json_command(text).command;
   out.schema_valid = out.command.has_value();
   out.valid = out.schema_valid && (!require_label_keys || out.command->kind == label.kind);
   if (out.valid) out.polar = polar_of(*out.command);

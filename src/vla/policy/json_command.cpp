@@ -1,67 +1,10 @@
 #include "vla/policy/json_command.h"
 
 #include <algorithm>
-#include <cmath>
-#include <cstdio>
 #include <map>
-#include <nlohmann/json.hpp>
 #include <utility>
 
 namespace vla::policy {
-
-std::pair<double, double> JsonCommand::signature() const {
-  if (kind == Kind::kMove) return {distance_m, 0.0};
-  const double rad = angle_deg * M_PI / 180.0;
-  return {0.0, is_clockwise ? -rad : rad};
-}
-
-namespace {
-std::string number_text(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.2f", v);
-  std::string s = buf;
-  while (s.back() == '0') s.pop_back();  // "1.50" -> "1.5", "10.00" -> "10."
-  if (s.back() == '.') s.pop_back();
-  return s;
-}
-}  // namespace
-
-std::string JsonCommand::to_json_text() const {
-  if (kind == Kind::kMove) {
-    return "{\"action\": \"move\", \"params\": {\"distance\": " + number_text(distance_m) + "}}";
-  }
-  return "{\"action\": \"rotate\", \"params\": {\"angle\": " + number_text(angle_deg) +
-         ", \"is_clockwise\": " + (is_clockwise ? "true" : "false") + "}}";
-}
-
-std::optional<JsonCommand> parse_command(const std::string& text) {
-  nlohmann::json j = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
-  if (!j.is_object() || j.size() != 2 || !j.contains("action") || !j.contains("params")) return {};
-  const auto& action = j["action"];
-  const auto& params = j["params"];
-  if (!action.is_string() || !params.is_object()) return {};
-  JsonCommand c;
-  if (action == "move") {
-    if (params.size() != 1 || !params.contains("distance") || !params["distance"].is_number())
-      return {};
-    c.kind = JsonCommand::Kind::kMove;
-    c.distance_m = params["distance"].get<double>();
-    if (!(c.distance_m >= 0)) return {};
-    return c;
-  }
-  if (action == "rotate") {
-    if (params.size() != 2 || !params.contains("angle") || !params["angle"].is_number() ||
-        !params.contains("is_clockwise") || !params["is_clockwise"].is_boolean()) {
-      return {};
-    }
-    c.kind = JsonCommand::Kind::kRotate;
-    c.angle_deg = params["angle"].get<double>();
-    c.is_clockwise = params["is_clockwise"].get<bool>();
-    if (!(c.angle_deg >= 0)) return {};
-    return c;
-  }
-  return {};
-}
 
 namespace {
 

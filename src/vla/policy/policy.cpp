@@ -70,7 +70,7 @@ std::shared_ptr<Policy> Policy::create(PolicyConfig config, const std::string& t
     p->tokenizer_json_ = tokenizer_json;
     const auto v = static_cast<std::int64_t>(p->tokenizer_->vocab_size());
     if (config.backbone.vocab_size < v) config.backbone.vocab_size = v;
-  } else if (config.use_instruction || config.head == "json") {
+  } else if (config.use_instruction || describe_head(config.head).emits_commands) {
     throw_invalid_argument(
         "policy: this config reads instructions or writes commands; give it a tokenizer.json");
   }
@@ -218,8 +218,10 @@ torch::Tensor Policy::loss(const PolicyBatch& batch, c10::optional<at::Generator
   const TorchGeneratorScope scope(std::move(generator));  // head noise, LoRA dropout
   // Every head's loss reads the prefix through its cache only.
   HeadContext ctx = encode_prefix(batch, /*need_hidden=*/false);
-  if (config_.head == "json") {
-    if (!batch.command_ids.defined()) throw_invalid_argument("json head loss needs command_ids");
+  if (describe_head(config_.head).emits_commands) {
+    if (!batch.command_ids.defined()) {
+      throw_invalid_argument(config_.head + " head loss needs command_ids");
+    }
     return model_->head->loss(ctx, batch.command_ids);
   }
   if (!batch.actions.defined()) throw_invalid_argument("loss needs actions in the batch");

@@ -1,6 +1,7 @@
 #include "vla/policy/policy_config.h"
 
 #include "vla/core/error.h"
+#include "vla/policy/heads/registry.h"
 #include "vla/policy/normalizer.h"
 
 namespace vla::policy {
@@ -109,15 +110,13 @@ void PolicyConfig::validate() const {
     throw_bad_config("vision_encoder must be vit or resnet, got '" + vision_encoder + "'");
   }
   backbone.validate();
-  if (head != "flow" && head != "diffusion" && head != "token" && head != "json") {
-    throw_bad_config("head must be one of flow, diffusion, token, json; got '" + head + "'");
-  }
+  const HeadDescription& described = describe_head(head);  // throws naming the known heads
   if (chunk_size <= 0) throw_bad_config("chunk_size must be positive");
   if (action_dim <= 0) throw_bad_config("action_dim must be positive");
   if (control_dt_s <= 0) throw_bad_config("control_dt_s must be positive");
-  if (head == "json" && (chunk_size != 1 || action_dim != 2)) {
-    throw_bad_config(
-        "the json head emits one (distance, angle) step: set chunk_size 1, action_dim 2");
+  if (described.emits_commands && (chunk_size != 1 || action_dim != 2)) {
+    throw_bad_config("the " + head +
+                     " head emits one (distance, angle) step: set chunk_size 1, action_dim 2");
   }
   parse_norm_mode(resolved_action_normalization());
   expert.validate();
@@ -130,9 +129,7 @@ void PolicyConfig::validate() const {
 
 std::string PolicyConfig::resolved_action_normalization() const {
   if (!action_normalization.empty()) return action_normalization;
-  if (head == "token") return "quantile";     // OpenVLA's 1st/99th percentile bounds
-  if (head == "diffusion") return "min_max";  // [−1, 1], matching the clipped x_0 estimate
-  return "mean_std";
+  return describe_head(head).default_action_normalization;
 }
 
 PolicyConfig PolicyConfig::preset(const std::string& head) {
@@ -151,7 +148,7 @@ PolicyConfig PolicyConfig::preset(const std::string& head) {
   c.backbone.num_kv_heads = 2;
   c.expert.hidden_size = 128;
   c.expert.intermediate_size = 341;
-  if (head == "json") {
+  if (describe_head(head).emits_commands) {
     c.chunk_size = 1;
     c.action_dim = 2;
     c.json.samples = 10;  // seed 001 §4.5: k = 10 with a majority vote

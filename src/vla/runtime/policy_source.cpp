@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "vla/core/error.h"
+#include "vla/policy/heads/registry.h"
 #include "vla/policy/policy.h"
 
 namespace vla::runtime {
@@ -18,7 +19,7 @@ class PolicySource : public ActionSource {
   explicit PolicySource(std::shared_ptr<const policy::Policy> policy) : policy_(std::move(policy)) {
     const policy::PolicyConfig& c = policy_->config();
     info_.head = c.head;
-    info_.json_commands = c.head == "json";
+    info_.json_commands = policy::describe_head(c.head).emits_commands;
     // The JSON head answers one command; its chunk row is the (distance, angle) signature.
     info_.horizon = info_.json_commands ? 1 : static_cast<int>(c.chunk_size);
     info_.action_dim = info_.json_commands ? 2 : static_cast<int>(c.action_dim);

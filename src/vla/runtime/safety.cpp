@@ -5,8 +5,8 @@
 #include <sstream>
 
 #include "vla/core/error.h"
+#include "vla/core/json_command.h"
 #include "vla/core/log.h"
-#include "vla/policy/json_command.h"
 
 namespace vla::runtime {
 namespace {
@@ -365,21 +365,19 @@ CommandCheck SafetyLayer::check_command(const std::string& json, double now_s) {
     c.reason = std::string("refused: ") + kHeldReason;  // the operator's stop, not the policy's
     return c;
   }
-  std::optional<policy::JsonCommand> cmd = policy::parse_command(json);
+  std::optional<JsonCommand> cmd = parse_json_command(json).command;
   if (!cmd) {
     c.reason = "refused: not a valid seed-001 command";
     record(InterventionKind::kCommandRefused, "invalid command refused", now_s);
     return c;
   }
-  if (cmd->kind == policy::JsonCommand::Kind::kMove &&
-      cmd->distance_m > limits_.max_command_distance_m) {
+  if (cmd->kind == JsonCommand::Kind::kMove && cmd->distance_m > limits_.max_command_distance_m) {
     c.reason = "move " + fmt(cmd->distance_m) + " m clamped to " +
                fmt(limits_.max_command_distance_m) + " m";
     cmd->distance_m = limits_.max_command_distance_m;
     record(InterventionKind::kCommandClamp, "move distance clamped", now_s);
   }
-  if (cmd->kind == policy::JsonCommand::Kind::kRotate &&
-      cmd->angle_deg > limits_.max_command_angle_deg) {
+  if (cmd->kind == JsonCommand::Kind::kRotate && cmd->angle_deg > limits_.max_command_angle_deg) {
     c.reason = "rotate " + fmt(cmd->angle_deg) + " deg clamped to " +
                fmt(limits_.max_command_angle_deg) + " deg";
     cmd->angle_deg = limits_.max_command_angle_deg;

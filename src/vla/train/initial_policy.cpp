@@ -8,6 +8,7 @@
 #include "vla/core/config_json.h"
 #include "vla/core/error.h"
 #include "vla/core/file_io.h"
+#include "vla/policy/heads/registry.h"
 #include "vla/text/bpe_trainer.h"
 
 namespace vla::train {
@@ -35,7 +36,8 @@ std::string fresh_tokenizer_json(const TrainConfig& config,
                                  const std::vector<std::vector<SplitSources>>& sources) {
   const auto& tc = config.tokenizer;
   if (!tc.path.empty()) return read_file(tc.path);
-  if (!config.policy.use_instruction && config.policy.head != "json" && sources.empty()) return "";
+  const bool writes_text = policy::describe_head(config.policy.head).emits_commands;
+  if (!config.policy.use_instruction && !writes_text && sources.empty()) return "";
   std::vector<std::string> corpus;
   for (const auto& mix : sources) {
     for (const auto& s : mix) {

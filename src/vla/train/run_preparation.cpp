@@ -7,6 +7,7 @@
 #include "vla/core/file_io.h"
 #include "vla/core/rng.h"
 #include "vla/core/rng_torch.h"
+#include "vla/policy/heads/registry.h"
 #include "vla/train/initial_policy.h"
 #include "vla/train/training_run.h"
 #include "vla/train/transfer_weights.h"
@@ -27,7 +28,7 @@ TrainingRun::TrainingRun(const TrainConfig& config_in, fs::path out_dir_in,
     throw_bad_config("policy.cameras: datasets here hold one camera; give exactly one name");
   }
   spec.camera = pc.cameras.empty() ? "front" : pc.cameras[0];
-  spec.continuous = pc.head != "json";
+  spec.continuous = !policy::describe_head(pc.head).emits_commands;
   spec.chunk_size = pc.chunk_size;
   spec.action_dim = pc.action_dim;
   spec.chunk_pad = config.data.chunk_pad;

@@ -1,9 +1,9 @@
-// CommandGrammar: a character-level DFA over the canonical JSON command texts (json_command.h):
+// CommandGrammar: a character-level DFA over the JSON command texts (vla/core/json_command.h):
 //   {"action": "move", "params": {"distance": N}}
 //   {"action": "rotate", "params": {"angle": N, "is_clockwise": B}}
 // N: 0 | [1-9][0-9]{0,2}, optionally '.' and 1–2 digits (so 0 … 999.99; no sign, exponent or
 // leading zeros); B: true | false. Spacing is fixed. The language is finite, so constrained
-// decoding always ends, and every accepted string parses with parse_command().
+// decoding always ends, and every accepted string parses with parse_json_command().
 //
 // TokenMask lifts the DFA to a tokenizer's vocabulary: for every DFA state and every token id,
 // the state reached after spelling the token's text (or −1 when the text leaves the grammar).

@@ -144,7 +144,7 @@ torch::Tensor JsonCommandHead::sample(const HeadContext& ctx, std::int64_t n,
   auto texts = generate(ctx, n, config_.temperature, generator);
   torch::Tensor out = torch::zeros({n, 1, 2});
   for (std::int64_t i = 0; i < n; ++i) {
-    auto cmd = parse_command(texts[static_cast<std::size_t>(i)]);
+    auto cmd = parse_json_command(texts[static_cast<std::size_t>(i)]).command;
     if (!cmd)
       throw Error(ErrorCategory::kInternal, "constrained decoding produced an invalid command");
     auto [d, a] = cmd->signature();
@@ -159,7 +159,7 @@ std::pair<JsonCommand, std::string> JsonCommandHead::decide(
   const double temp = config_.samples > 1 && config_.temperature <= 0 ? 1.0 : config_.temperature;
   auto texts = generate(ctx, config_.samples, temp, generator);
   std::vector<std::optional<JsonCommand>> cmds;
-  for (const auto& t : texts) cmds.push_back(parse_command(t));
+  for (const auto& t : texts) cmds.push_back(parse_json_command(t).command);
   auto best = config_.vote == "median_distance" ? median_distance_vote(cmds) : majority_vote(cmds);
   if (!best)
     throw Error(ErrorCategory::kInternal, "constrained decoding produced no valid command");
