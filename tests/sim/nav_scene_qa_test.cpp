@@ -1,5 +1,3 @@
-#include "vla/sim/worlds/nav/scene_qa.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,6 +6,7 @@
 #include <set>
 
 #include "vla/core/error.h"
+#include "vla/sim/worlds/nav/scene_qa.h"
 
 namespace vla::sim::nav {
 namespace {
