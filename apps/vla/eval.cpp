@@ -18,18 +18,131 @@
 #include "vla/sim/registry.h"
 
 namespace vla::app {
+namespace {
+
+struct EvalOptions {
+  std::string policy, expert, offline, qa, trace, out = "eval_out";
+  int closed_loop = 0;
+  bool held_out = false;
+  std::uint64_t seed = 0;
+  eval::OfflineConfig off;
+  eval::ClosedLoopConfig cl;
+  eval::QaEvalConfig qa_config;
+};
+
+// Usage errors (exit 2) before anything is loaded.
+void check_usage(EvalOptions& o) {
+  if (o.offline.empty() && o.closed_loop == 0 && o.qa.empty()) {
+    throw CLI::ValidationError("vla eval",
+                               "give --offline FRAMES_DIR, --closed-loop N and/or --qa QA_DIR");
+  }
+  if (o.policy.empty() == o.expert.empty()) {
+    throw CLI::ValidationError("vla eval", "give exactly one of --policy DIR and --expert KIND");
+  }
+  if (!o.expert.empty() && (!o.offline.empty() || !o.qa.empty() || o.closed_loop == 0)) {
+    throw CLI::ValidationError("vla eval",
+                               "--expert runs closed-loop episodes only (--closed-loop N)");
+  }
+  if (o.closed_loop > 0) {
+    // An unknown target of the world is a usage error, named before anything is loaded.
+    try {
+      o.cl.validate();
+    } catch (const Error& e) {
+      throw CLI::ValidationError("vla eval", e.what());
+    }
+  }
+}
+
+// The closed-loop episodes of a policy (or of the world's expert when `policy` is null), with
+// a progress bar and the summary lines.
+void run_closed_loop_episodes(EvalOptions& o, const policy::Policy* policy, eval::EvalRun& run) {
+  o.cl.episodes_per_target = o.closed_loop;
+  o.cl.held_out = o.held_out;
+  o.cl.seed = o.seed;
+  const std::size_t targets =
+      o.cl.targets.empty() ? o.cl.sim_world().targets().size() : o.cl.targets.size();
+  const int total = o.closed_loop * static_cast<int>(targets) * (o.held_out ? 2 : 1);
+  ProgressBar bar("episodes", total);
+  int successes = 0;
+  auto on_episode = [&](int done, int, const eval::EpisodeResult& e) {
+    successes += e.success ? 1 : 0;
+    bar.set_field("success%", 100.0 * successes / done);
+    bar.advance();
+  };
+  std::unique_ptr<eval::StepTraceCsv> trace;
+  eval::StepObserver on_step;
+  if (!o.trace.empty()) {
+    trace = std::make_unique<eval::StepTraceCsv>(o.trace);
+    on_step = [&trace](const eval::StepTrace& t) { trace->write(t); };
+  }
+  run.closed_loop = policy ? eval::run_closed_loop(*policy, o.cl, on_episode, on_step)
+                           : eval::run_closed_loop_expert(o.expert, o.cl, on_episode, on_step);
+  bar.finish();
+  for (const auto& g : run.closed_loop->groups) {
+    std::printf(
+        "closed loop [%s paraphrases, %s layouts]: success %d/%d (%.1f%%, 95%% CI "
+        "%.1f-%.1f%%), mean steps %.1f, collisions %d, wrong target %d\n",
+        g.paraphrases.c_str(), g.layout.c_str(), g.successes, g.episodes, 100.0 * g.success_rate(),
+        100.0 * g.success_ci.lo, 100.0 * g.success_ci.hi, g.mean_steps, g.collisions,
+        g.wrong_target);
+  }
+  // Why episodes failed, from the episodes' end states (docs/experiments/nav.md, "Closed-loop
+  // diagnosis").
+  const eval::FailureCounts f = eval::classify_failures(run.closed_loop->episodes, o.cl);
+  std::printf(
+      "failures: %d of %d (%d with collisions): timed out %d (%d with collisions), stopped "
+      "far %d, stopped not facing %d, wrong target %d\n",
+      f.failed, f.episodes, f.failed_with_collisions, f.timed_out, f.timed_out_collided,
+      f.stopped_far, f.stopped_not_facing, f.wrong_target);
+}
+
+void run_eval(EvalOptions& o) {
+  check_usage(o);
+  std::shared_ptr<const policy::Policy> policy;
+  eval::EvalRun run;
+  if (o.expert.empty()) {
+    policy = policy::Policy::load(o.policy);
+    run.policy_dir = o.policy;
+    run.head = policy->config().head;
+  } else {
+    run.policy_dir = "expert:" + o.expert;
+    run.head = "expert_" + o.expert;
+  }
+  run.seed = o.seed;
+  if (!o.offline.empty()) {
+    o.off.seed = o.seed;
+    std::unique_ptr<ProgressBar> bar;  // made on the first frame, once the split size is known
+    run.offline = eval::run_offline(*policy, o.offline, o.off, [&](int, int total) {
+      if (!bar) bar = std::make_unique<ProgressBar>("offline", total);
+      bar->advance();
+    });
+    if (bar) bar->finish();
+    const auto& r = *run.offline;
+    std::printf(
+        "offline: %zu test frames, JSON validity %.1f%%, category accuracy %.1f%%, mean "
+        "Riemannian distance %.3f\n",
+        r.test_frames, 100.0 * r.json_validity(), 100.0 * r.overall.accuracy(), r.mean_riemannian);
+  }
+  if (!o.qa.empty()) {
+    std::unique_ptr<ProgressBar> bar;
+    run.qa = eval::run_qa_eval(*policy, o.qa, o.qa_config, [&](int, int total) {
+      if (!bar) bar = std::make_unique<ProgressBar>("qa", total);
+      bar->advance();
+    });
+    if (bar) bar->finish();
+    std::printf("qa: %d rows, exact-match accuracy %.1f%%\n", run.qa->overall.n,
+                100.0 * run.qa->overall.accuracy());
+  }
+  if (o.closed_loop > 0) run_closed_loop_episodes(o, policy.get(), run);
+  const auto files = eval::write_report(o.out, run);
+  std::cout << "wrote " << files.size() << " files to " << o.out << " (report.html, "
+            << "report.md, results.json)\n";
+}
+
+}  // namespace
 
 void add_eval_command(CLI::App& app) {
-  struct Options {
-    std::string policy, expert, offline, qa, trace, out = "eval_out";
-    int closed_loop = 0;
-    bool held_out = false;
-    std::uint64_t seed = 0;
-    eval::OfflineConfig off;
-    eval::ClosedLoopConfig cl;
-    eval::QaEvalConfig qa_config;
-  };
-  auto o = std::make_shared<Options>();
+  auto o = std::make_shared<EvalOptions>();
   CLI::App* cmd = app.add_subcommand(
       "eval", "Evaluate a policy: seed-001 offline metrics, closed-loop episodes and/or visual QA");
   cmd->add_option("--policy", o->policy, "policy checkpoint directory (config.json, ...)");
@@ -100,106 +213,7 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--gif-episodes", o->cl.gif_episodes, "closed loop: episodes in the GIF")
       ->check(CLI::Range(0, 1000))
       ->capture_default_str();
-  cmd->callback([o] {
-    if (o->offline.empty() && o->closed_loop == 0 && o->qa.empty()) {
-      throw CLI::ValidationError("vla eval",
-                                 "give --offline FRAMES_DIR, --closed-loop N and/or --qa QA_DIR");
-    }
-    if (o->policy.empty() == o->expert.empty()) {
-      throw CLI::ValidationError("vla eval", "give exactly one of --policy DIR and --expert KIND");
-    }
-    if (!o->expert.empty() && (!o->offline.empty() || !o->qa.empty() || o->closed_loop == 0)) {
-      throw CLI::ValidationError("vla eval",
-                                 "--expert runs closed-loop episodes only (--closed-loop N)");
-    }
-    if (o->closed_loop > 0) {
-      // An unknown target of the world is a usage error, named before anything is loaded.
-      try {
-        o->cl.validate();
-      } catch (const Error& e) {
-        throw CLI::ValidationError("vla eval", e.what());
-      }
-    }
-    std::shared_ptr<const policy::Policy> policy;
-    eval::EvalRun run;
-    if (o->expert.empty()) {
-      policy = policy::Policy::load(o->policy);
-      run.policy_dir = o->policy;
-      run.head = policy->config().head;
-    } else {
-      run.policy_dir = "expert:" + o->expert;
-      run.head = "expert_" + o->expert;
-    }
-    run.seed = o->seed;
-    if (!o->offline.empty()) {
-      o->off.seed = o->seed;
-      std::unique_ptr<ProgressBar> bar;  // made on the first frame, once the split size is known
-      run.offline = eval::run_offline(*policy, o->offline, o->off, [&](int, int total) {
-        if (!bar) bar = std::make_unique<ProgressBar>("offline", total);
-        bar->advance();
-      });
-      if (bar) bar->finish();
-      const auto& r = *run.offline;
-      std::printf(
-          "offline: %zu test frames, JSON validity %.1f%%, category accuracy %.1f%%, mean "
-          "Riemannian distance %.3f\n",
-          r.test_frames, 100.0 * r.json_validity(), 100.0 * r.overall.accuracy(),
-          r.mean_riemannian);
-    }
-    if (!o->qa.empty()) {
-      std::unique_ptr<ProgressBar> bar;
-      run.qa = eval::run_qa_eval(*policy, o->qa, o->qa_config, [&](int, int total) {
-        if (!bar) bar = std::make_unique<ProgressBar>("qa", total);
-        bar->advance();
-      });
-      if (bar) bar->finish();
-      std::printf("qa: %d rows, exact-match accuracy %.1f%%\n", run.qa->overall.n,
-                  100.0 * run.qa->overall.accuracy());
-    }
-    if (o->closed_loop > 0) {
-      o->cl.episodes_per_target = o->closed_loop;
-      o->cl.held_out = o->held_out;
-      o->cl.seed = o->seed;
-      const std::size_t targets =
-          o->cl.targets.empty() ? o->cl.sim_world().targets().size() : o->cl.targets.size();
-      const int total = o->closed_loop * static_cast<int>(targets) * (o->held_out ? 2 : 1);
-      ProgressBar bar("episodes", total);
-      int successes = 0;
-      auto on_episode = [&](int done, int, const eval::EpisodeResult& e) {
-        successes += e.success ? 1 : 0;
-        bar.set_field("success%", 100.0 * successes / done);
-        bar.advance();
-      };
-      std::unique_ptr<eval::StepTraceCsv> trace;
-      eval::StepObserver on_step;
-      if (!o->trace.empty()) {
-        trace = std::make_unique<eval::StepTraceCsv>(o->trace);
-        on_step = [&trace](const eval::StepTrace& t) { trace->write(t); };
-      }
-      run.closed_loop = policy
-                            ? eval::run_closed_loop(*policy, o->cl, on_episode, on_step)
-                            : eval::run_closed_loop_expert(o->expert, o->cl, on_episode, on_step);
-      bar.finish();
-      for (const auto& g : run.closed_loop->groups) {
-        std::printf(
-            "closed loop [%s paraphrases, %s layouts]: success %d/%d (%.1f%%, 95%% CI "
-            "%.1f-%.1f%%), mean steps %.1f, collisions %d, wrong target %d\n",
-            g.paraphrases.c_str(), g.layout.c_str(), g.successes, g.episodes,
-            100.0 * g.success_rate(), 100.0 * g.success_ci.lo, 100.0 * g.success_ci.hi,
-            g.mean_steps, g.collisions, g.wrong_target);
-      }
-      // Why episodes failed, from the episodes' end states (docs/training.md, "Diagnosis").
-      const eval::FailureCounts f = eval::classify_failures(run.closed_loop->episodes, o->cl);
-      std::printf(
-          "failures: %d of %d (%d with collisions): timed out %d (%d with collisions), stopped "
-          "far %d, stopped not facing %d, wrong target %d\n",
-          f.failed, f.episodes, f.failed_with_collisions, f.timed_out, f.timed_out_collided,
-          f.stopped_far, f.stopped_not_facing, f.wrong_target);
-    }
-    const auto files = eval::write_report(o->out, run);
-    std::cout << "wrote " << files.size() << " files to " << o->out << " (report.html, "
-              << "report.md, results.json)\n";
-  });
+  cmd->callback([o] { run_eval(*o); });
 }
 
 }  // namespace vla::app

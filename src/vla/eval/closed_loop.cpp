@@ -5,11 +5,11 @@
 #include <memory>
 
 #include "vla/core/error.h"
+#include "vla/core/json_command.h"
 #include "vla/core/rng.h"
 #include "vla/policy/heads/registry.h"
 #include "vla/runtime/chunk_scheduler.h"
 #include "vla/sim/env.h"
-#include "vla/sim/nav_command.h"
 #include "vla/sim/registry.h"
 
 namespace vla::eval {
@@ -111,6 +111,96 @@ struct EpisodePlan {
   std::uint64_t seed;
 };
 
+// The plan: per target, episode j is seen or unseen, run once per paraphrase set. Seeds follow
+// the recorder's target order (`recorder_targets`), so seen layouts are the recorded ones.
+std::vector<EpisodePlan> plan_episodes(const ClosedLoopConfig& config,
+                                       const std::vector<std::string>& targets,
+                                       const std::vector<std::string>& recorder_targets) {
+  std::vector<EpisodePlan> plan;
+  const std::uint64_t unseen_base = mix_seed(config.seed, 0x756E7365656EULL);  // "unseen"
+  const auto n_targets = recorder_targets.size();
+  for (std::size_t t = 0; t < targets.size(); ++t) {
+    const std::string& target = targets[t];
+    const auto rec = std::find(recorder_targets.begin(), recorder_targets.end(), target);
+    const std::uint64_t rec_index = static_cast<std::uint64_t>(rec - recorder_targets.begin());
+    int seen = 0, unseen = 0;
+    for (int j = 0; j < config.episodes_per_target; ++j) {
+      const bool is_seen = config.layouts == "seen" || (config.layouts == "both" && j % 2 == 0);
+      EpisodePlan p;
+      p.target = target;
+      p.layout = is_seen ? "seen" : "unseen";
+      p.seed = is_seen ? mix_seed(config.train_seed,
+                                  static_cast<std::uint64_t>(seen++) * n_targets + rec_index)
+                       : mix_seed(unseen_base,
+                                  static_cast<std::uint64_t>(unseen++) * n_targets + rec_index);
+      p.paraphrases = "train";
+      plan.push_back(p);
+      if (config.held_out) {
+        p.paraphrases = "held_out";
+        plan.push_back(p);
+      }
+    }
+  }
+  return plan;
+}
+
+sim::EnvOptions env_options(const ClosedLoopConfig& config, bool render_depth) {
+  sim::EnvOptions options;
+  options.image_width = config.image_width;
+  options.image_height = config.image_height;
+  if (render_depth) options.extra_cameras = {"front_depth"};
+  return options;
+}
+
+sim::TaskSpec task_of(const EpisodePlan& p, sim::ActionInterface interface,
+                      const ClosedLoopConfig& config) {
+  sim::TaskSpec task;
+  task.target = p.target;
+  task.action_interface = interface;
+  task.held_out_instructions = p.paraphrases == "held_out";
+  task.max_steps = config.max_steps;
+  return task;
+}
+
+// How the episode ended, by the world's success rule on the final state.
+void judge_episode(const sim::World& world, const sim::Env& env, const ArrivalCriteria& tolerance,
+                   bool env_success, EpisodeResult& e) {
+  // The env ends an episode on its own (stricter) arrival test: the robot has stopped there.
+  if (env_success) e.stopped = true;
+  if (e.stopped) e.truncated = false;
+  e.steps = env.steps();
+  const Arrival arrival = check_arrival(world, env, tolerance);
+  e.final_distance_m = arrival.goal_distance_m;
+  e.final_bearing_deg = arrival.goal_bearing_deg;
+  e.success = e.stopped && arrival.at_goal;
+  e.wrong_target = e.stopped && !arrival.at_goal && !arrival.other_target.empty();
+  e.wrong_target_name = e.wrong_target ? arrival.other_target : "";
+}
+
+// The report's rows: all episodes, then per paraphrase set and per layout where there are two.
+void add_groups(const ClosedLoopConfig& config, ClosedLoopResult& res) {
+  res.groups.push_back(aggregate(res.episodes, "all", "all"));
+  const std::vector<std::string> sets = config.held_out
+                                            ? std::vector<std::string>{"train", "held_out"}
+                                            : std::vector<std::string>{"train"};
+  const std::vector<std::string> layouts = config.layouts == "both"
+                                               ? std::vector<std::string>{"seen", "unseen"}
+                                               : std::vector<std::string>{config.layouts};
+  if (sets.size() > 1) {
+    for (const auto& s : sets) res.groups.push_back(aggregate(res.episodes, s, "all"));
+  }
+  if (layouts.size() > 1) {
+    for (const auto& l : layouts) res.groups.push_back(aggregate(res.episodes, "all", l));
+  }
+  for (const auto& s : sets) {
+    for (const auto& l : layouts) res.groups.push_back(aggregate(res.episodes, s, l));
+  }
+  // Layouts "both" with one episode per target has no unseen episodes: drop empty rows.
+  std::erase_if(res.groups, [](const GroupStats& g) {
+    return g.episodes == 0 && !(g.paraphrases == "all" && g.layout == "all");
+  });
+}
+
 }  // namespace
 
 ClosedLoopResult run_closed_loop(
@@ -186,7 +276,7 @@ ClosedLoopResult run_closed_loop_expert(
       DriverStep step;
       sim::Action a = expert->next(env);
       if (json) {
-        const sim::NavCommandParse c = sim::parse_nav_command(a.text);
+        const JsonCommandParse c = parse_json_command(a.text);
         step.stop_command = c.command && c.command->is_stop();
         step.command_text = std::move(a.text);
       } else {
@@ -216,51 +306,17 @@ ClosedLoopResult run_closed_loop_with(
   if (res.config.targets.empty()) res.config.targets = recorder_targets;
   res.interface = sim::to_string(interface);
 
-  sim::EnvOptions env_options;
-  env_options.image_width = config.image_width;
-  env_options.image_height = config.image_height;
-  if (render_depth) env_options.extra_cameras = {"front_depth"};
-  const std::unique_ptr<sim::Env> env_owner = world.make_env(env_options);
+  const std::unique_ptr<sim::Env> env_owner = world.make_env(env_options(config, render_depth));
   sim::Env& env = *env_owner;
   std::unique_ptr<sim::Expert> trace_expert;  // traced runs: what the expert would send
 
-  // The plan: per target, episode j is seen or unseen, run once per paraphrase set.
-  std::vector<EpisodePlan> plan;
-  const std::uint64_t unseen_base = mix_seed(config.seed, 0x756E7365656EULL);  // "unseen"
-  const auto n_targets = recorder_targets.size();
-  for (std::size_t t = 0; t < res.config.targets.size(); ++t) {
-    const std::string& target = res.config.targets[t];
-    const auto rec = std::find(recorder_targets.begin(), recorder_targets.end(), target);
-    const std::uint64_t rec_index = static_cast<std::uint64_t>(rec - recorder_targets.begin());
-    int seen = 0, unseen = 0;
-    for (int j = 0; j < config.episodes_per_target; ++j) {
-      const bool is_seen = config.layouts == "seen" || (config.layouts == "both" && j % 2 == 0);
-      EpisodePlan p;
-      p.target = target;
-      p.layout = is_seen ? "seen" : "unseen";
-      p.seed = is_seen ? mix_seed(config.train_seed,
-                                  static_cast<std::uint64_t>(seen++) * n_targets + rec_index)
-                       : mix_seed(unseen_base,
-                                  static_cast<std::uint64_t>(unseen++) * n_targets + rec_index);
-      p.paraphrases = "train";
-      plan.push_back(p);
-      if (config.held_out) {
-        p.paraphrases = "held_out";
-        plan.push_back(p);
-      }
-    }
-  }
+  const std::vector<EpisodePlan> plan = plan_episodes(config, res.config.targets, recorder_targets);
 
   const int frame_every = config.gif_frame_every > 0 ? config.gif_frame_every : json ? 1 : 5;
   constexpr int kMaxGifFramesPerEpisode = 150;
   int done = 0;
   for (const EpisodePlan& p : plan) {
-    sim::TaskSpec task;
-    task.target = p.target;
-    task.action_interface = interface;
-    task.held_out_instructions = p.paraphrases == "held_out";
-    task.max_steps = config.max_steps;
-    Observation obs = env.reset(p.seed, task);
+    Observation obs = env.reset(p.seed, task_of(p, interface, config));
     const Driver drive = make_driver(p.seed);
 
     EpisodeResult e;
@@ -335,7 +391,7 @@ ClosedLoopResult run_closed_loop_with(
     while (!env_done && !e.stopped) {
       const DriverStep next = drive(env, obs);
       if (json) {
-        const std::string sent = sim::shorten_move(next.command_text, config.max_move_m);
+        const std::string sent = shorten_move(next.command_text, config.max_move_m);
         take_step(sim::Action::command(sent), sent);
         if (next.stop_command) e.stopped = true;
         continue;
@@ -372,41 +428,13 @@ ClosedLoopResult run_closed_loop_with(
         if (still >= config.stop_hold_steps) e.stopped = true;
       }
     }
-    // The env ends an episode on its own (stricter) arrival test: the robot has stopped there.
-    if (env_success) e.stopped = true;
-    if (e.stopped) e.truncated = false;
-    e.steps = env.steps();
-    const Arrival arrival = check_arrival(world, env, config.arrival);
-    e.final_distance_m = arrival.goal_distance_m;
-    e.final_bearing_deg = arrival.goal_bearing_deg;
-    e.success = e.stopped && arrival.at_goal;
-    e.wrong_target = e.stopped && !arrival.at_goal && !arrival.other_target.empty();
-    e.wrong_target_name = e.wrong_target ? arrival.other_target : "";
+    judge_episode(world, env, config.arrival, env_success, e);
     res.episodes.push_back(e);
     ++done;
     if (on_episode) on_episode(done, static_cast<int>(plan.size()), res.episodes.back());
   }
 
-  res.groups.push_back(aggregate(res.episodes, "all", "all"));
-  const std::vector<std::string> sets = config.held_out
-                                            ? std::vector<std::string>{"train", "held_out"}
-                                            : std::vector<std::string>{"train"};
-  const std::vector<std::string> layouts = config.layouts == "both"
-                                               ? std::vector<std::string>{"seen", "unseen"}
-                                               : std::vector<std::string>{config.layouts};
-  if (sets.size() > 1) {
-    for (const auto& s : sets) res.groups.push_back(aggregate(res.episodes, s, "all"));
-  }
-  if (layouts.size() > 1) {
-    for (const auto& l : layouts) res.groups.push_back(aggregate(res.episodes, "all", l));
-  }
-  for (const auto& s : sets) {
-    for (const auto& l : layouts) res.groups.push_back(aggregate(res.episodes, s, l));
-  }
-  // Layouts "both" with one episode per target has no unseen episodes: drop empty rows.
-  std::erase_if(res.groups, [](const GroupStats& g) {
-    return g.episodes == 0 && !(g.paraphrases == "all" && g.layout == "all");
-  });
+  add_groups(config, res);
   return res;
 }
 
