@@ -3,8 +3,11 @@
 find_package(benchmark REQUIRED)
 add_custom_target(benchmarks)
 
+# A world's own micro-benchmarks (its env's knobs that sim::World does not expose, e.g. nav's
+# depth rendering) are bench/<world>_*.cpp, as its unit tests are tests/sim/<world>_*; the
+# generic per-world steps/s is `vla bench` (sim section, every registered world).
 if(TARGET vla_sim)
-  add_executable(sim_bench sim_bench.cpp)
+  add_executable(sim_bench nav_sim_bench.cpp)
   target_link_libraries(sim_bench PRIVATE vla_sim benchmark::benchmark vla_warnings)
   add_dependencies(benchmarks sim_bench)
 endif()

@@ -5,10 +5,10 @@
 //                sent → twist received (two DDS hops), p50/p99 over 1000 frames at 128×128.
 //   throughput — A publishes Images as fast as it can for 3 s (sensor-data QoS: best effort,
 //                keep last 5); B counts what arrives: frames/s and MB/s at 128×128 and 640×480.
-//   tabletop   — `vla ros2-sim --task tabletop` in-process (TabletopBridge, unpaced): the arm
-//   sweeps
-//                its pan joint while overhead + front (128×128) are rendered and published every
-//                control step; a subscriber counts frames/s, raw and as CompressedImage png.
+//   tabletop   — `vla ros2-sim --task tabletop` in-process (SimBridge over the registry's
+//                tabletop world, unpaced): the arm sweeps its pan joint while overhead + front
+//                (128×128) are rendered and published every control step; a subscriber counts
+//                frames/s, raw and as CompressedImage png.
 // Usage: ros2_bench [--domain N] [--tabletop] (domains N .. N+4, default 150; --tabletop runs
 // only the tabletop part). Figures go to docs/ros2.md.
 #include <sys/wait.h>
@@ -31,8 +31,8 @@
 #include "trajectory_msgs/msg/JointTrajectoryPubSubTypes.h"
 #include "vla/ros2/convert.h"
 #include "vla/ros2/dds.h"
-#include "vla/ros2/tabletop_bridge.h"
-#include "vla/sim/worlds/tabletop/tabletop_layout.h"
+#include "vla/ros2/sim_bridge.h"
+#include "vla/sim/registry.h"
 
 using namespace vla;
 using namespace vla::ros2;
@@ -148,14 +148,17 @@ void throughput(int domain, int w, int h) {
 
 // Frames/s the tabletop bridge publishes with two 128×128 cameras while the arm moves.
 void tabletop(int domain, const std::string& compressed) {
-  namespace tt = vla::sim::tabletop;
-  TabletopBridgeConfig config;
+  SimBridgeConfig config;
   config.domain_id = domain;
   config.real_time_factor = 1000.0;  // as fast as the world steps
   config.camera_hz = 1000.0;         // every period's frames
   config.raw_images = compressed.empty();
   config.compressed = compressed;
-  TabletopBridge bridge(config, tt::TabletopConfig{}, 0, "pick_place");
+  runtime::SimRobotConfig robot;
+  robot.control_hz = 10.0;  // the world's own rate
+  SimBridge bridge(config, sim::find_world("tabletop"), robot, 0, "pick_place");
+  // The arm at rest after the reset: home joints and the open gripper, in the wire's units.
+  const std::vector<double> rest = bridge.robot().status().state;
   auto p = std::make_shared<Participant>(ParticipantOptions{domain, true, "viewer"});
   std::atomic<long> frames{0};
   std::vector<std::unique_ptr<Reader<sensor_msgs::msg::ImagePubSubType>>> raw;
@@ -174,12 +177,11 @@ void tabletop(int domain, const std::string& compressed) {
   arm.wait_matched(1, std::chrono::seconds(20));
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   trajectory_msgs::msg::JointTrajectory sweep;
-  sweep.joint_names(TabletopBridge::joint_names());
+  sweep.joint_names(bridge.joint_names());
   for (int k = 1; k <= 3000; ++k) {  // 300 s of sim time: longer than any run here
     trajectory_msgs::msg::JointTrajectoryPoint pt;
-    std::vector<double> q(tt::arm_spec().home.begin(), tt::arm_spec().home.end());
+    std::vector<double> q(rest.begin(), rest.begin() + bridge.joint_names().size());
     q[0] = 0.5 * std::sin(0.05 * k);
-    q.push_back(tt::arm_spec().max_opening);
     pt.positions(q);
     builtin_interfaces::msg::Duration d;
     d.sec(k / 10);
@@ -190,10 +192,10 @@ void tabletop(int domain, const std::string& compressed) {
   arm.publish(sweep);
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   const long f0 = frames.load();
-  const auto s0 = bridge.stats().steps;
+  const auto s0 = bridge.stats().robot.steps;
   std::this_thread::sleep_for(std::chrono::seconds(3));
   const long f1 = frames.load();
-  const auto s1 = bridge.stats().steps;
+  const auto s1 = bridge.stats().robot.steps;
   bridge.stop();
   std::printf("tabletop 2 cameras 128x128 %s: %.1f control steps/s, received %.1f frames/s\n",
               compressed.empty() ? "raw rgb8" : ("compressed " + compressed).c_str(),

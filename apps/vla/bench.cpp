@@ -24,8 +24,7 @@
 #include "vla/core/error.h"
 #include "vla/core/file_io.h"
 #include "vla/sim/registry.h"
-#include "vla/sim/worlds/nav/nav_env.h"
-#include "vla/sim/worlds/tabletop/tabletop_env.h"
+#include "vla/sim/world.h"
 
 namespace vla::app {
 namespace {
@@ -47,34 +46,26 @@ double safe_ratio(double a, double b) {
   return b > 0 ? a / b : 0.0;
 }
 
-// One world's steps/s with rendering (its default config) and without. Only worlds this file
-// knows get both figures: the Env interface has no render switch.
+// One world's steps/s with rendering (its default options) and without (EnvOptions::render),
+// holding the robot in place (World::hold_action) in the world's first interface.
 struct SimCase {
-  std::unique_ptr<sim::Env> rendered, plain;  // plain may be null
+  std::unique_ptr<sim::Env> rendered, plain;
   sim::TaskSpec task;
-  sim::Action hold;  // an action that keeps the robot busy but in place
+  sim::Action hold;
 };
 
-SimCase sim_case(const std::string& world) {
+SimCase sim_case(const std::string& name) {
+  const sim::World& world = sim::find_world(name);
   SimCase c;
   c.task.max_steps = 1 << 30;
-  if (world == "nav") {
-    c.task.target = "ball";
-    c.task.action_interface = sim::ActionInterface::kTwist;
-    c.hold = sim::Action::twist(0.0, 0.6);
-    sim::nav::NavConfig nc;
-    nc.render = false;
-    c.plain = std::make_unique<sim::nav::NavEnv>(nc);
-  } else if (world == "tabletop") {
-    c.task.target = "pick_place";
-    c.task.action_interface = sim::ActionInterface::kJointDelta;
-    c.hold.values.assign(sim::tabletop::kArmJoints + 1, 0.0);
-    c.hold.values.back() = 1.0;  // gripper open
-    sim::tabletop::TabletopConfig tc;
-    tc.render = false;
-    c.plain = std::make_unique<sim::tabletop::TabletopEnv>(tc);
-  }
-  c.rendered = sim::make_env(world);
+  c.task.target = world.default_target();
+  c.task.action_interface = world.features().actions.front().interface;
+  sim::EnvOptions plain;
+  plain.render = false;
+  c.plain = world.make_env(plain);
+  c.rendered = world.make_env(sim::EnvOptions{});
+  c.plain->reset(1, c.task);
+  c.hold = sim::Action::vector(world.hold_action(*c.plain));
   return c;
 }
 
@@ -90,7 +81,7 @@ json bench_sim(bool quick) {
         int rejected = 0;
         for (int i = 0; i < n; ++i) {
           auto r = env.step(c.hold);
-          rejected += r.info.value("rejected", false) ? 1 : 0;
+          rejected += r.rejected ? 1 : 0;
           if (r.done) env.reset(static_cast<std::uint64_t>(i + 2), c.task);
         }
         return std::make_pair(n * 1e3 / w.ms(), rejected);
@@ -100,13 +91,8 @@ json bench_sim(bool quick) {
       w["render_steps_per_s"] = render;
       w["rejected_steps"] = rejected;
       w["control_hz"] = c.rendered->control_hz();
-      if (c.plain) {
-        w["no_render_steps_per_s"] = rate(*c.plain, plain_steps).first;
-        w["ratio"] = safe_ratio(w["no_render_steps_per_s"].get<double>(), render);
-      } else {
-        w["no_render_steps_per_s"] = nullptr;
-        w["note"] = "this world's config is not known to vla bench: rendering always on";
-      }
+      w["no_render_steps_per_s"] = rate(*c.plain, plain_steps).first;
+      w["ratio"] = safe_ratio(w["no_render_steps_per_s"].get<double>(), render);
       out[world] = w;
     } catch (const Error& e) {
       // A world that cannot run here is reported, not fatal.

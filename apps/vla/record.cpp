@@ -2,6 +2,7 @@
 // (CSV + PNG, Table 4.1 composition by default), closed-loop episodes in HDF5, and/or the
 // scene QA dataset (captions + visual QA from simulator state, CSV + PNG, resumable).
 #include <iostream>
+#include <optional>
 #include <string>
 
 #include "commands.h"
@@ -10,21 +11,22 @@
 #include "vla/collect/frame_recorder.h"
 #include "vla/collect/json_dagger_recorder.h"
 #include "vla/collect/qa_recorder.h"
-#include "vla/collect/tabletop_recorder.h"
 #include "vla/core/error.h"
 #include "vla/core/progress.h"
 #include "vla/data/episode_dataset.h"
 #include "vla/data/frame_dataset.h"
 #include "vla/data/qa_dataset.h"
+#include "vla/policy/heads/registry.h"
 #include "vla/policy/policy.h"
-#include "vla/sim/worlds/tabletop/tabletop_instructions.h"
+#include "vla/sim/recording.h"
+#include "vla/sim/registry.h"
 
 namespace vla::app {
 namespace {
 
 // DAgger frames for a JSON-command policy (json_dagger_recorder.h), with a progress bar.
-void record_json_dagger(const std::string& out, const policy::Policy& policy,
-                        collect::JsonDaggerOptions options) {
+void record_json_dagger(const std::string& out, const sim::World& world,
+                        const policy::Policy& policy, collect::JsonDaggerOptions options) {
   ProgressBar bar("dagger episodes", options.episodes);
   int successes = 0, frames = 0, corrected = 0, invalid = 0;
   options.on_episode = [&](int, const collect::JsonDaggerEpisode& e) {
@@ -36,12 +38,81 @@ void record_json_dagger(const std::string& out, const policy::Policy& policy,
     bar.set_field("frames", frames);
     bar.advance();
   };
-  const int total = collect::record_json_dagger_frames(out, policy, options);
+  const int total = collect::record_json_dagger_frames(out, world, policy, options);
   bar.finish();
   std::cout << "episodes in " << out << "/" << data::kFrameCsvName << ": " << total << " ("
             << frames << " new frames; " << successes << " new episodes reached the target, "
             << corrected << " wrong stops and " << invalid
             << " invalid commands overruled by the expert)\n";
+}
+
+// Expert episodes (episode_recorder.h), with a progress bar.
+template <class Options>
+void record_expert_episodes(const std::string& out, const sim::World& world,
+                            const sim::EnvOptions& env, const Options& o) {
+  collect::EpisodeRecorderOptions options;
+  options.env = env;
+  options.episodes = o.episodes;
+  options.seed = o.seed;
+  options.action_interface = sim::parse_action_interface(o.interface);
+  options.noise = o.noise;
+  options.targets = o.targets;
+  ProgressBar bar("episodes", o.episodes);
+  int successes = 0;
+  options.on_episode = [&](int, const data::Episode& e) {
+    successes += e.success ? 1 : 0;
+    bar.set_field("success", successes);
+    bar.advance();
+  };
+  const int total = collect::record_episodes(out, world, options);
+  bar.finish();
+  std::cout << "episodes in " << out << "/" << data::kEpisodeIndexName << ": " << total << " ("
+            << successes << " new successes)\n";
+}
+
+// A DAgger round: the policy at --dagger-policy drives, the world's expert labels every visited
+// state (JSON policies: frames; twist policies: episodes).
+template <class Options>
+void record_dagger_round(const sim::World& world, const sim::EnvOptions& env_options, Options& o) {
+  auto policy = policy::Policy::load(o.dagger_policy);
+  const bool json_policy = policy::describe_head(policy->config().head).emits_commands;
+  if (o.episodes == 0 || o.interface != (json_policy ? "json" : "twist") ||
+      o.noise.fraction > 0.0) {
+    throw CLI::ValidationError(
+        "vla record", "--dagger-policy needs --episodes N, no --perturb, and --interface " +
+                          std::string(json_policy ? "json" : "twist") + " for this policy (head " +
+                          policy->config().head + ")");
+  }
+  if (json_policy) {
+    collect::JsonDaggerOptions options;
+    options.env = env_options;
+    options.episodes = o.episodes;
+    options.seed = o.seed;
+    options.beta = o.dagger.beta;
+    options.max_steps = o.dagger.max_steps;
+    options.max_move_m = o.dagger_max_move_m;
+    options.policy_dir = o.dagger_policy;
+    if (!o.targets.empty()) options.targets = o.targets;
+    record_json_dagger(o.out, world, *policy, options);
+    return;
+  }
+  collect::DaggerOptions& options = o.dagger;
+  options.env = env_options;
+  options.episodes = o.episodes;
+  options.seed = o.seed;
+  options.policy_dir = o.dagger_policy;
+  if (!o.targets.empty()) options.targets = o.targets;
+  ProgressBar bar("dagger episodes", o.episodes);
+  int successes = 0;
+  options.on_episode = [&](int, const data::Episode& e) {
+    successes += e.success ? 1 : 0;
+    bar.set_field("policy success", successes);
+    bar.advance();
+  };
+  const int total = collect::record_dagger_episodes(o.out, world, *policy, options);
+  bar.finish();
+  std::cout << "episodes in " << o.out << "/" << data::kEpisodeIndexName << ": " << total << " ("
+            << successes << " new ones where the policy reached the target)\n";
 }
 
 }  // namespace
@@ -51,42 +122,39 @@ void add_record_command(CLI::App& app) {
     std::string task = "nav";
     std::string out;
     int frames = 0;
-    double rotate_from_m = collect::FrameRecorderOptions{}.rotate_from_m;
+    std::optional<double> rotate_from_m;  // frames: the world's "rotate_from_m" setting
     int episodes = 0;
     int qa = 0;
     int questions_per_image = 3;
     std::uint64_t seed = 0;
-    std::string interface = "json";
+    std::string interface;  // empty: the world's recording default (nav: json)
     int width = 128, height = 128;
     bool held_out = false;
     collect::ExpertNoise noise;
     std::string dagger_policy;
     collect::DaggerOptions dagger;
     double dagger_max_move_m = 0.0;
-    std::vector<std::string> families;  // tabletop
-    std::vector<std::string> targets;   // nav episodes; empty = the recorders' default
+    std::vector<std::string> targets;  // --targets / --family; empty = the world's
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
       "record",
       "Record a frame dataset (CSV + PNG), expert episodes (HDF5) and/or scene QA (CSV + PNG)");
   cmd->add_option("--task", o->task, "world")
-      ->check(CLI::IsMember({"nav", "tabletop"}))
+      ->check(CLI::IsMember(sim::world_names()))
       ->capture_default_str();
-  cmd->add_option("--family", o->families,
-                  "tabletop: task families, cycled over episodes (default: all six)")
-      ->check(CLI::IsMember(sim::tabletop::task_families()));
+  cmd->add_option("--family", o->targets,
+                  "tabletop: task families, cycled over episodes (default: all six; the same "
+                  "list as --targets)");
   cmd->add_option("--out", o->out, "output directory")->required();
   cmd->add_option("--frames", o->frames,
                   "frame dataset size over all three targets, in Table 4.1 proportions "
                   "(default with no size flag: Table 4.1, 1050 frames)")
       ->check(CLI::Range(7, 1000000));
   cmd->add_option("--rotate-from", o->rotate_from_m,
-                  "frames: nearest camera distance (m) of the rotate-left/right frames (0.7 keeps "
-                  "the seed-size set as recorded so far; nearer adds off-centre views close to the "
-                  "target)")
-      ->check(CLI::Range(collect::kMinRotateFromM, collect::kMaxRotateFromM))
-      ->capture_default_str();
+                  "nav frames: nearest camera distance (m) of the rotate-left/right frames, in "
+                  "[0.2, 3.5] (default 0.7 keeps the seed-size set as recorded so far; nearer adds "
+                  "off-centre views close to the target)");
   cmd->add_option("--episodes", o->episodes,
                   "number of expert episodes wanted in OUT/episodes.hdf5 (resumes)")
       ->check(CLI::Range(1, 1000000));
@@ -99,9 +167,8 @@ void add_record_command(CLI::App& app) {
       ->check(CLI::Range(1, 16))
       ->capture_default_str();
   cmd->add_option("--seed", o->seed, "base seed")->capture_default_str();
-  cmd->add_option("--interface", o->interface, "episode action interface: json or twist")
-      ->check(CLI::IsMember({"json", "twist"}))
-      ->capture_default_str();
+  cmd->add_option("--interface", o->interface,
+                  "episode action interface (nav: json or twist; default: the world's, nav json)");
   cmd->add_option("--perturb", o->noise.fraction,
                   "twist episodes: share perturbed by bursts of noise on the executed twist while "
                   "the expert's label is kept (DART-style recovery data)")
@@ -134,120 +201,51 @@ void add_record_command(CLI::App& app) {
       ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
   cmd->add_option("--targets", o->targets,
-                  "nav episodes (expert or DAgger): targets cycled over the episodes, "
-                  "comma-separated (default: ball, medkit, trash_bin)")
-      ->delimiter(',')
-      ->check(CLI::IsMember({"ball", "medkit", "trash_bin"}));
+                  "episodes (expert or DAgger): targets cycled over the episodes, "
+                  "comma-separated (default: the world's; nav: ball, medkit, trash_bin)")
+      ->delimiter(',');
   cmd->add_option("--width", o->width, "camera width")->check(CLI::Range(8, 1024));
   cmd->add_option("--height", o->height, "camera height")->check(CLI::Range(8, 1024));
   cmd->add_flag("--held-out", o->held_out,
                 "frame instructions and QA questions from the held-out paraphrases");
   cmd->callback([o] {
-    if (o->task == "tabletop") {
-      // Tabletop records expert episodes only (joint targets + both delta spaces, every
-      // camera, annotations, the bell family's sound).
-      collect::TabletopRecorderOptions options;
-      options.env.image_width = o->width;
-      options.env.image_height = o->height;
-      options.episodes = o->episodes > 0 ? o->episodes : 10;
-      options.seed = o->seed;
-      options.families = o->families.empty() ? sim::tabletop::task_families() : o->families;
-      ProgressBar bar("episodes", options.episodes);
-      int successes = 0;
-      options.on_episode = [&](int, const data::Episode& e) {
-        successes += e.success ? 1 : 0;
-        bar.set_field("success", successes);
-        bar.advance();
-      };
-      const int total = collect::record_tabletop_episodes(o->out, options);
-      bar.finish();
-      std::cout << "episodes in " << o->out << "/" << data::kEpisodeIndexName << ": " << total
-                << " (" << successes << " new successes)\n";
-      return;
+    const sim::World& world = sim::find_world(o->task);
+    sim::EnvOptions env_options;
+    env_options.image_width = o->width;
+    env_options.image_height = o->height;
+    collect::FrameRecorderOptions frames;
+    frames.frames = o->frames;
+    frames.seed = o->seed;
+    frames.held_out_instructions = o->held_out;
+    if (o->rotate_from_m) frames.settings["rotate_from_m"] = *o->rotate_from_m;
+    frames.env = env_options;
+    bool has_frames = false;
+    try {  // what the world does not know is a usage error (exit 2)
+      for (const auto& t : o->targets) world.check_target(t);
+      if (o->interface.empty()) {
+        o->interface = sim::to_string(world.recording().default_interface(world));
+      }
+      world.features().action(sim::parse_action_interface(o->interface));
+      has_frames = world.recording().frame_set(frames) != nullptr;
+    } catch (const Error& e) {
+      throw CLI::ValidationError("vla record", e.what());
     }
-    sim::nav::NavConfig env;
-    env.image_width = o->width;
-    env.image_height = o->height;
-    const bool frames = o->frames > 0 || (o->episodes == 0 && o->qa == 0);
-    if (frames) {
-      collect::FrameRecorderOptions options;
-      options.env = env;
-      options.seed = o->seed;
-      options.held_out_instructions = o->held_out;
-      options.rotate_from_m = o->rotate_from_m;
-      if (o->frames > 0) options.counts = collect::FrameCounts::proportional(o->frames / 3);
-      ProgressBar bar("frames", options.counts.total() * 3);
-      options.progress = [&bar](int, int) { bar.advance(); };
-      const auto recorded = collect::record_frame_dataset(o->out, options);
+    // With no size flag: the world's frame set, or else 10 expert episodes.
+    const bool no_size = o->frames == 0 && o->episodes == 0 && o->qa == 0;
+    if (no_size && !has_frames) o->episodes = 10;
+    if (o->frames > 0 || (no_size && has_frames)) {
+      ProgressBar bar("frames", world.recording().frame_set(frames)->size());
+      frames.progress = [&bar](int, int) { bar.advance(); };
+      const auto recorded = collect::record_frame_dataset(o->out, world, frames);
       bar.finish();
       std::cout << "wrote " << recorded.size() << " frames and " << data::kFrameCsvName << " to "
                 << o->out << "\n";
     }
-    if (!o->dagger_policy.empty()) {
-      auto policy = policy::Policy::load(o->dagger_policy);
-      const bool json_policy = policy->config().head == "json";
-      if (o->episodes == 0 || o->interface != (json_policy ? "json" : "twist") ||
-          o->noise.fraction > 0.0) {
-        throw CLI::ValidationError(
-            "vla record", "--dagger-policy needs --episodes N, no --perturb, and --interface " +
-                              std::string(json_policy ? "json" : "twist") +
-                              " for this policy (head " + policy->config().head + ")");
-      }
-      if (json_policy) {
-        collect::JsonDaggerOptions options;
-        options.env = env;
-        options.episodes = o->episodes;
-        options.seed = o->seed;
-        options.beta = o->dagger.beta;
-        options.max_steps = o->dagger.max_steps;
-        options.max_move_m = o->dagger_max_move_m;
-        options.policy_dir = o->dagger_policy;
-        if (!o->targets.empty()) options.targets = o->targets;
-        record_json_dagger(o->out, *policy, options);
-        return;
-      }
-      collect::DaggerOptions& options = o->dagger;
-      options.env = env;
-      options.episodes = o->episodes;
-      options.seed = o->seed;
-      options.policy_dir = o->dagger_policy;
-      if (!o->targets.empty()) options.targets = o->targets;
-      ProgressBar bar("dagger episodes", o->episodes);
-      int successes = 0;
-      options.on_episode = [&](int, const data::Episode& e) {
-        successes += e.success ? 1 : 0;
-        bar.set_field("policy success", successes);
-        bar.advance();
-      };
-      const int total = collect::record_dagger_episodes(o->out, *policy, options);
-      bar.finish();
-      std::cout << "episodes in " << o->out << "/" << data::kEpisodeIndexName << ": " << total
-                << " (" << successes << " new ones where the policy reached the target)\n";
-      return;
-    }
-    if (o->episodes > 0) {
-      collect::EpisodeRecorderOptions options;
-      options.env = env;
-      options.episodes = o->episodes;
-      options.seed = o->seed;
-      options.action_interface = sim::parse_action_interface(o->interface);
-      options.noise = o->noise;
-      if (!o->targets.empty()) options.targets = o->targets;
-      ProgressBar bar("episodes", o->episodes);
-      int successes = 0;
-      options.on_episode = [&](int, const data::Episode& e) {
-        successes += e.success ? 1 : 0;
-        bar.set_field("success", successes);
-        bar.advance();
-      };
-      const int total = collect::record_episodes(o->out, options);
-      bar.finish();
-      std::cout << "episodes in " << o->out << "/" << data::kEpisodeIndexName << ": " << total
-                << " (" << successes << " new successes)\n";
-    }
+    if (!o->dagger_policy.empty()) return record_dagger_round(world, env_options, *o);
+    if (o->episodes > 0) record_expert_episodes(o->out, world, env_options, *o);
     if (o->qa > 0) {
       collect::QaRecorderOptions options;
-      options.env = env;
+      options.env = env_options;
       options.examples = o->qa;
       options.questions_per_image = o->questions_per_image;
       options.seed = o->seed;
@@ -255,7 +253,7 @@ void add_record_command(CLI::App& app) {
       ProgressBar bar("qa rows", o->qa);
       // `done` counts rows already on disk too, so a resumed run jumps to where it was.
       options.progress = [&bar](int done, int) { bar.advance(done - bar.done()); };
-      const int total = collect::record_qa_dataset(o->out, options);
+      const int total = collect::record_qa_dataset(o->out, world, options);
       bar.finish();
       std::cout << "QA rows in " << o->out << "/" << data::kQaCsvName << ": " << total << "\n";
     }

@@ -46,7 +46,7 @@ const char* numbered(const char* prefix, int i) {
 
 sim::StepResult expert_step(NavEnv& env) {
   if (env.task().action_interface == sim::ActionInterface::kJsonCommand) {
-    return env.step(sim::Action::command(sim::to_json(sim::nav::json_expert(env))));
+    return env.step(sim::Action::command(sim::nav::json_expert(env).to_json_text()));
   }
   const sim::Twist t = sim::nav::twist_expert(env);
   return env.step(sim::Action::twist(t.v, t.omega));

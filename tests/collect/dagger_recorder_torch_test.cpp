@@ -4,14 +4,21 @@
 
 #include "../eval/tiny_policy.h"
 #include "vla/collect/dagger_recorder.h"
+#include "vla/collect/episode_recorder.h"
 #include "vla/core/error.h"
 #include "vla/data/episode_dataset.h"
+#include "vla/sim/registry.h"
+#include "vla/sim/worlds/nav/nav_env.h"
 #include "vla/sim/worlds/nav/nav_expert.h"
 
 namespace vla::collect {
 namespace {
 
 namespace testing = eval::testing;
+
+const sim::World& nav() {
+  return sim::find_world("nav");
+}
 
 DaggerOptions small_twist_options() {
   DaggerOptions o;
@@ -30,7 +37,7 @@ TEST(Dagger, LabelsThePolicysStatesWithTheExpertAndResumes) {
   DaggerOptions o = small_twist_options();
   int called = 0;
   o.on_episode = [&](int, const data::Episode&) { ++called; };
-  EXPECT_EQ(record_dagger_episodes(dir, *policy, o), 2);
+  EXPECT_EQ(record_dagger_episodes(dir, nav(), *policy, o), 2);
   EXPECT_EQ(called, 2);
 
   data::EpisodeReader reader(dir);
@@ -47,7 +54,9 @@ TEST(Dagger, LabelsThePolicysStatesWithTheExpertAndResumes) {
   EXPECT_EQ(e.front[0].width, 32);
 
   // Replay the episode's states: each label is the expert's twist where the robot was.
-  sim::nav::NavEnv env(o.env);
+  // Replayed with nav's privileged placement (this test knows the world it records).
+  const auto made = nav().make_env(recording_env_options(nav(), o.env));
+  auto& env = dynamic_cast<sim::nav::NavEnv&>(*made);
   sim::TaskSpec task;
   task.target = e.target;
   task.action_interface = sim::ActionInterface::kTwist;
@@ -63,7 +72,7 @@ TEST(Dagger, LabelsThePolicysStatesWithTheExpertAndResumes) {
   // Resume: one more episode is appended, the first two are untouched.
   o.episodes = 3;
   called = 0;
-  EXPECT_EQ(record_dagger_episodes(dir, *policy, o), 3);
+  EXPECT_EQ(record_dagger_episodes(dir, nav(), *policy, o), 3);
   EXPECT_EQ(called, 1);
   EXPECT_EQ(data::EpisodeReader(dir).read(0).states, e.states);
 }
@@ -71,12 +80,12 @@ TEST(Dagger, LabelsThePolicysStatesWithTheExpertAndResumes) {
 TEST(Dagger, RefusesJsonPoliciesAndBadOptions) {
   const auto dir = testing::temp_dir("dagger_bad");
   auto json = testing::tiny_policy("json");
-  EXPECT_THROW(record_dagger_episodes(dir, *json, small_twist_options()), Error);
+  EXPECT_THROW(record_dagger_episodes(dir, nav(), *json, small_twist_options()), Error);
   auto flow = testing::tiny_policy("flow");
   DaggerOptions bad = small_twist_options();
   bad.beta = 1.5;
   try {
-    record_dagger_episodes(dir, *flow, bad);
+    record_dagger_episodes(dir, nav(), *flow, bad);
     FAIL() << "expected an error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("beta"), std::string::npos) << e.what();

@@ -1,5 +1,6 @@
-// The expert episode recorder (collect/episode_recorder.h): deterministic, resumable, DART-style
-// perturbed twist episodes, bad settings refused before anything is written.
+// The expert episode recorder (collect/episode_recorder.h) over the nav world: deterministic,
+// resumable, depth in millimetres and the JSON command's numbers, DART-style perturbed twist
+// episodes, bad settings refused before anything is written.
 #include "vla/collect/episode_recorder.h"
 
 #include <gtest/gtest.h>
@@ -12,6 +13,7 @@
 #include "vla/core/error.h"
 #include "vla/core/rng.h"
 #include "vla/data/episode_dataset.h"
+#include "vla/sim/registry.h"
 
 namespace vla::collect {
 namespace {
@@ -21,6 +23,10 @@ using data::Episode;
 using data::EpisodeReader;
 using data::kEpisodeDirName;
 using vla::testing::fresh_dir;
+
+const sim::World& nav() {
+  return sim::find_world("nav");
+}
 
 void expect_same(const Episode& a, const Episode& b) {
   EXPECT_EQ(a.instruction, b.instruction);
@@ -44,10 +50,13 @@ TEST(EpisodeRecorder, RecordsExpertEpisodesAndResumes) {
   options.seed = 5;
   options.env.image_width = 32;
   options.env.image_height = 32;
-  EXPECT_EQ(record_episodes(dir, options), 2);
+  EXPECT_EQ(record_episodes(dir, nav(), options), 2);
   options.episodes = 3;
-  EXPECT_EQ(record_episodes(dir, options), 3);
+  EXPECT_EQ(record_episodes(dir, nav(), options), 3);
   EpisodeReader reader(dir);
+  EXPECT_EQ(reader.env_args().at("action_interface"), "json");  // nav's recording default
+  EXPECT_EQ(reader.env_args().at("targets"), nlohmann::json({"ball", "medkit", "trash_bin"}));
+  EXPECT_EQ(reader.env_args().at("env_kwargs").at("image_width"), 32);
   ASSERT_EQ(reader.size(), 3);
   for (int i = 0; i < 3; ++i) {
     const Episode e = reader.read(i);
@@ -58,23 +67,35 @@ TEST(EpisodeRecorder, RecordsExpertEpisodesAndResumes) {
     EXPECT_EQ(e.dones.back(), 1);
     EXPECT_FALSE(e.instruction.empty());
     EXPECT_EQ(e.action_texts.size(), e.actions.size());
+    // Depth in millimetres per frame, not the 8-bit depth camera.
+    ASSERT_EQ(e.depth_mm.size(), e.front.size());
+    EXPECT_EQ(e.depth_mm[0].size(), 32u * 32u);
+    EXPECT_TRUE(e.cameras.empty());
+    // [is_rotate, distance_m, signed yaw change]: the text's numbers at full precision.
+    for (std::size_t t = 0; t < e.actions.size(); ++t) {
+      ASSERT_EQ(e.actions[t].size(), 3u);
+      const bool rotate = e.action_texts[t].find("rotate") != std::string::npos;
+      EXPECT_EQ(e.actions[t][0], rotate ? 1.0 : 0.0) << e.action_texts[t];
+    }
   }
   // Recording is deterministic: the same seed gives the same trajectory.
-  sim::nav::NavEnv env(options.env);
-  expect_same(run_expert_episode(env, mix_seed(5, 1), "medkit", sim::ActionInterface::kJsonCommand),
-              reader.read(1));
+  const auto env = nav().make_env(recording_env_options(nav(), options.env));
+  expect_same(
+      run_expert_episode(nav(), *env, mix_seed(5, 1), "medkit", sim::ActionInterface::kJsonCommand),
+      reader.read(1));
 }
 
 TEST(EpisodeRecorder, PerturbedTwistEpisodeKeepsExpertLabelsOffItsPath) {
-  sim::nav::NavConfig config;
+  sim::EnvOptions config;
   config.render = false;
-  sim::nav::NavEnv env(config);
+  const auto env = nav().make_env(config);
   const std::uint64_t seed = mix_seed(3, 0);
-  const Episode clean = run_expert_episode(env, seed, "ball", sim::ActionInterface::kTwist);
+  const Episode clean = run_expert_episode(nav(), *env, seed, "ball", sim::ActionInterface::kTwist);
   ExpertNoise noise;
   noise.burst_prob = 0.3;
   const Episode noisy =
-      run_expert_episode(env, seed, "ball", sim::ActionInterface::kTwist, noise, 11);
+      run_expert_episode(nav(), *env, seed, "ball", sim::ActionInterface::kTwist, noise, 11);
+  const sim::ActionSpace& twist = nav().features().action(sim::ActionInterface::kTwist);
   ASSERT_GT(clean.num_samples(), 10u);
   ASSERT_GT(noisy.num_samples(), 10u);
   // Same scene and start, but the executed noise moves the robot off the clean path ...
@@ -89,8 +110,8 @@ TEST(EpisodeRecorder, PerturbedTwistEpisodeKeepsExpertLabelsOffItsPath) {
   // ... while the labels are the expert's own twists, within its drive limits.
   for (const auto& a : noisy.actions) {
     ASSERT_EQ(a.size(), 2u);
-    EXPECT_LE(std::abs(a[0]), config.drive.max_speed_mps + 1e-9);
-    EXPECT_LE(std::abs(a[1]), config.drive.max_yaw_rate_rps + 1e-9);
+    EXPECT_LE(std::abs(a[0]), twist.max[0] + 1e-9);
+    EXPECT_LE(std::abs(a[1]), twist.max[1] + 1e-9);
   }
   // The executed twist shows up in the state's setpoint: somewhere it differs from the label.
   bool executed_differs = false;
@@ -99,32 +120,72 @@ TEST(EpisodeRecorder, PerturbedTwistEpisodeKeepsExpertLabelsOffItsPath) {
   }
   EXPECT_TRUE(executed_differs);
   // Deterministic: same seeds, same perturbed episode.
-  expect_same(noisy,
-              run_expert_episode(env, seed, "ball", sim::ActionInterface::kTwist, noise, 11));
+  expect_same(noisy, run_expert_episode(nav(), *env, seed, "ball", sim::ActionInterface::kTwist,
+                                        noise, 11));
 }
 
 TEST(EpisodeRecorder, RejectsBadNoiseSettings) {
   EpisodeRecorderOptions options;
   options.noise.fraction = 1.5;
   try {
-    record_episodes(fresh_dir("episodes_bad_noise"), options);
+    record_episodes(fresh_dir("episodes_bad_noise"), nav(), options);
     FAIL() << "expected an error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("fraction"), std::string::npos) << e.what();
   }
 }
 
-TEST(EpisodeRecorder, RejectsAnEmptyTargetListBeforeWritingAnything) {
-  EpisodeRecorderOptions options;
-  options.targets.clear();
-  const fs::path dir = fresh_dir("episodes_no_targets");
-  try {
-    record_episodes(dir, options);
-    FAIL() << "expected an error";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("no task names"), std::string::npos) << e.what();
-  }
+TEST(EpisodeRecorder, RejectsWhatTheWorldDoesNotKnowBeforeWritingAnything) {
+  const auto message = [](const EpisodeRecorderOptions& options, const fs::path& dir) {
+    try {
+      record_episodes(dir, nav(), options);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("<no error>");
+  };
+  EpisodeRecorderOptions target;
+  target.targets = {"ball", "sofa"};
+  const fs::path dir = fresh_dir("episodes_unknown");
+  EXPECT_NE(message(target, dir).find("unknown nav target 'sofa'"), std::string::npos);
+  EpisodeRecorderOptions interface;
+  interface.action_interface = sim::ActionInterface::kJointPosition;
+  EXPECT_NE(message(interface, dir).find("takes no joint_position actions"), std::string::npos);
+  EpisodeRecorderOptions setting;
+  setting.env.settings["bell_episode_s"] = 6.0;
+  EXPECT_NE(message(setting, dir).find("no env setting 'bell_episode_s'"), std::string::npos);
   EXPECT_FALSE(fs::exists(dir / kEpisodeDirName));
+}
+
+// A world with no Recording of its own (the test-only probe world) records plain episodes: its
+// cameras, state and the expert's action values, in its first interface.
+TEST(EpisodeRecorder, RecordsAnyWorldThroughItsDefaultRecording) {
+  const auto names = sim::world_names();
+  if (std::find(names.begin(), names.end(), "probe") == names.end()) {
+    GTEST_SKIP() << "built without VLA_TEST_WORLDS";
+  }
+  const sim::World& probe = sim::find_world("probe");
+  const fs::path dir = fresh_dir("episodes_probe");
+  EpisodeRecorderOptions options;
+  options.episodes = 2;
+  options.seed = 1;
+  ASSERT_EQ(record_episodes(dir, probe, options), 2);
+  EpisodeReader reader(dir);
+  const nlohmann::json& args = reader.env_args();
+  EXPECT_EQ(args.at("env_name"), "probe");
+  EXPECT_EQ(args.at("action_interface"), "joint_delta");
+  EXPECT_EQ(args.at("targets"), nlohmann::json({"left", "right"}));
+  EXPECT_FALSE(args.contains("expert_noise"));
+  EXPECT_FALSE(args.contains("extra_action_spaces"));
+  const Episode e = reader.read(1);
+  EXPECT_EQ(e.target, "right");
+  ASSERT_GT(e.num_samples(), 1u);
+  EXPECT_EQ(e.front.size(), e.num_samples());
+  EXPECT_EQ(e.actions[0].size(), 2u);
+  EXPECT_TRUE(e.action_texts.empty());
+  EXPECT_TRUE(e.depth_mm.empty());
+  EXPECT_TRUE(e.timestamps.empty());
+  EXPECT_EQ(e.dones.back(), 1);
 }
 
 }  // namespace

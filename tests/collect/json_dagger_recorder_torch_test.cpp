@@ -10,12 +10,16 @@
 #include "vla/core/image.h"
 #include "vla/core/rng.h"
 #include "vla/data/frame_dataset.h"
-#include "vla/sim/worlds/nav/nav_expert.h"
+#include "vla/sim/registry.h"
 
 namespace vla::collect {
 namespace {
 
 namespace testing = eval::testing;
+
+const sim::World& json_world() {
+  return sim::find_world("nav");
+}
 
 JsonDaggerOptions small_json_options() {
   JsonDaggerOptions o;
@@ -45,26 +49,28 @@ TEST(JsonDagger, EveryFrameIsTheStateSeenAndTheExpertsCommandForIt) {
   JsonDaggerOptions o = small_json_options();
   o.episodes = 1;
   o.beta = 1.0;
-  EXPECT_EQ(record_json_dagger_frames(dir, *policy, o), 1);
+  EXPECT_EQ(record_json_dagger_frames(dir, json_world(), *policy, o), 1);
 
   const auto frames = data::read_frame_csv(dir / data::kFrameCsvName);
   ASSERT_GE(frames.size(), 1u);
   ASSERT_LE(frames.size(), 4u);  // max_steps commands
-  sim::nav::NavEnv env(o.env);
+  const auto env = json_world().make_env(o.env);
+  const auto expert = json_world().make_expert(sim::ActionInterface::kJsonCommand);
   sim::TaskSpec task;
   task.target = "ball";
   task.action_interface = sim::ActionInterface::kJsonCommand;
   task.max_steps = o.max_steps;
-  Observation obs = env.reset(mix_seed(o.seed, 0), task);
+  Observation obs = env->reset(mix_seed(o.seed, 0), task);
   for (std::size_t t = 0; t < frames.size(); ++t) {
-    const std::string label = sim::to_json(sim::nav::json_expert(env));
+    const std::string label = expert->next(*env).text;
+    EXPECT_NE(label.find("\"action\""), std::string::npos) << label;
     EXPECT_EQ(frames[t].output, label) << "step " << t;
-    EXPECT_EQ(frames[t].instruction, env.task().instruction);
+    EXPECT_EQ(frames[t].instruction, env->task().instruction);
     EXPECT_EQ(frames[t].image_file_name, "dagger_00000_00" + std::to_string(t) + ".png");
     EXPECT_TRUE(read_png(dir / data::kFrameImageDir / frames[t].image_file_name) ==
                 obs.images.at("front"))
         << "step " << t;
-    obs = env.step(sim::Action::command(label)).observation;
+    obs = env->step(sim::Action::command(label)).observation;
   }
 }
 
@@ -77,7 +83,7 @@ TEST(JsonDagger, ResumesAndRefusesOtherSettings) {
     ++called;
     EXPECT_FALSE(e.frames.empty());
   };
-  EXPECT_EQ(record_json_dagger_frames(dir, *policy, o), 2);
+  EXPECT_EQ(record_json_dagger_frames(dir, json_world(), *policy, o), 2);
   EXPECT_EQ(called, 2);
   const auto first = data::read_frame_csv(dir / data::kFrameCsvName);
   ASSERT_GE(first.size(), 2u);
@@ -87,7 +93,7 @@ TEST(JsonDagger, ResumesAndRefusesOtherSettings) {
   // One more episode: only it runs, and the rows already written stay as they were.
   o.episodes = 3;
   called = 0;
-  EXPECT_EQ(record_json_dagger_frames(dir, *policy, o), 3);
+  EXPECT_EQ(record_json_dagger_frames(dir, json_world(), *policy, o), 3);
   EXPECT_EQ(called, 1);
   const auto after = data::read_frame_csv(dir / data::kFrameCsvName);
   ASSERT_GT(after.size(), first.size());
@@ -99,12 +105,13 @@ TEST(JsonDagger, ResumesAndRefusesOtherSettings) {
   ASSERT_TRUE(stored.contains("max_move_m"));
   stored.erase("max_move_m");
   write_file_atomic(dir / kJsonDaggerSettingsName, stored.dump());
-  EXPECT_EQ(record_json_dagger_frames(dir, *policy, o), 3);
+  EXPECT_EQ(record_json_dagger_frames(dir, json_world(), *policy, o), 3);
 
   // The same directory with another seed would mix two recordings: refused, naming the key.
   JsonDaggerOptions other = o;
   other.seed = 6;
-  const std::string m = message_of([&] { record_json_dagger_frames(dir, *policy, other); });
+  const std::string m =
+      message_of([&] { record_json_dagger_frames(dir, json_world(), *policy, other); });
   EXPECT_NE(m.find("seed = 5"), std::string::npos) << m;
   EXPECT_EQ(data::read_frame_csv(dir / data::kFrameCsvName), after);  // nothing lost
 }
@@ -114,24 +121,26 @@ TEST(JsonDagger, RefusesAForeignFrameDatasetTwistPoliciesAndBadOptions) {
   const auto foreign = testing::temp_dir("json_dagger_foreign");
   data::write_frame_csv(foreign / data::kFrameCsvName,
                         {{"1.50_from_ball_1.png", "go to the ball", "{}"}});
-  const std::string m =
-      message_of([&] { record_json_dagger_frames(foreign, *json, small_json_options()); });
+  const std::string m = message_of(
+      [&] { record_json_dagger_frames(foreign, json_world(), *json, small_json_options()); });
   EXPECT_NE(m.find("dagger.json"), std::string::npos) << m;
 
   const auto dir = testing::temp_dir("json_dagger_bad");
   auto flow = testing::tiny_policy("flow");
-  const std::string twist =
-      message_of([&] { record_json_dagger_frames(dir, *flow, small_json_options()); });
+  const std::string twist = message_of(
+      [&] { record_json_dagger_frames(dir, json_world(), *flow, small_json_options()); });
   EXPECT_NE(twist.find("head json"), std::string::npos) << twist;
   EXPECT_FALSE(std::filesystem::exists(dir / kJsonDaggerSettingsName));  // refused up front
 
   JsonDaggerOptions bad = small_json_options();
   bad.beta = -0.1;
-  const std::string beta = message_of([&] { record_json_dagger_frames(dir, *json, bad); });
+  const std::string beta =
+      message_of([&] { record_json_dagger_frames(dir, json_world(), *json, bad); });
   EXPECT_NE(beta.find("beta"), std::string::npos) << beta;
   bad = small_json_options();
   bad.max_move_m = -0.5;
-  const std::string move = message_of([&] { record_json_dagger_frames(dir, *json, bad); });
+  const std::string move =
+      message_of([&] { record_json_dagger_frames(dir, json_world(), *json, bad); });
   EXPECT_NE(move.find("max_move_m"), std::string::npos) << move;
 }
 

@@ -13,6 +13,7 @@
 #include "vla/core/file_io.h"
 #include "vla/core/image.h"
 #include "vla/data/qa_dataset.h"
+#include "vla/sim/registry.h"
 
 namespace vla::collect {
 namespace {
@@ -37,7 +38,7 @@ QaRecorderOptions small_options(int examples) {
 
 TEST(QaRecorder, WritesRowsWithImages) {
   const fs::path dir = fresh_dir("qa_rec");
-  EXPECT_EQ(record_qa_dataset(dir, small_options(8)), 8);
+  EXPECT_EQ(record_qa_dataset(dir, sim::find_world("nav"), small_options(8)), 8);
   const auto rows = read_qa_csv(dir / kQaCsvName);
   ASSERT_EQ(rows.size(), 8u);
   std::set<std::string> images;
@@ -59,13 +60,14 @@ TEST(QaRecorder, WritesRowsWithImages) {
 // recorded with other options is refused.
 TEST(QaRecorder, ResumesWithoutDuplicates) {
   const fs::path whole = fresh_dir("qa_whole"), parts = fresh_dir("qa_parts");
-  ASSERT_EQ(record_qa_dataset(whole, small_options(7)), 7);
-  ASSERT_EQ(record_qa_dataset(parts, small_options(4)), 4);  // stops inside scene 1
+  ASSERT_EQ(record_qa_dataset(whole, sim::find_world("nav"), small_options(7)), 7);
+  ASSERT_EQ(record_qa_dataset(parts, sim::find_world("nav"), small_options(4)),
+            4);  // stops inside scene 1
   {
     std::ofstream torn(parts / kQaCsvName, std::ios::app | std::ios::binary);
     torn << "qa_000001.png,Is there a soc";  // a crash mid-append
   }
-  ASSERT_EQ(record_qa_dataset(parts, small_options(7)), 7);
+  ASSERT_EQ(record_qa_dataset(parts, sim::find_world("nav"), small_options(7)), 7);
   EXPECT_EQ(read_file(whole / kQaCsvName), read_file(parts / kQaCsvName));
   const auto rows = read_qa_csv(parts / kQaCsvName);
   std::set<std::string> seen;
@@ -76,15 +78,15 @@ TEST(QaRecorder, ResumesWithoutDuplicates) {
               read_file(parts / kQaImageDir / qa_image_name(scene)));
   }
   const std::string before = read_file(parts / kQaCsvName);
-  EXPECT_EQ(record_qa_dataset(parts, small_options(7)), 7);
+  EXPECT_EQ(record_qa_dataset(parts, sim::find_world("nav"), small_options(7)), 7);
   EXPECT_EQ(read_file(parts / kQaCsvName), before);
 
   QaRecorderOptions other = small_options(9);
   other.seed = 6;
-  EXPECT_THROW(record_qa_dataset(parts, other), vla::Error);
+  EXPECT_THROW(record_qa_dataset(parts, sim::find_world("nav"), other), vla::Error);
   QaRecorderOptions bad = small_options(9);
   bad.questions_per_image = 0;
-  EXPECT_THROW(record_qa_dataset(fresh_dir("qa_bad"), bad), vla::Error);
+  EXPECT_THROW(record_qa_dataset(fresh_dir("qa_bad"), sim::find_world("nav"), bad), vla::Error);
 }
 
 }  // namespace

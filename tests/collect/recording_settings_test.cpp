@@ -11,6 +11,7 @@
 #include "vla/core/config_json.h"
 #include "vla/core/error.h"
 #include "vla/data/episode_dataset.h"
+#include "vla/sim/registry.h"
 
 namespace vla::collect {
 namespace {
@@ -34,8 +35,8 @@ EpisodeRecorderOptions tiny(int n) {
   o.action_interface = sim::ActionInterface::kTwist;
   o.env.image_width = 16;
   o.env.image_height = 16;
-  o.env.max_twist_steps = 30;
-  o.env.max_command_steps = 6;
+  o.env.max_steps = 30;
+  o.env.settings["max_command_steps"] = 6;
   return o;
 }
 
@@ -72,13 +73,13 @@ TEST(RecordingSettings, NamesEveryDifferingSettingAsAPath) {
 // The case: twist episodes, then JSON ones at another size into the same folder.
 TEST(RecordingSettings, EpisodesResumedWithOtherSettingsAreRefused) {
   const fs::path dir = fresh_dir("settings_episodes");
-  ASSERT_EQ(record_episodes(dir, tiny(2)), 2);
+  ASSERT_EQ(record_episodes(dir, sim::find_world("nav"), tiny(2)), 2);
   const nlohmann::json before = EpisodeReader(dir).env_args();
   EpisodeRecorderOptions other = tiny(3);
   other.action_interface = sim::ActionInterface::kJsonCommand;
   other.env.image_width = 24;
   other.env.image_height = 12;
-  const std::string m = message_of([&] { record_episodes(dir, other); });
+  const std::string m = message_of([&] { record_episodes(dir, sim::find_world("nav"), other); });
   EXPECT_NE(m.find(dir.string()), std::string::npos) << m;
   EXPECT_NE(m.find("action_interface = \"twist\" (this run: \"json\")"), std::string::npos) << m;
   EXPECT_NE(m.find("env_kwargs.image_width = 16 (this run: 24)"), std::string::npos) << m;
@@ -91,23 +92,27 @@ TEST(RecordingSettings, EpisodesResumedWithOtherSettingsAreRefused) {
 
   EpisodeRecorderOptions seed = tiny(3);
   seed.seed = 9;
-  EXPECT_NE(message_of([&] { record_episodes(dir, seed); }).find("seed = 4 (this run: 9)"),
+  EXPECT_NE(message_of([&] {
+              record_episodes(dir, sim::find_world("nav"), seed);
+            }).find("seed = 4 (this run: 9)"),
             std::string::npos);
-  EXPECT_EQ(record_episodes(dir, tiny(3)), 3);  // the same settings resume
+  EXPECT_EQ(record_episodes(dir, sim::find_world("nav"), tiny(3)), 3);  // the same settings resume
 }
 
 // Datasets from before perturbed episodes were recorded had no expert_noise in env_args.
 TEST(RecordingSettings, EpisodesFromBeforeExpertNoiseStillResume) {
   const fs::path dir = fresh_dir("settings_old_episodes");
-  ASSERT_EQ(record_episodes(dir, tiny(1)), 1);
+  ASSERT_EQ(record_episodes(dir, sim::find_world("nav"), tiny(1)), 1);
   nlohmann::json old_args = EpisodeReader(dir).env_args();
   ASSERT_TRUE(old_args.contains("expert_noise"));
   old_args.erase("expert_noise");
   { EpisodeWriter rewrite(dir, old_args); }  // rewrites the index with the older env_args
-  EXPECT_EQ(record_episodes(dir, tiny(2)), 2);
+  EXPECT_EQ(record_episodes(dir, sim::find_world("nav"), tiny(2)), 2);
   EpisodeRecorderOptions noisy = tiny(3);
   noisy.noise.fraction = 0.5;
-  EXPECT_NE(message_of([&] { record_episodes(dir, noisy); }).find("expert_noise.fraction = 0.0"),
+  EXPECT_NE(message_of([&] {
+              record_episodes(dir, sim::find_world("nav"), noisy);
+            }).find("expert_noise.fraction = 0.0"),
             std::string::npos);
 }
 

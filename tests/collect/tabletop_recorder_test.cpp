@@ -1,11 +1,14 @@
-#include "vla/collect/tabletop_recorder.h"
-
+// Tabletop expert episodes through the generic recorder (collect/episode_recorder.h) and the
+// tabletop world's Recording: every camera, both delta action spaces, timestamps, annotations,
+// the bell family's sound, resumable.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
 
 #include "../sim/fresh_dir.h"
+#include "vla/collect/episode_recorder.h"
 #include "vla/data/episode_dataset.h"
+#include "vla/sim/registry.h"
 
 namespace vla::collect {
 namespace {
@@ -14,25 +17,36 @@ using data::Episode;
 using data::EpisodeReader;
 using vla::testing::fresh_dir;
 
-TabletopRecorderOptions small_options() {
-  TabletopRecorderOptions o;
+const sim::World& tabletop() {
+  return sim::find_world("tabletop");
+}
+
+EpisodeRecorderOptions small_options() {
+  EpisodeRecorderOptions o;
   o.env.image_width = 32;
   o.env.image_height = 32;
   o.env.physics_hz = 250;
-  o.env.bell_episode_s = 6.0;
-  o.families = {"pick_place", "bell"};
+  o.env.settings["bell_episode_s"] = 6.0;
+  o.targets = {"pick_place", "bell"};
   o.seed = 3;
   return o;
 }
 
 TEST(TabletopRecorder, WritesCamerasBothActionSpacesAnnotationsAudioAndResumes) {
   const auto dir = fresh_dir("tabletop_episodes");
-  TabletopRecorderOptions options = small_options();
+  EpisodeRecorderOptions options = small_options();
   options.episodes = 2;
-  ASSERT_EQ(record_tabletop_episodes(dir, options), 2);
+  ASSERT_EQ(record_episodes(dir, tabletop(), options), 2);
   EpisodeReader reader(dir);
   ASSERT_EQ(reader.size(), 2);
-  EXPECT_EQ(reader.env_args().value("env_name", ""), "tabletop");
+  const nlohmann::json& args = reader.env_args();
+  EXPECT_EQ(args.value("env_name", ""), "tabletop");
+  EXPECT_EQ(args.value("action_interface", ""), "joint_position");
+  EXPECT_EQ(args.at("families"), nlohmann::json({"pick_place", "bell"}));
+  EXPECT_EQ(args.at("extra_action_spaces"), nlohmann::json({"joint_delta", "ee_delta"}));
+  EXPECT_EQ(args.at("env_kwargs").at("bell_episode_s"), 6.0);
+  EXPECT_EQ(args.at("env_kwargs").at("physics_hz"), 250.0);
+  EXPECT_FALSE(args.contains("expert_noise"));  // an arm takes no twists to perturb
   const Episode pick = reader.read(0);
   const std::size_t t = pick.num_samples();
   ASSERT_GT(t, 10u);
@@ -62,7 +76,7 @@ TEST(TabletopRecorder, WritesCamerasBothActionSpacesAnnotationsAudioAndResumes) 
   EXPECT_NEAR(static_cast<double>(bell.audio.size()), bell.timestamps.back() * 16000 + 1600, 2);
 
   options.episodes = 3;
-  ASSERT_EQ(record_tabletop_episodes(dir, options), 3);
+  ASSERT_EQ(record_episodes(dir, tabletop(), options), 3);
   EpisodeReader again(dir);
   EXPECT_EQ(again.read(0).states, pick.states);
   EXPECT_EQ(again.read(1).audio, bell.audio);

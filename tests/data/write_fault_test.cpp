@@ -18,6 +18,7 @@
 #include "vla/data/episode_dataset.h"
 #include "vla/data/qa_dataset.h"
 #include "vla/runtime/episode_log.h"
+#include "vla/sim/registry.h"
 
 namespace vla {
 namespace {
@@ -64,7 +65,7 @@ collect::EpisodeRecorderOptions tiny_episodes(int n) {
   o.action_interface = sim::ActionInterface::kTwist;
   o.env.image_width = 16;
   o.env.image_height = 16;
-  o.env.max_twist_steps = 40;
+  o.env.max_steps = 40;
   return o;
 }
 
@@ -125,7 +126,7 @@ TEST(WriteFault, FailedAppendLeavesTheFileAsItWas) {
 // dataset exactly as an uninterrupted run records it.
 TEST(WriteFault, EpisodesKeepWhatWasCompletedAndResume) {
   const fs::path whole = fresh_dir("fault_episodes_whole");
-  ASSERT_EQ(collect::record_episodes(whole, tiny_episodes(3)), 3);
+  ASSERT_EQ(collect::record_episodes(whole, sim::find_world("nav"), tiny_episodes(3)), 3);
   const auto demo0 = fs::file_size(whole / data::kEpisodeDirName / "demo_0.hdf5");
   const auto index = fs::file_size(whole / data::kEpisodeIndexName);
   for (const std::size_t free_bytes : {std::size_t{0}, index + 10, index + demo0 + 10,
@@ -134,7 +135,8 @@ TEST(WriteFault, EpisodesKeepWhatWasCompletedAndResume) {
     const fs::path dir = fresh_dir("fault_episodes");
     {
       ScopedWriteFault full(disk_full_after(free_bytes));
-      const Error e = error_of([&] { collect::record_episodes(dir, tiny_episodes(3)); });
+      const Error e = error_of(
+          [&] { collect::record_episodes(dir, sim::find_world("nav"), tiny_episodes(3)); });
       EXPECT_EQ(e.category(), ErrorCategory::kIo);
       EXPECT_NE(std::string(e.what()).find("no space left on device"), std::string::npos);
       EXPECT_NE(std::string(e.what()).find(dir.string()), std::string::npos) << e.what();
@@ -151,7 +153,7 @@ TEST(WriteFault, EpisodesKeepWhatWasCompletedAndResume) {
       ASSERT_EQ(reader.size(), on_disk);
       for (int i = 0; i < on_disk; ++i) EXPECT_NO_THROW(reader.read(i));
     }
-    ASSERT_EQ(collect::record_episodes(dir, tiny_episodes(3)), 3);
+    ASSERT_EQ(collect::record_episodes(dir, sim::find_world("nav"), tiny_episodes(3)), 3);
     expect_same_episodes(whole, dir);
   }
 }
@@ -188,16 +190,17 @@ TEST(WriteFault, EpisodeLogKeepsTheDatasetConsistent) {
 TEST(WriteFault, FramesLeaveNoTornImageOrLabels) {
   collect::FrameRecorderOptions o;
   o.targets = {"ball"};
-  o.counts = collect::FrameCounts::proportional(7);
+  o.frames = 7;  // Table 4.1 proportions
   o.seed = 5;
   o.env.image_width = 16;
   o.env.image_height = 16;
   const fs::path whole = fresh_dir("fault_frames_whole");
-  collect::record_frame_dataset(whole, o);
+  collect::record_frame_dataset(whole, sim::find_world("nav"), o);
   const fs::path dir = fresh_dir("fault_frames");
   {
     ScopedWriteFault full(disk_full_after(3 * fs::file_size(whole / data::kFrameCsvName)));
-    const Error e = error_of([&] { collect::record_frame_dataset(dir, o); });
+    const Error e =
+        error_of([&] { collect::record_frame_dataset(dir, sim::find_world("nav"), o); });
     EXPECT_NE(std::string(e.what()).find("no space left on device"), std::string::npos);
     EXPECT_NE(std::string(e.what()).find(".png"), std::string::npos) << e.what();
   }
@@ -206,7 +209,7 @@ TEST(WriteFault, FramesLeaveNoTornImageOrLabels) {
   for (const auto& e : fs::directory_iterator(dir / data::kFrameImageDir)) {
     EXPECT_EQ(read_file(e.path()), read_file(whole / data::kFrameImageDir / e.path().filename()));
   }
-  collect::record_frame_dataset(dir, o);
+  collect::record_frame_dataset(dir, sim::find_world("nav"), o);
   EXPECT_EQ(read_file(dir / data::kFrameCsvName), read_file(whole / data::kFrameCsvName));
 }
 
@@ -218,7 +221,7 @@ TEST(WriteFault, QaRowsStayWholeAndResume) {
   o.env.image_width = 16;
   o.env.image_height = 16;
   const fs::path whole = fresh_dir("fault_qa_whole");
-  ASSERT_EQ(collect::record_qa_dataset(whole, o), 9);
+  ASSERT_EQ(collect::record_qa_dataset(whole, sim::find_world("nav"), o), 9);
   const fs::path dir = fresh_dir("fault_qa");
   // The second scene's rows cannot be appended: the first scene's stay, nothing partial.
   int appends = 0;
@@ -227,14 +230,14 @@ TEST(WriteFault, QaRowsStayWholeAndResume) {
       if (target.filename() != data::kQaCsvName || step != WriteStep::kWrite) return 0;
       return ++appends >= 3 ? ENOSPC : 0;  // the header, scene 0's rows, then full
     });
-    const Error e = error_of([&] { collect::record_qa_dataset(dir, o); });
+    const Error e = error_of([&] { collect::record_qa_dataset(dir, sim::find_world("nav"), o); });
     EXPECT_NE(std::string(e.what()).find((dir / data::kQaCsvName).string()), std::string::npos)
         << e.what();
     EXPECT_NE(std::string(e.what()).find("no space left on device"), std::string::npos);
   }
   EXPECT_EQ(data::read_qa_csv(dir / data::kQaCsvName).size(), 3u);
   EXPECT_TRUE(temporaries(dir).empty());
-  ASSERT_EQ(collect::record_qa_dataset(dir, o), 9);
+  ASSERT_EQ(collect::record_qa_dataset(dir, sim::find_world("nav"), o), 9);
   EXPECT_EQ(read_file(dir / data::kQaCsvName), read_file(whole / data::kQaCsvName));
 }
 

@@ -10,10 +10,10 @@
 #include <string>
 
 #include "vla/core/error.h"
+#include "vla/core/json_command.h"
 #include "vla/eval/closed_loop.h"
 #include "vla/eval/failure_classes.h"
 #include "vla/eval/step_trace_csv.h"
-#include "vla/sim/nav_command.h"
 
 namespace vla::eval {
 namespace {
@@ -51,9 +51,9 @@ TEST(ExpertClosedLoop, MaxMoveClipsEveryMoveAndTheJsonExpertStillArrives) {
   double longest = 0.0;
   int moves = 0;
   const ClosedLoopResult r = run_closed_loop_expert("json", cfg, {}, [&](const StepTrace& t) {
-    const auto c = sim::parse_nav_command(t.command).command;
+    const auto c = parse_json_command(t.command).command;
     ASSERT_TRUE(c) << t.command;
-    if (c->kind == sim::NavCommand::Kind::kMove && c->distance_m > 0) {
+    if (c->kind == JsonCommand::Kind::kMove && c->distance_m > 0) {
       longest = std::max(longest, c->distance_m);
       ++moves;
     }

@@ -3,6 +3,7 @@
 #   src/vla/sim/worlds/<w>/*   the world itself
 #   src/vla/sim/registry.cpp   the one line per world
 #   tests/sim/<w>_*            the world's own unit tests
+#   bench/<w>_*                the world's own micro-benchmarks
 #   the allow-list below       files still to migrate; it must shrink, never grow
 # Fails naming each file that breaks the rule, and each allow-listed file that no longer
 # includes a world header (take it off the list).
@@ -12,36 +13,14 @@ cd "${1:-$(dirname "$0")/../..}"
 
 # Still to migrate onto sim::World (issue 23, phase 2).
 allow=(
-  # The collect/ move: every recorder over a World.
-  src/vla/collect/dagger_recorder.cpp
-  src/vla/collect/dagger_recorder.h
-  src/vla/collect/episode_recorder.cpp
-  src/vla/collect/episode_recorder.h
-  src/vla/collect/frame_recorder.cpp
-  src/vla/collect/frame_recorder.h
-  src/vla/collect/json_dagger_recorder.cpp
-  src/vla/collect/json_dagger_recorder.h
-  src/vla/collect/qa_recorder.cpp
-  src/vla/collect/qa_recorder.h
-  src/vla/collect/tabletop_recorder.cpp
-  src/vla/collect/tabletop_recorder.h
-  apps/vla/record.cpp
+  # Replays DAgger states with nav's privileged placement (NavEnv::place_robot), which World
+  # does not offer.
   tests/collect/dagger_recorder_torch_test.cpp
-  tests/collect/json_dagger_recorder_torch_test.cpp
-  # One ROS 2 bridge over World (today one per world).
-  src/vla/ros2/tabletop_bridge.cpp
-  src/vla/ros2/tabletop_bridge.h
-  apps/vla/ros2_sim.cpp
-  tests/ros2/tabletop_test.cpp
-  tests/ros2/tabletop_test_util.h
-  bench/ros2_bench.cpp
-  # `vla sim` and the benchmarks' world-specific options.
+  # `vla sim`: the expert runner over World (today one per world).
   apps/vla/sim.cpp
-  apps/vla/bench.cpp
-  bench/sim_bench.cpp
 )
 # The list's size today; lower it as files are migrated, never raise it.
-max_allowed=24
+max_allowed=2
 if ((${#allow[@]} > max_allowed)); then
   echo "world_includes: the allow-list grew to ${#allow[@]} (at most $max_allowed): migrate instead"
   exit 1
@@ -68,6 +47,7 @@ for f in "${files[@]}"; do
     case $f in
       src/vla/sim/worlds/"$w"/*) ;;
       tests/sim/"$w"_*) ;;
+      bench/"$w"_*) ;;
       *) bad+=("$f includes the $w world's headers") ;;
     esac
   done

@@ -2,11 +2,11 @@
 # own in [110, 199] (an flock per id, ros2_test_util.h) with shared-memory / 127.0.0.1
 # transports, so parallel runs never cross and nothing leaves the machine.
 #   ros2_tests     — names, QoS, conversions, the wire (literal ROS 2 names), Ros2Robot on an
-#                    injected clock, SimBridge + Ros2Robot in one process, TabletopBridge driven
-#                    by the scripted expert's JointTrajectory (tabletop_test.cpp)
+#                    injected clock, SimBridge over nav + Ros2Robot in one process, SimBridge
+#                    over tabletop driven by the scripted expert's JointTrajectory
 #   ros2_two_process — `vla ros2-sim` and `vla serve --robot ros2` as two processes with the
-#                    trained policy, and `vla ros2-sim --task tabletop` driven from the test
-#                    process (only when the vla binary and models/nav_demo exist)
+#                    trained policy, and `vla ros2-sim --task tabletop` / `--task probe` driven
+#                    from the test process (only when the vla binary and models/nav_demo exist)
 if(NOT TARGET vla_ros2)
   return()
 endif()

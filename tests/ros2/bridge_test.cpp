@@ -1,4 +1,5 @@
-// The simulator as a ROS 2 robot (SimBridge, what `vla ros2-sim` runs) driven by Ros2Robot over
+// The nav simulator as a ROS 2 robot (SimBridge over the registry's nav world, what
+// `vla ros2-sim --task nav` runs) driven by Ros2Robot over
 // DDS in one process: twists move the base and odometry reports it, seed-001 JSON commands run
 // through the sim's command controller, a dead camera stops the robot, the episode status and
 // resets cross the wire.
@@ -11,6 +12,7 @@
 #include "ros2_test_util.h"
 #include "vla/ros2/ros2_robot.h"
 #include "vla/ros2/sim_bridge.h"
+#include "vla/sim/registry.h"
 
 namespace vla::ros2 {
 namespace {
@@ -26,7 +28,7 @@ struct Rig {
     sim.command_log = command_log;
     runtime::SimRobotConfig robot_config;
     robot_config.max_steps = 2000;
-    bridge = std::make_unique<SimBridge>(sim, robot_config, 3, "medkit");
+    bridge = std::make_unique<SimBridge>(sim, sim::find_world("nav"), robot_config, 3, "medkit");
     Ros2RobotConfig rc;
     rc.domain_id = domain;
     robot = std::make_unique<Ros2Robot>(rc);

@@ -1,9 +1,9 @@
-// The tabletop arm as a ROS 2 robot (TabletopBridge, what `vla ros2-sim --task tabletop` runs)
-// driven over DDS in one process: the scripted expert's joint targets, sent as one
-// JointTrajectory, finish the episode with the sim's success detector; malformed trajectories
-// are refused and logged while the sim keeps running; joint_states carries the literal ROS 2
-// type name and the joint names; CompressedImage (png) crosses the wire with exact pixels and
-// Ros2Robot decodes it.
+// The tabletop arm as a ROS 2 robot (SimBridge over the registry's tabletop world, what
+// `vla ros2-sim --task tabletop` runs) driven over DDS in one process: the scripted expert's joint
+// targets, sent as one JointTrajectory, finish the episode with the sim's success detector;
+// malformed trajectories are refused and logged while the sim keeps running; joint_states carries
+// the literal ROS 2 type name and the joint names; CompressedImage (png) crosses the wire with
+// exact pixels and Ros2Robot decodes it.
 #include <gtest/gtest.h>
 #include <spdlog/sinks/ringbuffer_sink.h>
 #include <spdlog/spdlog.h>
@@ -14,23 +14,22 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 
+#include "joint_test_util.h"
 #include "ros2_test_util.h"
 #include "sensor_msgs/msg/CompressedImagePubSubTypes.h"
 #include "sensor_msgs/msg/ImagePubSubTypes.h"
 #include "sensor_msgs/msg/JointStatePubSubTypes.h"
 #include "std_msgs/msg/StringPubSubTypes.h"
-#include "tabletop_test_util.h"
 #include "trajectory_msgs/msg/JointTrajectoryPubSubTypes.h"
 #include "vla/ros2/convert.h"
 #include "vla/ros2/dds.h"
 #include "vla/ros2/ros2_robot.h"
-#include "vla/ros2/tabletop_bridge.h"
-#include "vla/sim/worlds/tabletop/tabletop_layout.h"
+#include "vla/ros2/sim_bridge.h"
+#include "vla/sim/registry.h"
 
 namespace vla::ros2 {
 namespace {
 
-namespace tt = sim::tabletop;
 using testing::eventually;
 using Trajectory = trajectory_msgs::msg::JointTrajectory;
 
@@ -81,28 +80,44 @@ struct ArmClient {
 
 using testing::trajectory_point;
 
-tt::TabletopConfig quiet_env(bool render) {
-  tt::TabletopConfig c;
-  c.render = render;
+const sim::World& tabletop() {
+  return sim::find_world("tabletop");
+}
+
+// The arm at the world's own control rate (the expert plans at it), 128×128 cameras.
+runtime::SimRobotConfig arm_robot() {
+  runtime::SimRobotConfig c;
+  c.control_hz = 10.0;
   return c;
 }
 
-TabletopBridgeConfig bridge_config(int domain) {
-  TabletopBridgeConfig c;
+// `cameras` false: no camera topics (the tests of joints and trajectories need none).
+SimBridgeConfig bridge_config(int domain, bool cameras) {
+  SimBridgeConfig c;
   c.domain_id = domain;
   c.real_time_factor = 50.0;  // the test needs no real-time pacing
   c.camera_hz = 50.0;
+  c.cameras = cameras;
   return c;
+}
+
+// The gripper's fully open gap on the wire (metres): the position whose action is s = 1.
+double open_gap() {
+  const std::vector<std::string> joints = tabletop().joint_names();
+  return 1.0 / tabletop()
+                   .joint_action(std::vector<double>(joints.size(), 1.0),
+                                 std::vector<double>(joints.size(), 0.0))
+                   .back();
 }
 
 TEST(Ros2Tabletop, ExpertTrajectoryOverDdsFinishesTheEpisode) {
   constexpr std::uint64_t kSeed = 2;
   // The expert's joint targets, planned in a private copy of the same episode.
-  const testing::ExpertPlan plan = testing::plan_expert(kSeed, "pick_place");
+  const testing::ExpertPlan plan = testing::plan_expert(tabletop(), kSeed, "pick_place");
   ASSERT_TRUE(plan.success) << "the expert itself fails on seed " << kSeed;
 
   const int domain = testing::claim_domain();
-  TabletopBridge bridge(bridge_config(domain), quiet_env(false), kSeed, "pick_place");
+  SimBridge bridge(bridge_config(domain, false), tabletop(), arm_robot(), kSeed, "pick_place");
   ArmClient client(domain);
   bridge.start();
   ASSERT_TRUE(client.connected());
@@ -110,7 +125,7 @@ TEST(Ros2Tabletop, ExpertTrajectoryOverDdsFinishesTheEpisode) {
   // One trajectory with every target, the joints listed back to front.
   const Trajectory msg = testing::expert_trajectory(plan, /*reversed=*/true);
   ASSERT_TRUE(client.trajectory.publish(msg));
-  ASSERT_TRUE(bridge.wait_episodes(1, 60.0)) << "steps " << bridge.stats().steps;
+  ASSERT_TRUE(bridge.wait_episodes(1, 60.0)) << "steps " << bridge.stats().robot.steps;
   EXPECT_TRUE(bridge.stats().last_success);
   EXPECT_EQ(bridge.stats().last_steps, static_cast<int>(plan.targets.size()));
   // The client sees the end over DDS, and the joints it reads have followed the targets.
@@ -124,7 +139,7 @@ TEST(Ros2Tabletop, ExpertTrajectoryOverDdsFinishesTheEpisode) {
       10.0));
   const auto js = client.newest();
   ASSERT_EQ(js.position().size(), 7u);
-  for (int j = 0; j < tt::kArmJoints; ++j) {
+  for (std::size_t j = 0; j + 1 < js.position().size(); ++j) {  // the arm's, not the gripper
     EXPECT_NEAR(js.position()[j], plan.end_state[j], 1e-3) << js.name()[j];
   }
 }
@@ -146,11 +161,11 @@ struct LogCapture {
 TEST(Ros2Tabletop, MalformedTrajectoriesAreRejectedAndLoggedWhileTheSimRuns) {
   LogCapture log;
   const int domain = testing::claim_domain();
-  TabletopBridge bridge(bridge_config(domain), quiet_env(false), 0, "pick_place");
+  SimBridge bridge(bridge_config(domain, false), tabletop(), arm_robot(), 0, "pick_place");
   ArmClient client(domain);
   bridge.start();
   ASSERT_TRUE(client.connected());
-  const std::vector<std::string> names = TabletopBridge::joint_names();
+  const std::vector<std::string> names = bridge.joint_names();
   const std::vector<double> home = client.newest().position();
   ASSERT_EQ(home.size(), names.size());
 
@@ -174,7 +189,7 @@ TEST(Ros2Tabletop, MalformedTrajectoriesAreRejectedAndLoggedWhileTheSimRuns) {
       << bridge.stats().trajectories_rejected;
   EXPECT_NE(bridge.stats().last_rejection.find("positions for 7 joints"), std::string::npos)
       << bridge.stats().last_rejection;
-  EXPECT_EQ(bridge.stats().steps, 0);  // nothing moved the arm
+  EXPECT_EQ(bridge.stats().robot.steps, 0);  // nothing moved the arm
   const std::string logged = log.text();
   EXPECT_NE(logged.find("unknown joint 'knee'"), std::string::npos) << logged;
   EXPECT_NE(logged.find("position of 'shoulder_lift' is not finite"), std::string::npos);
@@ -190,12 +205,12 @@ TEST(Ros2Tabletop, MalformedTrajectoriesAreRejectedAndLoggedWhileTheSimRuns) {
       eventually([&] { return std::abs(client.newest().position()[0] - q[0]) < 0.02; }, 20.0))
       << client.newest().position()[0];
   EXPECT_EQ(bridge.stats().trajectories, 1);
-  EXPECT_GT(bridge.stats().steps, 0);
+  EXPECT_GT(bridge.stats().robot.steps, 0);
 }
 
 TEST(Ros2Tabletop, JointStatesCarryTheRos2TypeAndJointNames) {
   const int domain = testing::claim_domain();
-  TabletopBridge bridge(bridge_config(domain), quiet_env(false), 1, "pick_place");
+  SimBridge bridge(bridge_config(domain, false), tabletop(), arm_robot(), 1, "pick_place");
   ArmClient client(domain);  // its joint_states reader names the literal ROS 2 type
   bridge.start();
   ASSERT_TRUE(client.connected());
@@ -208,14 +223,14 @@ TEST(Ros2Tabletop, JointStatesCarryTheRos2TypeAndJointNames) {
   ASSERT_EQ(js.velocity().size(), expected.size());
   for (double v : js.velocity()) EXPECT_EQ(v, 0.0);  // idle: the world is not stepped
   // The gripper starts open: a gap close to the fully open one, in metres.
-  EXPECT_NEAR(js.position().back(), tt::arm_spec().max_opening, 0.01);
+  EXPECT_NEAR(js.position().back(), open_gap(), 0.01);
 }
 
 TEST(Ros2Tabletop, CompressedPngCrossesWithExactPixelsAndRos2RobotDecodesIt) {
   const int domain = testing::claim_domain();
-  TabletopBridgeConfig config = bridge_config(domain);
+  SimBridgeConfig config = bridge_config(domain, true);
   config.compressed = "png";
-  TabletopBridge bridge(config, quiet_env(true), 4, "pick_place");
+  SimBridge bridge(config, tabletop(), arm_robot(), 4, "pick_place");
   auto node = std::make_shared<Participant>(ParticipantOptions{domain, true, "viewer"});
   std::mutex mutex;
   std::optional<Image> raw, decoded;
@@ -238,7 +253,7 @@ TEST(Ros2Tabletop, CompressedPngCrossesWithExactPixelsAndRos2RobotDecodesIt) {
   Ros2RobotConfig rc;
   rc.domain_id = domain;
   rc.mode = "trajectory";
-  rc.joint_names = TabletopBridge::joint_names();
+  rc.joint_names = tabletop().joint_names();
   rc.camera_name = "front";
   rc.image_topic = "unused/image_raw";
   rc.compressed_image_topic = "front/image_raw/compressed";

@@ -4,25 +4,31 @@
 // the step budget), and checks that the commands serve logged are the ones the simulator
 // received over the wire. And `vla ros2-sim --task tabletop` driven from this process by the
 // scripted expert's JointTrajectory: a malformed one is refused and logged, the valid one
-// finishes the episode, the process exits with its summary.
+// finishes the episode, the process exits with its summary. And the test-only probe world
+// through the same `vla ros2-sim --task probe`: a JointTrajectory to the goal mark its episode
+// status reports ends the episode with success.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <thread>
 
+#include "joint_test_util.h"
 #include "ros2_test_util.h"
+#include "sensor_msgs/msg/JointStatePubSubTypes.h"
 #include "std_msgs/msg/StringPubSubTypes.h"
-#include "tabletop_test_util.h"
 #include "trajectory_msgs/msg/JointTrajectoryPubSubTypes.h"
 #include "vla/data/episode_dataset.h"
 #include "vla/ros2/dds.h"
+#include "vla/sim/registry.h"
 
 namespace vla::ros2 {
 namespace {
@@ -129,11 +135,12 @@ TEST(Ros2TwoProcess, TabletopSimRunsTheExpertTrajectoryFromAnotherProcess) {
   const fs::path dir = fs::path(VLA_TEST_TMP_DIR) / "two_process_tabletop";
   fs::remove_all(dir);
   fs::create_directories(dir);
-  const testing::ExpertPlan plan = testing::plan_expert(2, "pick_place");
+  const testing::ExpertPlan plan =
+      testing::plan_expert(sim::find_world("tabletop"), 2, "pick_place");
   ASSERT_TRUE(plan.success);
   const int domain = testing::claim_domain();
   const pid_t sim = spawn(std::string(VLA_BINARY) +
-                              " ros2-sim --task tabletop --family pick_place --seed 2 --episodes 1"
+                              " ros2-sim --task tabletop --target pick_place --seed 2 --episodes 1"
                               " --speed 50 --width 32 --height 32 --compressed png --ros-domain " +
                               std::to_string(domain),
                           dir / "sim.out");
@@ -157,6 +164,73 @@ TEST(Ros2TwoProcess, TabletopSimRunsTheExpertTrajectoryFromAnotherProcess) {
   EXPECT_EQ(summary["trajectories"], 1) << out;
   EXPECT_EQ(summary["trajectories_rejected"], 1) << out;
   EXPECT_NE(out.find("unknown joint 'hip'"), std::string::npos) << out;
+}
+
+TEST(Ros2TwoProcess, ProbeWorldRunsThroughTheSameBridge) {
+  const auto names = sim::world_names();
+  if (std::find(names.begin(), names.end(), "probe") == names.end()) {
+    GTEST_SKIP() << "built without the test worlds (VLA_TEST_WORLDS)";
+  }
+  const fs::path dir = fs::path(VLA_TEST_TMP_DIR) / "two_process_probe";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const int domain = testing::claim_domain();
+  const pid_t sim = spawn(std::string(VLA_BINARY) +
+                              " ros2-sim --task probe --target right --seed 5 --episodes 1"
+                              " --speed 20 --width 16 --height 16 --ros-domain " +
+                              std::to_string(domain),
+                          dir / "sim.out");
+  auto node = std::make_shared<Participant>(ParticipantOptions{domain, true, "probe_client"});
+  std::mutex mutex;
+  sensor_msgs::msg::JointState joints;
+  nlohmann::json status;
+  Reader<sensor_msgs::msg::JointStatePubSubType> joint_reader(
+      node, "joint_states", sensor_data_qos(), [&](const sensor_msgs::msg::JointState& m) {
+        std::lock_guard lock(mutex);
+        joints = m;
+      });
+  Reader<std_msgs::msg::StringPubSubType> episode_reader(node, "vla/episode", default_qos(),
+                                                         [&](const std_msgs::msg::String& m) {
+                                                           std::lock_guard lock(mutex);
+                                                           status = nlohmann::json::parse(m.data());
+                                                         });
+  Writer<trajectory_msgs::msg::JointTrajectoryPubSubType> trajectory(node, "joint_trajectory",
+                                                                     default_qos());
+  const bool matched = trajectory.wait_matched(1, std::chrono::seconds(60)) &&
+                       testing::eventually(
+                           [&] {
+                             std::lock_guard lock(mutex);
+                             return !joints.name().empty() && status.contains("scene");
+                           },
+                           30.0);
+  std::vector<std::string> joint_names;
+  std::vector<double> goal;
+  if (matched) {
+    std::lock_guard lock(mutex);
+    joint_names = joints.name();
+    // The goal mark, from the scene data the world's episode status carries.
+    for (const auto& o : status["scene"]["objects"]) {
+      if (o.value("goal", false)) goal = {o["x"].get<double>(), o["y"].get<double>()};
+    }
+  }
+  if (goal.size() == 2 && joint_names.size() == 2) {
+    trajectory_msgs::msg::JointTrajectory msg;
+    msg.joint_names(joint_names);
+    msg.points().push_back(testing::trajectory_point(goal, 3.0));
+    trajectory.publish(msg);
+  }
+  const int sim_exit = wait_exit(sim, matched ? 60.0 : 0.0);
+  const std::string out = read_text(dir / "sim.out");
+  ASSERT_TRUE(matched) << out;
+  EXPECT_EQ(joint_names, (std::vector<std::string>{"x", "y"}));
+  ASSERT_EQ(goal.size(), 2u) << status.dump();
+  ASSERT_EQ(sim_exit, 0) << out;
+  const auto summary = nlohmann::json::parse(out.substr(out.rfind('{')));
+  EXPECT_EQ(summary["world"], "probe") << out;
+  EXPECT_EQ(summary["episodes_done"], 1) << out;
+  EXPECT_TRUE(summary["success"].get<bool>()) << out;
+  EXPECT_EQ(summary["trajectories"], 1) << out;
+  EXPECT_GT(summary["images"].get<int>(), 0) << out;  // its one camera on camera/image_raw
 }
 
 }  // namespace

@@ -177,7 +177,7 @@ TEST(NavEnv, LabelsMatchGeometryForAllCategories) {
           if (c.expected == NavCategory::kRotateRight) {
             EXPECT_LT(v.bearing_rad, 0);
           }
-          const NavCommand label = label_command(got, v, 0.41);
+          const JsonCommand label = label_command(got, v, 0.41);
           if (got == NavCategory::kMoveForward) {
             EXPECT_NEAR(label.distance_m, v.distance_m - 0.41, 0.011);
             if (goal->circle) {
@@ -190,16 +190,16 @@ TEST(NavEnv, LabelsMatchGeometryForAllCategories) {
             }
           }
           if (got == NavCategory::kStop) {
-            EXPECT_EQ(label, NavCommand::move(0.0));
+            EXPECT_EQ(label, JsonCommand::move(0.0));
           }
           if (got == NavCategory::kNoTarget) {
-            EXPECT_EQ(label, NavCommand::rotate_deg(30, false));
+            EXPECT_EQ(label, JsonCommand::rotate(30, false));
           }
           if (got == NavCategory::kRotateLeft) {
-            EXPECT_EQ(label, NavCommand::rotate_deg(10, false));
+            EXPECT_EQ(label, JsonCommand::rotate(10, false));
           }
           if (got == NavCategory::kRotateRight) {
-            EXPECT_EQ(label, NavCommand::rotate_deg(10, true));
+            EXPECT_EQ(label, JsonCommand::rotate(10, true));
           }
           ++checked[static_cast<int>(c.expected)];
           break;
@@ -246,7 +246,7 @@ TEST(NavEnv, JsonExpertSucceedsOnAtLeast95PercentOf30Seeds) {
     env.reset(1000 + seed, task_for(target));
     StepResult r;
     do {
-      r = env.step(Action::command(to_json(json_expert(env))));
+      r = env.step(Action::command(json_expert(env).to_json_text()));
       ASSERT_FALSE(r.info.at("rejected").get<bool>());
     } while (!r.done);
     successes += r.info.at("success").get<bool>() ? 1 : 0;

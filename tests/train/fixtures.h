@@ -11,6 +11,7 @@
 #include "vla/collect/frame_recorder.h"
 #include "vla/collect/qa_recorder.h"
 #include "vla/core/error.h"
+#include "vla/sim/registry.h"
 #include "vla/train/train_config.h"
 
 namespace vla::train::testing {
@@ -36,12 +37,16 @@ inline std::filesystem::path data_file(const std::string& name) {
   return std::filesystem::path(VLA_TEST_DATA_DIR) / "train" / name;
 }
 
-inline sim::nav::NavConfig tiny_env() {
-  sim::nav::NavConfig env;
+inline sim::EnvOptions tiny_env() {
+  sim::EnvOptions env;
   env.image_width = 16;
   env.image_height = 16;
-  env.max_twist_steps = 40;  // short episodes: the tests need steps, not successes
+  env.max_steps = 40;  // short twist episodes: the tests need steps, not successes
   return env;
+}
+
+inline const sim::World& nav() {
+  return sim::find_world("nav");
 }
 
 // `n` twist episodes (state 5-D, actions [v, ω]).
@@ -51,7 +56,7 @@ inline std::filesystem::path record_twist_episodes(const std::filesystem::path& 
   o.seed = 11;
   o.action_interface = sim::ActionInterface::kTwist;
   o.env = tiny_env();
-  collect::record_episodes(dir, o);
+  collect::record_episodes(dir, nav(), o);
   return dir;
 }
 
@@ -59,10 +64,10 @@ inline std::filesystem::path record_twist_episodes(const std::filesystem::path& 
 inline std::filesystem::path record_frames(const std::filesystem::path& dir) {
   collect::FrameRecorderOptions o;
   o.targets = {"ball", "medkit"};
-  o.counts = collect::FrameCounts::proportional(7);
+  o.frames = 14;  // Table 4.1 proportions
   o.seed = 5;
   o.env = tiny_env();
-  collect::record_frame_dataset(dir, o);
+  collect::record_frame_dataset(dir, nav(), o);
   return dir;
 }
 
@@ -73,7 +78,7 @@ inline std::filesystem::path record_qa(const std::filesystem::path& dir) {
   o.questions_per_image = 3;
   o.seed = 2;
   o.env = tiny_env();
-  collect::record_qa_dataset(dir, o);
+  collect::record_qa_dataset(dir, nav(), o);
   return dir;
 }
 

@@ -2,14 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
-#include <optional>
+#include <memory>
 
 #include "vla/collect/episode_recorder.h"
 #include "vla/collect/resumable_recording.h"
 #include "vla/core/config_json.h"
 #include "vla/core/error.h"
 #include "vla/core/rng.h"
-#include "vla/sim/worlds/nav/nav_expert.h"
+#include "vla/policy/heads/registry.h"
 
 namespace vla::collect {
 
@@ -18,7 +18,6 @@ void DaggerOptions::validate() const {
     throw Error(ErrorCategory::kBadConfig, "dagger: " + what);
   };
   if (episodes < 1) bad("episodes must be >= 1");
-  if (targets.empty()) bad("targets must not be empty");
   if (!(beta >= 0.0 && beta <= 1.0)) bad("beta must be in [0, 1]");
   if (replan_every < 0) bad("replan_every must be >= 0 (0 = whole chunk)");
   if (max_steps < 0) bad("max_steps must be >= 0 (0 = the world's budget)");
@@ -26,13 +25,13 @@ void DaggerOptions::validate() const {
   if (!(stop_speed_mps >= 0.0) || !(stop_yaw_rate_rps >= 0.0)) {
     bad("stop_speed_mps and stop_yaw_rate_rps must be >= 0");
   }
-  env.validate();
 }
 
-data::Episode run_dagger_episode(sim::nav::NavEnv& env, const policy::Policy& policy,
-                                 std::uint64_t seed, const std::string& target,
-                                 const DaggerOptions& options) {
-  if (policy.config().head == "json" || policy.config().action_dim != 2) {
+data::Episode run_dagger_episode(const sim::World& world, sim::Env& env,
+                                 const policy::Policy& policy, std::uint64_t seed,
+                                 const std::string& target, const DaggerOptions& options) {
+  if (policy::describe_head(policy.config().head).emits_commands ||
+      policy.config().action_dim != 2) {
     throw_invalid_argument(
         "dagger needs a twist policy (action_dim 2, not the json head); got head \"" +
         policy.config().head + "\" with action_dim " + std::to_string(policy.config().action_dim));
@@ -45,6 +44,8 @@ data::Episode run_dagger_episode(sim::nav::NavEnv& env, const policy::Policy& po
   task.action_interface = sim::ActionInterface::kTwist;
   task.max_steps = options.max_steps;
   Observation obs = env.reset(seed, task);
+  const std::unique_ptr<sim::Expert> expert = world.make_expert(sim::ActionInterface::kTwist);
+  const sim::Recording& recording = world.recording();
   policy::EpisodeState state = policy.new_episode(mix_seed(seed, 0xda99e7));
   Rng beta_rng(mix_seed(seed, 0xbe7a));
 
@@ -58,10 +59,10 @@ data::Episode run_dagger_episode(sim::nav::NavEnv& env, const policy::Policy& po
   int still = 0;
   while (true) {
     // The observation the label belongs to is stored with it (robomimic convention).
-    append_nav_frame(e, obs, env);
+    append_frame(e, obs, env, recording);
     e.states.push_back(obs.state);
-    const sim::Twist label = sim::nav::twist_expert(env);
-    e.actions.push_back({label.v, label.omega});
+    const sim::Action label = expert->next(env);
+    e.actions.push_back(recording.label(env, sim::ActionInterface::kTwist, label).values);
 
     const std::size_t rows_per_plan =
         options.replan_every > 0 ? static_cast<std::size_t>(options.replan_every) : SIZE_MAX;
@@ -82,28 +83,33 @@ data::Episode run_dagger_episode(sim::nav::NavEnv& env, const policy::Policy& po
         std::abs(pv) < options.stop_speed_mps && std::abs(pw) < options.stop_yaw_rate_rps;
     still = slow ? still + 1 : 0;
     const bool expert_turn = options.beta > 0.0 && beta_rng.bernoulli(options.beta);
-    const sim::StepResult r = env.step(expert_turn ? sim::Action::twist(label.v, label.omega)
-                                                   : sim::Action::twist(pv, pw));
+    const sim::StepResult r = env.step(expert_turn ? label : sim::Action::vector({pv, pw}));
     const bool policy_stopped = still >= options.stop_hold_steps;
     e.rewards.push_back(r.reward);
     e.dones.push_back(r.done || policy_stopped ? 1 : 0);
     obs = r.observation;
     if (r.done || policy_stopped) {
-      e.success = r.info.value("success", false);
+      e.success = r.success;
       break;
     }
   }
   return e;
 }
 
-int record_dagger_episodes(const std::filesystem::path& dir, const policy::Policy& policy,
-                           const DaggerOptions& options) {
+int record_dagger_episodes(const std::filesystem::path& dir, const sim::World& world,
+                           const policy::Policy& policy, const DaggerOptions& options) {
   options.validate();
-  nlohmann::json env_args = {{"env_name", "nav"},
+  world.features().action(sim::ActionInterface::kTwist);  // throws naming what it takes
+  const std::vector<std::string> targets =
+      options.targets.empty() ? world.targets() : options.targets;
+  for (const auto& t : targets) world.check_target(t);
+  const sim::Recording& recording = world.recording();
+  const sim::EnvOptions env_options = recording_env_options(world, options.env);
+  nlohmann::json env_args = {{"env_name", world.name()},
                              {"action_interface", "twist"},
                              {"seed", options.seed},
-                             {"targets", options.targets},
-                             {"env_kwargs", nav_env_kwargs(options.env)},
+                             {recording.task_list_key(), targets},
+                             {"env_kwargs", recording.env_kwargs(env_options)},
                              {"dagger",
                               {{"policy", options.policy_dir},
                                {"beta", options.beta},
@@ -113,17 +119,17 @@ int record_dagger_episodes(const std::filesystem::path& dir, const policy::Polic
                                {"stop_yaw_rate_rps", options.stop_yaw_rate_rps},
                                {"stop_hold_steps", options.stop_hold_steps},
                                {"labels", "twist_expert"}}}};
-  std::optional<sim::nav::NavEnv> env;  // built on the first missing episode
-  ResumableRecording recording;
-  recording.episodes = options.episodes;
-  recording.seed = options.seed;
-  recording.names = options.targets;
-  recording.on_episode = options.on_episode;
-  recording.run = [&](const EpisodeSlot& slot) {
-    if (!env) env.emplace(options.env);
-    return run_dagger_episode(*env, policy, slot.seed, slot.task, options);
+  std::unique_ptr<sim::Env> env;  // built on the first missing episode
+  ResumableRecording resumable;
+  resumable.episodes = options.episodes;
+  resumable.seed = options.seed;
+  resumable.names = targets;
+  resumable.on_episode = options.on_episode;
+  resumable.run = [&](const EpisodeSlot& slot) {
+    if (!env) env = world.make_env(env_options);
+    return run_dagger_episode(world, *env, policy, slot.seed, slot.task, options);
   };
-  return record_resumable(dir, env_args, recording);
+  return record_resumable(dir, env_args, resumable);
 }
 
 }  // namespace vla::collect

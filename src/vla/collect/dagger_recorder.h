@@ -1,9 +1,9 @@
-// DAgger (Ross, Gordon & Bagnell 2011) for twist policies in the nav world: the trained policy
-// drives, the scripted expert (nav_expert.h: twist_expert) labels every state the policy
-// visits, and the episodes are stored in the expert episodes' format (episode_dataset.h), so
-// the trainer aggregates them with the expert data through a data mix (docs/training.md).
-// Cloned policies fail on states the expert never visits (compounding error); these episodes
-// are exactly those states, each with the expert's way back.
+// DAgger (Ross, Gordon & Bagnell 2011) for twist policies in any world that takes twists (nav):
+// the trained policy drives, the world's scripted twist expert (World::make_expert) labels every
+// state the policy visits, and the episodes are stored in the expert episodes' format
+// (episode_dataset.h), so the trainer aggregates them with the expert data through a data mix
+// (docs/training.md). Cloned policies fail on states the expert never visits (compounding error);
+// these episodes are exactly those states, each with the expert's way back.
 //
 // Deterministic and resumable like the expert recorder: episode i uses the reset seed
 // mix_seed(seed, i) and target targets[i % n], the policy's sampling a seed derived from it,
@@ -19,16 +19,16 @@
 
 #include "vla/data/episode_dataset.h"
 #include "vla/policy/policy.h"
-#include "vla/sim/worlds/nav/nav_env.h"
+#include "vla/sim/world.h"
 
 namespace vla::collect {
 
 struct DaggerOptions {
   int episodes = 10;  // total wanted in DIR (existing ones count)
   std::uint64_t seed = 0;
-  std::vector<std::string> targets = {"ball", "medkit", "trash_bin"};
-  sim::nav::NavConfig env;
-  double beta = 0.0;     // per step, chance that the expert's twist is executed instead
+  std::vector<std::string> targets;  // cycled over the episodes; empty = the world's targets
+  sim::EnvOptions env;               // the recording's extra cameras are added to it
+  double beta = 0.0;                 // per step, chance that the expert's twist is executed instead
   int replan_every = 1;  // chunk rows the policy executes before it is asked again (0 = all)
   int max_steps = 0;     // episode budget in control steps (0 = the world's)
   // The episode also ends when the policy stops (as `vla eval` judges it): |v| and |omega|
@@ -42,14 +42,17 @@ struct DaggerOptions {
   void validate() const;  // throws vla::Error (bad config) naming the field
 };
 
-// One DAgger episode (no file I/O). The policy must be a twist policy (action_dim 2) in eval
-// mode. actions[t] is the expert's twist for states[t] / front[t]; success is the env's.
-data::Episode run_dagger_episode(sim::nav::NavEnv& env, const policy::Policy& policy,
-                                 std::uint64_t seed, const std::string& target,
-                                 const DaggerOptions& options);
+// One DAgger episode in `env` (made by `world`; no file I/O). The policy must be a twist policy
+// (action_dim 2) in eval mode. actions[t] is the expert's twist for states[t] / front[t];
+// success is the env's.
+data::Episode run_dagger_episode(const sim::World& world, sim::Env& env,
+                                 const policy::Policy& policy, std::uint64_t seed,
+                                 const std::string& target, const DaggerOptions& options);
 
 // Appends the missing episodes to DIR and returns the number of episodes in it afterwards.
-int record_dagger_episodes(const std::filesystem::path& dir, const policy::Policy& policy,
-                           const DaggerOptions& options);
+// Throws vla::Error (invalid argument) before anything is written when the world takes no
+// twists or a target is unknown.
+int record_dagger_episodes(const std::filesystem::path& dir, const sim::World& world,
+                           const policy::Policy& policy, const DaggerOptions& options);
 
 }  // namespace vla::collect

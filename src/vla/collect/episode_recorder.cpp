@@ -1,15 +1,47 @@
 #include "vla/collect/episode_recorder.h"
 
 #include <algorithm>
-#include <cmath>
+#include <array>
+#include <memory>
 
 #include "vla/collect/resumable_recording.h"
 #include "vla/core/config_json.h"
 #include "vla/core/error.h"
 #include "vla/core/rng.h"
-#include "vla/sim/worlds/nav/nav_expert.h"
 
 namespace vla::collect {
+namespace {
+
+// Bursts of noise on the executed twist, held for burst_steps control steps.
+class TwistNoise {
+ public:
+  TwistNoise(const ExpertNoise& noise, const sim::ActionSpace& twist, std::uint64_t seed)
+      : noise_(noise), twist_(twist), rng_(seed) {}
+
+  sim::Action executed(const sim::Action& expert) {
+    if (burst_left_ == 0 && rng_.bernoulli(noise_.burst_prob)) {
+      burst_left_ = noise_.burst_steps;
+      offset_ = {rng_.normal(0.0, noise_.v_std_mps), rng_.normal(0.0, noise_.omega_std_rps)};
+    }
+    if (burst_left_ == 0) return expert;
+    --burst_left_;
+    // The env's drive controller still enforces the velocity and acceleration limits.
+    sim::Action out = expert;
+    for (std::size_t i = 0; i < 2; ++i) {
+      out.values[i] = std::clamp(expert.values[i] + offset_[i], twist_.min[i], twist_.max[i]);
+    }
+    return out;
+  }
+
+ private:
+  ExpertNoise noise_;
+  const sim::ActionSpace& twist_;
+  Rng rng_;
+  int burst_left_ = 0;
+  std::array<double, 2> offset_{};
+};
+
+}  // namespace
 
 void ExpertNoise::validate() const {
   auto bad = [](const std::string& what) {
@@ -21,113 +53,128 @@ void ExpertNoise::validate() const {
   if (!(v_std_mps >= 0.0) || !(omega_std_rps >= 0.0)) bad("v_std_mps, omega_std_rps must be >= 0");
 }
 
-data::Episode run_expert_episode(sim::nav::NavEnv& env, std::uint64_t seed,
+data::Episode run_expert_episode(const sim::World& world, sim::Env& env, std::uint64_t seed,
                                  const std::string& target, sim::ActionInterface interface,
                                  const ExpertNoise& noise,
                                  std::optional<std::uint64_t> noise_seed) {
-  const bool perturbed = noise_seed.has_value() && interface == sim::ActionInterface::kTwist;
-  Rng noise_rng(noise_seed.value_or(0));
-  int burst_left = 0;
-  sim::Twist offset;
+  const sim::Recording& recording = world.recording();
+  std::optional<TwistNoise> perturb;
+  if (noise_seed.has_value() && interface == sim::ActionInterface::kTwist) {
+    perturb.emplace(noise, world.features().action(sim::ActionInterface::kTwist), *noise_seed);
+  }
   sim::TaskSpec task;
   task.target = target;
   task.action_interface = interface;
   Observation obs = env.reset(seed, task);
+  const std::unique_ptr<sim::Expert> expert = world.make_expert(interface);
   data::Episode e;
   e.instruction = env.task().instruction;
   e.seed = seed;
   e.target = target;
   e.action_interface = sim::to_string(interface);
+  e.annotations = recording.annotations(env, seed);
+  std::vector<std::vector<std::vector<double>>*> extra;
+  for (const auto& name : recording.extra_action_spaces()) {
+    extra.push_back(&e.extra_actions["actions_" + name]);
+  }
+  const bool timestamps = recording.stores_timestamps();
   while (true) {
     // The observation the action was chosen from is stored with it (robomimic convention).
-    append_nav_frame(e, obs, env);
+    append_frame(e, obs, env, recording);
     e.states.push_back(obs.state);
-    sim::StepResult r;
-    if (interface == sim::ActionInterface::kJsonCommand) {
-      const sim::NavCommand command = sim::nav::json_expert(env);
-      // Numeric form: [is_rotate, distance_m, signed yaw change rad (CCW +)].
-      e.actions.push_back({command.kind == sim::NavCommand::Kind::kRotate ? 1.0 : 0.0,
-                           command.distance_m, command.signed_angle_rad()});
-      e.action_texts.push_back(sim::to_json(command));
-      r = env.step(sim::Action::command(e.action_texts.back()));
-    } else {
-      const sim::Twist t = sim::nav::twist_expert(env);
-      e.actions.push_back({t.v, t.omega});  // the label: always the expert's own choice
-      sim::Twist executed = t;
-      if (perturbed) {
-        if (burst_left == 0 && noise_rng.bernoulli(noise.burst_prob)) {
-          burst_left = noise.burst_steps;
-          offset = {noise_rng.normal(0.0, noise.v_std_mps),
-                    noise_rng.normal(0.0, noise.omega_std_rps)};
-        }
-        if (burst_left > 0) {
-          --burst_left;
-          // The env's drive controller still enforces the velocity and acceleration limits.
-          const auto& limits = env.config().drive;
-          executed.v = std::clamp(t.v + offset.v, -limits.max_speed_mps, limits.max_speed_mps);
-          executed.omega =
-              std::clamp(t.omega + offset.omega, -limits.max_yaw_rate_rps, limits.max_yaw_rate_rps);
-        }
-      }
-      r = env.step(sim::Action::twist(executed.v, executed.omega));
+    if (timestamps) e.timestamps.push_back(obs.time_s);
+    const sim::Action action = expert->next(env);
+    sim::ActionLabel label = recording.label(env, interface, action);
+    if (label.extra.size() != extra.size()) {
+      throw Error(ErrorCategory::kInternal, "the " + world.name() + " recording labelled " +
+                                                std::to_string(label.extra.size()) + " of its " +
+                                                std::to_string(extra.size()) +
+                                                " extra action spaces");
     }
+    e.actions.push_back(std::move(label.values));  // the label: always the expert's own choice
+    if (!label.text.empty()) e.action_texts.push_back(std::move(label.text));
+    for (std::size_t i = 0; i < extra.size(); ++i) extra[i]->push_back(std::move(label.extra[i]));
+    sim::StepResult r = env.step(perturb ? perturb->executed(action) : action);
     e.rewards.push_back(r.reward);
     e.dones.push_back(r.done ? 1 : 0);
     obs = std::move(r.observation);
     if (r.done) {
-      e.success = r.info.value("success", false);
+      e.success = r.success;
       break;
     }
   }
+  const AudioClip track = recording.episode_audio(env);
+  e.audio = track.samples;
+  e.audio_sample_rate_hz = track.sample_rate_hz;
   return e;
 }
 
-void append_nav_frame(data::Episode& e, const Observation& obs, const sim::nav::NavEnv& env) {
-  if (!obs.images.count("front")) return;
-  e.front.push_back(obs.images.at("front"));
-  const auto& depth = env.last_depth().metres;
-  std::vector<std::uint16_t> mm(depth.size());
-  for (std::size_t i = 0; i < depth.size(); ++i) {
-    mm[i] = static_cast<std::uint16_t>(std::clamp(std::lround(depth[i] * 1000.0), 0L, 65535L));
+void append_frame(data::Episode& e, const Observation& obs, const sim::Env& env,
+                  const sim::Recording& recording) {
+  if (obs.images.empty()) return;
+  for (const auto& [name, image] : obs.images) {
+    if (!recording.stores_camera(name)) continue;
+    (name == "front" ? e.front : e.cameras[name]).push_back(image);
   }
+  std::vector<std::uint16_t> mm = recording.depth_mm(env);
   if (!mm.empty()) e.depth_mm.push_back(std::move(mm));
 }
 
-nlohmann::json nav_env_kwargs(const sim::nav::NavConfig& env) {
-  return {{"image_width", env.image_width},
-          {"image_height", env.image_height},
-          {"physics_hz", env.physics_hz},
-          {"control_hz", env.control_hz},
-          {"stop_radius_m", env.stop_radius_m}};
+sim::EnvOptions recording_env_options(const sim::World& world, sim::EnvOptions options) {
+  for (const auto& camera : world.recording().extra_cameras()) {
+    if (std::find(options.extra_cameras.begin(), options.extra_cameras.end(), camera) ==
+        options.extra_cameras.end()) {
+      options.extra_cameras.push_back(camera);
+    }
+  }
+  return options;
 }
 
-int record_episodes(const std::filesystem::path& dir, const EpisodeRecorderOptions& options) {
+int record_episodes(const std::filesystem::path& dir, const sim::World& world,
+                    const EpisodeRecorderOptions& options) {
   options.noise.validate();
-  nlohmann::json env_args = {{"env_name", "nav"},
-                             {"action_interface", sim::to_string(options.action_interface)},
+  const sim::Recording& recording = world.recording();
+  const std::vector<std::string> targets =
+      options.targets.empty() ? world.targets() : options.targets;
+  for (const auto& t : targets) world.check_target(t);
+  const sim::ActionInterface interface =
+      options.action_interface.value_or(recording.default_interface(world));
+  world.features().action(interface);  // throws listing the interfaces the world takes
+  const sim::EnvOptions env_options = recording_env_options(world, options.env);
+  nlohmann::json env_args = {{"env_name", world.name()},
+                             {"action_interface", sim::to_string(interface)},
                              {"seed", options.seed},
-                             {"targets", options.targets},
-                             {"env_kwargs", nav_env_kwargs(options.env)},
-                             {"expert_noise", config::to_json(options.noise)}};
-  std::optional<sim::nav::NavEnv> env;  // built on the first missing episode
-  ResumableRecording recording;
-  recording.episodes = options.episodes;
-  recording.seed = options.seed;
-  recording.names = options.targets;
-  recording.on_episode = options.on_episode;
-  // Datasets from before perturbed episodes existed were all clean.
-  recording.absent_settings = {{"expert_noise", config::to_json(ExpertNoise{})}};
-  recording.run = [&](const EpisodeSlot& slot) {
-    if (!env) env.emplace(options.env);
+                             {recording.task_list_key(), targets},
+                             {"env_kwargs", recording.env_kwargs(env_options)}};
+  const std::vector<std::string> extra = recording.extra_action_spaces();
+  if (!extra.empty()) env_args["extra_action_spaces"] = extra;
+  ResumableRecording resumable;
+  // Worlds that take twists can be recorded perturbed; their datasets say with what noise.
+  const bool perturbable = world.features().takes(sim::ActionInterface::kTwist);
+  if (perturbable) {
+    env_args["expert_noise"] = config::to_json(options.noise);
+    // Datasets from before perturbed episodes existed were all clean.
+    resumable.absent_settings = {{"expert_noise", config::to_json(ExpertNoise{})}};
+  } else if (options.noise.fraction > 0.0) {
+    throw_bad_config("expert noise: the " + world.name() +
+                     " world takes no twist actions to perturb");
+  }
+  std::unique_ptr<sim::Env> env;  // built on the first missing episode
+  resumable.episodes = options.episodes;
+  resumable.seed = options.seed;
+  resumable.names = targets;
+  resumable.on_episode = options.on_episode;
+  resumable.run = [&](const EpisodeSlot& slot) {
+    if (!env) env = world.make_env(env_options);
     // The perturbation draw has its own stream, so a clean episode i is the same episode with
     // or without noise enabled for the dataset.
     const std::uint64_t noise_seed = mix_seed(slot.seed, 0xda27);
     const bool perturbed = Rng(noise_seed).uniform() < options.noise.fraction;
     return run_expert_episode(
-        *env, slot.seed, slot.task, options.action_interface, options.noise,
+        world, *env, slot.seed, slot.task, interface, options.noise,
         perturbed ? std::optional<std::uint64_t>(mix_seed(noise_seed, 1)) : std::nullopt);
   };
-  return record_resumable(dir, env_args, recording);
+  return record_resumable(dir, env_args, resumable);
 }
 
 }  // namespace vla::collect

@@ -1,4 +1,7 @@
-// Records closed-loop expert episodes of the `nav` world into an episode dataset (HDF5).
+// Records closed-loop expert episodes of any world (sim/world.h) into an episode dataset
+// (HDF5): the world's expert (World::make_expert) acts, its Recording (sim/recording.h) says
+// what is stored beside images, state and the action (nav: depth in millimetres and the JSON
+// command's numbers; tabletop: timestamps, the delta action spaces, annotations and sound).
 // Resumable: episode i always uses seed mix_seed(seed, i) and target targets[i % n], and a
 // re-run starts at the first index not yet on disk.
 //
@@ -12,14 +15,13 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
-#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "vla/data/episode_dataset.h"
-#include "vla/sim/env.h"
-#include "vla/sim/worlds/nav/nav_env.h"
+#include "vla/sim/recording.h"
+#include "vla/sim/world.h"
 
 namespace vla::collect {
 
@@ -43,28 +45,35 @@ struct ExpertNoise {
 struct EpisodeRecorderOptions {
   int episodes = 10;  // total wanted in DIR (existing ones count)
   std::uint64_t seed = 0;
-  std::vector<std::string> targets = {"ball", "medkit", "trash_bin"};
-  sim::ActionInterface action_interface = sim::ActionInterface::kJsonCommand;
-  sim::nav::NavConfig env;
-  ExpertNoise noise;
+  std::vector<std::string> targets;  // cycled over the episodes; empty = the world's targets
+  // Empty = the world's recording default (nav: json; tabletop: joint_position).
+  std::optional<sim::ActionInterface> action_interface;
+  sim::EnvOptions env;  // the recording's extra cameras are added to it
+  ExpertNoise noise;    // twist episodes only
   std::function<void(int index, const data::Episode&)> on_episode;  // optional
 };
 
-// Runs one expert episode (no file I/O). With `noise_seed` set, the twist episode is perturbed
-// by `noise` (see above), its bursts drawn from that seed.
-data::Episode run_expert_episode(sim::nav::NavEnv& env, std::uint64_t seed,
+// Runs one expert episode of `world` in `env` (made by it; no file I/O). With `noise_seed` set,
+// a twist episode is perturbed by `noise` (see above), its bursts drawn from that seed and
+// clamped to the world's twist limits.
+data::Episode run_expert_episode(const sim::World& world, sim::Env& env, std::uint64_t seed,
                                  const std::string& target, sim::ActionInterface interface,
                                  const ExpertNoise& noise = {},
                                  std::optional<std::uint64_t> noise_seed = std::nullopt);
 
-// Returns the number of episodes in DIR afterwards.
-int record_episodes(const std::filesystem::path& dir, const EpisodeRecorderOptions& options);
+// Returns the number of episodes in DIR afterwards. Throws vla::Error before anything is
+// written for bad noise settings, an unknown target, an interface the world does not take or
+// an env setting it does not know.
+int record_episodes(const std::filesystem::path& dir, const sim::World& world,
+                    const EpisodeRecorderOptions& options);
 
-// How every nav recorder stores the frame an action was chosen from: obs's front image and
-// the env's depth image of that frame in millimetres (clamped to uint16), when rendered.
-void append_nav_frame(data::Episode& e, const Observation& obs, const sim::nav::NavEnv& env);
+// How every episode recorder stores the frame an action was chosen from: the cameras the
+// world's recording stores (obs "front" in Episode::front, the others in Episode::cameras) and
+// its depth in millimetres, when the frame was rendered.
+void append_frame(data::Episode& e, const Observation& obs, const sim::Env& env,
+                  const sim::Recording& recording);
 
-// The "env_kwargs" of a nav dataset's env_args: the settings that decide what was recorded.
-nlohmann::json nav_env_kwargs(const sim::nav::NavConfig& env);
+// `options` with the recording's extra cameras added (what every recorder makes its env with).
+sim::EnvOptions recording_env_options(const sim::World& world, sim::EnvOptions options);
 
 }  // namespace vla::collect

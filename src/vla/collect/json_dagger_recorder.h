@@ -1,6 +1,7 @@
-// DAgger (Ross, Gordon & Bagnell 2011) for JSON-command policies in the nav world: the trained
-// JSON policy drives, one command per step, and the seed-001 labelling rule (nav_expert.h:
-// json_expert) labels every state it visits. The states are stored as a frame dataset
+// DAgger (Ross, Gordon & Bagnell 2011) for JSON-command policies in any world that takes seed
+// 001's text commands (nav): the trained JSON policy drives, one command per step, and the
+// world's JSON expert (World::make_expert; nav: seed 001's labelling rule) labels every state it
+// visits. The states are stored as a frame dataset
 // (frame_dataset.h: PNGs + labels.csv), the format the JSON recipe already trains on, so a data
 // mix adds them beside the scripted frames (docs/training.md).
 //
@@ -28,7 +29,7 @@
 
 #include "vla/data/frame_dataset.h"
 #include "vla/policy/policy.h"
-#include "vla/sim/worlds/nav/nav_env.h"
+#include "vla/sim/world.h"
 
 namespace vla::collect {
 
@@ -44,8 +45,8 @@ struct JsonDaggerEpisode {
 struct JsonDaggerOptions {
   int episodes = 10;  // total wanted in DIR (existing ones count)
   std::uint64_t seed = 0;
-  std::vector<std::string> targets = {"ball", "medkit", "trash_bin"};
-  sim::nav::NavConfig env;
+  std::vector<std::string> targets;  // cycled over the episodes; empty = the world's targets
+  sim::EnvOptions env;
   double beta = 0.0;        // per step, chance that the expert's command is executed instead
   int max_steps = 0;        // commands per episode (0 = the world's budget)
   double max_move_m = 0.0;  // the policy's moves execute at most this far (0 = whole; --max-move)
@@ -56,14 +57,19 @@ struct JsonDaggerOptions {
   void validate() const;  // throws vla::Error (bad config) naming the field
 };
 
-// One episode (writes its PNGs to images_dir, nothing else). The policy must have the JSON head
-// and be in eval mode.
-JsonDaggerEpisode run_json_dagger_episode(sim::nav::NavEnv& env, const policy::Policy& policy,
-                                          int index, const JsonDaggerOptions& options,
+// One episode in `env` (made by `world`; writes its PNGs of the world's first camera to
+// images_dir, nothing else). The policy must have the JSON head and be in eval mode; `targets`
+// is the resolved task list.
+JsonDaggerEpisode run_json_dagger_episode(const sim::World& world, sim::Env& env,
+                                          const policy::Policy& policy, int index,
+                                          const std::vector<std::string>& targets,
+                                          const JsonDaggerOptions& options,
                                           const std::filesystem::path& images_dir);
 
 // Appends the missing episodes to DIR and returns the number of episodes in it afterwards.
-int record_json_dagger_frames(const std::filesystem::path& dir, const policy::Policy& policy,
-                              const JsonDaggerOptions& options);
+// Throws vla::Error (invalid argument) before anything is written when the world takes no text
+// commands or a target is unknown.
+int record_json_dagger_frames(const std::filesystem::path& dir, const sim::World& world,
+                              const policy::Policy& policy, const JsonDaggerOptions& options);
 
 }  // namespace vla::collect

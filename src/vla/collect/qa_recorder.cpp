@@ -10,7 +10,7 @@
 #include "vla/core/file_io.h"
 #include "vla/core/image.h"
 #include "vla/core/rng.h"
-#include "vla/sim/worlds/nav/scene_qa.h"
+#include "vla/sim/recording.h"
 
 namespace vla::collect {
 namespace {
@@ -22,22 +22,20 @@ using data::kQaImageDir;
 using data::kQaRecordingName;
 using data::QaRecord;
 
-nlohmann::json recording_json(const QaRecorderOptions& o) {
-  return {{"format", "libvla-qa-1"},
-          {"world", "nav"},
-          {"seed", o.seed},
-          {"questions_per_image", o.questions_per_image},
-          {"held_out_questions", o.held_out_questions},
-          {"image_width", o.env.image_width},
-          {"image_height", o.env.image_height},
-          {"fovy_deg", o.env.fovy_deg},
-          {"centre_band", o.env.centre_band}};
+// The recorder's settings and the world's (image size, camera, labelling band).
+nlohmann::json recording_json(const sim::World& world, const QaRecorderOptions& o) {
+  nlohmann::json j = {{"format", "libvla-qa-1"},
+                      {"world", world.name()},
+                      {"seed", o.seed},
+                      {"questions_per_image", o.questions_per_image},
+                      {"held_out_questions", o.held_out_questions}};
+  j.update(world.recording().qa_settings(o.env));
+  return j;
 }
 
 // A resumed run must draw rows from the same options, or the file would mix two datasets.
-void check_or_write_recording(const fs::path& dir, const QaRecorderOptions& options) {
+void check_or_write_recording(const fs::path& dir, const nlohmann::json& wanted) {
   const fs::path path = dir / kQaRecordingName;
-  const nlohmann::json wanted = recording_json(options);
   if (!fs::exists(path)) {
     if (fs::exists(dir / kQaCsvName)) {
       throw_bad_file((dir / kQaCsvName).string() + " exists without " + kQaRecordingName +
@@ -79,13 +77,17 @@ void QaRecorderOptions::validate() const {
     throw_bad_config("qa recorder: questions_per_image must be in [1, 16]");
   }
   if (!env.render) throw_bad_config("qa recorder: env.render must be true (rows need images)");
-  env.validate();
 }
 
-int record_qa_dataset(const fs::path& dir, const QaRecorderOptions& options) {
+int record_qa_dataset(const fs::path& dir, const sim::World& world,
+                      const QaRecorderOptions& options) {
   options.validate();
+  if (world.recording().qa_settings(options.env).is_null()) {
+    throw_invalid_argument("the " + world.name() + " world has no scene QA");
+  }
+  const nlohmann::json wanted = recording_json(world, options);  // checks the env settings
   fs::create_directories(dir / kQaImageDir);
-  check_or_write_recording(dir, options);
+  check_or_write_recording(dir, wanted);
   const fs::path csv = dir / kQaCsvName;
   const std::vector<QaRecord> existing = open_rows(csv);
   const int q = options.questions_per_image;
@@ -100,24 +102,22 @@ int record_qa_dataset(const fs::path& dir, const QaRecorderOptions& options) {
   int rows = static_cast<int>(existing.size());
   if (rows >= options.examples) return rows;
 
-  sim::nav::NavConfig config = options.env;
-  config.render_depth = false;  // QA rows use the colour image only
-  sim::nav::NavEnv env(config);
-  const auto split = options.held_out_questions ? sim::nav::InstructionSplit::kHeldOut
-                                                : sim::nav::InstructionSplit::kTrain;
+  const std::unique_ptr<sim::QaSource> source = world.recording().qa_source(options.env);
   for (int scene = rows / q; rows < options.examples; ++scene) {
     const std::uint64_t scene_seed = mix_seed(options.seed, static_cast<std::uint64_t>(scene));
-    sim::nav::sample_qa_scene(env, scene_seed);
-    const sim::nav::SceneFacts facts = sim::nav::scene_facts(env);
-    const auto questions = sim::nav::sample_questions(facts, q, mix_seed(scene_seed, 0x717565),
-                                                      split);  // "que"
+    const sim::QaScene drawn = source->scene(scene_seed, q, options.held_out_questions);
+    if (drawn.rows.size() != static_cast<std::size_t>(q)) {
+      throw Error(ErrorCategory::kInternal, "the " + world.name() + " world drew " +
+                                                std::to_string(drawn.rows.size()) +
+                                                " QA rows for a scene, not " + std::to_string(q));
+    }
     const std::string image = data::qa_image_name(scene);
     // The image first: a row on disk always has its image.
-    write_png(dir / kQaImageDir / image, env.observe().images.at("front"));
+    write_png(dir / kQaImageDir / image, drawn.image);
     std::string text;
     for (int k = rows - scene * q; k < q && scene * q + k < options.examples; ++k) {
-      const QaRecord r{image, questions[static_cast<std::size_t>(k)].question,
-                       questions[static_cast<std::size_t>(k)].answer};
+      const QaRecord r{image, drawn.rows[static_cast<std::size_t>(k)].first,
+                       drawn.rows[static_cast<std::size_t>(k)].second};
       text += data::qa_csv_line(r, static_cast<std::size_t>(scene * q + k));
       ++rows;
     }

@@ -1,5 +1,6 @@
 // Records the scene QA dataset (data/qa_dataset.h: DIR/qa.csv, DIR/images, DIR/qa_recording.json)
-// from the `nav` world's simulator state (sim/worlds/nav/scene_qa.h).
+// from a world's simulator state, through its Recording's QA source (sim/recording.h; nav:
+// sim/worlds/nav/scene_qa.h).
 //
 // Contract: row i belongs to scene i / questions_per_image, drawn from mix_seed(seed, scene);
 // the same options give byte-identical files. A scene's PNG is written atomically first, then
@@ -12,7 +13,7 @@
 #include <functional>
 
 #include "vla/data/qa_dataset.h"
-#include "vla/sim/worlds/nav/nav_env.h"
+#include "vla/sim/world.h"
 
 namespace vla::collect {
 
@@ -21,7 +22,7 @@ struct QaRecorderOptions {
   int questions_per_image = 3;
   std::uint64_t seed = 0;
   bool held_out_questions = false;  // questions from the held-out paraphrases
-  sim::nav::NavConfig env;
+  sim::EnvOptions env;
   std::function<void(int done, int total)> progress;  // optional, after every scene
 
   // Throws vla::Error (bad config) naming the field.
@@ -29,7 +30,9 @@ struct QaRecorderOptions {
 };
 
 // Records (or resumes) DIR/qa.csv + DIR/images; returns the number of rows afterwards. Throws
-// vla::Error (bad file) when DIR holds a recording made with different options.
-int record_qa_dataset(const std::filesystem::path& dir, const QaRecorderOptions& options);
+// vla::Error: invalid argument when the world has no scene QA, bad file when DIR holds a
+// recording made with different options.
+int record_qa_dataset(const std::filesystem::path& dir, const sim::World& world,
+                      const QaRecorderOptions& options);
 
 }  // namespace vla::collect

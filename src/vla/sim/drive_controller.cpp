@@ -30,7 +30,7 @@ double wrap_angle(double radians) {
   return r - std::numbers::pi;
 }
 
-void DriveController::start(const NavCommand& command, const Pose2& pose) {
+void DriveController::start(const JsonCommand& command, const Pose2& pose) {
   command_ = command;
   start_ = pose;
   yaw_travelled_ = 0.0;
@@ -64,7 +64,7 @@ Twist DriveController::update_command(const Pose2& pose, double dt) {
 
   Twist desired;
   bool at_goal = false;
-  if (command_.kind == NavCommand::Kind::kMove) {
+  if (command_.kind == JsonCommand::Kind::kMove) {
     const double travelled =
         (pose.x - start_.x) * std::cos(start_.yaw) + (pose.y - start_.y) * std::sin(start_.yaw);
     const double remaining = command_.distance_m - travelled;

@@ -1,11 +1,11 @@
-// DriveController: the low-level controller of a differential-drive base. It turns a NavCommand
+// DriveController: the low-level controller of a differential-drive base. It turns a JsonCommand
 // (drive d metres / turn a radians) or a requested twist into a body twist setpoint at the
 // physics rate, within velocity and acceleration limits (trapezoidal profiles with feedback on
 // the measured pose, so the robot stops where the command says, not where open-loop timing
 // would leave it).
 #pragma once
 
-#include "vla/sim/nav_command.h"
+#include "vla/core/json_command.h"
 
 namespace vla::sim {
 
@@ -32,7 +32,7 @@ class DriveController {
 
   // Starts executing `command` from `pose`. The current twist setpoint carries over so a new
   // command never jerks the base.
-  void start(const NavCommand& command, const Pose2& pose);
+  void start(const JsonCommand& command, const Pose2& pose);
   // Twist setpoint for the next physics step of length dt; call once per step with the
   // measured pose.
   Twist update_command(const Pose2& pose, double dt);
@@ -50,7 +50,7 @@ class DriveController {
   Twist limit(const Twist& desired, double dt) const;
 
   DriveLimits limits_;
-  NavCommand command_;
+  JsonCommand command_;
   Pose2 start_;
   double yaw_travelled_ = 0.0;  // unwrapped yaw change since start
   double last_yaw_ = 0.0;

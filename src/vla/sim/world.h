@@ -11,6 +11,7 @@
 // respect to that env, as the env itself is not.
 #pragma once
 
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -22,6 +23,8 @@
 #include "vla/sim/paraphrase_split.h"
 
 namespace vla::sim {
+
+class Recording;  // sim/recording.h
 
 struct CameraFeature {
   std::string name;           // Observation::images key
@@ -60,6 +63,10 @@ struct EnvOptions {
   std::vector<std::string> extra_cameras;     // optional cameras to render ("front_depth", "wrist")
   double control_hz = 0.0, physics_hz = 0.0;  // 0 = the world's default
   int max_steps = 0;  // step budget of the continuous interfaces; 0 = the world's default
+  // World-specific settings by name, over the world's defaults (nav: "max_command_steps";
+  // tabletop: "bell_episode_s"; see each world's make_env). make_env refuses a name the world
+  // does not know, listing the ones it does.
+  std::map<std::string, double> settings;
 };
 
 // A scripted expert: from the env's privileged state, the next action. May keep a plan made
@@ -168,6 +175,34 @@ class World {
   virtual TracePoint trace_point(const Env& env) const { return {}; }
   // nullptr when labels cannot be mirrored.
   virtual const LabelMirror* mirror() const { return nullptr; }
+  // How the recorders (collect/) store this world's episodes and which dataset generators it
+  // has. Default: plain episodes (images, state, the expert's action values or text).
+  virtual const Recording& recording() const;
+
+  // Joint-space robots, as a ROS 2 driver sees them (sensor_msgs/JointState out,
+  // trajectory_msgs/JointTrajectory in): the joints' names, whose positions are the first
+  // values of Observation::state in this order. Default: the state's names when the world's
+  // first interface is kJointPosition or kJointDelta, else none (nav's base takes twists).
+  virtual std::vector<std::string> joint_names() const {
+    const auto& a = features().actions;
+    const bool joints = !a.empty() && (a.front().interface == ActionInterface::kJointPosition ||
+                                       a.front().interface == ActionInterface::kJointDelta);
+    return joints ? features().state : std::vector<std::string>{};
+  }
+  // The action of the world's first interface that moves the joints to `positions` (state
+  // units, joint_names() order) from the measured `state` (at least as many values). Default:
+  // the positions themselves (kJointPosition) or positions − state (kJointDelta); only called
+  // on worlds with joint_names().
+  virtual std::vector<double> joint_action(const std::vector<double>& positions,
+                                           const std::vector<double>& state) const {
+    const auto& a = features().actions;
+    if (a.empty() || a.front().interface != ActionInterface::kJointDelta) return positions;
+    std::vector<double> delta(positions.size());
+    for (std::size_t i = 0; i < positions.size() && i < state.size(); ++i) {
+      delta[i] = positions[i] - state[i];
+    }
+    return delta;
+  }
 };
 
 }  // namespace vla::sim

@@ -506,7 +506,7 @@ StepResult NavEnv::step(const Action& action) {
   nlohmann::json info;
 
   if (task_.action_interface == ActionInterface::kJsonCommand) {
-    const NavCommandParse parsed = parse_nav_command(action.text, config_.command_limits);
+    const JsonCommandParse parsed = parse_json_command(action.text, config_.command_limits);
     if (!parsed.command) return rejected(parsed.reason);
     controller_.start(*parsed.command, robot_pose());
     const double start_time = data_->get()->time;
@@ -526,7 +526,7 @@ StepResult NavEnv::step(const Action& action) {
         info["timed_out"] = true;
       }
     }
-    info["command"] = to_json(*parsed.command);
+    info["command"] = parsed.command->to_json_text();
     info["control_steps"] = control_steps;
     return finish_step(std::move(info), collided);
   }

@@ -17,11 +17,11 @@
 #include <string>
 #include <vector>
 
+#include "vla/core/json_command.h"
 #include "vla/core/rng.h"
 #include "vla/sim/drive_controller.h"
 #include "vla/sim/env.h"
 #include "vla/sim/model.h"
-#include "vla/sim/nav_command.h"
 #include "vla/sim/renderer.h"
 #include "vla/sim/worlds/nav/nav_layout.h"
 
@@ -42,7 +42,7 @@ struct NavConfig {
   int max_twist_steps = 600;          // episode budget, twist interface (control steps)
   double max_command_s = 30.0;        // a command still running after this is cut off
   DriveLimits drive;
-  NavCommandLimits command_limits;
+  JsonCommandLimits command_limits;
 
   // Throws vla::Error (bad config) naming the field.
   void validate() const;

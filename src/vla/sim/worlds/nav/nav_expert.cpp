@@ -5,33 +5,33 @@
 
 namespace vla::sim::nav {
 
-NavCommand label_command(NavCategory category, const TargetView& view, double stop_radius_m) {
+JsonCommand label_command(NavCategory category, const TargetView& view, double stop_radius_m) {
   switch (category) {
     case NavCategory::kNoTarget:
-      return NavCommand::rotate_deg(30, /*clockwise=*/false);
+      return JsonCommand::rotate(30, /*is_clockwise=*/false);
     case NavCategory::kRotateLeft:
-      return NavCommand::rotate_deg(10, false);
+      return JsonCommand::rotate(10, false);
     case NavCategory::kRotateRight:
-      return NavCommand::rotate_deg(10, true);
+      return JsonCommand::rotate(10, true);
     case NavCategory::kStop:
-      return NavCommand::move(0.0);
+      return JsonCommand::move(0.0);
     case NavCategory::kMoveForward:
       break;
   }
   // The distance is read to centimetres first, as in the seed's file names (2.33 → 1.92).
   const double measured = std::round(view.distance_m * 100.0) / 100.0;
-  return NavCommand::move(std::max(0.0, std::round((measured - stop_radius_m) * 100.0) / 100.0));
+  return JsonCommand::move(std::max(0.0, std::round((measured - stop_radius_m) * 100.0) / 100.0));
 }
 
-NavCommand mirrored_label(const NavCommand& label) {
-  const NavCommand left = label_command(NavCategory::kRotateLeft, {}, 0.0);
-  const NavCommand right = label_command(NavCategory::kRotateRight, {}, 0.0);
+JsonCommand mirrored_label(const JsonCommand& label) {
+  const JsonCommand left = label_command(NavCategory::kRotateLeft, {}, 0.0);
+  const JsonCommand right = label_command(NavCategory::kRotateRight, {}, 0.0);
   if (label == left) return right;
   if (label == right) return left;
   return label;
 }
 
-NavCommand json_expert(const NavEnv& env) {
+JsonCommand json_expert(const NavEnv& env) {
   const TargetView view = env.goal_view();
   return label_command(env.category(view), view, env.config().stop_radius_m);
 }

@@ -7,22 +7,22 @@
 // twist_expert() is a smooth continuous controller for the twist interface.
 #pragma once
 
+#include "vla/core/json_command.h"
 #include "vla/sim/drive_controller.h"
-#include "vla/sim/nav_command.h"
 #include "vla/sim/worlds/nav/nav_env.h"
 
 namespace vla::sim::nav {
 
-NavCommand label_command(NavCategory category, const TargetView& view, double stop_radius_m);
+JsonCommand label_command(NavCategory category, const TargetView& view, double stop_radius_m);
 
 // label_command() of the left-right mirror image of the same view (training augmentation): the
 // 10° turns toward a target in the left / right part swap direction; the search turn stays
 // counter-clockwise (the rule's fixed search direction: nothing is in view, mirrored or not);
 // moves and stops are unchanged.
-NavCommand mirrored_label(const NavCommand& label);
+JsonCommand mirrored_label(const JsonCommand& label);
 
 // The closed-loop JSON expert's next command for the env's current state.
-NavCommand json_expert(const NavEnv& env);
+JsonCommand json_expert(const NavEnv& env);
 
 // The continuous expert's twist for the env's current state: search by turning left while the
 // goal is not visible, else steer to it and slow down toward the stop radius.

@@ -6,12 +6,14 @@
 #include <numbers>
 
 #include "vla/core/error.h"
+#include "vla/core/json_command.h"
 #include "vla/sim/drive_controller.h"
-#include "vla/sim/nav_command.h"
 #include "vla/sim/worlds/nav/instructions.h"
 #include "vla/sim/worlds/nav/nav_env.h"
 #include "vla/sim/worlds/nav/nav_expert.h"
 #include "vla/sim/worlds/nav/nav_layout.h"
+#include "vla/sim/worlds/nav/nav_options.h"
+#include "vla/sim/worlds/nav/nav_recording.h"
 #include "vla/sim/worlds/nav/top_down_map.h"
 
 namespace vla::sim::nav {
@@ -41,7 +43,7 @@ class TwistExpert : public Expert {
 class JsonExpert : public Expert {
  public:
   Action next(const Env& env) override {
-    return Action::command(to_json(json_expert(as_nav(env))));
+    return Action::command(json_expert(as_nav(env)).to_json_text());
   }
 };
 
@@ -50,7 +52,7 @@ class DriveCommandRunner : public CommandRunner {
  public:
   std::string start(const std::string& text, const Env& env) override {
     const NavEnv& nav = as_nav(env);
-    const NavCommandParse parsed = parse_nav_command(text, nav.config().command_limits);
+    const JsonCommandParse parsed = parse_json_command(text, nav.config().command_limits);
     if (!parsed.command) return parsed.reason;
     command_ = *parsed.command;
     max_s_ = nav.config().max_command_s;
@@ -68,7 +70,7 @@ class DriveCommandRunner : public CommandRunner {
   double max_duration_s() const override { return max_s_; }
 
  private:
-  NavCommand command_;
+  JsonCommand command_;
   DriveController controller_;
   double max_s_ = 30.0, period_s_ = 0.1;
 };
@@ -76,11 +78,12 @@ class DriveCommandRunner : public CommandRunner {
 class NavMirror : public LabelMirror {
  public:
   std::optional<std::string> mirror_command(const std::string& label) const override {
-    const NavCommandParse parsed = parse_nav_command(label);
+    // The env's default limits, as always: a label beyond them stays unmirrored.
+    const JsonCommandParse parsed = parse_json_command(label, JsonCommandLimits{});
     if (!parsed.command) return std::nullopt;
-    const NavCommand mirrored = mirrored_label(*parsed.command);
+    const JsonCommand mirrored = mirrored_label(*parsed.command);
     // An unchanged command keeps its text as written (canonical or not).
-    return mirrored == *parsed.command ? label : to_json(mirrored);
+    return mirrored == *parsed.command ? label : mirrored.to_json_text();
   }
 };
 
@@ -128,16 +131,7 @@ class NavWorld : public World {
   const Features& features() const override { return features_; }
 
   std::unique_ptr<Env> make_env(const EnvOptions& o) const override {
-    NavConfig c;
-    if (o.image_width > 0) c.image_width = o.image_width;
-    if (o.image_height > 0) c.image_height = o.image_height;
-    c.render = o.render;
-    c.render_depth = std::find(o.extra_cameras.begin(), o.extra_cameras.end(), "front_depth") !=
-                     o.extra_cameras.end();
-    if (o.control_hz > 0) c.control_hz = o.control_hz;
-    if (o.physics_hz > 0) c.physics_hz = o.physics_hz;
-    if (o.max_steps > 0) c.max_twist_steps = o.max_steps;
-    return std::make_unique<NavEnv>(c);
+    return std::make_unique<NavEnv>(nav_config(o));
   }
   std::unique_ptr<Expert> make_expert(ActionInterface interface) const override {
     if (interface == ActionInterface::kTwist) return std::make_unique<TwistExpert>();
@@ -249,6 +243,7 @@ class NavWorld : public World {
     return p;
   }
   const LabelMirror* mirror() const override { return &mirror_; }
+  const Recording& recording() const override { return nav_recording(); }
 
  private:
   Features features_ = make_features();

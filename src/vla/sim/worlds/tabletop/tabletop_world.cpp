@@ -10,6 +10,8 @@
 #include "vla/sim/worlds/tabletop/tabletop_instructions.h"
 #include "vla/sim/worlds/tabletop/tabletop_layout.h"
 #include "vla/sim/worlds/tabletop/tabletop_model.h"
+#include "vla/sim/worlds/tabletop/tabletop_options.h"
+#include "vla/sim/worlds/tabletop/tabletop_recording.h"
 
 namespace vla::sim::tabletop {
 namespace {
@@ -119,16 +121,7 @@ class TabletopWorld : public World {
   const Features& features() const override { return features_; }
 
   std::unique_ptr<Env> make_env(const EnvOptions& o) const override {
-    TabletopConfig c;
-    if (o.image_width > 0) c.image_width = o.image_width;
-    if (o.image_height > 0) c.image_height = o.image_height;
-    c.render = o.render;
-    c.wrist_camera = std::find(o.extra_cameras.begin(), o.extra_cameras.end(), kWristCamera) !=
-                     o.extra_cameras.end();
-    if (o.control_hz > 0) c.control_hz = o.control_hz;
-    if (o.physics_hz > 0) c.physics_hz = o.physics_hz;
-    if (o.max_steps > 0) c.max_episode_s = o.max_steps / c.control_hz;
-    return std::make_unique<TabletopEnv>(c);
+    return std::make_unique<TabletopEnv>(tabletop_config(o));
   }
   std::unique_ptr<Expert> make_expert(ActionInterface interface) const override {
     if (!features_.takes(interface)) {
@@ -210,6 +203,21 @@ class TabletopWorld : public World {
   }
   std::string scene_name(const Env& env) const override {
     return as_tabletop(env).tabletop_task().family;
+  }
+  const Recording& recording() const override { return tabletop_recording(); }
+  // On the wire the gripper is a joint whose position is the finger gap in metres, as the
+  // state reports it; the action's gripper is the command s = gap / max_opening.
+  std::vector<std::string> joint_names() const override {
+    const ArmSpec& arm = arm_spec();
+    std::vector<std::string> names(arm.names.begin(), arm.names.end());
+    names.emplace_back("gripper");
+    return names;
+  }
+  std::vector<double> joint_action(const std::vector<double>& positions,
+                                   const std::vector<double>& state) const override {
+    std::vector<double> action = World::joint_action(positions, state);
+    action.back() /= arm_spec().max_opening;
+    return action;
   }
 
  private:

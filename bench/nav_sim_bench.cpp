@@ -1,4 +1,6 @@
-// Simulator speed: nav env steps per second with and without rendering (128×128 front camera).
+// The nav world's own micro-benchmarks (bench/<world>_*, next to no other world's): its env's
+// steps per second with RGB-D, RGB and no rendering (128×128 front camera; NavConfig knobs that
+// sim::World does not expose) and a whole JSON-expert episode.
 // One core, as the issue asks:  LP_NUM_THREADS=0 taskset -c 0 build/bench/sim_bench
 // (LP_NUM_THREADS=0 makes llvmpipe, the software GL, rasterize in the calling thread). CPU time
 // is the process total; on a busy machine compare CPU, not wall, time.
@@ -66,7 +68,7 @@ void BM_NavJsonExpertEpisode(benchmark::State& state) {
     task.target = "medkit";
     env.reset(seed++, task);
     vla::sim::StepResult r;
-    do r = env.step(Action::command(vla::sim::to_json(vla::sim::nav::json_expert(env))));
+    do r = env.step(Action::command(vla::sim::nav::json_expert(env).to_json_text()));
     while (!r.done);
   }
   state.SetItemsProcessed(state.iterations());
