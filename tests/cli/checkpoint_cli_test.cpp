@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "run_vla.h"
 #include "vla/core/file_io.h"
 #include "vla/core/safetensors.h"
 
@@ -21,21 +22,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct VlaRun {
-  int exit_code;
-  std::string output;  // stdout and stderr together
-};
-
-VlaRun run_vla(const std::string& args) {
-  const std::string command = std::string(VLA_BINARY) + " " + args + " 2>&1";
-  std::FILE* pipe = popen(command.c_str(), "r");
-  EXPECT_NE(pipe, nullptr);
-  std::string output;
-  std::array<char, 4096> buffer{};
-  while (std::fgets(buffer.data(), buffer.size(), pipe)) output += buffer.data();
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
+using vla::testing::run_vla;
+using vla::testing::VlaRun;
 
 fs::path demo_copy(const std::string& name) {
   const fs::path dir = fs::path(VLA_TEST_TMP_DIR) / name;

@@ -9,23 +9,11 @@
 #include <fstream>
 #include <string>
 
+#include "run_vla.h"
+
 namespace {
 
-struct Run {
-  int exit_code;
-  std::string output;  // stdout and stderr together
-};
-
-Run run_vla(const std::string& args) {
-  const std::string command = std::string(VLA_BINARY) + " " + args + " 2>&1";
-  std::FILE* pipe = popen(command.c_str(), "r");
-  EXPECT_NE(pipe, nullptr);
-  std::string output;
-  std::array<char, 4096> buffer{};
-  while (std::fgets(buffer.data(), buffer.size(), pipe)) output += buffer.data();
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
+using vla::testing::run_vla;
 
 TEST(Cli, HelpListsSubcommands) {
   const auto run = run_vla("--help");
