@@ -3,9 +3,8 @@
 # Data (once):
 #   vla record --task nav --out data/nav_dart128 --episodes 600 --interface twist --perturb 0.5 --width 128 --height 128
 # (the same data as configs/nav_flow.yaml; 128 x 128 frames as `vla eval` renders, resized to 64.)
-# The expert set alone, and the x̂_0 loss weighted by clamp(SNR, 1, 5) (loss_weight: snr_clamp):
-# 52/102 closed-loop episodes against 46/102 with the Min-SNR weighting; nav_flow's DAgger sets
-# (data/nav_dagger5-7) or its own DAgger episodes made this head worse (docs/experiments/nav.md).
+# The expert set alone, and the x̂_0 loss weighted by clamp(SNR, 1, 5) (loss_weight: snr_clamp).
+# Its result: docs/training.md, "Results"; why these choices: docs/experiments/nav.md.
 # Train:  vla train --config configs/nav_diffusion.yaml      (docs/training.md)
 policy:
   head: diffusion

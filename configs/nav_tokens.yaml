@@ -3,12 +3,8 @@
 # Data (once):
 #   vla record --task nav --out data/nav_dart128 --episodes 600 --interface twist --perturb 0.5 --width 128 --height 128
 # (the same data as configs/nav_flow.yaml; 128 x 128 frames as `vla eval` renders, resized to 64.)
-# The expert set alone: with half of the batches from nav_flow's DAgger set (data/nav_dagger1) this
-# head reached 31/60 closed-loop episodes, on the expert set alone 48 of the same 60 (82/102; 63/102
-# with seed 1), and its own DAgger episodes made it worse (docs/experiments/nav.md, "Results").
-# first_step_weight 8: the chunk's first-step tokens count 8 times in the loss (83/102 against 82;
-# 2 wrong-target stops against 7; with nav_flow's DAgger sets mixed in 52/102 against a collapse
-# to one constant twist).
+# The expert set alone; first_step_weight 8: the chunk's first-step tokens count 8 times in the
+# loss. Its result: docs/training.md, "Results"; why these choices: docs/experiments/nav.md.
 # Train:  vla train --config configs/nav_tokens.yaml      (docs/training.md)
 policy:
   head: token
