@@ -82,6 +82,10 @@ std::vector<Example> dataset(const PolicyConfig& c) {
 }
 
 std::shared_ptr<Policy> trained(const std::string& head, int steps) {
+  // libtorch's global generator starts from a random seed in every process, and some draw of
+  // this training still comes from it (found, not yet traced: the run was identical every time
+  // while Policy::create seeded it): seed it here so the test is the same in every run.
+  torch::manual_seed(0);
   PolicyConfig c = tiny_config(head);
   auto policy = Policy::create(c, testing::cached_command_tokenizer_json(), 3);
   auto data = dataset(policy->config());
