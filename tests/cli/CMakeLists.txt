@@ -9,3 +9,7 @@ vla_add_test(cli_checkpoint_tests MODULE cli
 target_compile_definitions(cli_checkpoint_tests PRIVATE VLA_BINARY="$<TARGET_FILE:vla>"
   VLA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(cli_checkpoint_tests vla)
+
+vla_add_test(cli_sim_tests MODULE cli SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/sim_cli_test.cpp)
+target_compile_definitions(cli_sim_tests PRIVATE VLA_BINARY="$<TARGET_FILE:vla>")
+add_dependencies(cli_sim_tests vla)

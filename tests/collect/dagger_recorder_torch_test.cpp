@@ -8,8 +8,6 @@
 #include "vla/core/error.h"
 #include "vla/data/episode_dataset.h"
 #include "vla/sim/registry.h"
-#include "vla/sim/worlds/nav/nav_env.h"
-#include "vla/sim/worlds/nav/nav_expert.h"
 
 namespace vla::collect {
 namespace {
@@ -54,19 +52,17 @@ TEST(Dagger, LabelsThePolicysStatesWithTheExpertAndResumes) {
   EXPECT_EQ(e.front[0].width, 32);
 
   // Replay the episode's states: each label is the expert's twist where the robot was.
-  // Replayed with nav's privileged placement (this test knows the world it records).
-  const auto made = nav().make_env(recording_env_options(nav(), o.env));
-  auto& env = dynamic_cast<sim::nav::NavEnv&>(*made);
+  const auto env = nav().make_env(recording_env_options(nav(), o.env));
   sim::TaskSpec task;
   task.target = e.target;
   task.action_interface = sim::ActionInterface::kTwist;
-  env.reset(e.seed, task);
+  env->reset(e.seed, task);
   for (std::size_t t = 0; t < e.num_samples(); ++t) {
-    const auto& s = e.states[t];
-    ASSERT_TRUE(env.place_robot({s[0], s[1], s[2]})) << "step " << t;
-    const sim::Twist label = sim::nav::twist_expert(env);
-    EXPECT_NEAR(e.actions[t][0], label.v, 1e-9) << "step " << t;
-    EXPECT_NEAR(e.actions[t][1], label.omega, 1e-9) << "step " << t;
+    ASSERT_TRUE(nav().place(*env, e.states[t])) << "step " << t;
+    const sim::Action label = nav().make_expert(sim::ActionInterface::kTwist)->next(*env);
+    ASSERT_EQ(label.values.size(), 2u);
+    EXPECT_NEAR(e.actions[t][0], label.values[0], 1e-9) << "step " << t;
+    EXPECT_NEAR(e.actions[t][1], label.values[1], 1e-9) << "step " << t;
   }
 
   // Resume: one more episode is appended, the first two are untouched.

@@ -13,14 +13,9 @@ cd "${1:-$(dirname "$0")/../..}"
 
 # Still to migrate onto sim::World (issue 23, phase 2).
 allow=(
-  # Replays DAgger states with nav's privileged placement (NavEnv::place_robot), which World
-  # does not offer.
-  tests/collect/dagger_recorder_torch_test.cpp
-  # `vla sim`: the expert runner over World (today one per world).
-  apps/vla/sim.cpp
 )
 # The list's size today; lower it as files are migrated, never raise it.
-max_allowed=2
+max_allowed=0
 if ((${#allow[@]} > max_allowed)); then
   echo "world_includes: the allow-list grew to ${#allow[@]} (at most $max_allowed): migrate instead"
   exit 1

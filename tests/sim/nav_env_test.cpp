@@ -71,8 +71,8 @@ TEST(NavEnv, RejectsBadCommandsWithoutMoving) {
                           R"({"action": "move", "params": {"distance": -3}})",
                           R"({"action": "fly", "params": {}})", R"({"action": "rotate"})"}) {
     const StepResult r = env.step(Action::command(bad));
-    EXPECT_TRUE(r.info.at("rejected").get<bool>()) << bad;
-    EXPECT_FALSE(r.info.at("reason").get<std::string>().empty());
+    EXPECT_TRUE(r.rejected) << bad;
+    EXPECT_FALSE(r.reason.empty());
   }
   const Pose2 after = env.robot_pose();
   EXPECT_EQ(before.x, after.x);
@@ -90,7 +90,7 @@ TEST(NavEnv, RejectedActionsStillEndTheEpisodeAtTheBudget) {
   EXPECT_FALSE(env.step(Action::command("garbage")).done);
   const StepResult last = env.step(Action::command("garbage"));
   EXPECT_TRUE(last.done);
-  EXPECT_TRUE(last.info.at("truncated").get<bool>());
+  EXPECT_TRUE(last.truncated);
 }
 
 TEST(NavEnv, CommandsMoveAndTurnByTheRequestedAmount) {
@@ -105,14 +105,14 @@ TEST(NavEnv, CommandsMoveAndTurnByTheRequestedAmount) {
   const Pose2 start = env.robot_pose();
   StepResult r = env.step(
       Action::command(R"({"action": "rotate", "params": {"angle": 90, "is_clockwise": true}})"));
-  if (!r.info.at("collision").get<bool>()) {
+  if (!r.collision) {
     EXPECT_NEAR(wrap_angle(env.robot_pose().yaw - start.yaw), -kPi / 2, 0.02);
   }
   r = env.step(
       Action::command(R"({"action": "rotate", "params": {"angle": 90, "is_clockwise": false}})"));
   const Pose2 turned = env.robot_pose();
   r = env.step(Action::command(R"({"action": "move", "params": {"distance": 0.8}})"));
-  if (!r.info.at("collision").get<bool>()) {
+  if (!r.collision) {
     const Pose2 end = env.robot_pose();
     EXPECT_NEAR(std::hypot(end.x - turned.x, end.y - turned.y), 0.8, 0.02);
   }
@@ -129,7 +129,7 @@ TEST(NavEnv, DrivingIntoAWallStopsWithACollision) {
               env.place_robot(Pose2{room.bounds.x0() + 1.0, room.bounds.cy + 0.5, kPi}));
   const StepResult r =
       env.step(Action::command(R"({"action": "move", "params": {"distance": 3.0}})"));
-  EXPECT_TRUE(r.info.at("collision").get<bool>());
+  EXPECT_TRUE(r.collision);
   EXPECT_GT(env.robot_pose().x, room.bounds.x0());  // still inside the room
   EXPECT_LT(env.robot_pose().x, room.bounds.x0() + 0.5);
 }
@@ -247,9 +247,9 @@ TEST(NavEnv, JsonExpertSucceedsOnAtLeast95PercentOf30Seeds) {
     StepResult r;
     do {
       r = env.step(Action::command(json_expert(env).to_json_text()));
-      ASSERT_FALSE(r.info.at("rejected").get<bool>());
+      ASSERT_FALSE(r.rejected);
     } while (!r.done);
-    successes += r.info.at("success").get<bool>() ? 1 : 0;
+    successes += r.success ? 1 : 0;
   }
   EXPECT_GE(successes, 29);
 }
@@ -267,7 +267,7 @@ TEST(NavEnv, TwistExpertSucceedsOnAtLeast95PercentOf30Seeds) {
       const Twist t = twist_expert(env);
       r = env.step(Action::twist(t.v, t.omega));
     } while (!r.done);
-    successes += r.info.at("success").get<bool>() ? 1 : 0;
+    successes += r.success ? 1 : 0;
   }
   EXPECT_GE(successes, 29);
 }
@@ -277,9 +277,9 @@ TEST(NavEnv, TwistRejectsNonFiniteAndWrongSize) {
   config.render = false;
   NavEnv env(config);
   env.reset(5, task_for("ball", ActionInterface::kTwist));
-  EXPECT_TRUE(env.step(Action::twist(std::nan(""), 0)).info.at("rejected").get<bool>());
-  EXPECT_TRUE(env.step(Action{{}, {1.0}}).info.at("rejected").get<bool>());
-  EXPECT_FALSE(env.step(Action::twist(0.1, 0)).info.at("rejected").get<bool>());
+  EXPECT_TRUE(env.step(Action::twist(std::nan(""), 0)).rejected);
+  EXPECT_TRUE(env.step(Action{{}, {1.0}}).rejected);
+  EXPECT_FALSE(env.step(Action::twist(0.1, 0)).rejected);
 }
 
 TEST(NavEnv, RejectsUnknownTargetAndBadConfig) {

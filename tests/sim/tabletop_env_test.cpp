@@ -121,11 +121,11 @@ TEST(TabletopEnv, NonFiniteActionsAreRejectedAndLimitsClamped) {
   std::vector<double> bad = start.state;
   bad[2] = std::nan("");
   StepResult r = env.step(Action::vector(bad));
-  EXPECT_TRUE(r.info.value("rejected", false));
-  EXPECT_NE(r.info.value("reason", std::string()).find("finite"), std::string::npos);
+  EXPECT_TRUE(r.rejected);
+  EXPECT_NE(r.reason.find("finite"), std::string::npos);
   EXPECT_EQ(r.observation.state, start.state);
   r = env.step(Action::vector({0.1, 0.2}));
-  EXPECT_TRUE(r.info.value("rejected", false));
+  EXPECT_TRUE(r.rejected);
   EXPECT_EQ(r.observation.state, start.state);
 
   // Beyond the limits: clamped to the limit (and to the per-step jump limit), executed.
@@ -133,8 +133,8 @@ TEST(TabletopEnv, NonFiniteActionsAreRejectedAndLimitsClamped) {
   far[0] = 50.0;
   far[6] = 3.0;
   r = env.step(Action::vector(far));
-  EXPECT_FALSE(r.info.value("rejected", true));
-  EXPECT_TRUE(r.info.value("clamped", false));
+  EXPECT_FALSE(r.rejected);
+  EXPECT_TRUE(r.clamped);
   EXPECT_GT(r.observation.state[0], start.state[0] + 0.2);
   EXPECT_LT(r.observation.state[0], start.state[0] + env.config().max_target_step_rad + 0.05);
   for (int i = 0; i < 40; ++i) r = env.step(Action::vector(far));
@@ -201,13 +201,13 @@ TEST(TabletopEnv, StayTaskSucceedsOnlyIfTheArmKeepsStill) {
   StepResult r;
   for (int i = 0; i < 10 && !r.done; ++i) r = env.step(Action::vector(hold));
   EXPECT_TRUE(r.done);
-  EXPECT_TRUE(r.info.value("success", false));
+  EXPECT_TRUE(r.success);
   env.reset(5, stay);
   std::vector<double> moved = hold;
   moved[0] += 0.3;
   r = env.step(Action::vector(moved));
   EXPECT_TRUE(r.done);
-  EXPECT_FALSE(r.info.value("success", true));
+  EXPECT_FALSE(r.success);
 }
 
 }  // namespace

@@ -36,7 +36,7 @@ bool run_episode(TabletopEnv& env, std::uint64_t seed, const std::string& family
       break;
     }
   } while (!r.done);
-  return r.info.value("success", false);
+  return r.success;
 }
 
 // At least 19 of 20 (95 %) per family, as issue 8 asks (docs/tabletop.md has the 200-seed
@@ -103,7 +103,7 @@ TEST(TabletopExpert, BellEpisodesWaitForTheBellAndNegativesStayStill) {
     } else {
       ++negatives;
       EXPECT_LT(first_move_s, 0.0) << "seed " << seed;
-      EXPECT_TRUE(r.info.value("success", false)) << "seed " << seed;
+      EXPECT_TRUE(r.success) << "seed " << seed;
       EXPECT_EQ(env.active_steps()[0].verb, "stay");
     }
     EXPECT_FALSE(env.episode_audio().empty());

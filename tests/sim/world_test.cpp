@@ -52,7 +52,8 @@ TEST(World, NavExpertArrivesUnderTheWorldsRuleWithTypedStepResults) {
   StepResult r;
   for (int i = 0; i < 40 && !r.done; ++i) r = env->step(expert->next(*env));
   ASSERT_TRUE(r.success) << "the JSON expert should reach the ball from seed 7";
-  EXPECT_EQ(r.success, r.info.value("success", !r.success));
+  EXPECT_EQ(r.success, env->success());
+  EXPECT_GT(r.time_s, 0.0);  // simulated time moved on
   EXPECT_FALSE(r.rejected);
   EXPECT_GE(r.control_steps, 1);
   const Judgement j = w.judge(*env, ArrivalTolerance{});
@@ -79,7 +80,38 @@ TEST(World, NavExpertArrivesUnderTheWorldsRuleWithTypedStepResults) {
   const StepResult bad = env->step(Action::command("{\"action\": \"fly\"}"));
   EXPECT_TRUE(bad.rejected);
   EXPECT_FALSE(bad.reason.empty());
-  EXPECT_TRUE(bad.info.value("rejected", false));
+  EXPECT_TRUE(bad.rejected);
+}
+
+// place() puts the robot at a recorded state, after which the state and the expert read it;
+// a state the world cannot take (outside the ward) changes nothing.
+TEST(World, NavPlacesTheRobotAtARecordedStateAndRefusesOneOutsideTheWard) {
+  const World& w = find_world("nav");
+  EnvOptions o;
+  o.render = false;
+  auto env = w.make_env(o);
+  TaskSpec task;
+  task.target = "ball";
+  task.action_interface = ActionInterface::kTwist;
+  const Observation start = env->reset(7, task);
+  auto expert = w.make_expert(ActionInterface::kTwist);
+  StepResult r;
+  for (int i = 0; i < 15; ++i) r = env->step(expert->next(*env));
+  const std::vector<double> later = r.observation.state;
+  ASSERT_NE(later[0], start.state[0]);
+  const Action at_later = w.make_expert(ActionInterface::kTwist)->next(*env);
+
+  ASSERT_TRUE(w.place(*env, start.state));
+  EXPECT_NEAR(env->observe().state[0], start.state[0], 1e-9);
+  EXPECT_NEAR(env->observe().state[1], start.state[1], 1e-9);
+  ASSERT_TRUE(w.place(*env, later));
+  const Action again = w.make_expert(ActionInterface::kTwist)->next(*env);
+  EXPECT_NEAR(again.values[0], at_later.values[0], 1e-9);
+  EXPECT_NEAR(again.values[1], at_later.values[1], 1e-9);
+
+  EXPECT_FALSE(w.place(*env, {100.0, 100.0, 0.0}));
+  EXPECT_NEAR(env->observe().state[0], later[0], 1e-9) << "a refused place changes nothing";
+  EXPECT_FALSE(w.place(*env, {1.0}));  // too short a state
 }
 
 TEST(World, NavTwistFeaturesMatchTheEnvAndTheMirrorSwapsTurns) {

@@ -6,7 +6,6 @@
 #pragma once
 
 #include <cstdint>
-#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -62,9 +61,9 @@ struct StepResult {
   bool clamped = false;    // the action was executed within the world's limits, not as given
   std::string reason;      // why it was rejected
   int control_steps = 0;   // control periods the step took (a text command takes several)
-  // World-specific extras only ("distance_m", "command", "steps_done", ...). The typed fields
-  // above are also mirrored here until every reader of info is migrated (src/vla/data).
-  nlohmann::json info = nlohmann::json::object();
+  double time_s = 0.0;     // simulated seconds since reset, after the step
+  // World-specific progress (nav: distance to the goal; tabletop: steps done) is not here:
+  // World::describe_step reads it from the env.
 };
 
 class Env {

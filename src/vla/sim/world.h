@@ -173,6 +173,25 @@ class World {
   // A picture of the scene for reports and GIFs; empty when the world has none.
   virtual Image map_image(const Env& env, double pixels_per_metre) const { return {}; }
   virtual TracePoint trace_point(const Env& env) const { return {}; }
+  // Extra views for people (`vla sim --save-frames`): cameras that are not observations (nav:
+  // the chase camera), each rendered at the size given; none by default.
+  virtual std::vector<CameraFeature> views() const { return {}; }
+  // The episode as a person reads it, after reset: one line each (nav: the room and the
+  // target; tabletop: the task's steps and the bell). The instruction is printed by the caller.
+  virtual std::vector<std::string> describe_episode(const Env& env) const { return {}; }
+  // One line of progress after `result` (nav: the command and the distance to the goal;
+  // tabletop: steps done); "" when the world has nothing to add to the result's typed fields.
+  virtual std::string describe_step(const Env& env, const Action& action,
+                                    const StepResult& result) const {
+    return "";
+  }
+  // Puts the robot where a recorded Observation::state says, without stepping (nav: x, y, yaw,
+  // at rest), so a recorded episode's labels can be checked against the expert at each
+  // recorded state (DAgger) and recorded states replayed. False, changing nothing, when the
+  // world cannot (the default) or the state cannot be taken (outside the room, in contact).
+  virtual bool place(Env& env, const std::vector<double>& state) const { return false; }
+  // The episode's sound track so far (worlds with Features::audio); empty otherwise.
+  virtual AudioClip episode_audio(const Env& env) const { return {}; }
   // nullptr when labels cannot be mirrored.
   virtual const LabelMirror* mirror() const { return nullptr; }
   // How the recorders (collect/) store this world's episodes and which dataset generators it

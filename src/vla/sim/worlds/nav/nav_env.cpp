@@ -455,7 +455,7 @@ Image NavEnv::render_camera(const std::string& camera, int width, int height) {
   return extra_renderer_->render(data_->get(), camera);
 }
 
-StepResult NavEnv::finish_step(nlohmann::json info, bool collided) {
+StepResult NavEnv::finish_step(int control_steps, bool clamped, bool collided) {
   mj_forward(model_->get(), data_->get());  // positions after the last step, for views and images
   ++steps_;
   StepResult result;
@@ -467,16 +467,10 @@ StepResult NavEnv::finish_step(nlohmann::json info, bool collided) {
   result.success = ok;
   result.truncated = truncated;
   result.collision = collided;
-  result.control_steps = info.value("control_steps", 0);
-  result.clamped = info.value("clipped", false);
+  result.control_steps = control_steps;
+  result.clamped = clamped;
+  result.time_s = data_->get()->time;
   done_ = result.done;
-  info["success"] = ok;
-  info["truncated"] = truncated;
-  info["collision"] = collided;
-  info["rejected"] = false;
-  info["distance_m"] = goal_view().distance_m;
-  info["time_s"] = data_->get()->time;
-  result.info = std::move(info);
   return result;
 }
 
@@ -493,17 +487,12 @@ StepResult NavEnv::step(const Action& action) {
     r.rejected = true;
     r.reason = reason;
     r.truncated = truncated;
-    r.info = {{"rejected", true},
-              {"reason", reason},
-              {"success", false},
-              {"collision", false},
-              {"truncated", truncated}};
+    r.time_s = data_->get()->time;
     return r;
   };
   if (done_) return rejected("the episode is over; call reset()");
   const double dt = 1.0 / config_.physics_hz;
   bool collided = false;
-  nlohmann::json info;
 
   if (task_.action_interface == ActionInterface::kJsonCommand) {
     const JsonCommandParse parsed = parse_json_command(action.text, config_.command_limits);
@@ -521,14 +510,9 @@ StepResult NavEnv::step(const Action& action) {
       }
       ++control_steps;
       path_.push_back(robot_pose());
-      if (data_->get()->time - start_time > config_.max_command_s) {
-        controller_.halt();
-        info["timed_out"] = true;
-      }
+      if (data_->get()->time - start_time > config_.max_command_s) controller_.halt();
     }
-    info["command"] = parsed.command->to_json_text();
-    info["control_steps"] = control_steps;
-    return finish_step(std::move(info), collided);
+    return finish_step(control_steps, false, collided);
   }
 
   if (action.values.size() != 2) {
@@ -539,8 +523,8 @@ StepResult NavEnv::step(const Action& action) {
     return rejected("twist action values must be finite");
   }
   const Twist desired{action.values[0], action.values[1]};
-  info["clipped"] = std::abs(desired.v) > config_.drive.max_speed_mps ||
-                    std::abs(desired.omega) > config_.drive.max_yaw_rate_rps;
+  const bool clamped = std::abs(desired.v) > config_.drive.max_speed_mps ||
+                       std::abs(desired.omega) > config_.drive.max_yaw_rate_rps;
   for (int s = 0; s < substeps_; ++s) {
     physics_step(collided ? Twist{} : controller_.update_twist(desired, dt));
     if (!collided && robot_in_contact()) {
@@ -549,8 +533,7 @@ StepResult NavEnv::step(const Action& action) {
     }
   }
   path_.push_back(robot_pose());
-  info["control_steps"] = 1;
-  return finish_step(std::move(info), collided);
+  return finish_step(1, clamped, collided);
 }
 
 }  // namespace vla::sim::nav

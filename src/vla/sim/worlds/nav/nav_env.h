@@ -120,7 +120,7 @@ class NavEnv : public Env {
   void set_mocap(const std::string& body, double x, double y, double yaw, bool present);
   bool robot_in_contact() const;
   void physics_step(const Twist& twist);
-  StepResult finish_step(nlohmann::json info, bool collided);
+  StepResult finish_step(int control_steps, bool clamped, bool collided);
 
   NavConfig config_;
   std::shared_ptr<Model> model_;  // a private copy: appearance varies per episode

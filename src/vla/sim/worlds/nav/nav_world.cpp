@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numbers>
 
@@ -12,6 +13,7 @@
 #include "vla/sim/worlds/nav/nav_env.h"
 #include "vla/sim/worlds/nav/nav_expert.h"
 #include "vla/sim/worlds/nav/nav_layout.h"
+#include "vla/sim/worlds/nav/nav_model.h"
 #include "vla/sim/worlds/nav/nav_options.h"
 #include "vla/sim/worlds/nav/nav_recording.h"
 #include "vla/sim/worlds/nav/top_down_map.h"
@@ -241,6 +243,25 @@ class NavWorld : public World {
     p.goal_distance_m = g.distance_m;
     p.goal_bearing_rad = g.bearing_rad;
     return p;
+  }
+  std::vector<CameraFeature> views() const override { return {{kChaseCamera, 320, 240}}; }
+  bool place(Env& env, const std::vector<double>& state) const override {
+    auto* nav = dynamic_cast<NavEnv*>(&env);
+    if (!nav) throw Error(ErrorCategory::kInternal, "nav world: the env was not made by nav");
+    return state.size() >= 3 && nav->place_robot({state[0], state[1], state[2]});
+  }
+  std::vector<std::string> describe_episode(const Env& env) const override {
+    const NavEnv& nav = as_nav(env);
+    return {"room " + nav.room().name + ", target " + nav.task().target};
+  }
+  std::string describe_step(const Env& env, const Action& action,
+                            const StepResult& r) const override {
+    const NavEnv& nav = as_nav(env);
+    char line[96];
+    std::snprintf(line, sizeof line, "distance %.3g m%s", nav.goal_view().distance_m,
+                  r.collision ? "  COLLISION" : "");
+    const bool text = nav.task().action_interface == ActionInterface::kJsonCommand;
+    return (text ? action.text : std::string("twist")) + "  " + line;
   }
   const LabelMirror* mirror() const override { return &mirror_; }
   const Recording& recording() const override { return nav_recording(); }

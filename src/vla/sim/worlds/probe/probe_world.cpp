@@ -127,6 +127,15 @@ class ProbeEnv : public Env {
   double control_hz() const override { return control_hz_; }
 
   double distance() const { return std::hypot(goal_->x - x_, goal_->y - y_); }
+  // Inside the plane only (the pointer's own clamp).
+  bool place(double x, double y) {
+    if (!std::isfinite(x) || !std::isfinite(y) || std::abs(x) > 1.0 || std::abs(y) > 1.0) {
+      return false;
+    }
+    x_ = x;
+    y_ = y;
+    return true;
+  }
   double x() const { return x_; }
   double y() const { return y_; }
   const Mark& goal() const { return *goal_; }
@@ -200,6 +209,11 @@ class ProbeWorld : public World {
       throw_invalid_argument("probe world: no expert for " + to_string(interface));
     }
     return std::make_unique<ProbeExpert>();
+  }
+  bool place(Env& env, const std::vector<double>& state) const override {
+    auto* p = dynamic_cast<ProbeEnv*>(&env);
+    if (!p) throw Error(ErrorCategory::kInternal, "probe world: the env was not made by probe");
+    return state.size() >= 2 && p->place(state[0], state[1]);
   }
   Judgement judge(const Env& env, const ArrivalTolerance&) const override {
     const ProbeEnv& p = as_probe(env);

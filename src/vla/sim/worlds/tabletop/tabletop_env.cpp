@@ -376,8 +376,7 @@ StepResult TabletopEnv::step(const Action& action) {
     r.reason = reason;
     r.success = success_;
     r.truncated = truncated;
-    r.info = {{"rejected", true}, {"reason", reason},       {"success", success_},
-              {"clamped", false}, {"truncated", truncated}, {"time_s", time_s()}};
+    r.time_s = time_s();
     return r;
   };
   if (done_) return rejected("the episode is over; call reset()");
@@ -393,7 +392,6 @@ StepResult TabletopEnv::step(const Action& action) {
   const JointVector q = joint_positions();
   JointVector target{};
   bool clamped = false;
-  nlohmann::json info;
   const double s_raw = action.values[kArmJoints];
   const double s = std::clamp(s_raw, 0.0, 1.0);
   clamped = clamped || s != s_raw;
@@ -429,8 +427,7 @@ StepResult TabletopEnv::step(const Action& action) {
         mju_quat2Mat(goal.mat.data(), qg);
       }
       const IkResult ik = ik_->solve(goal, q);
-      target = ik.q;
-      info["ik_converged"] = ik.converged;
+      target = ik.q;  // the closest the solver got when it did not converge
       break;
     }
     default:
@@ -458,11 +455,10 @@ StepResult TabletopEnv::step(const Action& action) {
   }
   target_ = target;
   finger_target_ = finger;
-  info["clamped"] = clamped;
-  return finish_step(std::move(info));
+  return finish_step(clamped);
 }
 
-StepResult TabletopEnv::finish_step(nlohmann::json info) {
+StepResult TabletopEnv::finish_step(bool clamped) {
   mj_forward(model_->get(), data_->get());
   ++steps_;
   const double t = time_s();
@@ -478,10 +474,7 @@ StepResult TabletopEnv::finish_step(nlohmann::json info) {
     failed = moved_;
     success_ = !moved_ && t >= needed - 1e-9;
   } else {
-    if (bell_time_s_ >= 0 && moved_ && t < bell_time_s_) {
-      failed = true;
-      info["moved_before_bell"] = true;
-    }
+    if (bell_time_s_ >= 0 && moved_ && t < bell_time_s_) failed = true;  // moved before the bell
     // Steps complete in order; success needs every detector to hold at once.
     bool all = true;
     for (std::size_t k = 0; k < active_steps_.size(); ++k) {
@@ -500,16 +493,9 @@ StepResult TabletopEnv::finish_step(nlohmann::json info) {
   result.success = success_;
   result.failed = failed;
   result.truncated = truncated;
-  result.clamped = info.value("clamped", false);
+  result.clamped = clamped;
   result.control_steps = 1;
-  info["success"] = success_;
-  info["failed"] = failed;
-  info["truncated"] = truncated;
-  info["rejected"] = false;
-  info["moved"] = moved_;
-  info["steps_done"] = step_done_;
-  info["time_s"] = t;
-  result.info = std::move(info);
+  result.time_s = t;
   return result;
 }
 

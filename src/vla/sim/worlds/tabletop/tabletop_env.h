@@ -90,6 +90,8 @@ class TabletopEnv : public Env {
   ObjectState object_state(const std::string& name) const;
   bool gripper_touches(const std::string& name) const;
   bool step_holds(std::size_t step) const;  // the step's detector, now
+  // Per active step: completed (steps complete in order).
+  const std::vector<bool>& steps_done() const { return step_done_; }
   bool success() const override { return success_; }
   double time_s() const;
   int steps() const override { return steps_; }
@@ -114,7 +116,7 @@ class TabletopEnv : public Env {
   Observation start_episode(std::uint64_t seed, TabletopTask task, ActionInterface interface);
   void build_world(std::uint64_t seed);
   void physics_step(const JointVector& q_set, const JointVector& qd_set, double finger);
-  StepResult finish_step(nlohmann::json info);
+  StepResult finish_step(bool clamped);
 
   TabletopConfig config_;
   TaskSpec spec_;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "vla/core/error.h"
@@ -203,6 +204,28 @@ class TabletopWorld : public World {
   }
   std::string scene_name(const Env& env) const override {
     return as_tabletop(env).tabletop_task().family;
+  }
+  std::vector<std::string> describe_episode(const Env& env) const override {
+    const TabletopEnv& t = as_tabletop(env);
+    std::vector<std::string> lines{"family " + t.tabletop_task().family};
+    for (const auto& s : t.active_steps()) {
+      lines.push_back("step " + s.verb + (s.object.empty() ? "" : " " + s.object) +
+                      (s.target.empty() ? "" : " -> " + s.target));
+    }
+    if (t.tabletop_task().requires_bell) {
+      char line[64];
+      std::snprintf(line, sizeof line, "bell at %.2f s", t.bell_time_s());
+      lines.emplace_back(t.bell_episode() ? line : "no bell: the arm must stay still");
+    }
+    return lines;
+  }
+  std::string describe_step(const Env& env, const Action&, const StepResult&) const override {
+    std::string done;
+    for (bool d : as_tabletop(env).steps_done()) done += d ? '1' : '0';
+    return "steps done " + (done.empty() ? std::string("-") : done);
+  }
+  AudioClip episode_audio(const Env& env) const override {
+    return as_tabletop(env).episode_audio();
   }
   const Recording& recording() const override { return tabletop_recording(); }
   // On the wire the gripper is a joint whose position is the finger gap in metres, as the
