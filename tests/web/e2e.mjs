@@ -11,96 +11,42 @@
 //   node tests/web/e2e.mjs --vla build/bin/vla --chromium /usr/bin/chromium \
 //        --checkpoint models/nav_demo --out build/e2e --instruction "find the medical kit" \
 //        --target medkit --seed 3 [--expect-success] [--attempts 1] [--timeout-s 90]
-import { spawn } from "node:child_process";
-import { createRequire } from "node:module";
-import fs from "node:fs";
-import os from "node:os";
 import path from "node:path";
-import { fileURLToPath } from "node:url";
+import fs from "node:fs";
+import {
+  parseArgs, makeLog, sleep, waitFor as waitForEvery, startServer, makeProfile, removeProfile,
+  launchBrowser, firstPage, interruptServer, finish, runMain,
+} from "./lib.mjs";
 
-const here = path.dirname(fileURLToPath(import.meta.url));
-// playwright-core lives in web/node_modules (installed by `npm ci` in web/).
-const require = createRequire(path.join(here, "..", "..", "web", "package.json"));
-process.env.PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD = "1";
-const { chromium } = require("playwright-core");
+const flags = {
+  "--instruction": ["instruction", "string"], "--target": ["target", "string"], "--seed": ["seed", "string"],
+  "--expect-success": ["expectSuccess", "switch"], "--timeout-s": ["timeoutS", "number"],
+  "--attempts": ["attempts", "number"],
+};
+const defaults = {
+  out: "e2e-out", instruction: "find the medical kit", target: "medkit", seed: "3", expectSuccess: false,
+  attempts: 1, timeoutS: 90,
+};
 
-function parseArgs(argv) {
-  const args = {
-    vla: "build/bin/vla", chromium: "/usr/bin/chromium", checkpoint: "", out: "e2e-out",
-    instruction: "find the medical kit", target: "medkit", seed: "3", expectSuccess: false,
-    attempts: 1, timeoutS: 90,
-  };
-  for (let i = 2; i < argv.length; i++) {
-    const key = argv[i];
-    const value = () => argv[++i];
-    if (key === "--vla") args.vla = value();
-    else if (key === "--chromium") args.chromium = value();
-    else if (key === "--checkpoint") args.checkpoint = value();
-    else if (key === "--out") args.out = value();
-    else if (key === "--instruction") args.instruction = value();
-    else if (key === "--target") args.target = value();
-    else if (key === "--seed") args.seed = value();
-    else if (key === "--expect-success") args.expectSuccess = true;
-    else if (key === "--timeout-s") args.timeoutS = Number(value());
-    else if (key === "--attempts") args.attempts = Number(value());
-    else throw new Error(`unknown argument ${key}`);
-  }
-  return args;
-}
-
-const log = (...m) => console.log("[e2e]", ...m);
-const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
-
-// Starts `vla serve --port 0` and resolves with its URL once it prints it.
-function startServer(args) {
-  const serveArgs = ["serve", "--port", "0", "--seed", args.seed, "--target", args.target];
-  if (args.checkpoint) serveArgs.push("--checkpoint", args.checkpoint);
-  log("starting", args.vla, serveArgs.join(" "));
-  const child = spawn(args.vla, serveArgs, { stdio: ["ignore", "pipe", "pipe"] });
-  const url = new Promise((resolve, reject) => {
-    let out = "";
-    const timer = setTimeout(() => reject(new Error("vla serve printed no URL within 60 s")), 60000);
-    child.stdout.on("data", (chunk) => {
-      out += chunk;
-      const m = out.match(/vla serve: (http:\/\/\S+)/);
-      if (m) { clearTimeout(timer); resolve(m[1]); }
-    });
-    child.stderr.on("data", (chunk) => process.stderr.write(chunk));
-    child.on("exit", (code) => { clearTimeout(timer); reject(new Error(`vla serve exited early (${code})`)); });
-  });
-  return { child, url };
-}
-
-// Waits for `predicate()` (async) to return truthy, polling; throws `what` on timeout.
-async function waitFor(predicate, timeoutMs, what) {
-  const until = Date.now() + timeoutMs;
-  for (;;) {
-    const value = await predicate();
-    if (value) return value;
-    if (Date.now() > until) throw new Error(`timed out waiting for ${what}`);
-    await sleep(200);
-  }
-}
+const log = makeLog("e2e");
+// Polls every 200 ms (lib.mjs's default is 100), as this test always has: the episode runs in
+// real time, and fewer page reads leave more of the CPU to it.
+const waitFor = (predicate, timeoutMs, what) => waitForEvery(predicate, timeoutMs, what, 200);
 
 async function main() {
-  const args = parseArgs(process.argv);
+  const args = parseArgs(process.argv, defaults, flags);
   fs.mkdirSync(args.out, { recursive: true });
-  const server = startServer(args);
-  const profile = fs.mkdtempSync(path.join(os.tmpdir(), "vla-e2e-chromium-"));
+  const serveArgs = ["serve", "--port", "0", "--seed", args.seed, "--target", args.target];
+  if (args.checkpoint) serveArgs.push("--checkpoint", args.checkpoint);
+  const server = startServer(args.vla, serveArgs, { log, urlTimeoutS: 60, stderr: "forward" });
+  const profile = makeProfile("vla-e2e-chromium-");
   let context = null;
   let failed = null;
   try {
     const url = await server.url;
     log("server at", url);
-    context = await chromium.launchPersistentContext(profile, {
-      executablePath: args.chromium,
-      headless: true,
-      args: ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
-             "--disable-component-update", "--disable-sync", "--no-first-run"],
-      viewport: { width: 1280, height: 1000 },
-    });
-    const page = context.pages()[0] || (await context.newPage());
-    page.on("console", (m) => { if (m.type() === "error") log("page error:", m.text()); });
+    context = await launchBrowser(args.chromium, profile, { width: 1280, height: 1000 });
+    const page = await firstPage(context, log);
     await page.goto(url);
 
     // Camera frames arrive.
@@ -180,23 +126,12 @@ async function main() {
   } catch (e) {
     log("screenshot failed:", e.message);
   }
-  fs.rmSync(profile, { recursive: true, force: true });
+  removeProfile(profile);
 
-  // SIGINT must stop the server cleanly.
-  const exited = new Promise((resolve) => server.child.on("exit", (code, signal) => resolve({ code, signal })));
-  server.child.kill("SIGINT");
-  const result = await Promise.race([exited, sleep(15000).then(() => null)]);
-  if (!result) {
-    server.child.kill("SIGKILL");
-    failed = failed || new Error("vla serve did not stop within 15 s of SIGINT");
-  } else if (result.code !== 0 && !failed) {
-    failed = new Error(`vla serve exited with ${result.code ?? result.signal} after SIGINT`);
-  }
-  if (failed) {
-    console.error("[e2e] FAILED:", failed.message);
-    process.exit(1);
-  }
-  log("passed");
+  // SIGINT must stop the server cleanly (exit code 0); the first failure is the one reported.
+  const stopped = await interruptServer(server.child);
+  failed = failed || stopped;
+  finish("e2e", failed);
 }
 
-main().catch((e) => { console.error("[e2e] FAILED:", e); process.exit(1); });
+runMain("e2e", main);

@@ -13,95 +13,37 @@
 //
 //   node tests/web/safety_e2e.mjs --vla build/bin/vla --chromium /usr/bin/chromium \
 //        --checkpoint DIR --out build/safety_e2e [--hold-s 3]
-import { spawn } from "node:child_process";
-import { createRequire } from "node:module";
 import fs from "node:fs";
-import os from "node:os";
 import path from "node:path";
-import { fileURLToPath } from "node:url";
+import {
+  parseArgs, makeLog, makeCheck, sleep, waitFor, startServer, makeProfile, removeProfile, launchBrowser,
+  firstPage, killServer, finish, runMain,
+} from "./lib.mjs";
 
-const here = path.dirname(fileURLToPath(import.meta.url));
-const require = createRequire(path.join(here, "..", "..", "web", "package.json"));
-process.env.PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD = "1";
-const { chromium } = require("playwright-core");
+const log = makeLog("safety-e2e");
+const check = makeCheck(log);
 
-function parseArgs(argv) {
-  const args = { vla: "build/bin/vla", chromium: "/usr/bin/chromium", checkpoint: "", out: "safety-e2e-out", holdS: 3 };
-  for (let i = 2; i < argv.length; i++) {
-    const key = argv[i];
-    const value = () => argv[++i];
-    if (key === "--vla") args.vla = value();
-    else if (key === "--chromium") args.chromium = value();
-    else if (key === "--checkpoint") args.checkpoint = value();
-    else if (key === "--out") args.out = value();
-    else if (key === "--hold-s") args.holdS = Number(value());
-    else throw new Error(`unknown argument ${key}`);
-  }
+async function main() {
+  const args = parseArgs(process.argv, { out: "safety-e2e-out", holdS: 3 }, { "--hold-s": ["holdS", "number"] });
   if (!args.checkpoint) throw new Error("--checkpoint DIR is required");
-  return args;
-}
-
-const log = (...m) => console.log("[safety-e2e]", ...m);
-const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
-
-function startServer(args) {
+  fs.mkdirSync(args.out, { recursive: true });
   // A jerk limit of 0.05 m/s³ (default 20): any change in the policy's twist is clamped, so the
   // safety layer intervenes nearly every tick and the robot creeps (no collision in the test).
   // 400 steps (8 s of motion) end the episode by timeout once the checks before are done.
   const serveArgs = ["serve", "--port", "0", "--seed", "3", "--target", "medkit",
                      "--checkpoint", args.checkpoint, "--set", "robot.jerk_limit=0.05",
                      "--set", "robot.max_steps=400"];
-  log("starting", args.vla, serveArgs.join(" "));
-  const child = spawn(args.vla, serveArgs, { stdio: ["ignore", "pipe", "pipe"] });
-  const url = new Promise((resolve, reject) => {
-    let out = "";
-    const timer = setTimeout(() => reject(new Error("vla serve printed no URL within 60 s")), 60000);
-    child.stdout.on("data", (chunk) => {
-      out += chunk;
-      const m = out.match(/vla serve: (http:\/\/\S+)/);
-      if (m) { clearTimeout(timer); resolve(m[1]); }
-    });
-    child.stderr.on("data", () => {});  // clamps log at debug; warnings are not needed here
-    child.on("exit", (code) => { clearTimeout(timer); reject(new Error(`vla serve exited early (${code})`)); });
-  });
-  return { child, url };
-}
-
-async function waitFor(predicate, timeoutMs, what) {
-  const until = Date.now() + timeoutMs;
-  for (;;) {
-    const value = await predicate();
-    if (value) return value;
-    if (Date.now() > until) throw new Error(`timed out waiting for ${what}`);
-    await sleep(100);
-  }
-}
-
-function check(ok, what) {
-  if (!ok) throw new Error(what);
-  log("ok:", what);
-}
-
-async function main() {
-  const args = parseArgs(process.argv);
-  fs.mkdirSync(args.out, { recursive: true });
-  const server = startServer(args);
-  const profile = fs.mkdtempSync(path.join(os.tmpdir(), "vla-safety-e2e-chromium-"));
+  // stderr dropped: clamps log at debug; warnings are not needed here.
+  const server = startServer(args.vla, serveArgs, { log, urlTimeoutS: 60, stderr: "drop" });
+  const profile = makeProfile("vla-safety-e2e-chromium-");
   let context = null;
   let page = null;
   let failed = null;
   try {
     const url = await server.url;
     log("server at", url);
-    context = await chromium.launchPersistentContext(profile, {
-      executablePath: args.chromium,
-      headless: true,
-      args: ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
-             "--disable-component-update", "--disable-sync", "--no-first-run"],
-      viewport: { width: 1280, height: 900 },
-    });
-    page = context.pages()[0] || (await context.newPage());
-    page.on("console", (m) => { if (m.type() === "error") log("page error:", m.text()); });
+    context = await launchBrowser(args.chromium, profile, { width: 1280, height: 900 });
+    page = await firstPage(context, log);
     await page.goto(url);
     const text = (sel) => page.textContent(sel);
     const attr = (sel, name) => page.getAttribute(sel, name);
@@ -202,13 +144,9 @@ async function main() {
   } catch (e) {
     log("closing the browser failed:", e.message);
   }
-  fs.rmSync(profile, { recursive: true, force: true });
-  if (server.child.exitCode === null && server.child.signalCode === null) server.child.kill("SIGKILL");
-  if (failed) {
-    console.error("[safety-e2e] FAILED:", failed.message);
-    process.exit(1);
-  }
-  log("passed");
+  removeProfile(profile);
+  killServer(server.child);  // the test SIGKILLs it itself; this covers a failure before that
+  finish("safety-e2e", failed);
 }
 
-main().catch((e) => { console.error("[safety-e2e] FAILED:", e); process.exit(1); });
+runMain("safety-e2e", main);

@@ -12,72 +12,15 @@
 //
 //   node tests/web/world_e2e.mjs --vla build/bin/vla --chromium /usr/bin/chromium \
 //        --checkpoint DIR --out build/world_e2e [--task tabletop]
-import { spawn } from "node:child_process";
-import { createRequire } from "node:module";
 import fs from "node:fs";
-import os from "node:os";
 import path from "node:path";
-import { fileURLToPath } from "node:url";
+import {
+  parseArgs, makeLog, makeCheck, waitFor, startServer, makeProfile, removeProfile, launchBrowser,
+  firstPage, killServer, finish, runMain,
+} from "./lib.mjs";
 
-const here = path.dirname(fileURLToPath(import.meta.url));
-const require = createRequire(path.join(here, "..", "..", "web", "package.json"));
-process.env.PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD = "1";
-const { chromium } = require("playwright-core");
-
-function parseArgs(argv) {
-  const args = { vla: "build/bin/vla", chromium: "/usr/bin/chromium", checkpoint: "", out: "world-e2e-out",
-                 task: "tabletop", timeoutS: 55 };
-  for (let i = 2; i < argv.length; i++) {
-    const key = argv[i];
-    const value = () => argv[++i];
-    if (key === "--vla") args.vla = value();
-    else if (key === "--chromium") args.chromium = value();
-    else if (key === "--checkpoint") args.checkpoint = value();
-    else if (key === "--out") args.out = value();
-    else if (key === "--task") args.task = value();
-    else if (key === "--timeout-s") args.timeoutS = Number(value());
-    else throw new Error(`unknown argument ${key}`);
-  }
-  if (!args.checkpoint) throw new Error("--checkpoint DIR is required");
-  return args;
-}
-
-const log = (...m) => console.log("[world-e2e]", ...m);
-const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
-
-function startServer(args) {
-  const serveArgs = ["serve", "--port", "0", "--task", args.task, "--seed", "3", "--checkpoint", args.checkpoint];
-  log("starting", args.vla, serveArgs.join(" "));
-  const child = spawn(args.vla, serveArgs, { stdio: ["ignore", "pipe", "pipe"] });
-  let errors = "";
-  const url = new Promise((resolve, reject) => {
-    let out = "";
-    const timer = setTimeout(() => reject(new Error("vla serve printed no URL within 30 s")), 30000);
-    child.stdout.on("data", (chunk) => {
-      out += chunk;
-      const m = out.match(/vla serve: (http:\/\/\S+)/);
-      if (m) { clearTimeout(timer); resolve(m[1]); }
-    });
-    child.stderr.on("data", (chunk) => { errors = (errors + chunk).slice(-2000); });
-    child.on("exit", (code) => { clearTimeout(timer); reject(new Error(`vla serve exited early (${code}): ${errors}`)); });
-  });
-  return { child, url };
-}
-
-async function waitFor(predicate, timeoutMs, what) {
-  const until = Date.now() + timeoutMs;
-  for (;;) {
-    const value = await predicate();
-    if (value) return value;
-    if (Date.now() > until) throw new Error(`timed out waiting for ${what}`);
-    await sleep(100);
-  }
-}
-
-function check(ok, what) {
-  if (!ok) throw new Error(what);
-  log("ok:", what);
-}
+const log = makeLog("world-e2e");
+const check = makeCheck(log);
 
 // Every camera picture on the page: its camera, frames, natural size and pixel spread.
 function pictures(page) {
@@ -127,19 +70,12 @@ function armOnMap(page) {
 async function run(args, server) {
   const url = await server.url;
   log("server at", url);
-  const profile = fs.mkdtempSync(path.join(os.tmpdir(), "vla-world-e2e-chromium-"));
+  const profile = makeProfile("vla-world-e2e-chromium-");
   let context = null;
   let page = null;
   try {
-    context = await chromium.launchPersistentContext(profile, {
-      executablePath: args.chromium,
-      headless: true,
-      args: ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
-             "--disable-component-update", "--disable-sync", "--no-first-run"],
-      viewport: { width: 1280, height: 1000 },
-    });
-    page = context.pages()[0] || (await context.newPage());
-    page.on("console", (m) => { if (m.type() === "error") log("page error:", m.text()); });
+    context = await launchBrowser(args.chromium, profile, { width: 1280, height: 1000 });
+    page = await firstPage(context, log);
     await page.goto(url);
     await waitFor(async () => (await page.getAttribute("#connection", "data-state")) === "online", 15000,
       "the page to connect");
@@ -190,14 +126,18 @@ async function run(args, server) {
     throw e;
   } finally {
     if (context) await context.close().catch((e) => log("closing the browser failed:", e.message));
-    fs.rmSync(profile, { recursive: true, force: true });
+    removeProfile(profile);
   }
 }
 
 async function main() {
-  const args = parseArgs(process.argv);
+  const args = parseArgs(process.argv, { out: "world-e2e-out", task: "tabletop", timeoutS: 55 },
+    { "--task": ["task", "string"], "--timeout-s": ["timeoutS", "number"] });
+  if (!args.checkpoint) throw new Error("--checkpoint DIR is required");
   fs.mkdirSync(args.out, { recursive: true });
-  const server = startServer(args);
+  const serveArgs = ["serve", "--port", "0", "--task", args.task, "--seed", "3", "--checkpoint", args.checkpoint];
+  // 30 s for the URL (within the 55 s bound); the stderr tail goes into an early-exit error.
+  const server = startServer(args.vla, serveArgs, { log, urlTimeoutS: 30, stderr: "tail" });
   let failed = null;
   let timer = null;
   try {
@@ -209,12 +149,8 @@ async function main() {
     failed = e;
   }
   clearTimeout(timer);
-  if (server.child.exitCode === null && server.child.signalCode === null) server.child.kill("SIGKILL");
-  if (failed) {
-    console.error("[world-e2e] FAILED:", failed.message);
-    process.exit(1);
-  }
-  log("passed");
+  killServer(server.child);
+  finish("world-e2e", failed);
 }
 
-main().catch((e) => { console.error("[world-e2e] FAILED:", e); process.exit(1); });
+runMain("world-e2e", main);

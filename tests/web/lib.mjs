@@ -1,0 +1,164 @@
+// What the browser tests in tests/web/ (e2e.mjs, safety_e2e.mjs, world_e2e.mjs) share: argument
+// parsing, starting `vla serve` and reading its URL, polling, headless Chromium through
+// playwright-core, and stopping the server. Each test keeps its own checks; see README.md.
+import { spawn } from "node:child_process";
+import { createRequire } from "node:module";
+import fs from "node:fs";
+import os from "node:os";
+import path from "node:path";
+import { fileURLToPath } from "node:url";
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+// playwright-core lives in web/node_modules (installed by `npm ci` in web/); it drives Debian's
+// chromium and must never download a browser of its own.
+const require = createRequire(path.join(here, "..", "..", "web", "package.json"));
+process.env.PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD = "1";
+const { chromium } = require("playwright-core");
+
+// Parses `--flag value` pairs over `defaults`. Every test takes --vla, --chromium, --checkpoint
+// and --out; `flags` adds its own, each mapped to [key, kind] with kind "string", "number" or
+// "switch" (no value: sets true). An unknown flag throws, so a typo in the CTest line fails the
+// test instead of being ignored.
+export function parseArgs(argv, defaults, flags = {}) {
+  const known = {
+    "--vla": ["vla", "string"], "--chromium": ["chromium", "string"],
+    "--checkpoint": ["checkpoint", "string"], "--out": ["out", "string"], ...flags,
+  };
+  const args = { vla: "build/bin/vla", chromium: "/usr/bin/chromium", checkpoint: "", ...defaults };
+  for (let i = 2; i < argv.length; i++) {
+    const spec = known[argv[i]];
+    if (!spec) throw new Error(`unknown argument ${argv[i]}`);
+    const [key, kind] = spec;
+    if (kind === "switch") args[key] = true;
+    else if (kind === "number") args[key] = Number(argv[++i]);
+    else args[key] = argv[++i];
+  }
+  return args;
+}
+
+// console.log with the test's tag ("[e2e] ..."), so CTest's output says which test spoke.
+export function makeLog(tag) {
+  return (...m) => console.log(`[${tag}]`, ...m);
+}
+
+// A named check: throws `what` when it fails, logs "ok: what" when it holds, so the log lists
+// what was verified.
+export function makeCheck(log) {
+  return (ok, what) => {
+    if (!ok) throw new Error(what);
+    log("ok:", what);
+  };
+}
+
+export const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+
+// Waits for `predicate()` (async) to return truthy and returns that value, polling every
+// `pollMs`; throws "timed out waiting for `what`". The page updates asynchronously, so every
+// check of what it draws has to wait rather than read once.
+export async function waitFor(predicate, timeoutMs, what, pollMs = 100) {
+  const until = Date.now() + timeoutMs;
+  for (;;) {
+    const value = await predicate();
+    if (value) return value;
+    if (Date.now() > until) throw new Error(`timed out waiting for ${what}`);
+    await sleep(pollMs);
+  }
+}
+
+// Starts `vla <serveArgs>` (which should include `--port 0`, so parallel runs never collide)
+// and returns { child, url }: url resolves once the server prints "vla serve: http://...", and
+// rejects if it exits first or prints nothing within urlTimeoutS. stderr: "forward" (to ours),
+// "drop" (e.g. a flood of clamp warnings), or "tail" (keep the last 2000 characters and put them
+// in the early-exit error).
+export function startServer(vla, serveArgs, { log, urlTimeoutS = 60, stderr = "forward" }) {
+  log("starting", vla, serveArgs.join(" "));
+  const child = spawn(vla, serveArgs, { stdio: ["ignore", "pipe", "pipe"] });
+  let errors = "";
+  const url = new Promise((resolve, reject) => {
+    let out = "";
+    const timer = setTimeout(() => reject(new Error(`vla serve printed no URL within ${urlTimeoutS} s`)),
+      urlTimeoutS * 1000);
+    child.stdout.on("data", (chunk) => {
+      out += chunk;
+      const m = out.match(/vla serve: (http:\/\/\S+)/);
+      if (m) { clearTimeout(timer); resolve(m[1]); }
+    });
+    child.stderr.on("data", (chunk) => {
+      if (stderr === "forward") process.stderr.write(chunk);
+      else if (stderr === "tail") errors = (errors + chunk).slice(-2000);
+    });
+    child.on("exit", (code) => {
+      clearTimeout(timer);
+      reject(new Error(`vla serve exited early (${code})` + (stderr === "tail" ? `: ${errors}` : "")));
+    });
+  });
+  return { child, url };
+}
+
+// A fresh Chromium profile directory in the temp dir: a persistent context needs one, and a new
+// one per run keeps cache and storage from leaking between runs. Remove it with removeProfile.
+export function makeProfile(prefix) {
+  return fs.mkdtempSync(path.join(os.tmpdir(), prefix));
+}
+
+export function removeProfile(profile) {
+  fs.rmSync(profile, { recursive: true, force: true });
+}
+
+// Headless Chromium at `executablePath` (Debian's) on `profile`. --no-sandbox: Chromium's sandbox
+// will not start as root or in a container without user namespaces, where CTest often runs;
+// --disable-gpu: headless needs none; the rest keep the browser off the network and out of
+// first-run work, so a run is quiet and the same offline.
+export function launchBrowser(executablePath, profile, viewport) {
+  return chromium.launchPersistentContext(profile, {
+    executablePath,
+    headless: true,
+    args: ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
+           "--disable-component-update", "--disable-sync", "--no-first-run"],
+    viewport,
+  });
+}
+
+// The context's page (a persistent context opens with one), with the page's console errors in
+// the test's log, where a broken app.js shows first. The caller navigates, so it holds the page
+// (for a failure screenshot) even when goto fails.
+export async function firstPage(context, log) {
+  const page = context.pages()[0] || (await context.newPage());
+  page.on("console", (m) => { if (m.type() === "error") log("page error:", m.text()); });
+  return page;
+}
+
+// SIGINT must stop the server cleanly: resolves null when it exits 0 within 15 s, else an Error
+// (exit code, or no exit at all: then it is SIGKILLed so nothing is left running).
+export async function interruptServer(child) {
+  const exited = new Promise((resolve) => child.on("exit", (code, signal) => resolve({ code, signal })));
+  child.kill("SIGINT");
+  const result = await Promise.race([exited, sleep(15000).then(() => null)]);
+  if (!result) {
+    child.kill("SIGKILL");
+    return new Error("vla serve did not stop within 15 s of SIGINT");
+  }
+  if (result.code !== 0) return new Error(`vla serve exited with ${result.code ?? result.signal} after SIGINT`);
+  return null;
+}
+
+// SIGKILL the server unless it has already exited (a test that does not check shutdown, or one
+// that failed half-way), so no `vla serve` outlives the test.
+export function killServer(child) {
+  if (child.exitCode === null && child.signalCode === null) child.kill("SIGKILL");
+}
+
+// The end of a test: "[tag] FAILED: message" and exit status 1, or "[tag] passed".
+export function finish(tag, failed) {
+  if (failed) {
+    console.error(`[${tag}] FAILED:`, failed.message);
+    process.exit(1);
+  }
+  console.log(`[${tag}]`, "passed");
+}
+
+// Runs the test's async main; an error escaping it (bad arguments, say) fails the test with its
+// stack.
+export function runMain(tag, main) {
+  main().catch((e) => { console.error(`[${tag}] FAILED:`, e); process.exit(1); });
+}
