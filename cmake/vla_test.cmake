@@ -1,9 +1,11 @@
 # vla_add_test(NAME module SOURCES ... [LIBS ...] [TORCH]): one GoogleTest binary for a module,
 # its cases registered with CTest and labelled by module so `ctest -L core` runs one module.
+# Every test links vla_test_support (tests/support: torch-free shared helpers).
 function(vla_add_test name)
   cmake_parse_arguments(ARG "TORCH" "MODULE" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main vla_warnings)
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} vla_test_support GTest::gtest GTest::gtest_main
+                                        vla_warnings)
   if(ARG_TORCH)
     target_link_libraries(${name} PRIVATE vla_torch)
     vla_use_torch_pch(${name})

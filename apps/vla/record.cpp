@@ -1,7 +1,9 @@
 // `vla record`: record datasets from a world's scripted expert — the seed-001 frame dataset
 // (CSV + PNG, Table 4.1 composition by default), closed-loop episodes in HDF5, and/or the
 // scene QA dataset (captions + visual QA from simulator state, CSV + PNG, resumable).
+#include <cmath>
 #include <iostream>
+#include <map>
 #include <optional>
 #include <string>
 
@@ -115,28 +117,81 @@ void record_dagger_round(const sim::World& world, const sim::EnvOptions& env_opt
             << successes << " new ones where the policy reached the target)\n";
 }
 
+// --setting NAME=VALUE, each a finite number; the world checks the names (make_env).
+std::map<std::string, double> parse_settings(const std::vector<std::string>& items) {
+  std::map<std::string, double> settings;
+  for (const auto& item : items) {
+    const auto eq = item.find('=');
+    double value = 0.0;
+    std::size_t used = 0;
+    bool ok = eq != std::string::npos && eq > 0 && eq + 1 < item.size();
+    if (ok) {
+      try {
+        value = std::stod(item.substr(eq + 1), &used);
+      } catch (const std::exception&) {
+        ok = false;
+      }
+    }
+    if (!ok || used != item.size() - eq - 1 || !std::isfinite(value)) {
+      throw CLI::ValidationError("--setting", "'" + item + "' is not NAME=NUMBER");
+    }
+    if (!settings.emplace(item.substr(0, eq), value).second) {
+      throw CLI::ValidationError("--setting", "'" + item.substr(0, eq) + "' is given twice");
+    }
+  }
+  return settings;
+}
+
+struct RecordOptions {
+  std::string task = "nav";
+  std::string out;
+  int frames = 0;
+  std::optional<double> rotate_from_m;  // frames: the world's "rotate_from_m" setting
+  int episodes = 0;
+  int qa = 0;
+  int questions_per_image = 3;
+  std::uint64_t seed = 0;
+  std::string interface;  // empty: the world's recording default (nav: json)
+  int width = 128, height = 128;
+  bool held_out = false;
+  collect::ExpertNoise noise;
+  std::string dagger_policy;
+  collect::DaggerOptions dagger;
+  double dagger_max_move_m = 0.0;
+  std::vector<std::string> targets;   // --targets / --family; empty = the world's
+  std::vector<std::string> settings;  // --setting NAME=VALUE
+};
+
+// The DAgger round's flags (record_dagger_round).
+void add_dagger_options(CLI::App* cmd, RecordOptions& o) {
+  cmd->add_option("--dagger-policy", o.dagger_policy,
+                  "nav DAgger: this policy checkpoint drives, the scripted expert labels every "
+                  "state it visits (mix them into training with a data mix); a twist policy "
+                  "gives episodes (HDF5), a JSON-command policy a frame dataset (CSV + PNG)")
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--dagger-beta", o.dagger.beta,
+                  "DAgger: per-step chance that the expert's twist / command is executed instead")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--dagger-replan-every", o.dagger.replan_every,
+                  "DAgger: chunk rows executed before the policy is asked again (0 = all)")
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
+  cmd->add_option("--dagger-max-steps", o.dagger.max_steps,
+                  "DAgger: control steps (JSON: commands) per episode (0 = the world's budget)")
+      ->check(CLI::Range(0, 100000))
+      ->capture_default_str();
+  cmd->add_option("--dagger-max-move", o.dagger_max_move_m,
+                  "DAgger, JSON policies: metres a move of the policy executes at most before it "
+                  "is asked again (as vla eval --max-move; 0 = the whole move)")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
+}
+
 }  // namespace
 
 void add_record_command(CLI::App& app) {
-  struct Options {
-    std::string task = "nav";
-    std::string out;
-    int frames = 0;
-    std::optional<double> rotate_from_m;  // frames: the world's "rotate_from_m" setting
-    int episodes = 0;
-    int qa = 0;
-    int questions_per_image = 3;
-    std::uint64_t seed = 0;
-    std::string interface;  // empty: the world's recording default (nav: json)
-    int width = 128, height = 128;
-    bool held_out = false;
-    collect::ExpertNoise noise;
-    std::string dagger_policy;
-    collect::DaggerOptions dagger;
-    double dagger_max_move_m = 0.0;
-    std::vector<std::string> targets;  // --targets / --family; empty = the world's
-  };
-  auto o = std::make_shared<Options>();
+  auto o = std::make_shared<RecordOptions>();
   CLI::App* cmd = app.add_subcommand(
       "record",
       "Record a frame dataset (CSV + PNG), expert episodes (HDF5) and/or scene QA (CSV + PNG)");
@@ -178,34 +233,17 @@ void add_record_command(CLI::App& app) {
                   "perturbation: std of the yaw-rate offset, rad/s")
       ->check(CLI::Range(0.0, 10.0))
       ->capture_default_str();
-  cmd->add_option("--dagger-policy", o->dagger_policy,
-                  "nav DAgger: this policy checkpoint drives, the scripted expert labels every "
-                  "state it visits (mix them into training with a data mix); a twist policy "
-                  "gives episodes (HDF5), a JSON-command policy a frame dataset (CSV + PNG)")
-      ->check(CLI::ExistingDirectory);
-  cmd->add_option("--dagger-beta", o->dagger.beta,
-                  "DAgger: per-step chance that the expert's twist / command is executed instead")
-      ->check(CLI::Range(0.0, 1.0))
-      ->capture_default_str();
-  cmd->add_option("--dagger-replan-every", o->dagger.replan_every,
-                  "DAgger: chunk rows executed before the policy is asked again (0 = all)")
-      ->check(CLI::Range(0, 1000))
-      ->capture_default_str();
-  cmd->add_option("--dagger-max-steps", o->dagger.max_steps,
-                  "DAgger: control steps (JSON: commands) per episode (0 = the world's budget)")
-      ->check(CLI::Range(0, 100000))
-      ->capture_default_str();
-  cmd->add_option("--dagger-max-move", o->dagger_max_move_m,
-                  "DAgger, JSON policies: metres a move of the policy executes at most before it "
-                  "is asked again (as vla eval --max-move; 0 = the whole move)")
-      ->check(CLI::Range(0.0, 100.0))
-      ->capture_default_str();
+  add_dagger_options(cmd, *o);
   cmd->add_option("--targets", o->targets,
                   "episodes (expert or DAgger): targets cycled over the episodes, "
                   "comma-separated (default: the world's; nav: ball, medkit, trash_bin)")
       ->delimiter(',');
   cmd->add_option("--width", o->width, "camera width")->check(CLI::Range(8, 1024));
   cmd->add_option("--height", o->height, "camera height")->check(CLI::Range(8, 1024));
+  cmd->add_option("--setting", o->settings,
+                  "the world's own setting NAME=VALUE over its default, repeatable (nav: "
+                  "max_command_steps, stop_radius_m; tabletop: bell_episode_s, max_episode_s); "
+                  "kept with the dataset, so a resume with another value is refused");
   cmd->add_flag("--held-out", o->held_out,
                 "frame instructions and QA questions from the held-out paraphrases");
   cmd->callback([o] {
@@ -213,6 +251,7 @@ void add_record_command(CLI::App& app) {
     sim::EnvOptions env_options;
     env_options.image_width = o->width;
     env_options.image_height = o->height;
+    env_options.settings = parse_settings(o->settings);
     collect::FrameRecorderOptions frames;
     frames.frames = o->frames;
     frames.seed = o->seed;
@@ -226,6 +265,11 @@ void add_record_command(CLI::App& app) {
         o->interface = sim::to_string(world.recording().default_interface(world));
       }
       world.features().action(sim::parse_action_interface(o->interface));
+      if (!env_options.settings.empty()) {  // the world refuses a name it does not take
+        sim::EnvOptions check = env_options;
+        check.render = false;
+        world.make_env(check);
+      }
       has_frames = world.recording().frame_set(frames) != nullptr;
     } catch (const Error& e) {
       throw CLI::ValidationError("vla record", e.what());

@@ -70,24 +70,6 @@ sim::ActionInterface choose_interface(const sim::World& world, const std::string
   return world.features().actions.front().interface;
 }
 
-// Each --camera must be one of the world's optional cameras.
-void check_cameras(const sim::World& world, const std::vector<std::string>& names) {
-  std::string known;
-  for (const auto& c : world.features().cameras) {
-    if (c.optional) known += (known.empty() ? "" : ", ") + c.name;
-  }
-  for (const auto& name : names) {
-    const auto& cams = world.features().cameras;
-    const bool ok = std::any_of(cams.begin(), cams.end(),
-                                [&](const auto& c) { return c.optional && c.name == name; });
-    if (!ok) {
-      throw_invalid_argument("--camera " + name + ": not an optional camera of the " +
-                             world.name() + " world (it has: " + (known.empty() ? "none" : known) +
-                             ")");
-    }
-  }
-}
-
 std::unique_ptr<sim::Env> make_env(const sim::World& world, const SimRun& o, bool render) {
   sim::EnvOptions options;
   options.image_width = o.width;
@@ -263,7 +245,7 @@ void add_sim_command(CLI::App& app) {
   cmd->callback([o] {
     const sim::World& world = sim::find_world(o->task);
     if (!o->target.empty()) world.check_target(o->target);
-    check_cameras(world, o->extra_cameras);
+    world.check_optional_cameras(o->extra_cameras);
     const sim::ActionInterface interface = choose_interface(world, o->interface);
     if (o->evaluate > 0) {
       evaluate_expert(world, *o, interface);

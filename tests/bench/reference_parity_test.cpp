@@ -14,6 +14,7 @@
 #include "harness/fixtures.h"
 #include "harness/python_reference.h"
 #include "harness/reference_case.h"
+#include "tests/support/temp_dir.h"
 #include "vla/core/error.h"
 
 namespace vla::bench {
@@ -21,18 +22,15 @@ namespace {
 
 constexpr double kParityTolerance = 1e-4;
 
-std::filesystem::path tmp_dir(const std::string& name) {
-  auto dir = std::filesystem::path(VLA_TEST_TMP_DIR) / "parity" / name;
-  std::filesystem::remove_all(dir);
-  return dir;
-}
+using vla::testing::fresh_path;
 
 void expect_parity(const std::string& head) {
   std::string why;
   if (!python_has_torch(&why)) GTEST_SKIP() << why;
   auto config = tiny_config(head);
   auto policy = make_bench_policy(config, 3);
-  auto rc = write_reference_case(*policy, bench_observation(config), 11, tmp_dir(head));
+  auto rc =
+      write_reference_case(*policy, bench_observation(config), 11, fresh_path("parity/" + head));
   auto report = run_python_reference(rc, {});
   ASSERT_TRUE(report.contains("max_abs_diff")) << report.dump();
   EXPECT_LT(report["kv_max_abs_diff"].get<double>(), kParityTolerance) << report.dump();
@@ -71,7 +69,7 @@ std::pair<double, double> token_train_loss(double first_step_weight, const std::
   // Padding really differs across the batch (the rows' valid counts are not all equal).
   const auto counts = text_valid.sum(1);
   EXPECT_LT(counts.min().item<std::int64_t>(), counts.max().item<std::int64_t>()) << text_valid;
-  const auto dir = tmp_dir(name);
+  const auto dir = fresh_path("parity/" + name);
   auto rc = write_reference_case(*policy, observations[0], 11, dir);
   ReferenceOptions ro;
   ro.train_batch = 5;
@@ -109,7 +107,7 @@ TEST(ReferenceParity, DumpedNoiseIsActsDraw) {
   auto config = tiny_config("flow");
   auto policy = make_bench_policy(config, 3);
   auto obs = bench_observation(config);
-  auto rc = write_reference_case(*policy, obs, 11, tmp_dir("noise"));
+  auto rc = write_reference_case(*policy, obs, 11, fresh_path("parity/noise"));
   auto same = policy->new_episode(11);
   auto other = policy->new_episode(12);
   EXPECT_TRUE(torch::allclose(policy->act(obs, same).chunk.actions, rc.actions));
@@ -119,8 +117,9 @@ TEST(ReferenceParity, DumpedNoiseIsActsDraw) {
 TEST(ReferenceParity, RejectsNondeterministicHeads) {
   auto config = tiny_config("diffusion");
   auto policy = make_bench_policy(config, 3);
-  EXPECT_THROW(write_reference_case(*policy, bench_observation(config), 1, tmp_dir("diffusion")),
-               Error);
+  EXPECT_THROW(
+      write_reference_case(*policy, bench_observation(config), 1, fresh_path("parity/diffusion")),
+      Error);
 }
 
 }  // namespace

@@ -14,7 +14,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "run_vla.h"
+#include "tests/support/run_vla.h"
+#include "tests/support/temp_dir.h"
 #include "vla/core/file_io.h"
 #include "vla/core/safetensors.h"
 
@@ -26,9 +27,7 @@ using vla::testing::run_vla;
 using vla::testing::VlaRun;
 
 fs::path demo_copy(const std::string& name) {
-  const fs::path dir = fs::path(VLA_TEST_TMP_DIR) / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = vla::testing::fresh_dir(name);
   for (const auto& f : fs::directory_iterator(fs::path(VLA_SOURCE_DIR) / "models" / "nav_demo"))
     fs::copy_file(f.path(), dir / f.path().filename());
   return dir;

@@ -4,15 +4,16 @@
 #include <algorithm>
 #include <array>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
 
-#include "run_vla.h"
+#include "tests/support/run_vla.h"
+#include "tests/support/temp_dir.h"
 
 namespace {
 
+using vla::testing::fresh_dir;
 using vla::testing::run_vla;
 
 TEST(Cli, HelpListsSubcommands) {
@@ -57,17 +58,9 @@ TEST(Cli, UnknownSubcommandExitsTwoNamingItEvenWithHelp) {
   EXPECT_EQ(run_vla("--help").exit_code, 0);
 }
 
-std::filesystem::path temp_dir(const std::string& name) {
-  const char* base = std::getenv("VLA_TEST_TMP_DIR");
-  auto dir = std::filesystem::path(base != nullptr ? base : "/tmp") / name;
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
-
 // `--targets` picks the closed loop's targets and `--trace` writes a row per control step.
 TEST(Cli, EvalTargetsAndTrace) {
-  const auto dir = temp_dir("cli_eval_trace");
+  const auto dir = fresh_dir("cli_eval_trace");
   const auto run = run_vla(
       "eval --expert twist --closed-loop 1 --targets ball,medkit --width 32 "
       "--height 32 --gif-episodes 0 --trace " +
@@ -100,7 +93,7 @@ TEST(Cli, EvalTargetsAndTrace) {
 }
 
 TEST(Cli, RecordTargetsRejectsAnUnknownTarget) {
-  const auto dir = temp_dir("cli_record_targets");
+  const auto dir = fresh_dir("cli_record_targets");
   const auto run = run_vla(
       "record --task nav --episodes 1 --targets trash_bin --width 32 --height "
       "32 --out " +
@@ -116,7 +109,7 @@ TEST(Cli, RecordTargetsRejectsAnUnknownTarget) {
 // `vla train --print-config` shows the recipe a `base:` chain and `--set` resolve to, and exits
 // without training; a looping chain is an error that names it.
 TEST(Cli, TrainPrintConfigResolvesTheBaseChain) {
-  const auto dir = temp_dir("cli_train_base");
+  const auto dir = fresh_dir("cli_train_base");
   std::ofstream(dir / "root.yaml")
       << "data: {path: d}\noptim: {lr: 0.5, weight_decay: 0.25}\nsteps: 40\n";
   std::ofstream(dir / "round.yaml")

@@ -6,25 +6,21 @@
 #include <filesystem>
 #include <string>
 
-#include "run_vla.h"
+#include "tests/support/run_vla.h"
+#include "tests/support/temp_dir.h"
 
 namespace {
 
 namespace fs = std::filesystem;
+using vla::testing::fresh_path;
 using vla::testing::run_vla;
-
-fs::path fresh(const std::string& name) {
-  const fs::path dir = fs::path(::testing::TempDir()) / ("vla_sim_cli_" + name);
-  fs::remove_all(dir);
-  return dir;
-}
 
 bool has(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
 }
 
 TEST(SimCli, NavEpisodeSavesCameraMapChaseCompositeAndGif) {
-  const fs::path dir = fresh("nav");
+  const fs::path dir = fresh_path("sim_cli_nav");
   const auto run = run_vla(
       "sim --task nav --seed 3 --target ball --width 32 --height 32 "
       "--save-frames " +
@@ -42,7 +38,7 @@ TEST(SimCli, NavEpisodeSavesCameraMapChaseCompositeAndGif) {
 }
 
 TEST(SimCli, TabletopBellEpisodeWritesBothCamerasAndTheSoundTrack) {
-  const fs::path dir = fresh("tabletop");
+  const fs::path dir = fresh_path("sim_cli_tabletop");
   const auto run = run_vla(
       "sim --task tabletop --family bell --seed 3 --width 24 --height 24 "
       "--quiet --save-frames " +
@@ -58,7 +54,7 @@ TEST(SimCli, TabletopBellEpisodeWritesBothCamerasAndTheSoundTrack) {
 }
 
 TEST(SimCli, OptionalCameraIsRenderedWhenAsked) {
-  const fs::path dir = fresh("wrist");
+  const fs::path dir = fresh_path("sim_cli_wrist");
   const auto run = run_vla(
       "sim --task tabletop --family pick_place --seed 1 --width 16 "
       "--height 16 --quiet --camera wrist --save-frames " +

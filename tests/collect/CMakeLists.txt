@@ -8,7 +8,7 @@ list(REMOVE_ITEM collect_tests ${collect_torch_tests}
      ${CMAKE_CURRENT_SOURCE_DIR}/record_cli_test.cpp)
 vla_add_test(collect_tests MODULE collect SOURCES ${collect_tests} LIBS vla_collect)
 vla_add_test(collect_torch_tests MODULE collect TORCH SOURCES ${collect_torch_tests}
-             LIBS vla_collect vla_text)
+             LIBS vla_collect vla_text vla_test_support_torch)
 vla_add_test(collect_record_cli_tests MODULE collect
              SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/record_cli_test.cpp LIBS vla_data)
 target_compile_definitions(collect_record_cli_tests PRIVATE VLA_BINARY="$<TARGET_FILE:vla>")

@@ -2,7 +2,8 @@
 // the stored state, settings land in env_args, recording resumes, bad options are refused.
 #include <gtest/gtest.h>
 
-#include "../eval/tiny_policy.h"
+#include "tests/support/temp_dir.h"
+#include "tests/support/tiny_policy.h"
 #include "vla/collect/dagger_recorder.h"
 #include "vla/collect/episode_recorder.h"
 #include "vla/core/error.h"
@@ -11,8 +12,6 @@
 
 namespace vla::collect {
 namespace {
-
-namespace testing = eval::testing;
 
 const sim::World& nav() {
   return sim::find_world("nav");
@@ -31,7 +30,7 @@ DaggerOptions small_twist_options() {
 
 TEST(Dagger, LabelsThePolicysStatesWithTheExpertAndResumes) {
   auto policy = testing::tiny_policy("flow");
-  const auto dir = testing::temp_dir("dagger");
+  const auto dir = testing::fresh_dir("dagger");
   DaggerOptions o = small_twist_options();
   int called = 0;
   o.on_episode = [&](int, const data::Episode&) { ++called; };
@@ -74,7 +73,7 @@ TEST(Dagger, LabelsThePolicysStatesWithTheExpertAndResumes) {
 }
 
 TEST(Dagger, RefusesJsonPoliciesAndBadOptions) {
-  const auto dir = testing::temp_dir("dagger_bad");
+  const auto dir = testing::fresh_dir("dagger_bad");
   auto json = testing::tiny_policy("json");
   EXPECT_THROW(record_dagger_episodes(dir, nav(), *json, small_twist_options()), Error);
   auto flow = testing::tiny_policy("flow");

@@ -9,7 +9,7 @@
 #include <cmath>
 #include <filesystem>
 
-#include "../sim/fresh_dir.h"
+#include "tests/support/temp_dir.h"
 #include "vla/core/error.h"
 #include "vla/core/rng.h"
 #include "vla/data/episode_dataset.h"

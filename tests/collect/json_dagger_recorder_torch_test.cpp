@@ -3,7 +3,8 @@
 // refused, twist policies and bad options too.
 #include <gtest/gtest.h>
 
-#include "../eval/tiny_policy.h"
+#include "tests/support/temp_dir.h"
+#include "tests/support/tiny_policy.h"
 #include "vla/collect/json_dagger_recorder.h"
 #include "vla/core/error.h"
 #include "vla/core/file_io.h"
@@ -14,8 +15,6 @@
 
 namespace vla::collect {
 namespace {
-
-namespace testing = eval::testing;
 
 const sim::World& json_world() {
   return sim::find_world("nav");
@@ -45,7 +44,7 @@ std::string message_of(const std::function<void()>& f) {
 // image of that state and its label the expert's command there.
 TEST(JsonDagger, EveryFrameIsTheStateSeenAndTheExpertsCommandForIt) {
   auto policy = testing::tiny_policy("json");
-  const auto dir = testing::temp_dir("json_dagger_replay");
+  const auto dir = testing::fresh_dir("json_dagger_replay");
   JsonDaggerOptions o = small_json_options();
   o.episodes = 1;
   o.beta = 1.0;
@@ -76,7 +75,7 @@ TEST(JsonDagger, EveryFrameIsTheStateSeenAndTheExpertsCommandForIt) {
 
 TEST(JsonDagger, ResumesAndRefusesOtherSettings) {
   auto policy = testing::tiny_policy("json");
-  const auto dir = testing::temp_dir("json_dagger_resume");
+  const auto dir = testing::fresh_dir("json_dagger_resume");
   JsonDaggerOptions o = small_json_options();
   int called = 0;
   o.on_episode = [&](int, const JsonDaggerEpisode& e) {
@@ -118,14 +117,14 @@ TEST(JsonDagger, ResumesAndRefusesOtherSettings) {
 
 TEST(JsonDagger, RefusesAForeignFrameDatasetTwistPoliciesAndBadOptions) {
   auto json = testing::tiny_policy("json");
-  const auto foreign = testing::temp_dir("json_dagger_foreign");
+  const auto foreign = testing::fresh_dir("json_dagger_foreign");
   data::write_frame_csv(foreign / data::kFrameCsvName,
                         {{"1.50_from_ball_1.png", "go to the ball", "{}"}});
   const std::string m = message_of(
       [&] { record_json_dagger_frames(foreign, json_world(), *json, small_json_options()); });
   EXPECT_NE(m.find("dagger.json"), std::string::npos) << m;
 
-  const auto dir = testing::temp_dir("json_dagger_bad");
+  const auto dir = testing::fresh_dir("json_dagger_bad");
   auto flow = testing::tiny_policy("flow");
   const std::string twist = message_of(
       [&] { record_json_dagger_frames(dir, json_world(), *flow, small_json_options()); });

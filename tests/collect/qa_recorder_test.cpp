@@ -8,7 +8,7 @@
 #include <fstream>
 #include <set>
 
-#include "../sim/fresh_dir.h"
+#include "tests/support/temp_dir.h"
 #include "vla/core/error.h"
 #include "vla/core/file_io.h"
 #include "vla/core/image.h"

@@ -15,6 +15,7 @@
 #include <sstream>
 #include <string>
 
+#include "tests/support/temp_dir.h"
 #include "vla/data/episode_dataset.h"
 
 namespace {
@@ -45,12 +46,7 @@ std::string vla(const std::string& args) {
   return std::string(VLA_BINARY) + " " + args;
 }
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::path(VLA_TEST_TMP_DIR) / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+using vla::testing::fresh_dir;
 
 // The lines of `output` that are vla's error messages.
 std::vector<std::string> error_lines(const std::string& output) {
@@ -125,6 +121,37 @@ TEST(RecordCli, ResumeWithOtherSettingsIsRefusedNamingThem) {
   const vla::data::EpisodeReader after(out);
   EXPECT_EQ(after.size(), 1);
   EXPECT_EQ(after.env_args(), before);
+}
+
+// --setting NAME=VALUE reaches the world and is kept with the dataset: a resume with another
+// value is refused naming it; a name the world does not take, or text that is not a number, is a
+// usage error (exit 2) naming what is wrong, before anything is written.
+TEST(RecordCli, WorldSettingsAreAppliedKeptAndChecked) {
+  const fs::path out = fresh_dir("record_setting") / "ds";
+  const std::string base = "record --task nav --interface twist --width 16 --height 16 --out " +
+                           out.string() + " --episodes ";
+  const Outcome first = run(vla(base + "1 --setting stop_radius_m=0.45"));
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  EXPECT_EQ(vla::data::EpisodeReader(out).env_args()["env_kwargs"]["stop_radius_m"], 0.45);
+
+  const Outcome other = run(vla(base + "2 --setting stop_radius_m=0.7"));
+  EXPECT_EQ(other.exit_code, 1) << other.output;
+  EXPECT_NE(other.output.find("env_kwargs.stop_radius_m = 0.45 (this run: 0.7)"), std::string::npos)
+      << other.output;
+  EXPECT_EQ(vla::data::EpisodeReader(out).size(), 1);
+
+  const fs::path none = fresh_dir("record_setting_bad") / "ds";
+  const std::string bad = "record --task nav --episodes 1 --out " + none.string() + " --setting ";
+  const Outcome unknown = run(vla(bad + "stop_radius=0.5"));
+  EXPECT_EQ(unknown.exit_code, 2) << unknown.output;
+  EXPECT_NE(unknown.output.find("'stop_radius'; known: max_command_steps, stop_radius_m"),
+            std::string::npos)
+      << unknown.output;
+  const Outcome text = run(vla(bad + "stop_radius_m=near"));
+  EXPECT_EQ(text.exit_code, 2) << text.output;
+  EXPECT_NE(text.output.find("'stop_radius_m=near' is not NAME=NUMBER"), std::string::npos)
+      << text.output;
+  EXPECT_FALSE(fs::exists(none)) << "nothing is written before the settings are checked";
 }
 
 // Sets every file under `dir` to `files` and every folder (`dir` too) to `folders`.

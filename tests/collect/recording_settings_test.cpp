@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <string>
 
+#include "tests/support/temp_dir.h"
 #include "vla/collect/episode_recorder.h"
 #include "vla/core/config_json.h"
 #include "vla/core/error.h"
@@ -20,13 +21,7 @@ namespace fs = std::filesystem;
 using data::EpisodeReader;
 using data::EpisodeWriter;
 using data::kEpisodeDirName;
-
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::path(VLA_TEST_TMP_DIR) / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+using vla::testing::fresh_dir;
 
 EpisodeRecorderOptions tiny(int n) {
   EpisodeRecorderOptions o;

@@ -5,7 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "../sim/fresh_dir.h"
+#include "tests/support/temp_dir.h"
 #include "vla/collect/episode_recorder.h"
 #include "vla/data/episode_dataset.h"
 #include "vla/sim/registry.h"

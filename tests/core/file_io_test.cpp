@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/support/temp_dir.h"
 #include "vla/core/error.h"
 
 namespace {
@@ -9,8 +10,7 @@ namespace {
 const std::filesystem::path kTmp = VLA_TEST_TMP_DIR;
 
 TEST(FileIo, AtomicWriteReplacesAndLeavesNoTempFiles) {
-  const auto dir = kTmp / "atomic";
-  std::filesystem::remove_all(dir);
+  const auto dir = vla::testing::fresh_path("atomic");
   const auto path = dir / "nested" / "file.bin";
   vla::write_file_atomic(path, "first");
   vla::write_file_atomic(path, std::string("second\0with nul", 15));

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <string>
 
+#include "tests/support/temp_dir.h"
 #include "vla/core/error.h"
 #include "vla/core/file_io.h"
 #include "vla/core/write_fault.h"
@@ -24,8 +25,7 @@ void save_tiny_policy(const fs::path& dir) {
 }
 
 TEST(CheckpointWriteFault, LatestStaysOnTheLastCompleteCheckpoint) {
-  const fs::path out = fs::path(VLA_TEST_TMP_DIR) / "checkpoint_fault";
-  fs::remove_all(out);
+  const fs::path out = vla::testing::fresh_path("checkpoint_fault");
   TrainerState state;
   state.step = 1;
   const safetensors::NamedTensors tensors = {{"exp_avg/w", torch::zeros({64, 64})}};

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <string>
 
+#include "tests/support/temp_dir.h"
 #include "vla/collect/episode_recorder.h"
 #include "vla/collect/frame_recorder.h"
 #include "vla/collect/qa_recorder.h"
@@ -24,13 +25,7 @@ namespace vla {
 namespace {
 
 namespace fs = std::filesystem;
-
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::path(VLA_TEST_TMP_DIR) / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+using testing::fresh_dir;
 
 // Every file under `dir` whose name marks it as a temporary.
 std::vector<fs::path> temporaries(const fs::path& dir) {

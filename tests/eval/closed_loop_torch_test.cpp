@@ -5,7 +5,8 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "tiny_policy.h"
+#include "tests/support/temp_dir.h"
+#include "tests/support/tiny_policy.h"
 #include "vla/core/error.h"
 #include "vla/core/file_io.h"
 #include "vla/core/image.h"
@@ -18,7 +19,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-using testing::temp_dir;
+using testing::fresh_dir;
 
 ClosedLoopConfig small_config() {
   ClosedLoopConfig c;
@@ -65,7 +66,7 @@ TEST(ClosedLoop, ThreeJsonEpisodesWriteTheReport) {
   EXPECT_EQ(r.groups[0].episodes, 3);
   EXPECT_FALSE(r.gif_frames.empty());
 
-  const fs::path dir = temp_dir("closed_loop_report");
+  const fs::path dir = fresh_dir("closed_loop_report");
   EvalRun run;
   run.policy_dir = "tiny";
   run.head = "json";
@@ -86,7 +87,10 @@ TEST(ClosedLoop, ThreeJsonEpisodesWriteTheReport) {
   const auto& ci = j["closed_loop"]["groups"][0]["success_ci95"];
   EXPECT_LE(ci[0].get<double>(), ci[1].get<double>());
   const std::string md = read_file(dir / "report.md");
-  EXPECT_NE(md.find("## Closed loop (json interface)"), std::string::npos);
+  EXPECT_NE(md.find("## Closed loop (nav world, json interface)"), std::string::npos) << md;
+  EXPECT_NE(md.find("success = stopped within 0.6 m of the named target"), std::string::npos)
+      << "the rule is the world's, with the run's tolerance\n"
+      << md;
   EXPECT_NE(md.find("episodes.gif"), std::string::npos);
   const std::string html = read_file(dir / "report.html");
   EXPECT_NE(html.find("<table>"), std::string::npos);
@@ -123,11 +127,11 @@ TEST(ClosedLoop, TwistChunksReplanAndHeldOutRunsArePaired) {
 TEST(ClosedLoop, RejectsPoliciesAndConfigsItCannotRun) {
   auto seven = policy::Policy::create(
       [] {
-        auto c = testing::tiny_config("flow");
+        auto c = testing::tiny_eval_config("flow");
         c.action_dim = 7;
         return c;
       }(),
-      testing::tokenizer_json());
+      testing::cached_command_tokenizer_json());
   seven->model()->eval();
   try {
     run_closed_loop(*seven, small_config());

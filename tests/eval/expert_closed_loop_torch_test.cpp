@@ -3,12 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <memory>
 #include <string>
 
+#include "tests/support/temp_dir.h"
 #include "vla/core/error.h"
 #include "vla/core/json_command.h"
 #include "vla/eval/closed_loop.h"
@@ -77,9 +77,7 @@ TEST(ExpertClosedLoop, MaxMoveClipsEveryMoveAndTheJsonExpertStillArrives) {
 TEST(ExpertClosedLoop, StepTraceRecordsEveryStepWithTheExpertsActionThere) {
   ClosedLoopConfig cfg = expert_config();
   cfg.targets = {"medkit", "ball"};
-  const char* tmp = std::getenv("VLA_TEST_TMP_DIR");
-  const std::string path =
-      (std::filesystem::path(tmp != nullptr ? tmp : "/tmp") / "closed_loop_trace.csv").string();
+  const std::string path = (vla::testing::fresh_dir("closed_loop_trace") / "trace.csv").string();
   std::vector<StepTrace> rows;
   {
     StepTraceCsv csv(path);

@@ -8,7 +8,8 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "tiny_policy.h"
+#include "tests/support/temp_dir.h"
+#include "tests/support/tiny_policy.h"
 #include "vla/core/error.h"
 #include "vla/core/file_io.h"
 #include "vla/core/image.h"
@@ -22,7 +23,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-using testing::temp_dir;
+using testing::fresh_dir;
 
 // One label per category: not visible, left, right, centre, stop.
 const char* const kCategoryLabels[] = {
@@ -34,7 +35,7 @@ const char* const kCategoryLabels[] = {
 
 // Ten frames, two of each label category.
 fs::path make_frames(const std::string& name) {
-  const fs::path dir = temp_dir(name);
+  const fs::path dir = fresh_dir(name);
   std::vector<data::FrameRecord> rows;
   for (int i = 0; i < 10; ++i) {
     Image img(16, 16, 3);
@@ -49,7 +50,7 @@ fs::path make_frames(const std::string& name) {
 
 // 100 frames grouped by category, 20 of each, in the order recorders write them.
 fs::path make_grouped_frames(const std::string& name) {
-  const fs::path dir = temp_dir(name);
+  const fs::path dir = fresh_dir(name);
   std::vector<data::FrameRecord> rows;
   Image img(8, 8, 3);
   for (int i = 0; i < 100; ++i) {
@@ -119,7 +120,7 @@ TEST(Offline, RunsTheSeedProtocolOnTheTestSplit) {
     EXPECT_GE(s.riemannian, 0.0);
   }
 
-  const fs::path out = temp_dir("offline_report");
+  const fs::path out = fresh_dir("offline_report");
   EvalRun run;
   run.policy_dir = "tiny";
   run.head = "json";
@@ -142,7 +143,7 @@ TEST(Offline, RunsTheSeedProtocolOnTheTestSplit) {
 
 TEST(Offline, MalformedDatasetsFailNamingTheProblem) {
   auto policy = testing::tiny_policy("json");
-  const fs::path empty = temp_dir("offline_missing");
+  const fs::path empty = fresh_dir("offline_missing");
   try {
     run_offline(*policy, empty, small());
     FAIL() << "expected an error";
@@ -171,7 +172,7 @@ TEST(Offline, MalformedDatasetsFailNamingTheProblem) {
   }
   EXPECT_THROW(run_offline(*policy, gone, small()), Error);
   // A bad header is the frame reader's error.
-  const fs::path header = temp_dir("offline_bad_header");
+  const fs::path header = fresh_dir("offline_bad_header");
   write_file_atomic(header / data::kFrameCsvName, "a,b\n1,2\n");
   EXPECT_THROW(run_offline(*policy, header, small()), Error);
   // Config errors name the field.

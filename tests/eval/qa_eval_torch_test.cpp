@@ -5,7 +5,8 @@
 
 #include <filesystem>
 
-#include "tiny_policy.h"
+#include "tests/support/temp_dir.h"
+#include "tests/support/tiny_policy.h"
 #include "vla/core/error.h"
 #include "vla/core/file_io.h"
 #include "vla/core/image.h"
@@ -29,7 +30,7 @@ TEST(QaEval, NormalisesAnswersAndQuestionKinds) {
 
 TEST(QaEval, CountsExactMatchesPerKind) {
   auto policy = testing::tiny_policy("json");
-  const fs::path dir = testing::temp_dir("qa_ok");
+  const fs::path dir = testing::fresh_dir("qa_ok");
   Image img(16, 16, 4);  // RGBA on purpose: the evaluator converts to RGB
   for (std::size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = static_cast<uint8_t>(i);
   write_png(dir / data::kQaImageDir / "qa_000000.png", img);
@@ -52,7 +53,7 @@ TEST(QaEval, CountsExactMatchesPerKind) {
   const auto j = results_json(run);
   EXPECT_EQ(j.at("qa").at("rows"), 2);
   EXPECT_DOUBLE_EQ(j.at("qa").at("exact_match_accuracy").get<double>(), r.overall.accuracy());
-  const fs::path out = testing::temp_dir("qa_report");
+  const fs::path out = testing::fresh_dir("qa_report");
   write_report(out, run);
   EXPECT_NE(read_file(out / "report.md").find("Visual question answering"), std::string::npos);
 
@@ -63,7 +64,7 @@ TEST(QaEval, CountsExactMatchesPerKind) {
 
 TEST(QaEval, MissingSetNamesTheFile) {
   auto policy = testing::tiny_policy("json");
-  const fs::path dir = testing::temp_dir("qa_missing");
+  const fs::path dir = testing::fresh_dir("qa_missing");
   try {
     run_qa_eval(*policy, dir, QaEvalConfig{});
     FAIL() << "expected an error";

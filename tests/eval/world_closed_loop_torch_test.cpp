@@ -2,8 +2,15 @@
 // scripted experts run through the same plan and success rule as nav's, by world name alone.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+#include "tests/support/temp_dir.h"
 #include "vla/core/error.h"
 #include "vla/eval/closed_loop.h"
+#include "vla/eval/report.h"
 
 namespace vla::eval {
 namespace {
@@ -24,6 +31,20 @@ TEST(WorldClosedLoop, TabletopExpertSucceedsInJointPositions) {
   EXPECT_EQ(r.episodes[0].rejected, 0);
   // Nav's interfaces are not the arm's.
   EXPECT_THROW(run_closed_loop_expert("twist", cfg), Error);
+
+  // The report states the arm world's success rule, not nav's arrival radius.
+  EvalRun run;
+  run.policy_dir = "expert";
+  run.head = "expert";
+  run.closed_loop = r;
+  const std::filesystem::path dir = vla::testing::fresh_dir("world_closed_loop_report");
+  write_report(dir, run);
+  std::ifstream in(dir / "report.md");
+  const std::string md((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(md.find("## Closed loop (tabletop world, joint_position interface)"), std::string::npos)
+      << md;
+  EXPECT_NE(md.find("every step of the task done in order"), std::string::npos) << md;
+  EXPECT_EQ(md.find(" m of the named target"), std::string::npos) << md;
 }
 
 TEST(WorldClosedLoop, ProbeWorldRunsThroughEvalByNameWithEveryTarget) {

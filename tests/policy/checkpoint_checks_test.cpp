@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "test_util.h"
+#include "tests/support/temp_dir.h"
 #include "vla/core/error.h"
 #include "vla/core/file_io.h"
 #include "vla/core/safetensors_torch.h"
@@ -31,8 +32,7 @@ fs::path saved_policy(const std::string& name) {
   p->fit_normalizers(torch::randn({20, c.chunk_size, c.action_dim}) * 0.5 + 0.3,
                      torch::randn({20, 3}) * 2.0);
   p->model()->eval();
-  const fs::path dir = fs::path(VLA_TEST_TMP_DIR) / name;
-  fs::remove_all(dir);
+  const fs::path dir = vla::testing::fresh_path(name);
   p->save(dir);
   return dir;
 }

@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "test_util.h"
+#include "tests/support/temp_dir.h"
 #include "vla/core/config.h"
 #include "vla/core/config_json.h"
 #include "vla/core/error.h"
@@ -30,12 +31,6 @@ Observation coloured(std::uint8_t r, std::uint8_t g, std::uint8_t b, const std::
   obs.images["front"] = img;
   obs.instruction = text;
   return obs;
-}
-
-fs::path fresh_dir(const std::string& name) {
-  fs::path dir = fs::path(VLA_TEST_TMP_DIR) / ("policy_lora_text_" + name);
-  fs::remove_all(dir);
-  return dir;
 }
 
 TEST(PolicyConfigBinding, YamlOverridesAndConfigJsonShareOneFieldList) {
@@ -84,7 +79,7 @@ TEST(PolicyLora, AdaptersRoundTripThroughSaveAndLoad) {
       if (p.key().find("lora_B") != std::string::npos) p.value().normal_(0, 0.1);
     }
   }
-  const fs::path dir = fresh_dir("lora");
+  const fs::path dir = vla::testing::fresh_path("policy_lora_text_lora");
   policy->save(dir);
   auto loaded = Policy::load(dir);
   EXPECT_EQ(loaded->config().lora.rank, 4);

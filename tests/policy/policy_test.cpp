@@ -9,6 +9,7 @@
 #include <filesystem>
 
 #include "test_util.h"
+#include "tests/support/temp_dir.h"
 #include "vla/core/config_json.h"
 #include "vla/core/error.h"
 #include "vla/core/safetensors_torch.h"
@@ -143,8 +144,7 @@ INSTANTIATE_TEST_SUITE_P(Heads, PolicyOverfit,
 
 TEST(PolicyCheckpoint, SaveLoadIsBitExactAndActsTheSame) {
   auto policy = trained("flow", 5);
-  const fs::path dir = fs::path(VLA_TEST_TMP_DIR) / "policy_roundtrip";
-  fs::remove_all(dir);
+  const fs::path dir = vla::testing::fresh_path("policy_roundtrip");
   policy->save(dir);
   for (const char* f :
        {"config.json", "model.safetensors", "tokenizer.json", "normalization.json"}) {
@@ -167,8 +167,7 @@ TEST(PolicyCheckpoint, SaveLoadIsBitExactAndActsTheSame) {
 
 TEST(PolicyCheckpoint, StrictLoadNamesRenamedAndMisshapedTensors) {
   auto policy = trained("flow", 1);
-  const fs::path dir = fs::path(VLA_TEST_TMP_DIR) / "policy_strict";
-  fs::remove_all(dir);
+  const fs::path dir = vla::testing::fresh_path("policy_strict");
   policy->save(dir);
   auto tensors = safetensors::load(dir / "model.safetensors");
   const std::string victim = "backbone.model.layers.1.self_attn.q_proj.weight";

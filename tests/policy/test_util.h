@@ -1,5 +1,6 @@
-// Shared helpers of the policy tests: a tiny backbone, a fixed prefix context, a small trained
-// tokenizer, and a training loop.
+// Helpers of the policy tests: a fixed prefix context, a training loop, validation messages; and
+// under the suite's own names the tiny backbone, config and trained tokenizer that the other
+// suites share too (tests/support/tiny_policy.h).
 #pragma once
 
 #include <torch/torch.h>
@@ -8,20 +9,18 @@
 #include <string>
 #include <vector>
 
-#include "../../bench/harness/tiny_configs.h"
+#include "tests/support/tiny_policy.h"
 #include "vla/core/error.h"
-#include "vla/core/json_command.h"
 #include "vla/nn/attention_mask.h"
 #include "vla/nn/llama.h"
 #include "vla/policy/heads/action_head.h"
-#include "vla/policy/policy_config.h"
-#include "vla/text/bpe_trainer.h"
 
 namespace vla::policy::testing {
 
-// The tiny configs live in bench/harness/tiny_configs.h (shared with the benchmark).
-using bench::tiny_backbone;
-using bench::tiny_policy_config;
+using vla::testing::cached_command_tokenizer_json;
+using vla::testing::command_tokenizer_json;
+using vla::testing::tiny_backbone;
+using vla::testing::tiny_policy_config;
 
 // A batch-1 context from a fixed random prefix of p tokens (no gradient into the backbone).
 inline HeadContext fixed_context(nn::LlamaForCausalLM& lm, std::int64_t p = 3,
@@ -77,29 +76,6 @@ std::string validation_error(const Config& config) {
     return e.what();
   }
   return "<no error>";
-}
-
-// A byte-level BPE trained on command texts and instructions (vla::text's trainer).
-inline std::string command_tokenizer_json() {
-  std::vector<std::string> corpus;
-  for (int i = 0; i < 40; ++i) {
-    JsonCommand m{JsonCommand::Kind::kMove, 0.25 * i, 0, false};
-    JsonCommand r{JsonCommand::Kind::kRotate, 0, 10.0 * (i % 4 + 1), i % 2 == 0};
-    corpus.push_back(m.to_json_text());
-    corpus.push_back(r.to_json_text());
-    corpus.push_back("go to the red ball");
-    corpus.push_back("find the medical kit and move to it");
-  }
-  text::BpeTrainerConfig cfg;
-  cfg.vocab_size = 300;
-  cfg.special_tokens = {"<|endoftext|>"};
-  return text::train_bpe_tokenizer_json(corpus, cfg);
-}
-
-// command_tokenizer_json(), trained once per test binary.
-inline const std::string& cached_command_tokenizer_json() {
-  static const std::string json = command_tokenizer_json();
-  return json;
 }
 
 }  // namespace vla::policy::testing

@@ -25,6 +25,7 @@
 #include "ros2_test_util.h"
 #include "sensor_msgs/msg/JointStatePubSubTypes.h"
 #include "std_msgs/msg/StringPubSubTypes.h"
+#include "tests/support/temp_dir.h"
 #include "trajectory_msgs/msg/JointTrajectoryPubSubTypes.h"
 #include "vla/data/episode_dataset.h"
 #include "vla/ros2/dds.h"
@@ -67,9 +68,7 @@ std::string read_text(const fs::path& p) {
 }
 
 TEST(Ros2TwoProcess, SimAndServeCompleteANavEpisodeOverDds) {
-  const fs::path dir = fs::path(VLA_TEST_TMP_DIR) / "two_process";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = vla::testing::fresh_dir("two_process");
   const int domain = testing::claim_domain();
   const std::string vla = VLA_BINARY;
   const std::string common =
@@ -132,9 +131,7 @@ TEST(Ros2TwoProcess, SimAndServeCompleteANavEpisodeOverDds) {
 }
 
 TEST(Ros2TwoProcess, TabletopSimRunsTheExpertTrajectoryFromAnotherProcess) {
-  const fs::path dir = fs::path(VLA_TEST_TMP_DIR) / "two_process_tabletop";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = vla::testing::fresh_dir("two_process_tabletop");
   const testing::ExpertPlan plan =
       testing::plan_expert(sim::find_world("tabletop"), 2, "pick_place");
   ASSERT_TRUE(plan.success);
@@ -171,9 +168,7 @@ TEST(Ros2TwoProcess, ProbeWorldRunsThroughTheSameBridge) {
   if (std::find(names.begin(), names.end(), "probe") == names.end()) {
     GTEST_SKIP() << "built without the test worlds (VLA_TEST_WORLDS)";
   }
-  const fs::path dir = fs::path(VLA_TEST_TMP_DIR) / "two_process_probe";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = vla::testing::fresh_dir("two_process_probe");
   const int domain = testing::claim_domain();
   const pid_t sim = spawn(std::string(VLA_BINARY) +
                               " ros2-sim --task probe --target right --seed 5 --episodes 1"

@@ -7,4 +7,4 @@ file(GLOB runtime_torch_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_to
 list(REMOVE_ITEM runtime_tests ${runtime_torch_tests})
 vla_add_test(runtime_tests MODULE runtime SOURCES ${runtime_tests} LIBS vla_runtime)
 vla_add_test(runtime_torch_tests MODULE runtime TORCH SOURCES ${runtime_torch_tests}
-             LIBS vla_runtime vla_text)
+             LIBS vla_runtime vla_text vla_test_support_torch)

@@ -7,8 +7,9 @@
 #include <filesystem>
 #include <thread>
 
-#include "../eval/tiny_policy.h"
 #include "test_robot.h"
+#include "tests/support/temp_dir.h"
+#include "tests/support/tiny_policy.h"
 #include "vla/data/episode_dataset.h"
 #include "vla/runtime/executor.h"
 #include "vla/runtime/policy_source.h"
@@ -38,9 +39,9 @@ std::string error_of(ActionSource& source, const Observation& o) {
 }
 
 TEST(PolicySource, ValidatesTheObservationBeforeInference) {
-  auto config = eval::testing::tiny_config("flow");
+  auto config = vla::testing::tiny_eval_config("flow");
   config.state_dim = 5;
-  auto p = policy::Policy::create(config, eval::testing::tokenizer_json(), 0);
+  auto p = policy::Policy::create(config, vla::testing::cached_command_tokenizer_json(), 0);
   p->model()->eval();
   auto source = make_policy_source(p);
   Observation o = good_observation();
@@ -70,13 +71,13 @@ TEST(PolicySource, ValidatesTheObservationBeforeInference) {
   bad.instruction = "go to \xc3\x28";
   EXPECT_NE(error_of(*source, bad).find("UTF-8"), std::string::npos);
 
-  auto training = policy::Policy::create(config, eval::testing::tokenizer_json(), 0);
+  auto training = policy::Policy::create(config, vla::testing::cached_command_tokenizer_json(), 0);
   EXPECT_THROW(make_policy_source(training), Error);  // still in training mode
   EXPECT_THROW(make_policy_source(nullptr), Error);
 }
 
 TEST(PolicySource, ReturnsChunksThatDependOnlyOnTheSeed) {
-  auto source = make_policy_source(eval::testing::tiny_policy("flow"));
+  auto source = make_policy_source(vla::testing::tiny_policy("flow"));
   const ActionSourceInfo info = source->info();
   EXPECT_EQ(info.head, "flow");
   EXPECT_EQ(info.horizon, 4);
@@ -93,7 +94,7 @@ TEST(PolicySource, ReturnsChunksThatDependOnlyOnTheSeed) {
   EXPECT_NE(a.actions, c.actions);
   EXPECT_GT(a.latency_s, 0.0);
 
-  auto json = make_policy_source(eval::testing::tiny_policy("json"));
+  auto json = make_policy_source(vla::testing::tiny_policy("json"));
   const ActionReply j = json->infer(ActionRequest{good_observation(), 1, 0});
   EXPECT_TRUE(json->info().json_commands);
   EXPECT_FALSE(j.command_text.empty());
@@ -108,7 +109,7 @@ SimRobotConfig small_robot() {
 
 TEST(PolicyExecutor, ATinyPolicyDrivesTheSimulatorForTwentyTicks) {
   auto robot = std::make_shared<SimRobot>(small_robot(), 11, "ball");
-  auto source = make_policy_source(eval::testing::tiny_policy("flow"));
+  auto source = make_policy_source(vla::testing::tiny_policy("flow"));
   Executor ex(robot, source);
   ex.set_instruction("go to the red ball");
   ex.start();
@@ -135,7 +136,7 @@ TEST(PolicyExecutor, ATinyPolicyDrivesTheSimulatorForTwentyTicks) {
 }
 
 TEST(Session, RunsLogsAnEpisodeAndReportsStatus) {
-  const auto dir = eval::testing::temp_dir("runtime_session_log");
+  const auto dir = vla::testing::fresh_dir("runtime_session_log");
   RuntimeConfig cfg;
   cfg.seed = 5;
   cfg.target = "ball";
@@ -144,7 +145,7 @@ TEST(Session, RunsLogsAnEpisodeAndReportsStatus) {
   cfg.log_every = 2;
   cfg.frame_hz = 20;
   {
-    auto session = make_sim_session(cfg, make_policy_source(eval::testing::tiny_policy("flow")));
+    auto session = make_sim_session(cfg, make_policy_source(vla::testing::tiny_policy("flow")));
     EXPECT_EQ(session->status().state, SessionState::kIdle);
     EXPECT_THROW(session->set_instruction(std::string("bad \xff")), Error);
     session->set_instruction("go to the soccer ball");

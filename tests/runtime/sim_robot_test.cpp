@@ -194,6 +194,27 @@ TEST(SimRobot, TabletopArmMovesToJointTargetsAndShowsBothCameras) {
   EXPECT_EQ(robot.status().target, "attribute");
 }
 
+// Optional cameras are off unless robot.extra_cameras names them; a name the world does not
+// have as an optional camera is a config error naming it and the ones there are.
+TEST(SimRobot, ExtraCamerasRenderTheWorldsOptionalOnesByName) {
+  SimRobotConfig c = small_config();
+  c.control_hz = 10.0;
+  EXPECT_FALSE(SimRobot(sim::find_world("tabletop"), c, 1, "").observe().images.count("wrist"));
+  c.extra_cameras = {"wrist"};
+  const Observation obs = SimRobot(sim::find_world("tabletop"), c, 1, "").observe();
+  ASSERT_TRUE(obs.images.count("wrist"));
+  EXPECT_EQ(obs.images.at("wrist").width, 32);
+  EXPECT_TRUE(obs.images.count("front"));
+  c.extra_cameras = {"front"};  // a camera it always renders is not an optional one
+  try {
+    SimRobot(sim::find_world("tabletop"), c, 1, "");
+    FAIL() << "expected vla::Error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("robot.extra_cameras"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("wrist"), std::string::npos) << e.what();
+  }
+}
+
 TEST(SimRobot, TestOnlyProbeWorldIsARobotByNameAlone) {
   SimRobot robot(sim::find_world("probe"), small_config(), 5, "right");
   const ActionLimits l = robot.limits();

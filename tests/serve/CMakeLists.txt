@@ -11,7 +11,8 @@ vla_add_test(serve_tests MODULE serve
 # The fixture (tiny policy + server), compiled once for the suite and the checkpoint writer;
 # tiny_policy.cpp and world_policy.cpp are the suite's only torch translation units.
 add_library(serve_test_fixture OBJECT tiny_policy.cpp world_policy.cpp)
-target_link_libraries(serve_test_fixture PUBLIC vla_serve vla_text vla_torch PRIVATE vla_warnings)
+target_link_libraries(serve_test_fixture PUBLIC vla_serve vla_text vla_torch
+                      PRIVATE vla_test_support_torch vla_warnings)
 target_compile_definitions(serve_test_fixture PRIVATE VLA_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
 vla_use_torch_pch(serve_test_fixture)
 vla_add_test(serve_server_tests MODULE serve

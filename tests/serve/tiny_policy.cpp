@@ -1,10 +1,12 @@
-// The suite's torch translation unit: builds the tiny policy (policy tests' tiny config and
-// tokenizer) and saves it as a checkpoint; the rest of the fixture needs no torch.
+// The suite's torch translation unit: builds the tiny policy (the policy tests' tiny config and
+// tokenizer, tests/support/tiny_policy.h) and saves it as a checkpoint; the rest of the fixture
+// needs no torch.
+#include "tests/support/tiny_policy.h"
+
 #include <unistd.h>
 
 #include <limits>
 
-#include "../policy/test_util.h"
 #include "serve_fixture.h"
 #include "vla/core/image.h"
 #include "vla/policy/policy.h"
@@ -15,16 +17,16 @@ namespace vla::serve::testing {
 
 void write_tiny_policy(const std::filesystem::path& dir, const std::string& head,
                        std::uint64_t seed) {
-  policy::PolicyConfig config = policy::testing::tiny_policy_config(head);
+  policy::PolicyConfig config = vla::testing::tiny_policy_config(head);
   if (head == "json") config.json.samples = 1;
-  auto p = policy::Policy::create(config, policy::testing::command_tokenizer_json(), seed);
+  auto p = policy::Policy::create(config, vla::testing::command_tokenizer_json(), seed);
   p->model()->eval();
   p->save(dir);
 }
 
 std::shared_ptr<runtime::ActionSource> nan_policy_source() {
-  auto p = policy::Policy::create(policy::testing::tiny_policy_config("flow"),
-                                  policy::testing::command_tokenizer_json(), 0);
+  auto p = policy::Policy::create(vla::testing::tiny_policy_config("flow"),
+                                  vla::testing::command_tokenizer_json(), 0);
   {
     torch::NoGradGuard g;
     p->model()->action_normalizer->mean.fill_(std::numeric_limits<float>::quiet_NaN());

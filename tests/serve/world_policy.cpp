@@ -4,7 +4,7 @@
 
 #include <algorithm>
 
-#include "../policy/test_util.h"
+#include "tests/support/tiny_policy.h"
 #include "vla/policy/policy.h"
 #include "vla/sim/registry.h"
 #include "vla/sim/world.h"
@@ -14,7 +14,7 @@ namespace vla::serve::testing {
 void write_world_policy(const std::filesystem::path& dir, const std::string& world,
                         std::uint64_t seed) {
   const sim::Features& f = sim::find_world(world).features();
-  policy::PolicyConfig config = policy::testing::tiny_policy_config("flow");
+  policy::PolicyConfig config = vla::testing::tiny_policy_config("flow");
   const bool has_front = std::any_of(f.cameras.begin(), f.cameras.end(),
                                      [](const sim::CameraFeature& c) { return c.name == "front"; });
   config.cameras = {has_front ? std::string("front") : f.cameras.front().name};
@@ -22,7 +22,7 @@ void write_world_policy(const std::filesystem::path& dir, const std::string& wor
   config.action_dim = f.actions.front().dim();
   config.chunk_size = 10;
   config.validate();
-  auto p = policy::Policy::create(config, policy::testing::command_tokenizer_json(), seed);
+  auto p = policy::Policy::create(config, vla::testing::command_tokenizer_json(), seed);
   p->model()->eval();
   p->save(dir);
 }

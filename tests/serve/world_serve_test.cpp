@@ -44,7 +44,8 @@ struct WorldServer {
 };
 
 // `width` × `height`: every camera's render size (0: SimRobotConfig's default).
-std::unique_ptr<WorldServer> start_world(const std::string& world, int width = 0, int height = 0) {
+std::unique_ptr<WorldServer> start_world(const std::string& world, int width = 0, int height = 0,
+                                         std::vector<std::string> extra_cameras = {}) {
   auto w = std::make_unique<WorldServer>();
   w->source = runtime::load_policy_source(world_policy_dir(world));
   w->config.world = world;
@@ -52,6 +53,7 @@ std::unique_ptr<WorldServer> start_world(const std::string& world, int width = 0
   w->config.target = w->config.sim_world().default_target();
   if (width > 0) w->config.robot.image_width = width;
   if (height > 0) w->config.robot.image_height = height;
+  w->config.robot.extra_cameras = std::move(extra_cameras);
   w->session = runtime::make_sim_session(w->config, w->source);
   ServerConfig sc;
   sc.port = 0;
@@ -94,10 +96,14 @@ int value_range(const Image& image) {
   return hi - lo;
 }
 
-std::vector<std::string> declared_cameras(const std::string& world) {
+// The world's cameras in its order: the non-optional ones and the optional ones asked for.
+std::vector<std::string> declared_cameras(const std::string& world,
+                                          const std::vector<std::string>& extra) {
   std::vector<std::string> names;
   for (const sim::CameraFeature& c : sim::find_world(world).features().cameras) {
-    if (!c.optional) names.push_back(c.name);
+    if (!c.optional || std::find(extra.begin(), extra.end(), c.name) != extra.end()) {
+      names.push_back(c.name);
+    }
   }
   return names;
 }
@@ -124,7 +130,7 @@ void check_world(const std::string& world, WorldServer& w) {
             expected.value("links", json::array()).size());
 
   // The world's cameras, in its order, the policy's input marked, at the robot's render size.
-  const std::vector<std::string> names = declared_cameras(world);
+  const std::vector<std::string> names = declared_cameras(world, w.config.robot.extra_cameras);
   ASSERT_EQ(scene["cameras"].size(), names.size()) << scene["cameras"].dump();
   const std::vector<std::string> policy_cameras = w.source->info().cameras;
   for (std::size_t i = 0; i < names.size(); ++i) {
@@ -221,6 +227,19 @@ TEST(WorldServe, TabletopStepsServesTheArmAndBothCamerasAtTheWorldsSize) {
   EXPECT_TRUE(fetch_camera(w->server->port(), "overhead").body !=
               fetch_camera(w->server->port(), "front").body)
       << "GET /v1/camera?name=overhead and ?name=front answered the same picture";
+}
+
+// robot.extra_cameras: the tabletop's optional wrist camera joins the UI's cameras, served
+// like the others (check_world fetches every camera /v1/scene lists) and not the front view.
+TEST(WorldServe, TabletopWristCameraIsServedWhenTheRobotRendersIt) {
+  auto w = start_world("tabletop", 0, 0, {"wrist"});
+  const json scene = body_json(http_request(w->server->port(), "GET", "/v1/scene"));
+  std::vector<std::string> names;
+  for (const json& c : scene["cameras"]) names.push_back(c["name"]);
+  ASSERT_NE(std::find(names.begin(), names.end(), "wrist"), names.end()) << scene["cameras"];
+  check_world("tabletop", *w);
+  EXPECT_TRUE(fetch_camera(w->server->port(), "wrist").body !=
+              fetch_camera(w->server->port(), "front").body);
 }
 
 }  // namespace

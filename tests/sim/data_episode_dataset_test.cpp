@@ -11,7 +11,7 @@
 #include <set>
 #include <thread>
 
-#include "fresh_dir.h"
+#include "tests/support/temp_dir.h"
 #include "vla/core/error.h"
 #include "vla/core/rng.h"
 #include "vla/data/episode_dataset.h"

@@ -2,7 +2,7 @@
 
 #include <filesystem>
 
-#include "fresh_dir.h"
+#include "tests/support/temp_dir.h"
 #include "vla/core/error.h"
 #include "vla/core/file_io.h"
 #include "vla/data/csv.h"

@@ -114,6 +114,34 @@ TEST(World, NavPlacesTheRobotAtARecordedStateAndRefusesOneOutsideTheWard) {
   EXPECT_FALSE(w.place(*env, {1.0}));  // too short a state
 }
 
+// EnvOptions::settings reach the test-only world too: a known name changes its env, an unknown
+// one is refused naming it and the known ones.
+TEST(World, ProbeTakesItsOwnSettingAndRefusesUnknownOnes) {
+  const auto names = world_names();
+  if (std::find(names.begin(), names.end(), "probe") == names.end()) {
+    GTEST_SKIP() << "built without VLA_TEST_WORLDS";
+  }
+  const World& w = find_world("probe");
+  EnvOptions o;
+  o.render = false;
+  o.settings = {{"reach_m", 5.0}};  // the whole plane is within reach
+  auto env = w.make_env(o);
+  TaskSpec task;
+  task.target = "right";
+  task.action_interface = ActionInterface::kJointDelta;
+  env->reset(3, task);
+  EXPECT_TRUE(env->step(Action::vector({0.0, 0.0})).success);
+  EXPECT_DOUBLE_EQ(w.scene(*env)["objects"][0]["half_x"].get<double>(), 5.0);
+
+  o.settings = {{"reach", 1.0}};
+  try {
+    w.make_env(o);
+    FAIL() << "expected vla::Error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("reach_m"), std::string::npos) << e.what();
+  }
+}
+
 TEST(World, NavTwistFeaturesMatchTheEnvAndTheMirrorSwapsTurns) {
   const World& w = find_world("nav");
   const ActionSpace& twist = w.features().action(ActionInterface::kTwist);

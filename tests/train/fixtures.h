@@ -1,5 +1,6 @@
-// Shared helpers of the trainer tests: per-test temp directories and tiny datasets recorded with
-// the real recorders (16×16 images, a few frames / short episodes) so each test stays fast.
+// Shared helpers of the trainer tests: tiny datasets recorded with the real recorders (16×16
+// images, a few frames / short episodes) so each test stays fast. Per-test directories come from
+// tests/support/temp_dir.h (fresh_dir).
 #pragma once
 
 #include <filesystem>
@@ -7,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "tests/support/temp_dir.h"
 #include "vla/collect/episode_recorder.h"
 #include "vla/collect/frame_recorder.h"
 #include "vla/collect/qa_recorder.h"
@@ -15,13 +17,6 @@
 #include "vla/train/train_config.h"
 
 namespace vla::train::testing {
-
-inline std::filesystem::path fresh_dir(const std::string& name) {
-  const std::filesystem::path dir = std::filesystem::path(VLA_TEST_TMP_DIR) / ("train_" + name);
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
 
 // The message of the vla::Error `f` throws, or "<no error>".
 inline std::string error_of(const std::function<void()>& f) {

@@ -49,7 +49,7 @@ void expect_same(const Outcome& a, const Outcome& b) {
 
 // Flow matching draws noise and times in every loss (and validation draws its own).
 TEST(TrainerRng, FlowRunIsUnaffectedByTheGlobalTorchGenerator) {
-  const fs::path dir = testing::fresh_dir("rng_flow");
+  const fs::path dir = vla::testing::fresh_dir("rng_flow");
   testing::record_twist_episodes(dir / "episodes", 3);
   TrainConfig c = testing::tiny_config(
       "tiny_flow.yaml",
@@ -67,7 +67,7 @@ TEST(TrainerRng, FlowRunIsUnaffectedByTheGlobalTorchGenerator) {
 
 // LoRA dropout masks (and the adapters' initial values) come from the run's seed too.
 TEST(TrainerRng, LoraDropoutIsUnaffectedByTheGlobalTorchGenerator) {
-  const fs::path dir = testing::fresh_dir("rng_lora");
+  const fs::path dir = vla::testing::fresh_dir("rng_lora");
   testing::record_frames(dir / "frames");
   const TrainConfig c = testing::tiny_config(
       "tiny_json.yaml",

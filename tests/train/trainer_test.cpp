@@ -23,8 +23,8 @@ namespace vla::train {
 namespace {
 
 namespace fs = std::filesystem;
-using testing::fresh_dir;
 using testing::tiny_config;
+using vla::testing::fresh_dir;
 
 TrainOptions quiet() {
   TrainOptions o;

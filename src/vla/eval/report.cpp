@@ -11,6 +11,7 @@
 #include "vla/eval/command_category.h"
 #include "vla/eval/failure_classes.h"
 #include "vla/sim/gif_writer.h"
+#include "vla/sim/registry.h"
 
 namespace vla::eval {
 namespace {
@@ -267,15 +268,18 @@ std::vector<std::filesystem::path> write_report(const std::filesystem::path& out
   if (run.closed_loop) {
     const ClosedLoopResult& c = *run.closed_loop;
     const Table t = closed_loop_table(c);
-    md << "## Closed loop (" << c.interface << " interface)\n\n"
-       << c.config.episodes_per_target << " episodes per target; success = stopped within "
-       << c.config.arrival.radius_m << " m of the named target facing it (+-"
-       << c.config.arrival.facing_deg << " deg) within the step budget.\n\n"
+    const sim::World& world =
+        sim::find_world(c.config.world.empty() ? sim::world_names().front() : c.config.world);
+    const std::string rule =
+        world.success_rule({c.config.arrival.radius_m, c.config.arrival.facing_deg});
+    md << "## Closed loop (" << world.name() << " world, " << c.interface << " interface)\n\n"
+       << c.config.episodes_per_target << " episodes per target; success = " << rule
+       << " within the step budget.\n\n"
        << t.markdown() << "\n";
-    html << "<h2>Closed loop (" << c.interface << " interface)</h2>\n<p>"
-         << c.config.episodes_per_target << " episodes per target; success = stopped within "
-         << c.config.arrival.radius_m << " m of the named target facing it (&plusmn;"
-         << c.config.arrival.facing_deg << "&deg;) within the step budget.</p>\n"
+    html << "<h2>Closed loop (" << html_escape(world.name()) << " world, "
+         << c.interface << " interface)</h2>\n<p>" << c.config.episodes_per_target
+         << " episodes per target; success = " << html_escape(rule)
+         << " within the step budget.</p>\n"
          << t.html();
     plot::Histogram h{"Closed loop: steps per episode", "steps", {}, 20};
     for (const auto& e : c.episodes) h.values.push_back(e.steps);

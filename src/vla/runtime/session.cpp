@@ -384,7 +384,9 @@ std::optional<Image> Session::latest_frame(const std::string& camera,
 std::vector<SessionCamera> Session::cameras() const {
   std::vector<SessionCamera> out;
   for (const sim::CameraFeature& c : config_.sim_world().features().cameras) {
-    if (c.optional) continue;  // rendered only on request; the robot's observe() leaves them out
+    // Optional cameras only where robot.extra_cameras asks for them (SimRobot renders those).
+    const auto& extra = config_.robot.extra_cameras;
+    if (c.optional && std::find(extra.begin(), extra.end(), c.name) == extra.end()) continue;
     SessionCamera cam;
     cam.name = c.name;
     cam.width = config_.robot.image_width;  // SimRobot renders every camera at this size

@@ -33,6 +33,11 @@ SimRobot::SimRobot(const sim::World& world, SimRobotConfig config, std::uint64_t
                    const std::string& target)
     : world_(world), config_(std::move(config)) {
   config_.validate();
+  try {
+    world_.check_optional_cameras(config_.extra_cameras);
+  } catch (const Error& e) {
+    throw_bad_config(std::string("robot.extra_cameras: ") + e.what());
+  }
   sim::EnvOptions o;
   o.image_width = config_.image_width;
   o.image_height = config_.image_height;
@@ -40,6 +45,7 @@ SimRobot::SimRobot(const sim::World& world, SimRobotConfig config, std::uint64_t
   o.physics_hz = config_.physics_hz;
   o.render = false;  // stepping stays cheap; observe() renders on demand
   o.max_steps = config_.max_steps;
+  o.extra_cameras = config_.extra_cameras;
   env_ = world_.make_env(o);
   reset(seed, target);
 }
@@ -62,7 +68,8 @@ Observation SimRobot::observe() {
   std::lock_guard lock(mutex_);
   Observation obs = env_->observe();  // state and time; the env itself does not render
   for (const auto& cam : world_.features().cameras) {
-    if (cam.optional) continue;
+    const auto& extra = config_.extra_cameras;
+    if (cam.optional && std::find(extra.begin(), extra.end(), cam.name) == extra.end()) continue;
     obs.images[cam.name] = env_->render_camera(cam.name, config_.image_width, config_.image_height);
   }
   return obs;

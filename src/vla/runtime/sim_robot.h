@@ -36,6 +36,8 @@ struct SimRobotConfig {
   int max_steps = 3000;      // control periods per episode (60 s at 50 Hz)
   double jerk_limit = 20.0;  // safety limit on the twist's second derivative (m/s³, rad/s³)
   double workspace_margin_m = 0.0;  // workspace = the episode room shrunk by this
+  // Optional cameras of the world to render too (tabletop: wrist); the world's others always.
+  std::vector<std::string> extra_cameras;
 
   template <class V>
   void visit(V& v) {
@@ -46,6 +48,7 @@ struct SimRobotConfig {
     v("max_steps", max_steps);
     v("jerk_limit", jerk_limit);
     v("workspace_margin_m", workspace_margin_m);
+    v("extra_cameras", extra_cameras);
   }
   void validate() const;  // throws kBadConfig naming the field
 };

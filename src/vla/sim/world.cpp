@@ -29,4 +29,20 @@ void World::check_target(const std::string& target) const {
   throw_invalid_argument("unknown " + name() + " target '" + target + "'; known: " + names);
 }
 
+void World::check_optional_cameras(const std::vector<std::string>& cameras) const {
+  const auto& all = features().cameras;
+  for (const auto& camera : cameras) {
+    const bool ok = std::any_of(all.begin(), all.end(), [&](const CameraFeature& c) {
+      return c.optional && c.name == camera;
+    });
+    if (ok) continue;
+    std::string known;
+    for (const auto& c : all) {
+      if (c.optional) known += (known.empty() ? "" : ", ") + c.name;
+    }
+    throw_invalid_argument("'" + camera + "' is not an optional camera of the " + name() +
+                           " world (it has: " + (known.empty() ? "none" : known) + ")");
+  }
+}
+
 }  // namespace vla::sim

@@ -148,6 +148,9 @@ class World {
   virtual std::string default_target() const { return targets().front(); }
   // Throws vla::Error (invalid argument) naming the target and listing the known ones.
   void check_target(const std::string& target) const;
+  // Throws vla::Error (invalid argument) naming a camera that is not one of the world's
+  // optional cameras and listing those there are.
+  void check_optional_cameras(const std::vector<std::string>& cameras) const;
   virtual std::vector<std::string> instructions(const std::string& target,
                                                 InstructionSplit split) const = 0;
   virtual const Features& features() const = 0;
@@ -160,6 +163,10 @@ class World {
 
   // The success rule. Worlds without a goal place ignore `tolerance`.
   virtual Judgement judge(const Env& env, const ArrivalTolerance& tolerance) const = 0;
+  // The rule in words, for reports ("stopped within 0.6 m of the named target facing it ...").
+  virtual std::string success_rule(const ArrivalTolerance& tolerance) const {
+    return "the " + name() + " world's success test holds";
+  }
   virtual Motion motion(const Env& env) const = 0;
   virtual Workspace workspace(const Env& env) const { return {}; }
   // The action that keeps the robot where it is (twist: zeros; arm: its current joints).

@@ -244,6 +244,12 @@ class NavWorld : public World {
     p.goal_bearing_rad = g.bearing_rad;
     return p;
   }
+  std::string success_rule(const ArrivalTolerance& t) const override {
+    char rule[128];
+    std::snprintf(rule, sizeof rule, "stopped within %g m of the named target facing it (+-%g deg)",
+                  t.radius_m, t.facing_deg);
+    return rule;
+  }
   std::vector<CameraFeature> views() const override { return {{kChaseCamera, 320, 240}}; }
   bool place(Env& env, const std::vector<double>& state) const override {
     auto* nav = dynamic_cast<NavEnv*>(&env);

@@ -5,6 +5,7 @@
 
 #include "vla/core/error.h"
 #include "vla/core/rng.h"
+#include "vla/sim/env_settings.h"
 
 namespace vla::sim::probe {
 namespace {
@@ -40,7 +41,10 @@ class ProbeEnv : public Env {
         height_(o.image_height > 0 ? o.image_height : kDefaultSize),
         render_(o.render),
         control_hz_(o.control_hz > 0 ? o.control_hz : 10.0),
-        max_steps_(o.max_steps > 0 ? o.max_steps : kDefaultSteps) {}
+        max_steps_(o.max_steps > 0 ? o.max_steps : kDefaultSteps) {
+    apply_env_settings("probe", o.settings, {{"reach_m", &reach_m_}});
+    if (!(reach_m_ > 0.0)) throw_invalid_argument("probe world: reach_m must be positive");
+  }
 
   Observation reset(std::uint64_t seed, const TaskSpec& task) override {
     if (task.action_interface != ActionInterface::kJointDelta) {
@@ -122,11 +126,12 @@ class ProbeEnv : public Env {
 
   const TaskSpec& task() const override { return task_; }
   int steps() const override { return steps_; }
-  bool success() const override { return distance() <= kReachM; }
+  bool success() const override { return distance() <= reach_m_; }
   double physics_hz() const override { return control_hz_; }
   double control_hz() const override { return control_hz_; }
 
   double distance() const { return std::hypot(goal_->x - x_, goal_->y - y_); }
+  double reach_m() const { return reach_m_; }
   // Inside the plane only (the pointer's own clamp).
   bool place(double x, double y) {
     if (!std::isfinite(x) || !std::isfinite(y) || std::abs(x) > 1.0 || std::abs(y) > 1.0) {
@@ -145,6 +150,7 @@ class ProbeEnv : public Env {
   bool render_;
   double control_hz_;
   int max_steps_, budget_ = kDefaultSteps;
+  double reach_m_ = kReachM;  // setting "reach_m"
   TaskSpec task_;
   const Mark* goal_ = &kMarks[0];
   double x_ = 0.0, y_ = 0.0;
@@ -210,6 +216,9 @@ class ProbeWorld : public World {
     }
     return std::make_unique<ProbeExpert>();
   }
+  std::string success_rule(const ArrivalTolerance&) const override {
+    return "the pointer within reach_m (default 0.05) of the named mark";
+  }
   bool place(Env& env, const std::vector<double>& state) const override {
     auto* p = dynamic_cast<ProbeEnv*>(&env);
     if (!p) throw Error(ErrorCategory::kInternal, "probe world: the env was not made by probe");
@@ -242,7 +251,7 @@ class ProbeWorld : public World {
                               {"x", m.x},
                               {"y", m.y},
                               {"circle", true},
-                              {"half_x", kReachM},
+                              {"half_x", p.reach_m()},
                               {"goal", &m == &p.goal()}});
     }
     j["pose"] = {{"x", p.x()}, {"y", p.y()}, {"yaw", 0.0}};

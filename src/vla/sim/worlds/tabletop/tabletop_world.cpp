@@ -205,6 +205,10 @@ class TabletopWorld : public World {
   std::string scene_name(const Env& env) const override {
     return as_tabletop(env).tabletop_task().family;
   }
+  std::string success_rule(const ArrivalTolerance&) const override {
+    return "every step of the task done in order and all holding at once (objects in or on "
+           "their places); bell tasks: no arm motion before the bell, none at all without one";
+  }
   std::vector<std::string> describe_episode(const Env& env) const override {
     const TabletopEnv& t = as_tabletop(env);
     std::vector<std::string> lines{"family " + t.tabletop_task().family};

@@ -1,5 +1,6 @@
 // run_vla: runs build/bin/vla (VLA_BINARY) with `args` through the shell and returns its exit code
-// with stdout and stderr together, for the suites that test the binary itself.
+// with stdout and stderr together, for the suites that test the binary itself (the target must
+// define VLA_BINARY).
 #pragma once
 
 #include <gtest/gtest.h>
