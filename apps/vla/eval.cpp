@@ -1,18 +1,27 @@
 // `vla eval`: evaluate a policy checkpoint — the seed-001 offline protocol on a frame dataset's
 // test split and/or closed-loop episodes in any world (--world, sim/registry.h) — and write
 // report.md, report.html, results.json and the plots into --out. A thin layer over vla::eval.
+#include <torch/torch.h>
+
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "commands.h"
+#include "eval_workers.h"
 #include "vla/core/error.h"
 #include "vla/core/progress.h"
 #include "vla/eval/closed_loop.h"
 #include "vla/eval/failure_classes.h"
 #include "vla/eval/offline_eval.h"
 #include "vla/eval/report.h"
+#include "vla/eval/shard_merge.h"
 #include "vla/eval/step_trace_csv.h"
 #include "vla/policy/policy.h"
 #include "vla/sim/registry.h"
@@ -23,6 +32,9 @@ namespace {
 struct EvalOptions {
   std::string policy, expert, offline, qa, trace, out = "eval_out";
   int closed_loop = 0;
+  int workers = 1;          // processes the closed loop runs in (eval_workers.h)
+  int threads = 0;          // torch intra-op threads; 0 = libtorch's default
+  bool shard_only = false;  // a rank of --workers: write its shard, the launcher merges
   bool held_out = false;
   std::uint64_t seed = 0;
   eval::OfflineConfig off;
@@ -43,6 +55,18 @@ void check_usage(EvalOptions& o) {
     throw CLI::ValidationError("vla eval",
                                "--expert runs closed-loop episodes only (--closed-loop N)");
   }
+  if (o.workers > 1 && (o.closed_loop == 0 || !o.trace.empty())) {
+    throw CLI::ValidationError("vla eval", o.closed_loop == 0
+                                               ? "--workers N runs closed-loop episodes "
+                                                 "(--closed-loop N)"
+                                               : "--trace writes one file from one process: "
+                                                 "run it with --workers 1");
+  }
+  if (o.workers > 1 && std::getenv("WORLD_SIZE") != nullptr && !o.shard_only) {
+    throw CLI::ValidationError("vla eval",
+                               "--workers: WORLD_SIZE is already set (this process is a rank of "
+                               "another launcher); drop --workers or unset WORLD_SIZE");
+  }
   if (o.closed_loop > 0) {
     // An unknown target of the world is a usage error, named before anything is loaded.
     try {
@@ -53,21 +77,27 @@ void check_usage(EvalOptions& o) {
   }
 }
 
-// The closed-loop episodes of a policy (or of the world's expert when `policy` is null), with
-// a progress bar and the summary lines.
-void run_closed_loop_episodes(EvalOptions& o, const policy::Policy* policy, eval::EvalRun& run) {
-  o.cl.episodes_per_target = o.closed_loop;
-  o.cl.held_out = o.held_out;
-  o.cl.seed = o.seed;
+// The closed-loop episodes of this process's shard (all of them unsharded) of a policy, or of
+// the world's expert when `policy` is null, with a progress bar (rank 0 only when sharded).
+eval::ClosedLoopResult run_closed_loop_shard(EvalOptions& o, const policy::Policy* policy) {
   const std::size_t targets =
       o.cl.targets.empty() ? o.cl.sim_world().targets().size() : o.cl.targets.size();
-  const int total = o.closed_loop * static_cast<int>(targets) * (o.held_out ? 2 : 1);
-  ProgressBar bar("episodes", total);
+  const int plan = o.closed_loop * static_cast<int>(targets) * (o.held_out ? 2 : 1);
+  const eval::EpisodeShard& shard = o.cl.shard;
+  const int mine = (plan - shard.index + shard.count - 1) / shard.count;
+  std::unique_ptr<ProgressBar> bar;
+  if (shard.index == 0) {
+    bar = std::make_unique<ProgressBar>(
+        shard.count > 1 ? "episodes (rank 0 of " + std::to_string(shard.count) + ")"
+                        : std::string("episodes"),
+        mine);
+  }
   int successes = 0;
   auto on_episode = [&](int done, int, const eval::EpisodeResult& e) {
     successes += e.success ? 1 : 0;
-    bar.set_field("success%", 100.0 * successes / done);
-    bar.advance();
+    if (!bar) return;
+    bar->set_field("success%", 100.0 * successes / done);
+    bar->advance();
   };
   std::unique_ptr<eval::StepTraceCsv> trace;
   eval::StepObserver on_step;
@@ -75,10 +105,16 @@ void run_closed_loop_episodes(EvalOptions& o, const policy::Policy* policy, eval
     trace = std::make_unique<eval::StepTraceCsv>(o.trace);
     on_step = [&trace](const eval::StepTrace& t) { trace->write(t); };
   }
-  run.closed_loop = policy ? eval::run_closed_loop(*policy, o.cl, on_episode, on_step)
-                           : eval::run_closed_loop_expert(o.expert, o.cl, on_episode, on_step);
-  bar.finish();
-  for (const auto& g : run.closed_loop->groups) {
+  eval::ClosedLoopResult r =
+      policy ? eval::run_closed_loop(*policy, o.cl, on_episode, on_step)
+             : eval::run_closed_loop_expert(o.expert, o.cl, on_episode, on_step);
+  if (bar) bar->finish();
+  return r;
+}
+
+// The summary lines of a whole closed-loop run.
+void print_closed_loop_summary(const eval::ClosedLoopResult& r) {
+  for (const auto& g : r.groups) {
     std::printf(
         "closed loop [%s paraphrases, %s layouts]: success %d/%d (%.1f%%, 95%% CI "
         "%.1f-%.1f%%), mean steps %.1f, collisions %d, wrong target %d\n",
@@ -88,7 +124,7 @@ void run_closed_loop_episodes(EvalOptions& o, const policy::Policy* policy, eval
   }
   // Why episodes failed, from the episodes' end states (docs/experiments/nav.md, "Closed-loop
   // diagnosis").
-  const eval::FailureCounts f = eval::classify_failures(run.closed_loop->episodes, o.cl);
+  const eval::FailureCounts f = eval::classify_failures(r.episodes, r.config);
   std::printf(
       "failures: %d of %d (%d with collisions): timed out %d (%d with collisions), stopped "
       "far %d, stopped not facing %d, wrong target %d\n",
@@ -96,8 +132,45 @@ void run_closed_loop_episodes(EvalOptions& o, const policy::Policy* policy, eval
       f.stopped_far, f.stopped_not_facing, f.wrong_target);
 }
 
+// The whole closed loop: in this process, in --workers local ranks, or as one rank of an
+// outside launcher (RANK / WORLD_SIZE). Returns false when this process is a rank that only
+// writes its shard (no report).
+bool run_closed_loop_episodes(EvalOptions& o, const policy::Policy* policy, eval::EvalRun& run) {
+  o.cl.episodes_per_target = o.closed_loop;
+  o.cl.held_out = o.held_out;
+  o.cl.seed = o.seed;
+  const std::filesystem::path shards = shard_dir(o.out);
+  if (o.workers > 1) {
+    std::filesystem::remove_all(shards);
+    const int cores = std::max(1u, std::thread::hardware_concurrency());
+    launch_eval_workers(o.workers, o.threads > 0 ? o.threads : std::max(1, cores / o.workers));
+  } else {
+    o.cl.shard = shard_from_environment();
+    if (o.cl.shard.count == 1) {
+      run.closed_loop = run_closed_loop_shard(o, policy);
+      print_closed_loop_summary(*run.closed_loop);
+      return true;
+    }
+    std::filesystem::create_directories(shards);
+    eval::write_shard(shards, o.cl.shard.index, run_closed_loop_shard(o, policy));
+    if (o.shard_only || o.cl.shard.index != 0) return false;
+    wait_for_shards(shards, o.cl.shard.count, 24 * 3600.0);
+  }
+  const int count = o.workers > 1 ? o.workers : o.cl.shard.count;
+  std::vector<eval::ClosedLoopResult> parts;
+  for (int k = 0; k < count; ++k) parts.push_back(eval::read_shard(shards, k));
+  o.cl.shard = {};
+  run.closed_loop = eval::merge_shards(o.cl, std::move(parts));
+  std::filesystem::remove_all(shards);
+  print_closed_loop_summary(*run.closed_loop);
+  return true;
+}
+
 void run_eval(EvalOptions& o) {
   check_usage(o);
+  if (o.threads > 0) torch::set_num_threads(o.threads);
+  // A rank of --workers runs closed-loop episodes only; the launcher did the rest.
+  if (o.shard_only) o.offline.clear(), o.qa.clear();
   std::shared_ptr<const policy::Policy> policy;
   eval::EvalRun run;
   if (o.expert.empty()) {
@@ -133,7 +206,7 @@ void run_eval(EvalOptions& o) {
     std::printf("qa: %d rows, exact-match accuracy %.1f%%\n", run.qa->overall.n,
                 100.0 * run.qa->overall.accuracy());
   }
-  if (o.closed_loop > 0) run_closed_loop_episodes(o, policy.get(), run);
+  if (o.closed_loop > 0 && !run_closed_loop_episodes(o, policy.get(), run)) return;
   const auto files = eval::write_report(o.out, run);
   std::cout << "wrote " << files.size() << " files to " << o.out << " (report.html, "
             << "report.md, results.json)\n";
@@ -213,6 +286,17 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--gif-episodes", o->cl.gif_episodes, "closed loop: episodes in the GIF")
       ->check(CLI::Range(0, 1000))
       ->capture_default_str();
+  cmd->add_option("--workers", o->workers,
+                  "closed loop: run the episodes in this many processes and merge one report "
+                  "(identical to --workers 1's); each gets cores/N torch threads unless --threads")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  cmd->add_option("--threads", o->threads, "torch intra-op threads (default: libtorch's)")
+      ->check(CLI::Range(1, 256));
+  cmd->add_flag("--shard-only", o->shard_only,
+                "(set by --workers for its ranks) write this rank's shard to OUT/shards/ and "
+                "leave the merge to the launcher")
+      ->group("");
   cmd->callback([o] { run_eval(*o); });
 }
 

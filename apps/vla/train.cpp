@@ -1,29 +1,98 @@
 // `vla train`: runs a training recipe (configs/*.yaml; docs/training.md) and writes the run
-// directory: checkpoints (atomic, `latest` pointer), metrics.jsonl, loss/lr plots.
+// directory: checkpoints (atomic, `latest` pointer), metrics.jsonl, loss/lr plots. Data-parallel
+// (docs/distributed.md): under torchrun's environment variables this process is one rank;
+// `--nproc N` spawns N local ranks of this binary (launch_ranks.h).
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <string>
 #include <vector>
 
 #include "commands.h"
+#include "launch_ranks.h"
 #include "vla/core/config.h"
+#include "vla/core/error.h"
+#include "vla/train/distributed_env.h"
+#include "vla/train/process_group.h"
 #include "vla/train/train_config.h"
 #include "vla/train/trainer.h"
 
 namespace vla::app {
+namespace {
+
+struct TrainArgs {
+  std::string config;
+  std::vector<std::string> overrides;
+  std::string out;
+  bool resume = false;
+  bool quiet = false;
+  bool print_config = false;
+  int nproc = 0;
+  double dist_timeout = 30;
+  double bucket_mb = 25;
+};
+
+// The command line each rank of `--nproc` runs: this one, with the run directory made explicit.
+std::vector<std::string> rank_args(const TrainArgs& a, const std::filesystem::path& out) {
+  std::vector<std::string> args{"train", "--config", a.config, "--out", out.string()};
+  for (const auto& s : a.overrides) args.insert(args.end(), {"--set", s});
+  if (a.resume) args.push_back("--resume");
+  if (a.quiet) args.push_back("--quiet");
+  args.insert(args.end(), {"--dist-timeout", std::to_string(a.dist_timeout), "--dist-bucket-mb",
+                           std::to_string(a.bucket_mb)});
+  return args;
+}
+
+void print_summary(const train::TrainSummary& s) {
+  for (const auto& st : s.stages) {
+    std::cout << "stage " << st.name << ": " << st.steps << " steps, " << st.parameters.to_string()
+              << "\n";
+  }
+  std::cout << "step " << s.steps;
+  if (std::isfinite(s.first_loss)) std::cout << ", loss " << s.first_loss << " -> " << s.last_loss;
+  if (std::isfinite(s.last_val_loss)) std::cout << ", val_loss " << s.last_val_loss;
+  std::cout << "\ncheckpoint: " << s.checkpoint.string() << "\n";
+}
+
+void run_train(const TrainArgs& a) {
+  // The launch is checked before the recipe: a bad variable is the first thing to fix.
+  if (a.nproc > 0 && std::getenv("WORLD_SIZE") != nullptr && !a.print_config) {
+    throw_bad_config(
+        "--nproc: WORLD_SIZE is already set (this process is a rank of another launcher, "
+        "e.g. torchrun); drop --nproc or unset WORLD_SIZE");
+  }
+  train::DistributedEnv env;
+  if (a.nproc == 0 && !a.print_config) env = train::read_distributed_env();
+  train::TrainConfig config = train::load_train_config(a.config, a.overrides);
+  if (a.print_config) {
+    std::cout << config::dump(config);
+    return;
+  }
+  std::filesystem::path out = a.out;
+  if (out.empty()) out = config.out;
+  if (out.empty()) out = std::filesystem::path("runs") / std::filesystem::path(a.config).stem();
+  if (a.nproc > 0) {  // the ranks load the recipe again, each in its own process
+    launch_ranks(a.nproc, rank_args(a, out));
+    return;
+  }
+  env.timeout = std::chrono::milliseconds(static_cast<std::int64_t>(a.dist_timeout * 1000));
+  train::TrainOptions options;
+  options.resume = a.resume;
+  options.progress = !a.quiet && env.rank == 0;
+  options.bucket_bytes = static_cast<std::size_t>(a.bucket_mb * 1024 * 1024);
+  if (env.distributed()) options.group = train::ProcessGroup::join(env);
+  train::Trainer trainer(config, out, options);
+  const train::TrainSummary s = trainer.run();
+  if (env.rank == 0) print_summary(s);
+}
+
+}  // namespace
 
 void add_train_command(CLI::App& app) {
-  struct Options {
-    std::string config;
-    std::vector<std::string> overrides;
-    std::string out;
-    bool resume = false;
-    bool quiet = false;
-    bool print_config = false;
-  };
-  auto o = std::make_shared<Options>();
+  auto o = std::make_shared<TrainArgs>();
   CLI::App* cmd = app.add_subcommand("train", "Train a policy from a YAML recipe (stages, LoRA)");
   cmd->add_option("--config", o->config, "training recipe, e.g. configs/nav_flow.yaml")
       ->required()
@@ -34,30 +103,19 @@ void add_train_command(CLI::App& app) {
   cmd->add_flag("--quiet", o->quiet, "no progress bar");
   cmd->add_flag("--print-config", o->print_config,
                 "print the effective recipe (its `base:` chain and --set applied) and exit");
-  cmd->callback([o] {
-    train::TrainConfig config = train::load_train_config(o->config, o->overrides);
-    if (o->print_config) {
-      std::cout << config::dump(config);
-      return;
-    }
-    std::filesystem::path out = o->out;
-    if (out.empty()) out = config.out;
-    if (out.empty()) out = std::filesystem::path("runs") / std::filesystem::path(o->config).stem();
-    train::TrainOptions options;
-    options.resume = o->resume;
-    options.progress = !o->quiet;
-    train::Trainer trainer(config, out, options);
-    const train::TrainSummary s = trainer.run();
-    for (const auto& st : s.stages) {
-      std::cout << "stage " << st.name << ": " << st.steps << " steps, "
-                << st.parameters.to_string() << "\n";
-    }
-    std::cout << "step " << s.steps;
-    if (std::isfinite(s.first_loss))
-      std::cout << ", loss " << s.first_loss << " -> " << s.last_loss;
-    if (std::isfinite(s.last_val_loss)) std::cout << ", val_loss " << s.last_val_loss;
-    std::cout << "\ncheckpoint: " << s.checkpoint.string() << "\n";
-  });
+  cmd->add_option("--nproc", o->nproc,
+                  "data-parallel: spawn N local ranks of this command (docs/distributed.md); "
+                  "each trains batch_size examples of every global batch")
+      ->check(CLI::Range(1, 256));
+  cmd->add_option("--dist-timeout", o->dist_timeout,
+                  "data-parallel: seconds a collective waits for the other ranks before failing")
+      ->check(CLI::Range(1.0, 86400.0))
+      ->capture_default_str();
+  cmd->add_option("--dist-bucket-mb", o->bucket_mb,
+                  "data-parallel: MB of gradients per all-reduce bucket (launched during backward)")
+      ->check(CLI::Range(0.001, 4096.0))
+      ->capture_default_str();
+  cmd->callback([o] { run_train(*o); });
 }
 
 }  // namespace vla::app

@@ -13,3 +13,9 @@ add_dependencies(cli_checkpoint_tests vla)
 vla_add_test(cli_sim_tests MODULE cli SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/sim_cli_test.cpp)
 target_compile_definitions(cli_sim_tests PRIVATE VLA_BINARY="$<TARGET_FILE:vla>")
 add_dependencies(cli_sim_tests vla)
+
+# `vla eval --workers` and hand-started ranks against the serial report.
+vla_add_test(cli_eval_workers_tests MODULE cli
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/eval_workers_cli_test.cpp)
+target_compile_definitions(cli_eval_workers_tests PRIVATE VLA_BINARY="$<TARGET_FILE:vla>")
+add_dependencies(cli_eval_workers_tests vla)

@@ -22,6 +22,14 @@ const sim::World& ClosedLoopConfig::sim_world() const {
   }
 }
 
+ClosedLoopConfig ClosedLoopConfig::resolved() const {
+  ClosedLoopConfig c = *this;
+  const sim::World& w = sim_world();
+  c.world = w.name();
+  if (c.targets.empty()) c.targets = w.targets();
+  return c;
+}
+
 void ClosedLoopConfig::validate() const {
   const sim::World& w = sim_world();
   if (episodes_per_target < 1) throw_bad_config("closed_loop.episodes_per_target must be >= 1");
@@ -49,6 +57,10 @@ void ClosedLoopConfig::validate() const {
   }
   if (!(stop_speed_mps >= 0) || !(stop_yaw_rate_rps >= 0)) {
     throw_bad_config("closed_loop.stop_speed_mps and stop_yaw_rate_rps must be >= 0");
+  }
+  if (shard.count < 1 || shard.index < 0 || shard.index >= shard.count) {
+    throw_bad_config("closed_loop shard " + std::to_string(shard.index) + "/" +
+                     std::to_string(shard.count) + ": needs 0 <= index < count");
   }
   if (image_width < 8 || image_height < 8) {
     throw_bad_config("closed_loop.image_width/image_height must be >= 8");
@@ -83,6 +95,33 @@ GroupStats aggregate(const std::vector<EpisodeResult>& episodes, const std::stri
   g.mean_steps = g.episodes > 0 ? steps / g.episodes : 0.0;
   g.mean_steps_success = g.successes > 0 ? steps_success / g.successes : 0.0;
   return g;
+}
+
+// The report's rows: all episodes, then per paraphrase set and per layout where there are two.
+std::vector<GroupStats> report_groups(const ClosedLoopConfig& config,
+                                      const std::vector<EpisodeResult>& episodes) {
+  std::vector<GroupStats> groups;
+  groups.push_back(aggregate(episodes, "all", "all"));
+  const std::vector<std::string> sets = config.held_out
+                                            ? std::vector<std::string>{"train", "held_out"}
+                                            : std::vector<std::string>{"train"};
+  const std::vector<std::string> layouts = config.layouts == "both"
+                                               ? std::vector<std::string>{"seen", "unseen"}
+                                               : std::vector<std::string>{config.layouts};
+  if (sets.size() > 1) {
+    for (const auto& s : sets) groups.push_back(aggregate(episodes, s, "all"));
+  }
+  if (layouts.size() > 1) {
+    for (const auto& l : layouts) groups.push_back(aggregate(episodes, "all", l));
+  }
+  for (const auto& s : sets) {
+    for (const auto& l : layouts) groups.push_back(aggregate(episodes, s, l));
+  }
+  // Layouts "both" with one episode per target has no unseen episodes: drop empty rows.
+  std::erase_if(groups, [](const GroupStats& g) {
+    return g.episodes == 0 && !(g.paraphrases == "all" && g.layout == "all");
+  });
+  return groups;
 }
 
 namespace {
@@ -175,30 +214,6 @@ void judge_episode(const sim::World& world, const sim::Env& env, const ArrivalCr
   e.success = e.stopped && arrival.at_goal;
   e.wrong_target = e.stopped && !arrival.at_goal && !arrival.other_target.empty();
   e.wrong_target_name = e.wrong_target ? arrival.other_target : "";
-}
-
-// The report's rows: all episodes, then per paraphrase set and per layout where there are two.
-void add_groups(const ClosedLoopConfig& config, ClosedLoopResult& res) {
-  res.groups.push_back(aggregate(res.episodes, "all", "all"));
-  const std::vector<std::string> sets = config.held_out
-                                            ? std::vector<std::string>{"train", "held_out"}
-                                            : std::vector<std::string>{"train"};
-  const std::vector<std::string> layouts = config.layouts == "both"
-                                               ? std::vector<std::string>{"seen", "unseen"}
-                                               : std::vector<std::string>{config.layouts};
-  if (sets.size() > 1) {
-    for (const auto& s : sets) res.groups.push_back(aggregate(res.episodes, s, "all"));
-  }
-  if (layouts.size() > 1) {
-    for (const auto& l : layouts) res.groups.push_back(aggregate(res.episodes, "all", l));
-  }
-  for (const auto& s : sets) {
-    for (const auto& l : layouts) res.groups.push_back(aggregate(res.episodes, s, l));
-  }
-  // Layouts "both" with one episode per target has no unseen episodes: drop empty rows.
-  std::erase_if(res.groups, [](const GroupStats& g) {
-    return g.episodes == 0 && !(g.paraphrases == "all" && g.layout == "all");
-  });
 }
 
 }  // namespace
@@ -299,11 +314,9 @@ ClosedLoopResult run_closed_loop_with(
   world.features().action(interface);  // throws when the world does not take it
   const bool twist = interface == sim::ActionInterface::kTwist;
   ClosedLoopResult res;
-  res.config = config;
-  res.config.world = world.name();
+  res.config = config.resolved();
   // The recorder's target order: seen layouts index its episodes with it.
   const std::vector<std::string> recorder_targets = world.targets();
-  if (res.config.targets.empty()) res.config.targets = recorder_targets;
   res.interface = sim::to_string(interface);
 
   const std::unique_ptr<sim::Env> env_owner = world.make_env(env_options(config, render_depth));
@@ -315,7 +328,10 @@ ClosedLoopResult run_closed_loop_with(
   const int frame_every = config.gif_frame_every > 0 ? config.gif_frame_every : json ? 1 : 5;
   constexpr int kMaxGifFramesPerEpisode = 150;
   int done = 0;
-  for (const EpisodePlan& p : plan) {
+  for (std::size_t index = 0; index < plan.size(); ++index) {
+    const int plan_index = static_cast<int>(index);
+    if (plan_index % config.shard.count != config.shard.index) continue;
+    const EpisodePlan& p = plan[index];
     Observation obs = env.reset(p.seed, task_of(p, interface, config));
     const Driver drive = make_driver(p.seed);
 
@@ -326,7 +342,7 @@ ClosedLoopResult run_closed_loop_with(
     e.layout = p.layout;
     e.room = world.scene_name(env);
     e.seed = p.seed;
-    const bool record = done < config.gif_episodes;
+    const bool record = plan_index < config.gif_episodes;
     int gif_frames = 0;
     auto maybe_frame = [&](const Observation& o, bool force) {
       if (!record || gif_frames >= kMaxGifFramesPerEpisode) return;
@@ -338,6 +354,7 @@ ClosedLoopResult run_closed_loop_with(
         return;
       }
       res.gif_frames.push_back(std::move(f));
+      res.gif_frame_episode.push_back(plan_index);
       ++gif_frames;
     };
     maybe_frame(obs, true);
@@ -357,7 +374,7 @@ ClosedLoopResult run_closed_loop_with(
     auto take_step = [&](const sim::Action& a, const std::string& command) {
       StepTrace t;
       if (on_step) {
-        t.episode = done;
+        t.episode = plan_index;
         t.step = env.steps();
         const sim::TracePoint p = world.trace_point(env);
         t.pose = sim::Pose2{p.x, p.y, p.yaw};
@@ -430,11 +447,12 @@ ClosedLoopResult run_closed_loop_with(
     }
     judge_episode(world, env, config.arrival, env_success, e);
     res.episodes.push_back(e);
+    res.episode_index.push_back(plan_index);
     ++done;
     if (on_episode) on_episode(done, static_cast<int>(plan.size()), res.episodes.back());
   }
 
-  add_groups(config, res);
+  res.groups = report_groups(res.config, res.episodes);
   return res;
 }
 

@@ -37,6 +37,13 @@
 
 namespace vla::eval {
 
+// Which episodes of the plan one process runs: those whose plan index % count == index
+// (`vla eval --workers N`, shard_merge.h). Not a setting of the evaluation: results.json does
+// not show it, and the merged shards equal the serial run.
+struct EpisodeShard {
+  int index = 0, count = 1;
+};
+
 struct ClosedLoopConfig {
   std::string world;  // sim/registry.h; "" = the first listed
   int episodes_per_target = 10;
@@ -87,9 +94,13 @@ struct ClosedLoopConfig {
     v("gif_episodes", gif_episodes);
     v("gif_frame_every", gif_frame_every);
   }
+  EpisodeShard shard;  // not visited: see EpisodeShard
+
   void validate() const;  // throws kBadConfig naming the field
   // The world named by `world` (the registry's first when empty); throws kBadConfig.
   const sim::World& sim_world() const;
+  // This config as a result states it: the world's name, and its targets where none were named.
+  ClosedLoopConfig resolved() const;
 };
 
 struct EpisodeResult {
@@ -125,7 +136,9 @@ struct ClosedLoopResult {
   std::vector<EpisodeResult> episodes;
   // all/all first, then per paraphrase set, per layout, and each (paraphrases, layout) pair.
   std::vector<GroupStats> groups;
-  std::vector<Image> gif_frames;  // camera | top-down map, the first gif_episodes episodes
+  std::vector<Image> gif_frames;       // camera | top-down map, the first gif_episodes episodes
+  std::vector<int> gif_frame_episode;  // the plan index of each gif frame's episode
+  std::vector<int> episode_index;      // the plan index of each episode (0, 1, ... unsharded)
 };
 
 // One control step of a closed-loop episode, for per-step traces (`vla eval --trace`): the pose
@@ -162,6 +175,9 @@ using DriverFactory = std::function<Driver(std::uint64_t episode_seed)>;
 // Aggregates the episodes matching (paraphrases, layout); "all" matches everything.
 GroupStats aggregate(const std::vector<EpisodeResult>& episodes, const std::string& paraphrases,
                      const std::string& layout);
+// The report's rows: all episodes, then per paraphrase set and per layout where there are two.
+std::vector<GroupStats> report_groups(const ClosedLoopConfig& config,
+                                      const std::vector<EpisodeResult>& episodes);
 
 // `on_episode(done, total, result)` after every episode (progress bars).
 // `on_step` after every env step (traces).

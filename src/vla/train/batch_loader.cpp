@@ -16,6 +16,10 @@ BatchLoader::BatchLoader(Sources sources, std::vector<double> weights, Options o
       options_(std::move(options)),
       cursor_(start),
       next_to_build_(start) {
+  if (options_.shard_count < 1 || options_.shard_rank < 0 ||
+      options_.shard_rank >= options_.shard_count) {
+    throw_invalid_argument("BatchLoader: shard_rank must be in [0, shard_count)");
+  }
   if (sources_.empty() || sources_.size() != weights_.size()) {
     throw_invalid_argument("BatchLoader: one weight per source, at least one source");
   }
@@ -99,8 +103,10 @@ LoaderBatch BatchLoader::build(const Sources& sources, const std::vector<double>
   const auto n = static_cast<std::int64_t>(src.size());
   std::int64_t perm_epoch = -1;
   std::vector<std::size_t> perm;
-  for (std::int64_t j = 0; j < o.batch_size; ++j) {
-    const std::int64_t p = index * o.batch_size + j;
+  const std::int64_t global = o.batch_size * o.shard_count;
+  const std::int64_t first = o.batch_size * o.shard_rank;
+  for (std::int64_t j = first; j < first + o.batch_size; ++j) {
+    const std::int64_t p = index * global + j;
     const std::int64_t epoch = p / n;
     if (epoch != perm_epoch) {
       const std::uint64_t stream = mix_seed(o.seed ^ 0x5eed5eedULL, out.source);

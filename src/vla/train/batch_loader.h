@@ -6,6 +6,11 @@
 // the cursor k. Batch k draws its source by weight from Rng(mix_seed(seed, k)); its j-th example
 // is position p = k·B + j of that source's stream, which walks a fresh seeded permutation of the
 // source every epoch (every example once per epoch for a single-source stage).
+//
+// Data parallelism: with shard_count = N ranks, batch k is a global batch of N·B examples that
+// every rank draws identically (same source, same positions, same augmentation per position);
+// rank r builds only its slice j ∈ [r·B, (r+1)·B). So N ranks of B examples see exactly what one
+// process of N·B would, and the cursor (the global batch index) resumes any rank.
 #pragma once
 
 #include <condition_variable>
@@ -31,7 +36,9 @@ struct LoaderBatch {
 class BatchLoader {
  public:
   struct Options {
-    std::int64_t batch_size = 8;
+    std::int64_t batch_size = 8;  // per rank (the micro-batch one process trains on)
+    int shard_rank = 0;           // this rank's slice of each global batch
+    int shard_count = 1;          // ranks sharing the global batch (world size)
     int workers = 1;
     int queue_depth = 4;
     std::uint64_t seed = 0;

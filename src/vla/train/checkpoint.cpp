@@ -42,7 +42,8 @@ fs::path write_checkpoint(const fs::path& out_dir,
                         {"stage_step", s.stage_step},
                         {"cursor", s.cursor},
                         {"optimizer_steps", s.optimizer_steps},
-                        {"trainable", s.trainable}};
+                        {"trainable", s.trainable},
+                        {"world_size", s.world_size}};
     write_file_atomic(tmp / "trainer_state.json", j.dump(2) + "\n");
     safetensors::save(tmp / "trainer_state.safetensors", tensors,
                       {{"format", "libvla-trainer-state"}});
@@ -107,6 +108,7 @@ LoadedTrainerState read_trainer_state(const fs::path& dir) {
     s.cursor = j.at("cursor").get<std::int64_t>();
     s.optimizer_steps = j.at("optimizer_steps").get<std::int64_t>();
     s.trainable = j.at("trainable").get<std::vector<std::string>>();
+    s.world_size = j.value("world_size", 1);
   } catch (const nlohmann::json::exception& e) {
     throw_bad_file(file.string() + ": " + e.what());
   }

@@ -38,6 +38,7 @@ struct TrainerState {
   std::int64_t cursor = 0;      // loader batches consumed in `stage`
   std::int64_t optimizer_steps = 0;
   std::vector<std::string> trainable;  // parameter names the stage's optimizer holds
+  int world_size = 1;  // data-parallel ranks that wrote it (absent in older checkpoints: 1)
 };
 
 // Writes OUT/checkpoints/step_<step>: `save_policy(dir)` fills the policy files, then the trainer

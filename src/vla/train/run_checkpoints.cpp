@@ -19,13 +19,16 @@ void TrainingRun::set_rng_state(const torch::Tensor& rng) {
 }
 
 void TrainingRun::write_checkpoint() {
+  safetensors::NamedTensors rng = gathered_rng_states();  // every rank takes part
+  if (!lead()) return;  // the other ranks' state is rank 0's (same weights, moments, cursor)
   safetensors::NamedTensors tensors = optimizer->state();
-  tensors.emplace_back("rng/torch", rng_state());
+  for (auto& t : rng) tensors.push_back(std::move(t));
   const bool with_ema = config.ema.enabled && !ema.empty();
   if (with_ema) {
     for (const auto& [name, p] : trainable) tensors.emplace_back("live/" + name, p.detach());
   }
   state.optimizer_steps = optimizer->steps();
+  state.world_size = world_size();
   state.trainable.clear();
   for (const auto& [name, p] : trainable) state.trainable.push_back(name);
   auto save_policy = [&](const fs::path& dir) {
@@ -60,6 +63,12 @@ void TrainingRun::resume_from_checkpoint() {
     throw_bad_config("--resume: " + dir.string() + " was written in stage '" + state.stage_name +
                      "', which this config's stages do not have at index " +
                      std::to_string(state.stage));
+  }
+  if (state.world_size != world_size()) {
+    throw_bad_config("--resume: " + dir.string() + " was written by a run of " +
+                     std::to_string(state.world_size) + " rank(s); resume it with WORLD_SIZE=" +
+                     std::to_string(state.world_size) + " (now " + std::to_string(world_size()) +
+                     "): the global batch and each rank's noise stream depend on it");
   }
   policy = policy::Policy::load_for_training(dir);
   // With EMA the policy files hold the EMA weights and the live ones ride in the state.

@@ -46,7 +46,7 @@ TrainingRun::TrainingRun(const TrainConfig& config_in, fs::path out_dir_in,
 }
 
 void TrainingRun::say(const std::string& line) const {
-  if (options.progress) std::fprintf(stderr, "%s\n", line.c_str());
+  if (options.progress && lead()) std::fprintf(stderr, "%s\n", line.c_str());
 }
 
 void TrainingRun::prepare() {
@@ -57,8 +57,10 @@ void TrainingRun::prepare() {
                            " already holds a training run; pass --resume to continue it or "
                            "choose another --out");
   }
-  fs::create_directories(out_dir);
-  write_file_atomic(out_dir / "config.yaml", config::dump(config));
+  if (lead()) {  // the other ranks of a data-parallel run write nothing
+    fs::create_directories(out_dir);
+    write_file_atomic(out_dir / "config.yaml", config::dump(config));
+  }
 
   if (resuming) {
     resume_from_checkpoint();
@@ -73,8 +75,11 @@ void TrainingRun::prepare() {
     }
   }
   policy->model()->train();
-  metrics = std::make_unique<MetricsLog>(out_dir / "metrics.jsonl",
-                                         resuming ? state.step : std::int64_t{-1});
+  check_same_start();
+  if (lead()) {
+    metrics = std::make_unique<MetricsLog>(out_dir / "metrics.jsonl",
+                                           resuming ? state.step : std::int64_t{-1});
+  }
 }
 
 }  // namespace vla::train

@@ -1,9 +1,11 @@
 // TrainingRun::begin_stage and make_loader (see training_run.h): a stage starts by attaching its
 // LoRA adapters (if any), setting requires_grad from its `trainable` patterns and building a
 // fresh optimizer (and EMA); a stage resumed mid-way takes all of these from the checkpoint.
+#include <cstdio>
 #include <set>
 
 #include "vla/core/error.h"
+#include "vla/core/log.h"
 #include "vla/core/rng.h"
 #include "vla/core/rng_torch.h"
 #include "vla/train/param_patterns.h"
@@ -11,6 +13,12 @@
 
 namespace vla::train {
 namespace {
+
+std::string format_number(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", v);
+  return text;
+}
 
 AdamW::Named named_params(policy::Policy& policy) {
   AdamW::Named out;
@@ -71,6 +79,7 @@ void TrainingRun::begin_stage() {
   }
   if (trainable.empty())
     throw_bad_config("stages[" + std::to_string(si) + "]: no trainable parameters");
+  sync_stage_start();
   const auto& betas = config.optim.betas;
   optimizer = std::make_unique<AdamW>(
       trainable, AdamW::Options{betas[0], betas[1], config.optim.eps, config.optim.weight_decay});
@@ -91,15 +100,15 @@ void TrainingRun::begin_stage() {
         ema[i] = it->second;
       }
     }
-    auto rng = resume.tensors.find("rng/torch");
-    if (rng == resume.tensors.end()) throw_bad_file(source + ": 'rng/torch' is missing");
+    auto rng = resume.tensors.find(rng_key(rank()));
+    if (rng == resume.tensors.end())
+      throw_bad_file(source + ": '" + rng_key(rank()) + "' is missing");
     set_rng_state(rng->second);
     resume.mid_stage = false;
   } else {
     state.stage_step = 0;
     state.cursor = 0;
-    generator =
-        make_torch_generator(mix_seed(config.seed, kStageStream + static_cast<std::uint64_t>(si)));
+    generator = make_torch_generator(noise_seed(si));
   }
   report.parameters = policy->parameters();
   say("stage " + std::to_string(si + 1) + "/" + std::to_string(stages.size()) + " '" + s.name +
@@ -107,6 +116,16 @@ void TrainingRun::begin_stage() {
       (report.lora_layers.empty()
            ? std::string()
            : ", LoRA on " + std::to_string(report.lora_layers.size()) + " layers"));
+  if (world_size() > 1 && lead()) {  // logged even with --quiet: it changes what a step means
+    const std::int64_t global = s.batch_size * s.grad_accum * world_size();
+    log::info("{}", "data parallel: " + std::to_string(global) +
+                        " examples per optimizer step = batch_size " +
+                        std::to_string(s.batch_size) + " per rank × grad_accum " +
+                        std::to_string(s.grad_accum) + " × " + std::to_string(world_size()) +
+                        " ranks; lr " + format_number(s.lr) + " (" + s.schedule.kind +
+                        " schedule over " + std::to_string(s.steps) +
+                        " optimizer steps, not scaled with the ranks)");
+  }
   summary.stages.push_back(report);
 }
 
@@ -122,6 +141,8 @@ std::unique_ptr<BatchLoader> TrainingRun::make_loader() const {
   }
   BatchLoader::Options lo;
   lo.batch_size = s.batch_size;
+  lo.shard_rank = rank();
+  lo.shard_count = world_size();
   lo.workers = config.data.workers;
   lo.queue_depth = config.data.queue_depth;
   lo.seed = mix_seed(config.seed, kLoaderStream + static_cast<std::uint64_t>(si));

@@ -2,7 +2,9 @@
 #include <cmath>
 
 #include "vla/core/error.h"
+#include "vla/core/log.h"
 #include "vla/train/lr_schedule.h"
+#include "vla/train/process_group.h"
 #include "vla/train/training_run.h"
 
 namespace vla::train {
@@ -42,8 +44,16 @@ StepResult TrainingRun::train_step(BatchLoader& loader) {
                              " (loss " + std::to_string(loss.item<double>()) +
                              "); lower optim.lr or raise optim.clip_grad_norm");
     }
+    if (buckets && a + 1 == s.grad_accum) buckets->arm();  // reduce during the last backward
     (loss / static_cast<double>(s.grad_accum)).backward();
     loss_sum += loss.item<double>();
+  }
+  if (buckets) {
+    buckets->finish();  // every gradient is now the mean over the ranks
+    if (lead() && state.stage_step == 0) {
+      log::info("data parallel: {} of {} gradient buckets launched during backward",
+                buckets->launched_during_backward(), buckets->bucket_count());
+    }
   }
   out.grad_norm = clip_grad_norm(trainable, config.optim.clip_grad_norm);
   optimizer->step(out.lr);
@@ -59,6 +69,7 @@ StepResult TrainingRun::train_step(BatchLoader& loader) {
   ++state.stage_step;
   state.cursor = loader.cursor();
   out.loss = loss_sum / static_cast<double>(s.grad_accum);
+  if (options.group) out.loss = options.group->mean(out.loss);  // the global batch's loss
   window.loss_sum += out.loss;
   ++window.steps;
   if (bar) {
@@ -69,7 +80,7 @@ StepResult TrainingRun::train_step(BatchLoader& loader) {
 }
 
 void TrainingRun::log_step(const StepResult& step, bool force) {
-  if (state.step % config.log_every != 0 && !force) return;
+  if ((state.step % config.log_every != 0 && !force) || !lead()) return;
   const StageConfig& s = stage();
   const double secs =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - window.start).count();
@@ -79,9 +90,10 @@ void TrainingRun::log_step(const StepResult& step, bool force) {
   r.loss = window.loss_sum / static_cast<double>(window.steps);
   r.lr = step.lr;
   r.grad_norm = step.grad_norm;
-  r.examples_per_s = secs > 0
-                         ? static_cast<double>(window.steps * s.batch_size * s.grad_accum) / secs
-                         : MetricsRecord::kNone;
+  r.examples_per_s =
+      secs > 0
+          ? static_cast<double>(window.steps * s.batch_size * s.grad_accum * world_size()) / secs
+          : MetricsRecord::kNone;
   metrics->append(r);
   if (options.on_metrics) options.on_metrics(r);
   if (!std::isfinite(summary.first_loss)) summary.first_loss = r.loss;

@@ -21,7 +21,7 @@ TrainSummary Trainer::run() {
   torch::set_num_threads(config_.threads);
   nn::retain_training_memory();  // the steps' temporaries stay mapped between steps
   r.prepare();
-  if (options_.progress) r.bar.emplace("train", config_.total_steps() - r.state.step);
+  if (options_.progress && r.lead()) r.bar.emplace("train", config_.total_steps() - r.state.step);
   r.window = LossWindow{};
   bool stopped = false;
   for (; r.state.stage < static_cast<std::int64_t>(r.stages.size()) && !stopped; ++r.state.stage) {

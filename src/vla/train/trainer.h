@@ -29,11 +29,19 @@
 
 namespace vla::train {
 
+class ProcessGroup;  // process_group.h: this rank of a data-parallel run
+
 struct TrainOptions {
   bool resume = false;                // continue from OUT/checkpoints/latest
   bool progress = true;               // progress bar and stage lines on stderr
   std::int64_t stop_after_step = -1;  // stop (with a checkpoint) after this global step
   std::function<void(const MetricsRecord&)> on_metrics;  // every logged / validation record
+  // Data parallelism (docs/distributed.md): null = one process. Each rank trains batch_size
+  // examples of every global batch, gradients are averaged over the ranks before clipping; rank
+  // 0 alone writes the run directory (config.yaml, metrics.jsonl, checkpoints) and reports.
+  std::shared_ptr<ProcessGroup> group;
+  std::size_t bucket_bytes = std::size_t{25}
+                             << 20;  // gradient all-reduce bucket cap (grad_buckets.h)
 };
 
 struct StageReport {

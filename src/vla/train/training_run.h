@@ -9,6 +9,10 @@
 // stage start); the losses draw their noise from it and a checkpoint saves its state, so a resumed
 // run continues exactly and nothing else the process draws (libtorch's global generator) changes
 // a run. Weights are initialised from explicit seeds (Policy::create, enable_lora).
+// Data parallelism (options.group): every rank holds the whole run; rank r > 0 draws its noise
+// from a generator of its own seed stream, and a checkpoint (written by rank 0) keeps every
+// rank's generator state ("rng/torch", "rng/torch/rank<r>"). Collectives: the stage-start weight
+// broadcast, the gradient buckets, the loss mean per step and the RNG gather per checkpoint.
 #pragma once
 
 #include <ATen/core/Generator.h>
@@ -29,6 +33,7 @@
 #include "vla/train/batch_loader.h"
 #include "vla/train/checkpoint.h"
 #include "vla/train/example_source.h"
+#include "vla/train/grad_buckets.h"
 #include "vla/train/metrics_log.h"
 #include "vla/train/train_config.h"
 #include "vla/train/trainer.h"
@@ -84,7 +89,17 @@ struct TrainingRun {
   double validation_loss(std::int64_t stage_index);  // kNone when data.val_batches is 0
   void validate_and_log();                           // for the current stage
 
-  void say(const std::string& line) const;
+  // run_distributed.cpp: the data-parallel parts (one process: rank 0 of 1, no collectives).
+  void check_same_start();  // every rank resumes from the same step (or none does)
+  void sync_stage_start();  // rank 0's weights to every rank; the gradient buckets
+  std::uint64_t noise_seed(std::int64_t stage_index) const;  // this rank's, for a fresh stage
+  safetensors::NamedTensors gathered_rng_states();           // every rank's generator (collective)
+
+  void say(const std::string& line) const;  // rank 0 only
+  int rank() const;
+  int world_size() const;
+  bool lead() const { return rank() == 0; }  // the rank that writes and reports
+  std::string rng_key(int rank) const;       // this rank's generator in trainer_state
   const StageConfig& stage() const { return stages[static_cast<std::size_t>(state.stage)]; }
 
   const TrainConfig& config;
@@ -102,7 +117,8 @@ struct TrainingRun {
   // Current stage.
   std::unique_ptr<AdamW> optimizer;
   AdamW::Named trainable;
-  std::vector<torch::Tensor> ema;  // shadows of `trainable` (ema.enabled)
+  std::unique_ptr<GradientBuckets> buckets;  // data-parallel runs only
+  std::vector<torch::Tensor> ema;            // shadows of `trainable` (ema.enabled)
   std::unique_ptr<MetricsLog> metrics;
   TrainerState state;
 

@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# Data-parallel training throughput on this machine (docs/distributed.md, issue 28): samples/s of
+#   1 rank × 1 thread, 1 rank × 2 threads, 2 ranks × 1 thread (`vla train --nproc 2`)
+# on configs/nav_flow.yaml, measured side by side in one run, with the same global batch
+# (batch_size 16 for one rank, 8 per rank for two: the weights they train are the same).
+#
+#   bench/distributed_train.sh [STEPS]        (default 60 steps per run; needs build/bin/vla)
+#
+# Env: REPEATS (rounds, default 2), VLA (the binary), DATA (an episode set; default: 24 expert twist episodes at 128 × 128
+# recorded once into $WORK), WORK (scratch, default /tmp/vla_bench_distributed), BATCH (the
+# global batch, default 16). The rate is the mean examples_per_s of metrics.jsonl over the
+# logged windows after the first (which holds start-up: tokenizer, normalizers, first batches).
+set -euo pipefail
+here="$(cd "$(dirname "$0")/.." && pwd)"
+VLA="${VLA:-$here/build/bin/vla}"
+WORK="${WORK:-/tmp/vla_bench_distributed}"
+STEPS="${1:-60}"
+BATCH="${BATCH:-16}"
+mkdir -p "$WORK"
+DATA="${DATA:-$WORK/nav_dart128}"
+if [[ ! -f "$DATA/episodes.hdf5" ]]; then
+  echo "recording 24 expert episodes into $DATA (once)" >&2
+  "$VLA" record --task nav --out "$DATA" --episodes 24 --interface twist --perturb 0.5 \
+    --width 128 --height 128 >/dev/null
+fi
+
+common=(--config "$here/configs/nav_flow.yaml" --quiet --set "data.path=$DATA"
+  --set "steps=$STEPS" --set log_every=10 --set eval_every=0 --set checkpoint_every=0
+  --set schedule.warmup_steps=5)
+
+# The mean examples/s of a run's metrics lines, the first window left out.
+rate() {
+  python3 - "$1/metrics.jsonl" <<'PY'
+import json, sys
+r = [json.loads(l)["examples_per_s"] for l in open(sys.argv[1]) if '"loss"' in l]
+r = r[1:] if len(r) > 1 else r
+print(f"{sum(r) / len(r):.1f}")
+PY
+}
+
+run() {  # name, then vla train arguments
+  local name="$1"
+  shift
+  rm -rf "$WORK/$name"
+  "$VLA" train "${common[@]}" --out "$WORK/$name" "$@" >"$WORK/$name.log" 2>&1
+  rate "$WORK/$name"
+}
+
+# The three layouts interleaved, REPEATS rounds, the best round of each kept: a load beside the
+# bench (a build, another test run) slows some runs, never speeds one up.
+half=$((BATCH / 2))
+best() { python3 -c 'import sys; print(max(map(float, sys.argv[1:])))' "$@"; }
+a=() b=() c=()
+for ((i = 0; i < ${REPEATS:-2}; ++i)); do
+  a+=("$(run r1t1 --set threads=1 --set "batch_size=$BATCH")")
+  b+=("$(run r1t2 --set threads=2 --set "batch_size=$BATCH")")
+  c+=("$(run r2t1 --set threads=1 --set "batch_size=$half" --nproc 2)")
+done
+echo "rounds (samples/s): 1x1 ${a[*]} | 1x2 ${b[*]} | 2x1 ${c[*]}; load: $(cut -d' ' -f1-3 /proc/loadavg)"
+r11=$(best "${a[@]}") r12=$(best "${b[@]}") r21=$(best "${c[@]}")
+python3 - "$r11" "$r12" "$r21" "$BATCH" "$STEPS" <<'PY'
+import sys
+a, b, c = map(float, sys.argv[1:4])
+print(f"configs/nav_flow.yaml, global batch {sys.argv[4]}, {sys.argv[5]} steps per run, best round, samples/s:")
+print(f"  1 rank  x 1 thread : {a:8.1f}")
+print(f"  1 rank  x 2 threads: {b:8.1f}   ({b / a:.2f}x of 1x1)")
+print(f"  2 ranks x 1 thread : {c:8.1f}   ({c / a:.2f}x of 1x1, {c / b:.2f}x of 1x2)")
+PY

@@ -1,0 +1,58 @@
+#include "vla/train/distributed_env.h"
+
+#include <cerrno>
+#include <cstdlib>
+#include <optional>
+
+#include "vla/core/error.h"
+
+namespace vla::train {
+namespace {
+
+std::optional<std::string> env(const char* name) {
+  const char* v = std::getenv(name);
+  if (v == nullptr) return std::nullopt;
+  return std::string(v);
+}
+
+// The integer in variable `name`, within [lo, hi]; `fallback` when unset.
+int env_int(const char* name, int fallback, long lo, long hi, const std::string& range) {
+  const auto text = env(name);
+  if (!text) return fallback;
+  errno = 0;
+  char* end = nullptr;
+  const long v = std::strtol(text->c_str(), &end, 10);
+  if (text->empty() || *end != '\0' || errno == ERANGE || v < lo || v > hi) {
+    throw_bad_config("environment variable " + std::string(name) + "='" + *text +
+                     "': expected an integer " + range);
+  }
+  return static_cast<int>(v);
+}
+
+}  // namespace
+
+DistributedEnv read_distributed_env() {
+  DistributedEnv e;
+  e.world_size = env_int("WORLD_SIZE", 1, 1, 1 << 20, ">= 1");
+  e.rank = env_int("RANK", 0, 0, 1 << 20, ">= 0");
+  e.local_rank = env_int("LOCAL_RANK", e.rank, 0, 1 << 20, ">= 0");
+  if (e.rank >= e.world_size) {
+    throw_bad_config("environment variable RANK=" + std::to_string(e.rank) +
+                     ": must be below WORLD_SIZE=" + std::to_string(e.world_size));
+  }
+  if (!e.distributed()) return e;
+  // torchrun always sets these two; without them a rank cannot find rank 0.
+  e.master_addr = env("MASTER_ADDR").value_or("");
+  if (e.master_addr.empty()) {
+    throw_bad_config("environment variable MASTER_ADDR is not set: WORLD_SIZE=" +
+                     std::to_string(e.world_size) + " needs the host of rank 0");
+  }
+  if (!env("MASTER_PORT")) {
+    throw_bad_config("environment variable MASTER_PORT is not set: WORLD_SIZE=" +
+                     std::to_string(e.world_size) + " needs the port of rank 0's store");
+  }
+  e.master_port = env_int("MASTER_PORT", 0, 1, 65535, "in 1..65535");
+  return e;
+}
+
+}  // namespace vla::train

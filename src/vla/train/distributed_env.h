@@ -1,0 +1,29 @@
+// DistributedEnv: where this process sits in a data-parallel run, read from the environment
+// variables torchrun sets (RANK, WORLD_SIZE, LOCAL_RANK, MASTER_ADDR, MASTER_PORT), so that
+// `vla train` runs under torchrun, under `vla train --nproc N` or from a hand-written launch
+// script alike (docs/distributed.md). Torch-free: the app reads it before anything heavy.
+#pragma once
+
+#include <chrono>
+#include <string>
+
+namespace vla::train {
+
+struct DistributedEnv {
+  int rank = 0;
+  int world_size = 1;
+  int local_rank = 0;
+  std::string master_addr;  // the host running rank 0 (its TCPStore)
+  int master_port = 0;
+  // How long one collective (all-reduce, broadcast) may wait for the other ranks before the run
+  // fails; a rank that dies closes its sockets and fails the others at once, this bounds a hang.
+  std::chrono::milliseconds timeout = std::chrono::seconds(30);
+
+  bool distributed() const { return world_size > 1; }
+};
+
+// Reads the variables; WORLD_SIZE unset (or 1) is a single-process run. A malformed or
+// inconsistent value throws vla::Error (kBadConfig) naming the variable.
+DistributedEnv read_distributed_env();
+
+}  // namespace vla::train
