@@ -5,6 +5,10 @@
 # (batch_size 16 for one rank, 8 per rank for two: the weights they train are the same).
 #
 #   bench/distributed_train.sh [STEPS]        (default 60 steps per run; needs build/bin/vla)
+#   DELAYS="0 5 20" bench/distributed_train.sh [STEPS]
+#       instead: only 2 ranks × 1 thread, once per simulated network latency (VLA_DIST_DELAY_MS,
+#       docs/distributed.md "Simulating a slow network"), with the communication share: rank 0's
+#       time blocked in collectives over its optimizer-step time (comm_share, metrics.jsonl)
 #
 # Env: REPEATS (rounds, default 2), VLA (the binary), DATA (an episode set; default: 24 expert twist episodes at 128 × 128
 # recorded once into $WORK), WORK (scratch, default /tmp/vla_bench_distributed), BATCH (the
@@ -45,6 +49,29 @@ run() {  # name, then vla train arguments
   "$VLA" train "${common[@]}" --out "$WORK/$name" "$@" >"$WORK/$name.log" 2>&1
   rate "$WORK/$name"
 }
+
+if [[ -n "${DELAYS:-}" ]]; then
+  echo "configs/nav_flow.yaml, 2 ranks x 1 thread, batch $((BATCH / 2)) per rank, $STEPS steps per run:"
+  for ms in $DELAYS; do
+    name="r2t1_delay$ms"
+    rm -rf "$WORK/$name"
+    VLA_DIST_DELAY_MS="$ms" "$VLA" train "${common[@]}" --out "$WORK/$name" --set threads=1 \
+      --set "batch_size=$((BATCH / 2))" --nproc 2 >"$WORK/$name.log" 2>&1
+    # The metrics lines after the first window; the run's whole share from rank 0's last line.
+    python3 - "$WORK/$name" "$ms" <<'PY'
+import json, re, sys
+lines = [json.loads(l) for l in open(sys.argv[1] + "/metrics.jsonl") if '"loss"' in l]
+lines = lines[1:] if len(lines) > 1 else lines
+rate = sum(l["examples_per_s"] for l in lines) / len(lines)
+share = sum(l["comm_share"] for l in lines) / len(lines)
+m = re.search(r"spent ([\d.]+) of ([\d.]+) ms per optimizer step", open(sys.argv[1] + ".log").read())
+per = f", {m.group(1)} of {m.group(2)} ms per step blocked (whole run)" if m else ""
+print(f"  VLA_DIST_DELAY_MS={sys.argv[2]:>4}: {rate:7.1f} samples/s, comm share {share:.3f}{per}")
+PY
+  done
+  echo "load: $(cut -d' ' -f1-3 /proc/loadavg)"
+  exit 0
+fi
 
 # The three layouts interleaved, REPEATS rounds, the best round of each kept: a load beside the
 # bench (a build, another test run) slows some runs, never speeds one up.

@@ -1,5 +1,7 @@
 // Data-parallel training through the real `vla` binary (docs/distributed.md): two ranks of B
-// examples train the same weights as one process of 2B, a 2-rank run killed and resumed ends
+// examples train the same weights as one process of 2B, so do four behind a simulated slow
+// network (VLA_DIST_DELAY_MS) that report their communication share, a 2-rank run killed and
+// resumed ends
 // bit-identical to an uninterrupted one, a rank that dies makes the others fail fast (with and
 // without the --nproc launcher), and bad launch variables are errors naming the variable.
 #include <fcntl.h>
@@ -12,7 +14,9 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -51,7 +55,8 @@ Child spawn(const std::vector<std::string>& args, const std::vector<std::string>
   for (char** e = environ; *e != nullptr; ++e) {
     const std::string v = *e;
     bool ours = false;
-    for (const char* k : {"RANK=", "WORLD_SIZE=", "LOCAL_RANK=", "MASTER_ADDR=", "MASTER_PORT="})
+    for (const char* k : {"RANK=", "WORLD_SIZE=", "LOCAL_RANK=", "MASTER_ADDR=", "MASTER_PORT=",
+                          "VLA_DIST_DELAY_MS="})
       ours = ours || v.rfind(k, 0) == 0;
     if (!ours) env_s.push_back(v);
   }
@@ -96,10 +101,11 @@ std::string read_text(const fs::path& p) {
 }
 
 // Runs `vla train <args>` to the end; expects exit 0 and returns the output.
-std::string train(const std::vector<std::string>& args, const fs::path& log) {
+std::string train(const std::vector<std::string>& args, const fs::path& log,
+                  const std::vector<std::string>& extra_env = {}) {
   std::vector<std::string> all{"train"};
   all.insert(all.end(), args.begin(), args.end());
-  const Child c = spawn(all, {}, log);
+  const Child c = spawn(all, extra_env, log);
   const auto status = wait_for(c.pid, std::chrono::seconds(240));
   const std::string out = read_text(log);
   EXPECT_TRUE(status && WIFEXITED(*status) && WEXITSTATUS(*status) == 0) << out;
@@ -148,6 +154,19 @@ std::vector<std::pair<std::int64_t, double>> losses(const fs::path& run) {
     const auto j = nlohmann::json::parse(line);
     out.emplace_back(j.at("step").get<std::int64_t>(),
                      j.contains("loss") ? j["loss"].get<double>() : j["val_loss"].get<double>());
+  }
+  return out;
+}
+
+// The comm_share of every training line (NaN where a line has none).
+std::vector<double> comm_shares(const fs::path& run) {
+  std::vector<double> out;
+  std::ifstream in(run / "metrics.jsonl");
+  for (std::string line; std::getline(in, line);) {
+    const auto j = nlohmann::json::parse(line);
+    if (!j.contains("loss")) continue;
+    out.push_back(j.contains("comm_share") ? j["comm_share"].get<double>()
+                                           : std::numeric_limits<double>::quiet_NaN());
   }
   return out;
 }
@@ -215,6 +234,44 @@ TEST(DataParallel, TwoRanksOfBTrainTheWeightsOfOneRankOf2B) {
   ASSERT_EQ(g1.size(), 8u);
   ASSERT_EQ(g1.size(), g2.size());
   for (std::size_t i = 0; i < g1.size(); ++i) EXPECT_NEAR(g1[i], g2[i], 1e-4 * g1[i]) << i;
+}
+
+TEST(DataParallel, FourRanksBehindASlowNetworkTrainTheWeightsOfOneRankOf4B) {
+  if (!kHaveGloo) GTEST_SKIP() << "built without the Gloo headers (libgloo-dev)";
+  const fs::path dir = fresh_dir("dp_slow_network");
+  testing::record_twist_episodes(dir / "episodes", 3);
+  // Issue 28's simulated multi-node run: netem is not available in every kernel, so the delay is
+  // injected at the process group (docs/distributed.md, "Simulating a slow network"). Few steps:
+  // four ranks share the machine's cores. The recipe is the 2-rank equivalence test's.
+  const auto base = recipe(dir / "episodes", {"policy.head=token", "steps=4", "optim.eps=1e-6",
+                                              "log_every=1", "eval_every=0", "checkpoint_every=0",
+                                              "data.val_batches=0", "data.augment.shift_px=1"});
+  train(plus(base, {"--set", "batch_size=8", "--out", (dir / "one").string()}), dir / "one.log");
+  const std::string four =
+      train(plus(base, {"--set", "batch_size=2", "--nproc", "4", "--out", (dir / "four").string()}),
+            dir / "four.log", {"VLA_DIST_DELAY_MS=20"});
+  EXPECT_NE(four.find("batch_size 2 per rank × grad_accum 1 × 4 ranks"), std::string::npos) << four;
+  EXPECT_NE(four.find("VLA_DIST_DELAY_MS=20: every collective completes no earlier"),
+            std::string::npos)
+      << four;
+  EXPECT_NE(four.find("data parallel: communication share 0."), std::string::npos) << four;
+  // The same tolerance as two ranks: the latency changes when the ranks wait, not what they sum.
+  const char* model = "model.safetensors";
+  EXPECT_LT(max_abs_diff(checkpoint_file(dir / "one", "step_000004", model),
+                         checkpoint_file(dir / "four", "step_000004", model)),
+            1e-5);
+  const auto l1 = losses(dir / "one"), l4 = losses(dir / "four");
+  ASSERT_EQ(l1.size(), l4.size());
+  for (std::size_t i = 0; i < l1.size(); ++i) EXPECT_NEAR(l1[i].second, l4[i].second, 1e-4) << i;
+  // Rank 0's share of each step spent blocked in collectives: reported on every line, in (0, 1]
+  // (how large depends on the machine's speed, which a test must not assume).
+  const auto shares = comm_shares(dir / "four");
+  ASSERT_EQ(shares.size(), 4u);
+  for (double c : shares) {
+    EXPECT_GT(c, 0.0);
+    EXPECT_LE(c, 1.0);
+  }
+  for (double c : comm_shares(dir / "one")) EXPECT_TRUE(std::isnan(c)) << "one process: no share";
 }
 
 TEST(DataParallel, TwoRanksKilledAndResumedEndLikeAnUninterruptedRun) {
@@ -393,6 +450,25 @@ TEST(DataParallel, BadLaunchVariablesAreErrorsNamingTheVariable) {
     EXPECT_NE(out.find(expected), std::string::npos) << out;
     EXPECT_NE(out.find("environment variable"), std::string::npos) << out;
     EXPECT_FALSE(fs::exists(dir / "run")) << "nothing is written before the launch is valid";
+  }
+  // The simulated latency (docs/distributed.md) is refused unless a finite number of ms >= 0.
+  for (const char* bad : {"-1", "nan", "inf", "5ms", ""}) {
+    if (!kHaveGloo) break;
+    SCOPED_TRACE(bad);
+    const Child c = spawn(
+        args,
+        {"WORLD_SIZE=2", "RANK=0", "MASTER_ADDR=127.0.0.1",
+         "MASTER_PORT=" + std::to_string(free_port()), std::string("VLA_DIST_DELAY_MS=") + bad},
+        dir / "delay.log");
+    const auto status = wait_for(c.pid, std::chrono::seconds(60));
+    ASSERT_TRUE(status.has_value());
+    EXPECT_TRUE(WIFEXITED(*status) && WEXITSTATUS(*status) == 1);
+    const std::string out = read_text(dir / "delay.log");
+    EXPECT_NE(out.find("environment variable VLA_DIST_DELAY_MS='" + std::string(bad) +
+                       "': expected a finite number of milliseconds >= 0"),
+              std::string::npos)
+        << out;
+    EXPECT_FALSE(fs::exists(dir / "run"));
   }
   // --nproc inside another launcher's rank is refused.
   const Child c = spawn(plus(args, {"--nproc", "2"}), {"WORLD_SIZE=2"}, dir / "nested.log");

@@ -1,6 +1,7 @@
 #include "vla/train/distributed_env.h"
 
 #include <cerrno>
+#include <cmath>
 #include <cstdlib>
 #include <optional>
 
@@ -29,10 +30,26 @@ int env_int(const char* name, int fallback, long lo, long hi, const std::string&
   return static_cast<int>(v);
 }
 
+// VLA_DIST_DELAY_MS in nanoseconds; zero when unset.
+std::chrono::nanoseconds env_delay() {
+  const auto text = env("VLA_DIST_DELAY_MS");
+  if (!text) return std::chrono::nanoseconds(0);
+  char* end = nullptr;
+  const double ms = std::strtod(text->c_str(), &end);
+  // A day at most (--dist-timeout's own bound), far from overflowing the nanoseconds.
+  if (text->empty() || *end != '\0' || !std::isfinite(ms) || ms < 0 || ms > 86400e3) {
+    throw_bad_config("environment variable VLA_DIST_DELAY_MS='" + *text +
+                     "': expected a finite number of milliseconds >= 0 (a simulated network "
+                     "latency per collective, docs/distributed.md)");
+  }
+  return std::chrono::nanoseconds(std::llround(ms * 1e6));
+}
+
 }  // namespace
 
 DistributedEnv read_distributed_env() {
   DistributedEnv e;
+  e.collective_delay = env_delay();
   e.world_size = env_int("WORLD_SIZE", 1, 1, 1 << 20, ">= 1");
   e.rank = env_int("RANK", 0, 0, 1 << 20, ">= 0");
   e.local_rank = env_int("LOCAL_RANK", e.rank, 0, 1 << 20, ">= 0");

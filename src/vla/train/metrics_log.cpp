@@ -22,6 +22,7 @@ nlohmann::json to_json(const MetricsRecord& r) {
   put("lr", r.lr);
   put("grad_norm", r.grad_norm);
   put("examples_per_s", r.examples_per_s);
+  put("comm_share", r.comm_share);
   return j;
 }
 
@@ -37,6 +38,7 @@ MetricsRecord from_json(const nlohmann::json& j) {
   r.lr = get("lr");
   r.grad_norm = get("grad_norm");
   r.examples_per_s = get("examples_per_s");
+  r.comm_share = get("comm_share");
   return r;
 }
 

@@ -1,6 +1,8 @@
 // metrics.jsonl: one JSON object per line, appended and flushed as training goes, so a crash
 // loses at most the line being written. Training lines carry step, stage, loss, lr, grad_norm
-// and examples_per_s; validation lines step, stage and val_loss. On resume the lines after the
+// and examples_per_s (data-parallel runs also comm_share: of rank 0's time in the window's
+// optimizer steps, the share it spent blocked in collectives); validation lines step, stage and
+// val_loss. On resume the lines after the
 // checkpoint's step are dropped (that part of the run is redone), so the file always describes
 // one consistent run. Also renders loss.png (train + validation loss) and lr.png.
 #pragma once
@@ -19,6 +21,7 @@ struct MetricsRecord {
   std::int64_t step = 0;
   std::string stage;
   double loss = kNone, val_loss = kNone, lr = kNone, grad_norm = kNone, examples_per_s = kNone;
+  double comm_share = kNone;
 };
 
 class MetricsLog {

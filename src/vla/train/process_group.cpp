@@ -1,6 +1,11 @@
 #include "vla/train/process_group.h"
 
+#include <atomic>
+#include <cstdlib>
+#include <thread>
+
 #include "vla/core/error.h"
+#include "vla/core/log.h"
 
 // libtorch builds c10d's Gloo backend only under this macro; Debian's libtorch_cpu exports its
 // symbols, the Gloo headers come from libgloo-dev. Defined here (after the torch PCH) rather than
@@ -17,6 +22,8 @@ namespace vla::train {
 #ifdef VLA_HAVE_GLOO
 namespace {
 
+using Clock = std::chrono::steady_clock;
+
 bool is_loopback(const std::string& host) {
   return host == "localhost" || host.rfind("127.", 0) == 0 || host == "::1";
 }
@@ -32,6 +39,7 @@ struct ProcessGroup::Impl {
   DistributedEnv env;
   c10::intrusive_ptr<c10d::TCPStore> store;
   c10::intrusive_ptr<c10d::ProcessGroupGloo> group;
+  std::atomic<std::int64_t> waited_ns{0};  // blocked in collectives (ProcessGroup::waited)
 
   // Runs one collective; Gloo's errors become one message a user can act on.
   template <class F>
@@ -47,21 +55,38 @@ struct ProcessGroup::Impl {
                gloo_message(e) + "]");
     }
   }
+
+  // Waits for `work`, issued at `issued`, and not before issued + env.collective_delay (the
+  // simulated latency); the time from `from` on counts as blocked.
+  void complete(const std::string& what, c10d::Work& work, Clock::time_point issued,
+                Clock::time_point from) {
+    std::this_thread::sleep_until(issued + env.collective_delay);
+    guarded(what, [&] { return work.wait(); });
+    waited_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - from).count();
+  }
+
+  // A blocking collective: `issue` returns its Work, which is waited for at once.
+  template <class F>
+  void blocking(const std::string& what, F&& issue) {
+    const Clock::time_point t = Clock::now();
+    const c10::intrusive_ptr<c10d::Work> work = guarded(what, issue);
+    complete(what, *work, t, t);
+  }
 };
 
 namespace {
 
 class GlooPending : public ProcessGroup::Pending {
  public:
-  GlooPending(c10::intrusive_ptr<c10d::Work> work, ProcessGroup::Impl& impl)
-      : work_(std::move(work)), impl_(impl) {}
-  void wait() override {
-    impl_.guarded("gradient all-reduce", [&] { return work_->wait(); });
-  }
+  GlooPending(c10::intrusive_ptr<c10d::Work> work, ProcessGroup::Impl& impl,
+              Clock::time_point issued)
+      : work_(std::move(work)), impl_(impl), issued_(issued) {}
+  void wait() override { impl_.complete("gradient all-reduce", *work_, issued_, Clock::now()); }
 
  private:
   c10::intrusive_ptr<c10d::Work> work_;
   ProcessGroup::Impl& impl_;
+  Clock::time_point issued_;
 };
 
 std::shared_ptr<::gloo::transport::Device> gloo_device(const DistributedEnv& env) {
@@ -104,6 +129,12 @@ std::shared_ptr<ProcessGroup> ProcessGroup::join(const DistributedEnv& env) {
     throw_io("distributed: rank " + std::to_string(env.rank) +
              " could not connect its Gloo group (store " + where + "): " + gloo_message(e));
   }
+  if (env.rank == 0 && impl->env.collective_delay.count() > 0) {
+    log::info(
+        "data parallel: VLA_DIST_DELAY_MS={:g}: every collective completes no earlier than "
+        "that many ms after it is issued (a simulated network latency)",
+        std::chrono::duration<double, std::milli>(env.collective_delay).count());
+  }
   return std::shared_ptr<ProcessGroup>(new ProcessGroup(std::move(impl)));
 }
 
@@ -114,14 +145,22 @@ int ProcessGroup::size() const {
   return impl_->env.world_size;
 }
 
+std::chrono::nanoseconds ProcessGroup::waited() const {
+  return std::chrono::nanoseconds(impl_->waited_ns.load());
+}
+std::chrono::nanoseconds ProcessGroup::injected_delay() const {
+  return impl_->env.collective_delay;
+}
+
 void ProcessGroup::allreduce_sum(std::vector<torch::Tensor>& tensors) {
-  impl_->guarded("all-reduce", [&] { return impl_->group->allreduce(tensors)->wait(); });
+  impl_->blocking("all-reduce", [&] { return impl_->group->allreduce(tensors); });
 }
 
 std::unique_ptr<ProcessGroup::Pending> ProcessGroup::allreduce_sum_async(torch::Tensor& flat) {
   std::vector<torch::Tensor> one{flat};
+  const Clock::time_point issued = Clock::now();
   auto work = impl_->guarded("gradient all-reduce", [&] { return impl_->group->allreduce(one); });
-  return std::make_unique<GlooPending>(std::move(work), *impl_);
+  return std::make_unique<GlooPending>(std::move(work), *impl_, issued);
 }
 
 double ProcessGroup::mean(double value) {
@@ -133,19 +172,19 @@ double ProcessGroup::mean(double value) {
 void ProcessGroup::broadcast(std::vector<torch::Tensor>& tensors, int root) {
   c10d::BroadcastOptions o;
   o.rootRank = root;
-  impl_->guarded("broadcast", [&] { return impl_->group->broadcast(tensors, o)->wait(); });
+  impl_->blocking("broadcast", [&] { return impl_->group->broadcast(tensors, o); });
 }
 
 std::vector<torch::Tensor> ProcessGroup::allgather(const torch::Tensor& t) {
   std::vector<torch::Tensor> in{t.contiguous()};
   std::vector<std::vector<torch::Tensor>> out(1);
   for (int r = 0; r < size(); ++r) out[0].push_back(torch::empty_like(in[0]));
-  impl_->guarded("all-gather", [&] { return impl_->group->allgather(out, in)->wait(); });
+  impl_->blocking("all-gather", [&] { return impl_->group->allgather(out, in); });
   return out[0];
 }
 
 void ProcessGroup::barrier() {
-  impl_->guarded("barrier", [&] { return impl_->group->barrier()->wait(); });
+  impl_->blocking("barrier", [&] { return impl_->group->barrier(); });
 }
 
 #else  // built without the Gloo headers
@@ -175,6 +214,12 @@ std::vector<torch::Tensor> ProcessGroup::allgather(const torch::Tensor& t) {
   return {t};
 }
 void ProcessGroup::barrier() {}
+std::chrono::nanoseconds ProcessGroup::waited() const {
+  return std::chrono::nanoseconds(0);
+}
+std::chrono::nanoseconds ProcessGroup::injected_delay() const {
+  return std::chrono::nanoseconds(0);
+}
 
 #endif
 

@@ -6,10 +6,17 @@
 // called by every rank in the same order. A peer that dies closes its sockets, so the others
 // fail at their next collective; a silent one fails them after DistributedEnv::timeout. Either
 // way the error is a vla::Error (kIo) that names the collective and the rank.
+//
+// DistributedEnv::collective_delay (VLA_DIST_DELAY_MS, a test / what-if tool: docs/distributed.md
+// "Simulating a slow network"): a one-way network latency injected into every collective of this
+// rank — each completes no earlier than that long after this rank issued it. Gloo still starts
+// it at once (its own timeout is unaffected), so an asynchronous all-reduce's latency overlaps
+// whatever the rank does before waiting for it, as a real link's would.
 #pragma once
 
 #include <torch/torch.h>
 
+#include <chrono>
 #include <memory>
 #include <string>
 #include <vector>
@@ -43,6 +50,11 @@ class ProcessGroup {
   // Every rank's `t` (same shape and dtype on every rank), in rank order.
   std::vector<torch::Tensor> allgather(const torch::Tensor& t);
   void barrier();
+
+  // How long this rank has been blocked in collectives since join(): the blocking ones whole,
+  // the asynchronous ones inside Pending::wait() (the injected delay included).
+  std::chrono::nanoseconds waited() const;
+  std::chrono::nanoseconds injected_delay() const;  // VLA_DIST_DELAY_MS
 
   struct Impl;  // the c10d objects (process_group.cpp)
 

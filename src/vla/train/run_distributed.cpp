@@ -74,6 +74,21 @@ void TrainingRun::sync_stage_start() {
     log::info("data parallel: gradients all-reduced in {} bucket(s)", buckets->bucket_count());
 }
 
+void TrainingRun::report_comm_share() {
+  if (!options.group || summary.step_seconds <= 0) return;
+  summary.comm_share = summary.comm_seconds / summary.step_seconds;
+  if (!lead()) return;
+  const double steps = static_cast<double>(std::max<std::int64_t>(1, timed_steps));
+  const double delay_ms =
+      std::chrono::duration<double, std::milli>(options.group->injected_delay()).count();
+  // Logged even with --quiet, like the global batch: what a data-parallel run costs.
+  log::info(
+      "data parallel: communication share {:.3f}: rank 0 spent {:.1f} of {:.1f} ms per optimizer "
+      "step blocked in collectives ({} steps, VLA_DIST_DELAY_MS {:g})",
+      summary.comm_share, 1e3 * summary.comm_seconds / steps, 1e3 * summary.step_seconds / steps,
+      timed_steps, delay_ms);
+}
+
 safetensors::NamedTensors TrainingRun::gathered_rng_states() {
   safetensors::NamedTensors out;
   if (!options.group) {

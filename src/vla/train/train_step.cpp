@@ -30,6 +30,8 @@ torch::Tensor TrainingRun::batch_loss(const LoaderBatch& b, std::size_t source_i
 }
 
 StepResult TrainingRun::train_step(BatchLoader& loader) {
+  const auto started = std::chrono::steady_clock::now();
+  const auto waited_before = options.group ? options.group->waited() : std::chrono::nanoseconds(0);
   const StageConfig& s = stage();
   const auto& mix = sources[static_cast<std::size_t>(state.stage)];
   StepResult out;
@@ -69,7 +71,18 @@ StepResult TrainingRun::train_step(BatchLoader& loader) {
   ++state.stage_step;
   state.cursor = loader.cursor();
   out.loss = loss_sum / static_cast<double>(s.grad_accum);
-  if (options.group) out.loss = options.group->mean(out.loss);  // the global batch's loss
+  if (options.group) {
+    out.loss = options.group->mean(out.loss);  // the global batch's loss
+    const double step_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    const double comm_s =
+        std::chrono::duration<double>(options.group->waited() - waited_before).count();
+    window.step_s += step_s;
+    window.comm_s += comm_s;
+    summary.step_seconds += step_s;
+    summary.comm_seconds += comm_s;
+    ++timed_steps;
+  }
   window.loss_sum += out.loss;
   ++window.steps;
   if (bar) {
@@ -94,11 +107,13 @@ void TrainingRun::log_step(const StepResult& step, bool force) {
       secs > 0
           ? static_cast<double>(window.steps * s.batch_size * s.grad_accum * world_size()) / secs
           : MetricsRecord::kNone;
+  if (window.step_s > 0) r.comm_share = window.comm_s / window.step_s;
   metrics->append(r);
   if (options.on_metrics) options.on_metrics(r);
   if (!std::isfinite(summary.first_loss)) summary.first_loss = r.loss;
   summary.last_loss = r.loss;
   if (bar && std::isfinite(r.examples_per_s)) bar->set_field("ex/s", r.examples_per_s);
+  if (bar && std::isfinite(r.comm_share)) bar->set_field("comm%", 100 * r.comm_share);
   window = LossWindow{};
 }
 

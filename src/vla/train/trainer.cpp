@@ -46,6 +46,7 @@ TrainSummary Trainer::run() {
   }
   if (r.bar) r.bar->finish();
   r.summary.steps = r.state.step;
+  r.report_comm_share();
   return r.summary;
 }
 

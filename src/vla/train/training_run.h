@@ -58,10 +58,12 @@ struct StepResult {
   double grad_norm = 0;
 };
 
-// Training losses averaged over the steps since the last metrics line.
+// Training losses averaged over the steps since the last metrics line; with a process group also
+// rank 0's time in train_step and, of it, blocked in collectives (the comm share).
 struct LossWindow {
   double loss_sum = 0;
   std::int64_t steps = 0;
+  double step_s = 0, comm_s = 0;
   std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
 };
 
@@ -94,6 +96,7 @@ struct TrainingRun {
   void sync_stage_start();  // rank 0's weights to every rank; the gradient buckets
   std::uint64_t noise_seed(std::int64_t stage_index) const;  // this rank's, for a fresh stage
   safetensors::NamedTensors gathered_rng_states();           // every rank's generator (collective)
+  void report_comm_share();  // the run's comm share into `summary`, logged by rank 0
 
   void say(const std::string& line) const;  // rank 0 only
   int rank() const;
@@ -123,6 +126,7 @@ struct TrainingRun {
   TrainerState state;
 
   TrainSummary summary;
+  std::int64_t timed_steps = 0;    // the optimizer steps summary.step_seconds covers
   std::optional<ProgressBar> bar;  // counts this run's steps, so the rate and ETA are honest
   LossWindow window;
 };
