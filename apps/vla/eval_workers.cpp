@@ -1,6 +1,7 @@
 #include "eval_workers.h"
 
 #include <chrono>
+#include <cstdlib>
 #include <fstream>
 #include <iterator>
 #include <thread>
@@ -59,6 +60,10 @@ eval::EpisodeShard shard_from_environment() {
 void launch_eval_workers(int workers, int threads_per_worker) {
   std::vector<std::string> args = without(without(own_arguments(), "--workers"), "--threads");
   args.insert(args.end(), {"--threads", std::to_string(threads_per_worker), "--shard-only"});
+  // Mesa's llvmpipe renders with a thread per core in every process; N workers rendering at once
+  // would oversubscribe the cores they share (measured here: 2 workers 14-16 s with it, 12-14 s
+  // without, for the same 36 episodes). A value the user set is kept.
+  setenv("LP_NUM_THREADS", std::to_string(threads_per_worker).c_str(), /*overwrite=*/0);
   launch_ranks(workers, args);
 }
 
