@@ -381,9 +381,8 @@ std::vector<pid_t> children_of(pid_t pid) {
   return out;
 }
 
-TEST(DataParallel, LauncherStopsTheRanksAndNamesTheOneThatDied) {
-  if (!kHaveGloo) GTEST_SKIP() << "built without the Gloo headers (libgloo-dev)";
-  const fs::path dir = fresh_dir("dp_launcher_kill");
+// `vla train --nproc 2` on a run that never ends by itself, once both ranks are training.
+Child start_endless_launcher(const fs::path& dir) {
   testing::record_twist_episodes(dir / "episodes", 3);
   const auto args =
       plus(plus({"train"}, recipe(dir / "episodes", {"steps=1000000", "batch_size=2", "log_every=1",
@@ -391,6 +390,13 @@ TEST(DataParallel, LauncherStopsTheRanksAndNamesTheOneThatDied) {
            {"--nproc", "2", "--out", (dir / "run").string()});
   const Child launcher = spawn(args, {}, dir / "launcher.log");
   wait_for_training(dir / "run");
+  return launcher;
+}
+
+TEST(DataParallel, LauncherStopsTheRanksAndNamesTheOneThatDied) {
+  if (!kHaveGloo) GTEST_SKIP() << "built without the Gloo headers (libgloo-dev)";
+  const fs::path dir = fresh_dir("dp_launcher_kill");
+  const Child launcher = start_endless_launcher(dir);
   const std::vector<pid_t> ranks = children_of(launcher.pid);
   ASSERT_EQ(ranks.size(), 2u);
   kill(ranks[1], SIGKILL);  // forked second: rank 1
@@ -406,13 +412,7 @@ TEST(DataParallel, LauncherStopsTheRanksAndNamesTheOneThatDied) {
 TEST(DataParallel, LauncherPassesSigintOnToEveryRank) {
   if (!kHaveGloo) GTEST_SKIP() << "built without the Gloo headers (libgloo-dev)";
   const fs::path dir = fresh_dir("dp_launcher_sigint");
-  testing::record_twist_episodes(dir / "episodes", 3);
-  const auto args =
-      plus(plus({"train"}, recipe(dir / "episodes", {"steps=1000000", "batch_size=2", "log_every=1",
-                                                     "checkpoint_every=0", "eval_every=0"})),
-           {"--nproc", "2", "--out", (dir / "run").string()});
-  const Child launcher = spawn(args, {}, dir / "launcher.log");
-  wait_for_training(dir / "run");
+  const Child launcher = start_endless_launcher(dir);
   const std::vector<pid_t> ranks = children_of(launcher.pid);
   ASSERT_EQ(ranks.size(), 2u);
   kill(launcher.pid, SIGINT);  // Ctrl-C
