@@ -10,6 +10,7 @@ void add_all_commands(CLI::App& app) {
   add_train_command(app);
   add_eval_command(app);
   add_serve_command(app);
+  add_board_command(app);
 #ifdef VLA_HAVE_ROS2
   add_ros2_sim_command(app);
 #endif

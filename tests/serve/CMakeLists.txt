@@ -4,9 +4,15 @@
 #                        temp dir), driven by the suite's own Beast client (test_client.cpp)
 #   serve_browser_e2e  — tests/web/e2e.mjs in headless Chromium (only when node, chromium and
 #                        web/node_modules exist; see tests/web/README.md); likewise
-#                        serve_browser_safety (safety_e2e.mjs), serve_browser_world (world_e2e.mjs)
+#                        serve_browser_safety (safety_e2e.mjs), serve_browser_world (world_e2e.mjs),
+#                        serve_browser_board (board_e2e.mjs: `vla board` over two fake runs)
+#   serve_board_tests  — `vla board`'s JSON endpoints over a real BoardServer
 vla_add_test(serve_tests MODULE serve
   SOURCES codec_test.cpp protocol_decode_test.cpp http_parts_test.cpp access_test.cpp
+  LIBS vla_serve)
+# `vla board`'s endpoints (board_api.h) over a real BoardServer; no policy, no torch.
+vla_add_test(serve_board_tests MODULE serve
+  SOURCES board_test.cpp test_client.cpp
   LIBS vla_serve)
 # The fixture (tiny policy + server), compiled once for the suite and the checkpoint writer;
 # tiny_policy.cpp and world_policy.cpp are the suite's only torch translation units.
@@ -100,6 +106,18 @@ if(VLA_NODE AND VLA_CHROMIUM AND EXISTS ${playwright_dir} AND TARGET vla)
                    --task tabletop --timeout-s 55)
   set_tests_properties(serve_browser_world PROPERTIES
     LABELS "serve;browser" TIMEOUT 90 FIXTURES_REQUIRED serve_world_policy
+    ENVIRONMENT "PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1")
+
+  # The training board (tests/web/board_e2e.mjs): `vla board` over two fake runs written by the
+  # script (37 and 23 training points); both drawn, stage boundary marked, appended lines drawn
+  # live, SIGINT stops it. Screenshot OUT/board.png (docs/images/board.png). Bounded (40 s).
+  set(board_e2e_dir ${CMAKE_CURRENT_BINARY_DIR}/board_e2e)
+  add_test(NAME serve_browser_board
+           COMMAND ${VLA_NODE} ${PROJECT_SOURCE_DIR}/tests/web/board_e2e.mjs
+                   --vla $<TARGET_FILE:vla> --chromium ${VLA_CHROMIUM}
+                   --out ${board_e2e_dir} --timeout-s 40)
+  set_tests_properties(serve_browser_board PROPERTIES
+    LABELS "serve;browser" TIMEOUT 90
     ENVIRONMENT "PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1")
 else()
   message(STATUS "serve: browser end-to-end test skipped (needs node, chromium and "

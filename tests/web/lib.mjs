@@ -66,21 +66,24 @@ export async function waitFor(predicate, timeoutMs, what, pollMs = 100) {
 }
 
 // Starts `vla <serveArgs>` (which should include `--port 0`, so parallel runs never collide)
-// and returns { child, url }: url resolves once the server prints "vla serve: http://...", and
+// and returns { child, url }: url resolves once the server prints "vla <subcommand>: http://..."
+// (`vla serve`, `vla board`), and
 // rejects if it exits first or prints nothing within urlTimeoutS. stderr: "forward" (to ours),
 // "drop" (e.g. a flood of clamp warnings), or "tail" (keep the last 2000 characters and put them
 // in the early-exit error).
 export function startServer(vla, serveArgs, { log, urlTimeoutS = 60, stderr = "forward" }) {
   log("starting", vla, serveArgs.join(" "));
+  const name = `vla ${serveArgs[0]}`;
   const child = spawn(vla, serveArgs, { stdio: ["ignore", "pipe", "pipe"] });
   let errors = "";
   const url = new Promise((resolve, reject) => {
     let out = "";
-    const timer = setTimeout(() => reject(new Error(`vla serve printed no URL within ${urlTimeoutS} s`)),
+    const timer = setTimeout(() => reject(new Error(`${name} printed no URL within ${urlTimeoutS} s`)),
       urlTimeoutS * 1000);
     child.stdout.on("data", (chunk) => {
       out += chunk;
-      const m = out.match(/vla serve: (http:\/\/\S+)/);
+      const at = out.indexOf(`${name}: http://`);
+      const m = at >= 0 ? out.slice(at + name.length + 2).match(/^(http:\/\/\S+)/) : null;
       if (m) { clearTimeout(timer); resolve(m[1]); }
     });
     child.stderr.on("data", (chunk) => {
@@ -89,7 +92,7 @@ export function startServer(vla, serveArgs, { log, urlTimeoutS = 60, stderr = "f
     });
     child.on("exit", (code) => {
       clearTimeout(timer);
-      reject(new Error(`vla serve exited early (${code})` + (stderr === "tail" ? `: ${errors}` : "")));
+      reject(new Error(`${name} exited early (${code})` + (stderr === "tail" ? `: ${errors}` : "")));
     });
   });
   return { child, url };
