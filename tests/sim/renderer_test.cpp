@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <future>
+#include <memory>
+#include <thread>
+
 #include "vla/core/error.h"
 #include "vla/sim/smoke_scene.h"
 
@@ -28,6 +32,30 @@ TEST(Renderer, SmokeFrameIsNotBlank) {
   ASSERT_EQ(frame.height, 120);
   ASSERT_EQ(frame.channels, 3);
   EXPECT_GT(pixel_variance(frame), 200.0);
+}
+
+// A renderer used on one thread and destroyed on another, then a new one on the first thread
+// (vla serve: the frame thread renders, a request thread resets the env, which rebuilds its
+// renderer). Crashed in OSMesaMakeCurrent when a context stayed current after render().
+TEST(Renderer, DestroyedOnAnotherThreadThenRenderingAgainWorks) {
+  auto model = Model::from_xml(smoke_scene_xml(64, 48));
+  Data data(model);
+  mj_forward(model->get(), data.get());
+  auto first = std::make_unique<Renderer>(model, 64, 48);
+  Image a, b;
+  std::promise<void> rendered, destroyed;
+  std::thread frames([&] {  // one thread throughout, as the server's frame thread
+    a = first->render(data.get(), kSmokeCamera);
+    rendered.set_value();
+    destroyed.get_future().wait();
+    Renderer second(model, 64, 48);
+    b = second.render(data.get(), kSmokeCamera);
+  });
+  rendered.get_future().wait();
+  first.reset();  // here, on the main thread
+  destroyed.set_value();
+  frames.join();
+  EXPECT_EQ(a.pixels, b.pixels);
 }
 
 TEST(Renderer, SameSceneGivesIdenticalBytes) {

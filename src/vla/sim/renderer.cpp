@@ -17,13 +17,28 @@ struct Renderer::Impl {
   mjrContext context;
   std::vector<unsigned char> rgb;  // read-back, bottom row first
   std::vector<float> depth;        // read-back z-buffer in [0, 1], bottom row first
+};
 
-  void make_current(int width, int height) {
-    if (!OSMesaMakeCurrent(gl, gl_buffer.data(), GL_UNSIGNED_BYTE, width, height)) {
+namespace {
+
+// Our context is current only while one of our calls runs, then released from the thread. A
+// context left current on a thread after it returns would be a dangling pointer there once
+// another thread destroys it (an env rebuilt on reset by the server's request thread while its
+// frame thread had rendered: the next OSMesaMakeCurrent on the frame thread crashed, tabletop
+// `POST /v1/episode` in vla serve).
+class Current {
+ public:
+  Current(OSMesaContext gl, std::vector<unsigned char>& buffer, int width, int height) {
+    if (!OSMesaMakeCurrent(gl, buffer.data(), GL_UNSIGNED_BYTE, width, height)) {
       throw Error(ErrorCategory::kInternal, "OSMesaMakeCurrent failed");
     }
   }
+  ~Current() { OSMesaMakeCurrent(nullptr, nullptr, 0, 0, 0); }
+  Current(const Current&) = delete;
+  Current& operator=(const Current&) = delete;
 };
+
+}  // namespace
 
 Renderer::Renderer(std::shared_ptr<const Model> model, int width, int height)
     : model_(std::move(model)), width_(width), height_(height), impl_(std::make_unique<Impl>()) {
@@ -42,7 +57,7 @@ Renderer::Renderer(std::shared_ptr<const Model> model, int width, int height)
   impl_->gl = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 8, nullptr);
   if (impl_->gl == nullptr) throw Error(ErrorCategory::kInternal, "OSMesaCreateContextExt failed");
   impl_->gl_buffer.resize(static_cast<std::size_t>(width) * height * 4);
-  impl_->make_current(width, height);
+  const Current current(impl_->gl, impl_->gl_buffer, width, height);
 
   mjv_defaultScene(&impl_->scene);
   mjv_defaultOption(&impl_->option);
@@ -59,10 +74,12 @@ Renderer::Renderer(std::shared_ptr<const Model> model, int width, int height)
 }
 
 Renderer::~Renderer() {
-  // The MuJoCo GL objects belong to our context: make it current before freeing them.
-  impl_->make_current(width_, height_);
-  mjr_freeContext(&impl_->context);
-  mjv_freeScene(&impl_->scene);
+  {
+    // The MuJoCo GL objects belong to our context: make it current before freeing them.
+    const Current current(impl_->gl, impl_->gl_buffer, width_, height_);
+    mjr_freeContext(&impl_->context);
+    mjv_freeScene(&impl_->scene);
+  }
   OSMesaDestroyContext(impl_->gl);
 }
 
@@ -76,7 +93,7 @@ Image Renderer::render(mjData* data, int camera_id, DepthImage* depth) {
     throw_invalid_argument("camera id " + std::to_string(camera_id) + " out of range [0, " +
                            std::to_string(m->ncam) + ")");
   }
-  impl_->make_current(width_, height_);
+  const Current current(impl_->gl, impl_->gl_buffer, width_, height_);
   mjr_setBuffer(mjFB_OFFSCREEN, &impl_->context);
   impl_->camera.type = mjCAMERA_FIXED;
   impl_->camera.fixedcamid = camera_id;
