@@ -1,4 +1,5 @@
-// libvla robot console: polls /v1/status and /v1/scene, shows the world's cameras from the
+// libvla robot console: polls /v1/status, /v1/scene and /v1/episodes (the history table), reads
+// /v1/info once (the model card), shows the world's cameras from the
 // /v1/camera WebSocket (JPEG frames; the policy's camera large), and sends instructions and e-stop / reset / start / new-episode
 // commands. When the server stops answering, everything on the page is marked stale (banner,
 // greyed values, fps cleared) instead of showing the last values as if live. E-STOP: the sticky
@@ -458,6 +459,98 @@ async function pollScene() {
   setTimeout(pollScene, 500);
 }
 
+// ---- episode history (GET /v1/episodes) -------------------------------------------------------
+const kOutcomeWords = {
+  success: "success", timeout: "timeout", stopped: "stopped", reset: "stopped by the user",
+  estop: "e-stop", collision: "collision", fall: "fall", workspace: "workspace",
+};
+let historyKey = "";
+function showEpisodes(list) {
+  const rows = list.episodes || [];
+  const key = `${list.total}:${rows.length}`;
+  if (key === historyKey) return;  // nothing new: keep the table (and its scroll) as it is
+  historyKey = key;
+  $("success-rate").textContent = rows.length === 0 ? "no finished episodes yet"
+    : `success rate ${(100 * list.success_rate).toFixed(0)} % (${list.successes} / ${rows.length})` +
+      (list.total > rows.length ? `, last ${rows.length} of ${list.total}` : "");
+  $("success-rate").dataset.rate = String(list.success_rate);
+  const body = $("episodes").tBodies[0];
+  body.replaceChildren();
+  for (const e of [...rows].reverse()) {  // newest first
+    const tr = document.createElement("tr");
+    tr.dataset.episode = String(e.episode);
+    const cell = (text, cls) => {
+      const td = document.createElement("td");
+      td.textContent = text;
+      if (cls) td.className = cls;
+      tr.appendChild(td);
+      return td;
+    };
+    cell(String(e.episode));
+    cell(String(e.seed));
+    cell(e.target || "—");
+    cell(e.instruction || "—");
+    const out = cell(kOutcomeWords[e.outcome] || e.outcome, "outcome");
+    out.dataset.outcome = e.outcome;
+    if (e.reason) {
+      const why = document.createElement("span");
+      why.className = "reason";
+      why.textContent = e.reason;
+      out.appendChild(why);
+    }
+    cell(String(e.steps));
+    cell(`${fmt(e.sim_time_s, 1)} s`);
+    body.appendChild(tr);
+  }
+}
+
+async function pollEpisodes() {
+  try {
+    showEpisodes(await api("GET", "/v1/episodes"));
+  } catch (e) { /* shown by the status poll */ }
+  setTimeout(pollEpisodes, 1000);
+}
+
+// ---- model card (GET /v1/info) ----------------------------------------------------------------
+function showModelCard(info) {
+  $("model-head").textContent = info.head || "—";
+  const facts = [
+    ["Head", info.head],
+    ["Parameters", info.parameters !== undefined ? Number(info.parameters).toLocaleString("en") : undefined],
+    ["Training recipe", info.recipe],
+    ["Action horizon", info.action_horizon],
+    ["Action dim", info.action_dim],
+    ["Step", info.dt_s !== undefined ? `${info.dt_s} s` : undefined],
+    ["Cameras", (info.cameras || []).join(", ") || "none"],
+    ["Image size", info.image_size ? `${info.image_size[1]} × ${info.image_size[0]}` : undefined],
+    ["State dim", info.state_dim],
+    ["Text commands", info.json_commands ? "yes" : "no"],
+    ["Protocol", info.protocol],
+  ];
+  const dl = $("model-facts");
+  dl.replaceChildren();
+  for (const [name, value] of facts) {
+    if (value === undefined || value === null || value === "") continue;
+    const dt = document.createElement("dt");
+    dt.textContent = name;
+    const dd = document.createElement("dd");
+    dd.textContent = String(value);
+    dd.dataset.field = name;
+    dl.append(dt, dd);
+  }
+  const readme = $("model-readme");
+  readme.hidden = !info.readme;
+  readme.textContent = info.readme || "";
+}
+
+async function loadModelCard() {
+  try {
+    showModelCard(await api("GET", "/v1/info"));
+  } catch (e) {
+    setTimeout(loadModelCard, 2000);  // the server is not there yet: try again
+  }
+}
+
 // ---- controls ---------------------------------------------------------------------------------
 function action(label, method, path, bodyFn) {
   return async (event) => {
@@ -498,3 +591,5 @@ connectCamera();
 setInterval(watchLink, 500);
 pollStatus();
 pollScene();
+pollEpisodes();
+loadModelCard();

@@ -5,6 +5,7 @@
 #   serve_browser_e2e  — tests/web/e2e.mjs in headless Chromium (only when node, chromium and
 #                        web/node_modules exist; see tests/web/README.md); likewise
 #                        serve_browser_safety (safety_e2e.mjs), serve_browser_world (world_e2e.mjs),
+#                        serve_browser_history (history_e2e.mjs: episode table, model card),
 #                        serve_browser_board (board_e2e.mjs: `vla board` over two fake runs)
 #   serve_board_tests  — `vla board`'s JSON endpoints over a real BoardServer
 vla_add_test(serve_tests MODULE serve
@@ -23,7 +24,7 @@ target_compile_definitions(serve_test_fixture PRIVATE VLA_TEST_TMP_DIR="${CMAKE_
 vla_use_torch_pch(serve_test_fixture)
 vla_add_test(serve_server_tests MODULE serve
   SOURCES api_test.cpp estop_reset_test.cpp protocol_test.cpp bad_input_test.cpp test_client.cpp
-          hardening_test.cpp slow_attack.cpp world_serve_test.cpp
+          hardening_test.cpp slow_attack.cpp world_serve_test.cpp episodes_test.cpp
   LIBS serve_test_fixture vla_serve vla_text)
 
 # The tiny checkpoint writer (browser test, trying `vla serve` before a trained policy exists).
@@ -89,6 +90,19 @@ if(VLA_NODE AND VLA_CHROMIUM AND EXISTS ${playwright_dir} AND TARGET vla)
                    --checkpoint ${safety_e2e_dir}/tiny_policy --out ${safety_e2e_dir} --hold-s 3)
   set_tests_properties(serve_browser_safety PROPERTIES
     LABELS "serve;browser" TIMEOUT 150 FIXTURES_REQUIRED serve_safety_policy
+    ENVIRONMENT "PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1")
+
+  # The episode history table and the model card (tests/web/history_e2e.mjs): nav with the
+  # safety test's tiny policy and a 60-step budget; a timeout and an e-stopped episode, the
+  # table's rows and outcomes checked against GET /v1/episodes, the card's head against
+  # /v1/info. Bounded by the script itself (45 s).
+  add_test(NAME serve_browser_history
+           COMMAND ${VLA_NODE} ${PROJECT_SOURCE_DIR}/tests/web/history_e2e.mjs
+                   --vla $<TARGET_FILE:vla> --chromium ${VLA_CHROMIUM}
+                   --checkpoint ${safety_e2e_dir}/tiny_policy --out ${CMAKE_CURRENT_BINARY_DIR}/history_e2e
+                   --timeout-s 45)
+  set_tests_properties(serve_browser_history PROPERTIES
+    LABELS "serve;browser" TIMEOUT 80 FIXTURES_REQUIRED serve_safety_policy
     ENVIRONMENT "PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1")
 
   # A world with two cameras and an arm (tests/web/world_e2e.mjs): `vla serve --task tabletop`

@@ -46,7 +46,35 @@ nlohmann::json counters_json(const SafetyCounters& c) {
           {"total", c.total()}};
 }
 
+// How an episode ended, the one rule status() and the history share: the robot's own end
+// (success / step budget / the policy stopped short), else the latch's cause. Empty outcome:
+// neither (still going, or cut short by the user).
+struct Ending {
+  std::string outcome, reason;
+};
+Ending robot_ending(const RobotStatus& r, int max_steps) {
+  if (!r.episode_done) return {};
+  if (r.success) return {"success", "reached the target"};
+  if (r.steps >= max_steps) {
+    return {"timeout", "step budget (" + std::to_string(max_steps) + " steps) spent"};
+  }
+  return {"stopped", "the policy stopped short of the target"};
+}
+Ending latch_ending(const SafetySnapshot& safety) {
+  if (!safety.latched) return {};
+  // kEstop's name is "estop"; a latch without a recorded kind is the operator's too.
+  return {safety.latch_kind ? to_string(*safety.latch_kind) : std::string("estop"),
+          safety.latch_reason};
+}
+
 }  // namespace
+
+nlohmann::json to_json(const EpisodeRecord& r) {
+  return {{"episode", r.episode},         {"seed", r.seed},       {"target", r.target},
+          {"instruction", r.instruction}, {"outcome", r.outcome}, {"reason", r.reason},
+          {"success", r.success},         {"steps", r.steps},     {"sim_time_s", r.sim_time_s},
+          {"wall_time_s", r.wall_time_s}};
+}
 
 std::string to_string(SessionState state) {
   switch (state) {
@@ -227,7 +255,7 @@ void Session::frame_loop() {
       }
       if (episode_over_.exchange(false)) {
         std::lock_guard lock(mutex_);
-        finish_episode_locked();
+        finish_episode_locked(/*robot_ended=*/true);
       }
     } catch (const std::exception& e) {
       log::error("session: camera frame failed: {}", e.what());
@@ -251,12 +279,36 @@ void Session::on_tick(const TickRecord& tick) {
   log_->record(std::move(step));
 }
 
-void Session::finish_episode_locked() {
+void Session::finish_episode_locked(bool robot_ended) {
+  const RobotStatus robot = robot_->status();
+  // Only a started episode counts; a robot end seen late (after new_episode) is not this one's.
+  if (!recorded_ && !instruction_.empty() && (!robot_ended || robot.episode_done)) {
+    Ending ending = robot_ending(robot, config_.robot.max_steps);
+    if (ending.outcome.empty()) ending = latch_ending(executor_->safety().snapshot());
+    if (ending.outcome.empty()) ending = {"reset", "stopped by the user (new episode / reset)"};
+    EpisodeRecord rec;
+    rec.episode = episode_;
+    rec.seed = seed_;
+    rec.target = target_;
+    rec.instruction = instruction_;
+    rec.outcome = std::move(ending.outcome);
+    rec.reason = std::move(ending.reason);
+    rec.success = robot.episode_done && robot.success;
+    rec.steps = robot.steps;
+    rec.sim_time_s = robot.time_s;
+    rec.wall_time_s = executor_->now_s() - episode_start_s_;
+    recorded_ = true;
+    std::lock_guard lock(history_mutex_);
+    history_.push_back(std::move(rec));
+    ++history_total_;
+    while (history_.size() > kMaxEpisodeRecords) history_.pop_front();
+  }
+  if (robot_ended && !robot.episode_done) return;
   if (!log_ || !log_->active()) return;
   for (const Intervention& i : executor_->safety().snapshot().recent) {
     if (i.last_s >= episode_start_s_) log_->record_intervention(i);
   }
-  log_->end(robot_->status().success);
+  log_->end(robot.success);
 }
 
 void Session::set_instruction(const std::string& text) {
@@ -314,6 +366,7 @@ void Session::new_episode(std::uint64_t seed, const std::string& target) {
   episode_over_ = false;
   instruction_.clear();
   started_ = false;
+  recorded_ = false;
   ++episode_;
   seed_ = seed;
   target_ = next_target;
@@ -343,13 +396,7 @@ SessionStatus Session::status() const {
   s.success = s.robot.success;
   if (s.robot.episode_done) {
     s.state = SessionState::kDone;
-    if (s.robot.success) {
-      s.outcome = "success";
-    } else if (s.robot.steps >= config_.robot.max_steps) {
-      s.outcome = "timeout";
-    } else {
-      s.outcome = "stopped";
-    }
+    s.outcome = robot_ending(s.robot, config_.robot.max_steps).outcome;
   } else if (s.safety.latched) {
     s.state = SessionState::kEstopped;
     if (s.safety.latch_kind && *s.safety.latch_kind != InterventionKind::kEstop) {
@@ -379,6 +426,12 @@ std::optional<Image> Session::latest_frame(const std::string& camera,
   if (it == frames_.end() && camera.empty()) it = frames_.begin();
   if (it == frames_.end()) return std::nullopt;
   return it->second;
+}
+
+std::vector<EpisodeRecord> Session::episodes(std::size_t* total) const {
+  std::lock_guard lock(history_mutex_);
+  if (total != nullptr) *total = history_total_;
+  return {history_.begin(), history_.end()};
 }
 
 std::vector<SessionCamera> Session::cameras() const {

@@ -16,6 +16,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -62,6 +63,26 @@ struct SessionStatus {
 };
 nlohmann::json to_json(const SessionStatus& status);
 
+// One finished episode of this session (Session::episodes). Recorded where the session already
+// ends an episode: the robot reports it over (outcome as SessionStatus::outcome: "success",
+// "timeout", "stopped"), or new_episode() / the session's end cut a started one short
+// ("collision", "fall", "workspace", "estop" while such a latch holds; else "reset": stopped by
+// the user). Episodes that never got an instruction are not recorded.
+struct EpisodeRecord {
+  std::int64_t episode = 0;
+  std::uint64_t seed = 0;
+  std::string target;
+  std::string instruction;  // the last one the episode ran under
+  std::string outcome;
+  std::string reason;  // in words: "reached the target", "step budget (N steps) spent", ...
+  bool success = false;
+  int steps = 0;
+  double sim_time_s = 0.0;   // the robot's clock at the end (seconds since its reset)
+  double wall_time_s = 0.0;  // executor seconds from the episode's start to its end
+};
+nlohmann::json to_json(const EpisodeRecord& record);
+inline constexpr std::size_t kMaxEpisodeRecords = 1000;  // the oldest are dropped beyond this
+
 // One camera the session streams: a camera the world declares (sim::World::features(), the
 // optional ones left out), at the size the robot renders it.
 struct SessionCamera {
@@ -101,6 +122,9 @@ class Session {
   // The same for camera `camera` ("" = the policy's); nullopt before its first frame or for a
   // camera the robot does not deliver (cameras() lists those that exist).
   std::optional<Image> latest_frame(const std::string& camera, std::uint64_t* frame_id) const;
+  // Finished episodes, oldest first, at most kMaxEpisodeRecords; `total` (optional) gets how
+  // many were recorded in all (dropped ones included).
+  std::vector<EpisodeRecord> episodes(std::size_t* total = nullptr) const;
   // The world's cameras in its order, the policy's input marked.
   std::vector<SessionCamera> cameras() const;
   // The robot's scene (Robot::scene) with "cameras": to_json(cameras()).
@@ -113,7 +137,9 @@ class Session {
  private:
   void frame_loop();
   void on_tick(const TickRecord& tick);
-  void finish_episode_locked();
+  // Writes the episode log and records the episode in the history. `robot_ended`: called
+  // because the robot reported the episode over (recorded only if it still says so).
+  void finish_episode_locked(bool robot_ended = false);
   std::string camera_name() const;
 
   RuntimeConfig config_;
@@ -129,12 +155,17 @@ class Session {
   std::uint64_t seed_ = 0;
   std::string target_;
   bool started_ = false;
+  bool recorded_ = false;         // this episode is in history_
   double episode_start_s_ = 0.0;  // executor clock
 
   // Touched by the control thread's tick observer, which must never take mutex_ (stop() joins
   // that thread while holding it).
   std::atomic<std::int64_t> ticks_{0};
   std::atomic<bool> episode_over_{false};  // the robot reported done; the frame thread logs it
+
+  mutable std::mutex history_mutex_;
+  std::deque<EpisodeRecord> history_;
+  std::size_t history_total_ = 0;
 
   mutable std::mutex frame_mutex_;
   std::condition_variable frame_wake_;

@@ -89,6 +89,7 @@ Router Api::make_router() const {
   r.add({"POST", "/v1/episode", bind(&Api::episode), true, true});
   r.add({"GET", "/v1/status", bind(&Api::status), false, true});
   r.add({"GET", "/v1/scene", bind(&Api::scene), false, true});
+  r.add({"GET", "/v1/episodes", bind(&Api::episodes), false, true});
   r.add({"GET", "/v1/camera", bind(&Api::camera), true, true});
   r.add({"GET", "/v1/info", bind(&Api::info), false, true});
   return r;
@@ -173,6 +174,26 @@ Response Api::status(const Request&) const {
 
 Response Api::scene(const Request&) const {
   return with_session([&] { return ok(session().scene()); });
+}
+
+Response Api::episodes(const Request&) const {
+  return with_session([&] {
+    std::size_t total = 0;
+    const std::vector<runtime::EpisodeRecord> list = session().episodes(&total);
+    nlohmann::json rows = nlohmann::json::array();
+    int successes = 0;
+    for (const runtime::EpisodeRecord& e : list) {
+      rows.push_back(runtime::to_json(e));
+      if (e.success) ++successes;
+    }
+    // The rate over the rows listed (the capped window), so the table and the rate agree.
+    const double rate = list.empty() ? 0.0 : static_cast<double>(successes) / list.size();
+    return ok({{"episodes", std::move(rows)},
+               {"total", total},
+               {"listed", list.size()},
+               {"successes", successes},
+               {"success_rate", rate}});
+  });
 }
 
 Response Api::camera(const Request& request) const {

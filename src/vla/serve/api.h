@@ -15,7 +15,10 @@
 //                         "cameras": the world's cameras (Session::cameras)
 //   GET  /v1/camera       ?name=NAME: that camera's newest frame as JPEG (no name: the policy's
 //                         camera; 404 for a camera the world has not, 503 before its first frame)
-//   GET  /v1/info         the action source's info and the protocol metadata
+//   GET  /v1/episodes     {"episodes": [runtime::to_json(EpisodeRecord)...] oldest first (the
+//                         last kMaxEpisodeRecords), "total", "successes", "success_rate"}
+//   GET  /v1/info         the action source's info and the protocol metadata, plus the model
+//                         card fields ActionSourceInfo carries
 // Session endpoints answer 404 when the server runs without a session (policy server only).
 #pragma once
 
@@ -51,6 +54,7 @@ class Api {
   Response episode(const Request& request) const;
   Response status(const Request& request) const;
   Response scene(const Request& request) const;
+  Response episodes(const Request& request) const;
   Response info(const Request& request) const;
   Response camera(const Request& request) const;
   runtime::Session& session() const;  // throws a 404-mapped error when there is none
