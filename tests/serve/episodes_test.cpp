@@ -8,6 +8,8 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -47,7 +49,10 @@ bool eventually(Pred done, double seconds) {
 
 TEST(EpisodeHistory, RowsCarryTheOutcomeAndReasonOfEachFinishedEpisode) {
   constexpr int kMaxSteps = 40;  // 0.8 s at the robot's 50 Hz
-  auto source = runtime::load_policy_source(world_policy_dir("nav"));
+  const std::filesystem::path policy_dir = world_policy_dir("nav");
+  const std::string readme = "# tiny nav policy\nuntrained, for tests\n";
+  { std::ofstream(policy_dir / "README.md") << readme; }
+  auto source = runtime::load_policy_source(policy_dir);
   runtime::RuntimeConfig config;
   config.world = "nav";
   config.seed = 3;
@@ -116,6 +121,9 @@ TEST(EpisodeHistory, RowsCarryTheOutcomeAndReasonOfEachFinishedEpisode) {
   EXPECT_EQ(info["head"], source->info().head);
   EXPECT_EQ(info["action_horizon"], source->info().horizon);
   EXPECT_EQ(info["action_dim"], source->info().action_dim);
+  EXPECT_GT(info["parameters"].get<std::int64_t>(), 1000);
+  EXPECT_EQ(info["readme"], readme) << "the checkpoint folder's README.md";
+  EXPECT_EQ(info["recipe"], "") << "not a RUN/checkpoints/step_N folder: no run config";
 
   server.stop();
 }

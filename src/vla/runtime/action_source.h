@@ -42,6 +42,10 @@ struct ActionSourceInfo {
   int image_width = 0, image_height = 0;  // what it resizes to (any size is accepted)
   int state_dim = 0;                      // 0 = no proprioception input
   bool json_commands = false;             // replies carry command_text
+  // For a model card (vla serve's /v1/info); empty / 0 where the source does not know.
+  std::int64_t parameters = 0;  // the model's parameter count
+  std::string recipe;           // the training run's config.yaml (RUN/checkpoints/step_N/../..)
+  std::string readme;           // the checkpoint folder's README.md
 };
 
 class ActionSource {

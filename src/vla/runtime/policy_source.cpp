@@ -3,6 +3,9 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include "vla/core/error.h"
 #include "vla/policy/heads/registry.h"
@@ -14,10 +17,27 @@ namespace {
 constexpr int kMinImageSide = 8;
 constexpr int kMaxImageSide = 4096;
 
+constexpr std::uintmax_t kMaxCardBytes = 64 * 1024;
+
+// A small text file for the model card; "" when it is missing, unreadable or too large.
+std::string card_text(const std::filesystem::path& path) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec || size > kMaxCardBytes) return "";
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
 class PolicySource : public ActionSource {
  public:
-  explicit PolicySource(std::shared_ptr<const policy::Policy> policy) : policy_(std::move(policy)) {
+  PolicySource(std::shared_ptr<const policy::Policy> policy, const std::filesystem::path& dir)
+      : policy_(std::move(policy)) {
     const policy::PolicyConfig& c = policy_->config();
+    info_.parameters = policy_->parameters().total;
+    if (!dir.empty()) {
+      info_.readme = card_text(dir / "README.md");
+      info_.recipe = card_text(dir.lexically_normal().parent_path().parent_path() / "config.yaml");
+    }
     info_.head = c.head;
     info_.json_commands = policy::describe_head(c.head).emits_commands;
     // The JSON head answers one command; its chunk row is the (distance, angle) signature.
@@ -96,16 +116,17 @@ class PolicySource : public ActionSource {
 
 }  // namespace
 
-std::shared_ptr<ActionSource> make_policy_source(std::shared_ptr<const policy::Policy> policy) {
+std::shared_ptr<ActionSource> make_policy_source(std::shared_ptr<const policy::Policy> policy,
+                                                 const std::filesystem::path& dir) {
   if (!policy) throw_invalid_argument("make_policy_source: policy is null");
   if (policy->model()->is_training()) {
     throw_invalid_argument("make_policy_source: the policy must be in eval mode (model()->eval())");
   }
-  return std::make_shared<PolicySource>(std::move(policy));
+  return std::make_shared<PolicySource>(std::move(policy), dir);
 }
 
 std::shared_ptr<ActionSource> load_policy_source(const std::filesystem::path& dir) {
-  return make_policy_source(policy::Policy::load(dir));
+  return make_policy_source(policy::Policy::load(dir), dir);
 }
 
 }  // namespace vla::runtime

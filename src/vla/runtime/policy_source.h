@@ -21,7 +21,10 @@ class Policy;
 namespace vla::runtime {
 
 // Throws vla::Error (invalid argument) when `policy` is null or still in training mode.
-std::shared_ptr<ActionSource> make_policy_source(std::shared_ptr<const policy::Policy> policy);
+// `dir`, when given, is the checkpoint folder the policy came from: its README.md and the run's
+// config.yaml (a checkpoint of `vla train` sits in RUN/checkpoints/step_N) go into the info.
+std::shared_ptr<ActionSource> make_policy_source(std::shared_ptr<const policy::Policy> policy,
+                                                 const std::filesystem::path& dir = {});
 // Policy::load(dir) + make_policy_source.
 std::shared_ptr<ActionSource> load_policy_source(const std::filesystem::path& dir);
 

@@ -222,7 +222,10 @@ nlohmann::json policy_metadata(const runtime::ActionSourceInfo& info) {
           {"cameras", info.cameras},
           {"image_size", {info.image_height, info.image_width}},
           {"state_dim", info.state_dim},
-          {"json_commands", info.json_commands}};
+          {"json_commands", info.json_commands},
+          {"parameters", info.parameters},
+          {"recipe", info.recipe},
+          {"readme", info.readme}};
 }
 
 std::string encode_metadata(const nlohmann::json& metadata) {
