@@ -450,11 +450,21 @@ function drawScene(scene) {
   }
 }
 
+// The world's targets for the next episode (New episode asks for the one picked); filled once,
+// with the episode's own target selected.
+function showTargets(targets, current) {
+  const pick = $("target-pick");
+  if (!Array.isArray(targets) || pick.options.length === targets.length) return;
+  pick.replaceChildren(...targets.map((t) => new Option(t.replace(/_/g, " "), t)));
+  if (targets.includes(current)) pick.value = current;
+}
+
 async function pollScene() {
   try {
     const scene = await api("GET", "/v1/scene");
     drawScene(scene);
     showCameras(scene.cameras);
+    showTargets(scene.targets, scene.target);
   } catch (e) { /* shown by the status poll */ }
   setTimeout(pollScene, 500);
 }
@@ -577,7 +587,8 @@ document.addEventListener("keydown", (event) => {
 }, true);
 $("reset").addEventListener("click", action("e-stop released; press Start to move", "POST", "/v1/reset"));
 $("start").addEventListener("click", action("started", "POST", "/v1/start"));
-$("episode").addEventListener("click", action("new episode", "POST", "/v1/episode"));
+$("episode").addEventListener("click", action("new episode", "POST", "/v1/episode",
+  () => ($("target-pick").value ? { target: $("target-pick").value } : {})));
 $("token-form").addEventListener("submit", (event) => {
   event.preventDefault();
   token = $("token").value.trim();

@@ -120,6 +120,22 @@ async function run(args, server) {
     }, 5000, "the map to draw the arm");
     check(segments === scene.links.length - 1, `the map drew ${segments} arm segments from the scene's links`);
     check(hits * 2 >= segments, `the arm's colour lies under ${hits} of its ${segments} segment midpoints`);
+
+    // The target picker lists the world's targets; New episode starts the one picked (and the
+    // server survives it: the tabletop env rebuilds its renderer on reset).
+    const options = await page.$$eval("#target-pick option", (os) => os.map((o) => o.value));
+    check(JSON.stringify(options) === JSON.stringify(scene.targets || []),
+      `the target picker lists the world's targets (${options.join(", ")})`);
+    const next = options.find((t) => t !== scene.target);
+    check(next !== undefined, "the world has a second target to pick");
+    await page.selectOption("#target-pick", next);
+    await page.click("#episode");
+    await waitFor(async () => (await page.textContent("#target")).includes(next.replace(/_/g, " ")) ||
+      (await page.textContent("#target")).includes(next), 10000, `the status to show target ${next}`);
+    const status = await (await fetch(new URL("/v1/status", page.url()))).json();
+    check(status.target === next, `the new episode's target is ${next} (${status.target})`);
+    await waitFor(async () => (await pictures(page)).length === cameras.length, 10000,
+      "camera pictures after the new episode");
     await page.screenshot({ path: path.join(args.out, `world-${args.task}.png`), fullPage: true });
   } catch (e) {
     if (page) await page.screenshot({ path: path.join(args.out, "world-failed.png"), fullPage: true }).catch(() => {});

@@ -455,6 +455,7 @@ std::vector<SessionCamera> Session::cameras() const {
 nlohmann::json Session::scene() const {
   nlohmann::json j = robot_->scene();
   j["cameras"] = to_json(cameras());
+  j["targets"] = config_.sim_world().targets();  // what a new episode may be asked for
   return j;
 }
 
