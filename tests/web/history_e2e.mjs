@@ -14,7 +14,7 @@ import fs from "node:fs";
 import path from "node:path";
 import {
   parseArgs, makeLog, makeCheck, waitFor, startServer, makeProfile, removeProfile, launchBrowser,
-  firstPage, killServer, finish, runMain,
+  firstPage, runAgainstServer, runMain,
 } from "./lib.mjs";
 
 const log = makeLog("history-e2e");
@@ -110,19 +110,7 @@ async function main() {
   const serveArgs = ["serve", "--port", "0", "--seed", "3", "--target", "medkit",
                      "--checkpoint", args.checkpoint, "--set", "robot.max_steps=60"];
   const server = startServer(args.vla, serveArgs, { log, urlTimeoutS: 30, stderr: "tail" });
-  let failed = null;
-  let timer = null;
-  try {
-    const limit = new Promise((_, reject) => {
-      timer = setTimeout(() => reject(new Error(`the test took longer than ${args.timeoutS} s`)), args.timeoutS * 1000);
-    });
-    await Promise.race([run(args, server), limit]);
-  } catch (e) {
-    failed = e;
-  }
-  clearTimeout(timer);
-  killServer(server.child);
-  finish("history-e2e", failed);
+  await runAgainstServer("history-e2e", server, args.timeoutS, () => run(args, server));
 }
 
 runMain("history-e2e", main);

@@ -151,6 +151,25 @@ export function killServer(child) {
   if (child.exitCode === null && child.signalCode === null) child.kill("SIGKILL");
 }
 
+// Runs `body()` (a promise-returning function) against a started server within `timeoutS`
+// seconds, then kills the server and ends the test (finish): a hung page fails the test instead
+// of running into CTest's timeout.
+export async function runAgainstServer(tag, server, timeoutS, body) {
+  let failed = null;
+  let timer = null;
+  try {
+    const limit = new Promise((_, reject) => {
+      timer = setTimeout(() => reject(new Error(`the test took longer than ${timeoutS} s`)), timeoutS * 1000);
+    });
+    await Promise.race([body(), limit]);
+  } catch (e) {
+    failed = e;
+  }
+  clearTimeout(timer);
+  killServer(server.child);
+  finish(tag, failed);
+}
+
 // The end of a test: "[tag] FAILED: message" and exit status 1, or "[tag] passed".
 export function finish(tag, failed) {
   if (failed) {

@@ -16,7 +16,7 @@ import fs from "node:fs";
 import path from "node:path";
 import {
   parseArgs, makeLog, makeCheck, waitFor, startServer, makeProfile, removeProfile, launchBrowser,
-  firstPage, killServer, finish, runMain,
+  firstPage, runAgainstServer, runMain,
 } from "./lib.mjs";
 
 const log = makeLog("world-e2e");
@@ -154,19 +154,7 @@ async function main() {
   const serveArgs = ["serve", "--port", "0", "--task", args.task, "--seed", "3", "--checkpoint", args.checkpoint];
   // 30 s for the URL (within the 55 s bound); the stderr tail goes into an early-exit error.
   const server = startServer(args.vla, serveArgs, { log, urlTimeoutS: 30, stderr: "tail" });
-  let failed = null;
-  let timer = null;
-  try {
-    const limit = new Promise((_, reject) => {
-      timer = setTimeout(() => reject(new Error(`the test took longer than ${args.timeoutS} s`)), args.timeoutS * 1000);
-    });
-    await Promise.race([run(args, server), limit]);
-  } catch (e) {
-    failed = e;
-  }
-  clearTimeout(timer);
-  killServer(server.child);
-  finish("world-e2e", failed);
+  await runAgainstServer("world-e2e", server, args.timeoutS, () => run(args, server));
 }
 
 runMain("world-e2e", main);

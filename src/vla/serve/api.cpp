@@ -6,7 +6,7 @@
 #include "vla/serve/camera_stream.h"
 #include "vla/serve/json_body.h"
 #include "vla/serve/policy_protocol.h"
-#include "vla/serve/web_assets.h"
+#include "vla/serve/web_routes.h"
 
 namespace vla::serve {
 
@@ -57,18 +57,7 @@ runtime::Session& Api::session() const {
 
 Router Api::make_router() const {
   Router r;
-  for (const WebAsset& asset : web_assets()) {
-    const WebAsset* a = &asset;
-    const Handler serve_asset = [a](const Request&) {
-      Response res;
-      res.content_type = std::string(a->content_type);
-      res.body = std::string(a->bytes);
-      res.headers["Cache-Control"] = "no-cache";
-      return res;
-    };
-    r.add({"GET", std::string(asset.path), serve_asset, false, false});
-    if (asset.path == "/index.html") r.add({"GET", "/", serve_asset, false, false});
-  }
+  add_web_asset_routes(r, "/index.html");
   r.add({"GET", "/healthz", [](const Request&) { return ok({{"status", "ok"}}); }, false, false});
   r.add({"GET", "/metrics",
          [this](const Request&) {

@@ -7,7 +7,7 @@
 
 #include "vla/core/error.h"
 #include "vla/serve/http_server.h"
-#include "vla/serve/web_assets.h"
+#include "vla/serve/web_routes.h"
 
 namespace vla::serve {
 
@@ -202,18 +202,7 @@ nlohmann::json BoardApi::metrics(const std::string& run, std::int64_t since) con
 
 Router BoardApi::make_router() const {
   Router r;
-  for (const WebAsset& asset : web_assets()) {
-    const WebAsset* a = &asset;
-    const Handler serve_asset = [a](const Request&) {
-      Response res;
-      res.content_type = std::string(a->content_type);
-      res.body = std::string(a->bytes);
-      res.headers["Cache-Control"] = "no-cache";
-      return res;
-    };
-    r.add({"GET", std::string(asset.path), serve_asset, false, false});
-    if (asset.path == "/board.html") r.add({"GET", "/", serve_asset, false, false});
-  }
+  add_web_asset_routes(r, "/board.html");
   r.add({"GET", "/healthz", [](const Request&) { return ok({{"status", "ok"}}); }, false, false});
   r.add({"GET", "/v1/runs", [this](const Request&) { return ok(runs()); }, false, true});
   r.add({"GET", "/v1/runs/metrics",
