@@ -133,6 +133,24 @@ Table category_table(const OfflineResult& r) {
 
 }  // namespace
 
+nlohmann::json episode_json(const EpisodeResult& e) {
+  return {{"target", e.target},
+          {"instruction", e.instruction},
+          {"paraphrases", e.paraphrases},
+          {"layout", e.layout},
+          {"room", e.room},
+          {"seed", e.seed},
+          {"success", e.success},
+          {"stopped", e.stopped},
+          {"truncated", e.truncated},
+          {"wrong_target", e.wrong_target_name},
+          {"steps", e.steps},
+          {"collisions", e.collisions},
+          {"rejected_actions", e.rejected},
+          {"final_distance_m", e.final_distance_m},
+          {"final_bearing_deg", e.final_bearing_deg}};
+}
+
 nlohmann::json results_json(const EvalRun& run) {
   nlohmann::json j = {{"format", "libvla-eval"},
                       {"format_version", 1},
@@ -201,21 +219,7 @@ nlohmann::json results_json(const EvalRun& run) {
     nlohmann::json groups = nlohmann::json::array(), episodes = nlohmann::json::array();
     for (const auto& g : c.groups) groups.push_back(group_json(g));
     for (const auto& e : c.episodes) {
-      episodes.push_back({{"target", e.target},
-                          {"instruction", e.instruction},
-                          {"paraphrases", e.paraphrases},
-                          {"layout", e.layout},
-                          {"room", e.room},
-                          {"seed", e.seed},
-                          {"success", e.success},
-                          {"stopped", e.stopped},
-                          {"truncated", e.truncated},
-                          {"wrong_target", e.wrong_target_name},
-                          {"steps", e.steps},
-                          {"collisions", e.collisions},
-                          {"rejected_actions", e.rejected},
-                          {"final_distance_m", e.final_distance_m},
-                          {"final_bearing_deg", e.final_bearing_deg}});
+      episodes.push_back(episode_json(e));
     }
     const FailureCounts f = classify_failures(c.episodes, c.config);
     const nlohmann::json failures = {{"failed", f.failed},

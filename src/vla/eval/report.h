@@ -32,6 +32,9 @@ struct EvalRun {
 };
 
 nlohmann::json results_json(const EvalRun& run);
+// One closed-loop episode as results.json lists it ("wrong_target": the other target's name, ""
+// when none, which is all EpisodeResult::wrong_target says).
+nlohmann::json episode_json(const EpisodeResult& e);
 
 // Returns the paths written, results.json first.
 std::vector<std::filesystem::path> write_report(const std::filesystem::path& out_dir,

@@ -7,6 +7,7 @@
 #include "vla/core/error.h"
 #include "vla/core/file_io.h"
 #include "vla/core/image.h"
+#include "vla/eval/report.h"
 
 namespace vla::eval {
 namespace {
@@ -21,25 +22,6 @@ T field(const nlohmann::json& j, const char* name) {
   }
 }
 
-nlohmann::json episode_json(const EpisodeResult& e) {
-  return {{"target", e.target},
-          {"instruction", e.instruction},
-          {"paraphrases", e.paraphrases},
-          {"layout", e.layout},
-          {"room", e.room},
-          {"seed", e.seed},
-          {"success", e.success},
-          {"stopped", e.stopped},
-          {"truncated", e.truncated},
-          {"wrong_target", e.wrong_target},
-          {"wrong_target_name", e.wrong_target_name},
-          {"steps", e.steps},
-          {"collisions", e.collisions},
-          {"rejected", e.rejected},
-          {"final_distance_m", e.final_distance_m},
-          {"final_bearing_deg", e.final_bearing_deg}};
-}
-
 EpisodeResult episode_from_json(const nlohmann::json& j) {
   EpisodeResult e;
   e.target = field<std::string>(j, "target");
@@ -51,11 +33,11 @@ EpisodeResult episode_from_json(const nlohmann::json& j) {
   e.success = field<bool>(j, "success");
   e.stopped = field<bool>(j, "stopped");
   e.truncated = field<bool>(j, "truncated");
-  e.wrong_target = field<bool>(j, "wrong_target");
-  e.wrong_target_name = field<std::string>(j, "wrong_target_name");
+  e.wrong_target_name = field<std::string>(j, "wrong_target");
+  e.wrong_target = !e.wrong_target_name.empty();
   e.steps = field<int>(j, "steps");
   e.collisions = field<int>(j, "collisions");
-  e.rejected = field<int>(j, "rejected");
+  e.rejected = field<int>(j, "rejected_actions");
   e.final_distance_m = field<double>(j, "final_distance_m");
   e.final_bearing_deg = field<double>(j, "final_bearing_deg");
   return e;
