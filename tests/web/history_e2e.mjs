@@ -13,8 +13,7 @@
 import fs from "node:fs";
 import path from "node:path";
 import {
-  parseArgs, makeLog, makeCheck, waitFor, startServer, makeProfile, removeProfile, launchBrowser,
-  firstPage, runAgainstServer, runMain,
+  parseArgs, makeLog, makeCheck, waitFor, startServer, withConsolePage, runAgainstServer, runMain,
 } from "./lib.mjs";
 
 const log = makeLog("history-e2e");
@@ -27,78 +26,62 @@ const tableRows = (page) => page.$$eval("#episodes tbody tr", (trs) => trs.map((
 })));
 
 async function run(args, server) {
-  const url = await server.url;
-  log("server at", url);
-  const profile = makeProfile("vla-history-e2e-chromium-");
-  let context = null;
-  let page = null;
-  try {
-    context = await launchBrowser(args.chromium, profile, { width: 1280, height: 1000 });
-    page = await firstPage(context, log);
-    await page.goto(url);
-    await waitFor(async () => (await page.getAttribute("#connection", "data-state")) === "online", 15000,
-      "the page to connect");
-    check((await tableRows(page)).length === 0, "no rows before any episode ended");
+  await withConsolePage(args, server, "history", log, async (page) => {
+  check((await tableRows(page)).length === 0, "no rows before any episode ended");
 
-    // Episode 1: the step budget ends it.
-    await page.fill("#instruction", "go to the medkit");
-    await page.click("#send");
-    await waitFor(async () => (await page.getAttribute("#state", "data-state")) === "done", 15000,
-      "episode 1 to run out of steps");
-    await waitFor(async () => (await tableRows(page)).length === 1, 5000, "episode 1 in the table");
-    await page.click("#episode");
-    await waitFor(async () => (await page.textContent("#episode-number")).trim() === "2", 5000, "episode 2");
+  // Episode 1: the step budget ends it.
+  await page.fill("#instruction", "go to the medkit");
+  await page.click("#send");
+  await waitFor(async () => (await page.getAttribute("#state", "data-state")) === "done", 15000,
+    "episode 1 to run out of steps");
+  await waitFor(async () => (await tableRows(page)).length === 1, 5000, "episode 1 in the table");
+  await page.click("#episode");
+  await waitFor(async () => (await page.textContent("#episode-number")).trim() === "2", 5000, "episode 2");
 
-    // Episode 2: e-stopped, then replaced.
-    await page.fill("#instruction", "go to the medkit");
-    await page.click("#send");
-    await waitFor(async () => (await page.getAttribute("#state", "data-state")) === "running", 5000,
-      "episode 2 running");
-    await page.click("#estop");
-    await waitFor(async () => (await page.getAttribute("#state", "data-state")) === "estopped", 5000,
-      "the e-stop");
-    await page.click("#episode");
+  // Episode 2: e-stopped, then replaced.
+  await page.fill("#instruction", "go to the medkit");
+  await page.click("#send");
+  await waitFor(async () => (await page.getAttribute("#state", "data-state")) === "running", 5000,
+    "episode 2 running");
+  await page.click("#estop");
+  await waitFor(async () => (await page.getAttribute("#state", "data-state")) === "estopped", 5000,
+    "the e-stop");
+  await page.click("#episode");
 
-    const history = await waitFor(async () => {
-      const list = await page.evaluate(async () => (await fetch("/v1/episodes")).json());
-      return list.episodes.length === 2 ? list : null;
-    }, 5000, "two finished episodes in /v1/episodes");
-    log("episodes", JSON.stringify(history.episodes.map((e) => [e.episode, e.outcome, e.reason, e.steps])));
-    check(history.episodes[0].outcome === "timeout" && history.episodes[1].outcome === "estop",
-      `the API lists a timeout then an e-stop (${history.episodes.map((e) => e.outcome).join(", ")})`);
-    const table = await waitFor(async () => {
-      const rows = await tableRows(page);
-      return rows.length === history.episodes.length ? rows : null;
-    }, 5000, "the history table to show the API's rows");
-    check(table.length === 2, `the table has ${table.length} rows, as the API`);
-    const expected = [...history.episodes].reverse();  // the table is newest first
-    check(table.every((r, i) => r.episode === expected[i].episode && r.outcome === expected[i].outcome),
-      `the table's rows are the API's, newest first (${JSON.stringify(table)})`);
-    check(table[0].text.includes("e-stop") && table[0].text.includes(history.episodes[1].reason),
-      `the e-stopped row says why ("${table[0].text}")`);
-    check(table[1].text.includes("timeout") && table[1].text.includes("step budget"),
-      `the timed-out row says why ("${table[1].text}")`);
-    const rate = await page.textContent("#success-rate");
-    check(rate.includes("0 %") && rate.includes("0 / 2"), `the success rate is shown ("${rate}")`);
+  const history = await waitFor(async () => {
+    const list = await page.evaluate(async () => (await fetch("/v1/episodes")).json());
+    return list.episodes.length === 2 ? list : null;
+  }, 5000, "two finished episodes in /v1/episodes");
+  log("episodes", JSON.stringify(history.episodes.map((e) => [e.episode, e.outcome, e.reason, e.steps])));
+  check(history.episodes[0].outcome === "timeout" && history.episodes[1].outcome === "estop",
+    `the API lists a timeout then an e-stop (${history.episodes.map((e) => e.outcome).join(", ")})`);
+  const table = await waitFor(async () => {
+    const rows = await tableRows(page);
+    return rows.length === history.episodes.length ? rows : null;
+  }, 5000, "the history table to show the API's rows");
+  check(table.length === 2, `the table has ${table.length} rows, as the API`);
+  const expected = [...history.episodes].reverse();  // the table is newest first
+  check(table.every((r, i) => r.episode === expected[i].episode && r.outcome === expected[i].outcome),
+    `the table's rows are the API's, newest first (${JSON.stringify(table)})`);
+  check(table[0].text.includes("e-stop") && table[0].text.includes(history.episodes[1].reason),
+    `the e-stopped row says why ("${table[0].text}")`);
+  check(table[1].text.includes("timeout") && table[1].text.includes("step budget"),
+    `the timed-out row says why ("${table[1].text}")`);
+  const rate = await page.textContent("#success-rate");
+  check(rate.includes("0 %") && rate.includes("0 / 2"), `the success rate is shown ("${rate}")`);
 
-    // Model card: /v1/info's head, in the opened panel.
-    const info = await page.evaluate(async () => (await fetch("/v1/info")).json());
-    await page.click("#model-card summary");
-    const card = await page.$eval("#model-facts", (dl) => {
-      const dd = dl.querySelector('dd[data-field="Head"]');
-      return { open: document.getElementById("model-card").open, head: dd ? dd.textContent : null,
-               visible: dd ? dd.offsetParent !== null : false };
-    });
-    check(card.open && card.visible && card.head === info.head,
-      `the model card shows the head "${info.head}" (${JSON.stringify(card)})`);
-    await page.screenshot({ path: path.join(args.out, "history.png"), fullPage: true });
-  } catch (e) {
-    if (page) await page.screenshot({ path: path.join(args.out, "history-failed.png"), fullPage: true }).catch(() => {});
-    throw e;
-  } finally {
-    if (context) await context.close().catch((e) => log("closing the browser failed:", e.message));
-    removeProfile(profile);
-  }
+  // Model card: /v1/info's head, in the opened panel.
+  const info = await page.evaluate(async () => (await fetch("/v1/info")).json());
+  await page.click("#model-card summary");
+  const card = await page.$eval("#model-facts", (dl) => {
+    const dd = dl.querySelector('dd[data-field="Head"]');
+    return { open: document.getElementById("model-card").open, head: dd ? dd.textContent : null,
+             visible: dd ? dd.offsetParent !== null : false };
+  });
+  check(card.open && card.visible && card.head === info.head,
+    `the model card shows the head "${info.head}" (${JSON.stringify(card)})`);
+  await page.screenshot({ path: path.join(args.out, "history.png"), fullPage: true });
+  });
 }
 
 async function main() {

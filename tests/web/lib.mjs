@@ -151,6 +151,31 @@ export function killServer(child) {
   if (child.exitCode === null && child.signalCode === null) child.kill("SIGKILL");
 }
 
+// Opens the console at the server's URL in a fresh headless Chromium, waits until the page says
+// it is online, and runs `body(page)`; on failure saves OUT/<name>-failed.png; always closes the
+// browser and removes its profile.
+export async function withConsolePage(args, server, name, log, body) {
+  const url = await server.url;
+  log("server at", url);
+  const profile = makeProfile(`vla-${name}-e2e-chromium-`);
+  let context = null;
+  let page = null;
+  try {
+    context = await launchBrowser(args.chromium, profile, { width: 1280, height: 1000 });
+    page = await firstPage(context, log);
+    await page.goto(url);
+    await waitFor(async () => (await page.getAttribute("#connection", "data-state")) === "online", 15000,
+      "the page to connect");
+    await body(page);
+  } catch (e) {
+    if (page) await page.screenshot({ path: path.join(args.out, `${name}-failed.png`), fullPage: true }).catch(() => {});
+    throw e;
+  } finally {
+    if (context) await context.close().catch((e) => log("closing the browser failed:", e.message));
+    removeProfile(profile);
+  }
+}
+
 // Runs `body()` (a promise-returning function) against a started server within `timeoutS`
 // seconds, then kills the server and ends the test (finish): a hung page fails the test instead
 // of running into CTest's timeout.

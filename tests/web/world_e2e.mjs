@@ -15,8 +15,7 @@
 import fs from "node:fs";
 import path from "node:path";
 import {
-  parseArgs, makeLog, makeCheck, waitFor, startServer, makeProfile, removeProfile, launchBrowser,
-  firstPage, runAgainstServer, runMain,
+  parseArgs, makeLog, makeCheck, waitFor, startServer, withConsolePage, runAgainstServer, runMain,
 } from "./lib.mjs";
 
 const log = makeLog("world-e2e");
@@ -68,82 +67,66 @@ function armOnMap(page) {
 }
 
 async function run(args, server) {
-  const url = await server.url;
-  log("server at", url);
-  const profile = makeProfile("vla-world-e2e-chromium-");
-  let context = null;
-  let page = null;
-  try {
-    context = await launchBrowser(args.chromium, profile, { width: 1280, height: 1000 });
-    page = await firstPage(context, log);
-    await page.goto(url);
-    await waitFor(async () => (await page.getAttribute("#connection", "data-state")) === "online", 15000,
-      "the page to connect");
+  await withConsolePage(args, server, "world", log, async (page) => {
 
-    // What the server says the world has.
-    const scene = await page.evaluate(async () => (await fetch("/v1/scene")).json());
-    const cameras = scene.cameras || [];
-    log("world", scene.world, "cameras", JSON.stringify(cameras));
-    check(scene.world === args.task, `the scene is the ${args.task} world's`);
-    check(cameras.length >= 2, `the world declares several cameras (${cameras.map((c) => c.name).join(", ")})`);
-    const policyCamera = cameras.find((c) => c.policy_input);
-    check(policyCamera !== undefined, "one of them is the policy's input");
+  // What the server says the world has.
+  const scene = await page.evaluate(async () => (await fetch("/v1/scene")).json());
+  const cameras = scene.cameras || [];
+  log("world", scene.world, "cameras", JSON.stringify(cameras));
+  check(scene.world === args.task, `the scene is the ${args.task} world's`);
+  check(cameras.length >= 2, `the world declares several cameras (${cameras.map((c) => c.name).join(", ")})`);
+  const policyCamera = cameras.find((c) => c.policy_input);
+  check(policyCamera !== undefined, "one of them is the policy's input");
 
-    // One picture per camera, all live, at the declared size, not blank.
-    const ready = async () => {
-      const list = await pictures(page);
-      return list.length === cameras.length && list.every((p) => p.frames >= 3 && p.width > 0) ? list : null;
-    };
-    const shown = await waitFor(ready, 20000, `${cameras.length} camera pictures with 3 frames each`);
-    log("pictures", JSON.stringify(shown));
-    for (const c of cameras) {
-      const p = shown.find((s) => s.camera === c.name);
-      check(p !== undefined, `camera ${c.name} is shown`);
-      check(p.width === c.width && p.height === c.height, `camera ${c.name} is ${c.width}×${c.height} (${p.width}×${p.height})`);
-      check(p.range > 40, `camera ${c.name} is not blank (pixel spread ${p.range})`);
-    }
-    const label = await page.textContent("#camera-label");
-    check(!(await page.$eval("#camera-label", (e) => e.hidden)) && label.includes(policyCamera.name) &&
-      label.includes("policy input"), `the big picture is labelled as the policy's input ("${label}")`);
-
-    // The episode runs.
-    await page.fill("#instruction", "put the red cube in the bin");
-    await page.click("#send");
-    await waitFor(async () => Number(await page.textContent("#steps")) >= 10, 15000, "10 control steps");
-    check(true, "steps advance under the instruction");
-
-    // The arm is drawn where its links are.
-    check((scene.links || []).length >= 3, `the scene has the arm's links (${(scene.links || []).length})`);
-    const [segments, hits] = await waitFor(async () => {
-      const r = await armOnMap(page);
-      return r[0] > 0 ? r : null;
-    }, 5000, "the map to draw the arm");
-    check(segments === scene.links.length - 1, `the map drew ${segments} arm segments from the scene's links`);
-    check(hits * 2 >= segments, `the arm's colour lies under ${hits} of its ${segments} segment midpoints`);
-
-    // The target picker lists the world's targets; New episode starts the one picked (and the
-    // server survives it: the tabletop env rebuilds its renderer on reset).
-    const options = await page.$$eval("#target-pick option", (os) => os.map((o) => o.value));
-    check(JSON.stringify(options) === JSON.stringify(scene.targets || []),
-      `the target picker lists the world's targets (${options.join(", ")})`);
-    const next = options.find((t) => t !== scene.target);
-    check(next !== undefined, "the world has a second target to pick");
-    await page.selectOption("#target-pick", next);
-    await page.click("#episode");
-    await waitFor(async () => (await page.textContent("#target")).includes(next.replace(/_/g, " ")) ||
-      (await page.textContent("#target")).includes(next), 10000, `the status to show target ${next}`);
-    const status = await (await fetch(new URL("/v1/status", page.url()))).json();
-    check(status.target === next, `the new episode's target is ${next} (${status.target})`);
-    await waitFor(async () => (await pictures(page)).length === cameras.length, 10000,
-      "camera pictures after the new episode");
-    await page.screenshot({ path: path.join(args.out, `world-${args.task}.png`), fullPage: true });
-  } catch (e) {
-    if (page) await page.screenshot({ path: path.join(args.out, "world-failed.png"), fullPage: true }).catch(() => {});
-    throw e;
-  } finally {
-    if (context) await context.close().catch((e) => log("closing the browser failed:", e.message));
-    removeProfile(profile);
+  // One picture per camera, all live, at the declared size, not blank.
+  const ready = async () => {
+    const list = await pictures(page);
+    return list.length === cameras.length && list.every((p) => p.frames >= 3 && p.width > 0) ? list : null;
+  };
+  const shown = await waitFor(ready, 20000, `${cameras.length} camera pictures with 3 frames each`);
+  log("pictures", JSON.stringify(shown));
+  for (const c of cameras) {
+    const p = shown.find((s) => s.camera === c.name);
+    check(p !== undefined, `camera ${c.name} is shown`);
+    check(p.width === c.width && p.height === c.height, `camera ${c.name} is ${c.width}×${c.height} (${p.width}×${p.height})`);
+    check(p.range > 40, `camera ${c.name} is not blank (pixel spread ${p.range})`);
   }
+  const label = await page.textContent("#camera-label");
+  check(!(await page.$eval("#camera-label", (e) => e.hidden)) && label.includes(policyCamera.name) &&
+    label.includes("policy input"), `the big picture is labelled as the policy's input ("${label}")`);
+
+  // The episode runs.
+  await page.fill("#instruction", "put the red cube in the bin");
+  await page.click("#send");
+  await waitFor(async () => Number(await page.textContent("#steps")) >= 10, 15000, "10 control steps");
+  check(true, "steps advance under the instruction");
+
+  // The arm is drawn where its links are.
+  check((scene.links || []).length >= 3, `the scene has the arm's links (${(scene.links || []).length})`);
+  const [segments, hits] = await waitFor(async () => {
+    const r = await armOnMap(page);
+    return r[0] > 0 ? r : null;
+  }, 5000, "the map to draw the arm");
+  check(segments === scene.links.length - 1, `the map drew ${segments} arm segments from the scene's links`);
+  check(hits * 2 >= segments, `the arm's colour lies under ${hits} of its ${segments} segment midpoints`);
+
+  // The target picker lists the world's targets; New episode starts the one picked (and the
+  // server survives it: the tabletop env rebuilds its renderer on reset).
+  const options = await page.$$eval("#target-pick option", (os) => os.map((o) => o.value));
+  check(JSON.stringify(options) === JSON.stringify(scene.targets || []),
+    `the target picker lists the world's targets (${options.join(", ")})`);
+  const next = options.find((t) => t !== scene.target);
+  check(next !== undefined, "the world has a second target to pick");
+  await page.selectOption("#target-pick", next);
+  await page.click("#episode");
+  await waitFor(async () => (await page.textContent("#target")).includes(next.replace(/_/g, " ")) ||
+    (await page.textContent("#target")).includes(next), 10000, `the status to show target ${next}`);
+  const status = await (await fetch(new URL("/v1/status", page.url()))).json();
+  check(status.target === next, `the new episode's target is ${next} (${status.target})`);
+  await waitFor(async () => (await pictures(page)).length === cameras.length, 10000,
+    "camera pictures after the new episode");
+  await page.screenshot({ path: path.join(args.out, `world-${args.task}.png`), fullPage: true });
+  });
 }
 
 async function main() {
