@@ -2,7 +2,11 @@
 # Data-parallel training throughput on this machine (docs/distributed.md, issue 28): samples/s of
 #   1 rank × 1 thread, 1 rank × 2 threads, 2 ranks × 1 thread (`vla train --nproc 2`)
 # on configs/nav_flow.yaml, measured side by side in one run, with the same global batch
-# (batch_size 16 for one rank, 8 per rank for two: the weights they train are the same).
+# (batch_size 16 for one rank, 8 per rank for two: the weights they train are the same);
+# and the machine's ceiling for two processes: two independent single-process, single-thread
+# runs of batch 8 at the same time (no collectives at all), their samples/s summed. Data
+# parallelism cannot beat that sum; where it is well under 2 × the 1 × 1 rate, the two cores
+# do not run two such processes at full speed (shared caches, memory bandwidth, other tenants).
 #
 #   bench/distributed_train.sh [STEPS]        (default 60 steps per run; needs build/bin/vla)
 #   DELAYS="0 5 20" bench/distributed_train.sh [STEPS]
@@ -42,6 +46,18 @@ print(f"{sum(r) / len(r):.1f}")
 PY
 }
 
+# Two independent runs at once (name prefix, then vla train arguments): the sum of their rates.
+pair() {
+  local name="$1"
+  shift
+  rm -rf "$WORK/${name}_a" "$WORK/${name}_b"
+  "$VLA" train "${common[@]}" --out "$WORK/${name}_a" "$@" >"$WORK/${name}_a.log" 2>&1 &
+  "$VLA" train "${common[@]}" --out "$WORK/${name}_b" "$@" >"$WORK/${name}_b.log" 2>&1
+  wait
+  python3 -c 'import sys; print(f"{float(sys.argv[1]) + float(sys.argv[2]):.1f}")' \
+    "$(rate "$WORK/${name}_a")" "$(rate "$WORK/${name}_b")"
+}
+
 run() {  # name, then vla train arguments
   local name="$1"
   shift
@@ -77,19 +93,21 @@ fi
 # bench (a build, another test run) slows some runs, never speeds one up.
 half=$((BATCH / 2))
 best() { python3 -c 'import sys; print(max(map(float, sys.argv[1:])))' "$@"; }
-a=() b=() c=()
+a=() b=() c=() d=()
 for ((i = 0; i < ${REPEATS:-2}; ++i)); do
   a+=("$(run r1t1 --set threads=1 --set "batch_size=$BATCH")")
   b+=("$(run r1t2 --set threads=2 --set "batch_size=$BATCH")")
   c+=("$(run r2t1 --set threads=1 --set "batch_size=$half" --nproc 2)")
+  d+=("$(pair solo2 --set threads=1 --set "batch_size=$half")")
 done
-echo "rounds (samples/s): 1x1 ${a[*]} | 1x2 ${b[*]} | 2x1 ${c[*]}; load: $(cut -d' ' -f1-3 /proc/loadavg)"
-r11=$(best "${a[@]}") r12=$(best "${b[@]}") r21=$(best "${c[@]}")
-python3 - "$r11" "$r12" "$r21" "$BATCH" "$STEPS" <<'PY'
+echo "rounds (samples/s): 1x1 ${a[*]} | 1x2 ${b[*]} | 2x1 ${c[*]} | 2 independent ${d[*]}; load: $(cut -d' ' -f1-3 /proc/loadavg)"
+r11=$(best "${a[@]}") r12=$(best "${b[@]}") r21=$(best "${c[@]}") rind=$(best "${d[@]}")
+python3 - "$r11" "$r12" "$r21" "$rind" "$BATCH" "$STEPS" <<'PY'
 import sys
-a, b, c = map(float, sys.argv[1:4])
-print(f"configs/nav_flow.yaml, global batch {sys.argv[4]}, {sys.argv[5]} steps per run, best round, samples/s:")
+a, b, c, d = map(float, sys.argv[1:5])
+print(f"configs/nav_flow.yaml, global batch {sys.argv[5]}, {sys.argv[6]} steps per run, best round, samples/s:")
 print(f"  1 rank  x 1 thread : {a:8.1f}")
 print(f"  1 rank  x 2 threads: {b:8.1f}   ({b / a:.2f}x of 1x1)")
 print(f"  2 ranks x 1 thread : {c:8.1f}   ({c / a:.2f}x of 1x1, {c / b:.2f}x of 1x2)")
+print(f"  2 independent runs : {d:8.1f}   ({d / a:.2f}x of 1x1: the ceiling; 2 ranks reach {c / d:.2f} of it)")
 PY

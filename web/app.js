@@ -239,6 +239,7 @@ function showOutcome(s) {
     success: `${n} over: success after ${s.steps} steps`,
     timeout: `${n} over: timeout (the step budget is spent) after ${s.steps} steps`,
     stopped: `${n} over: the policy stopped short of the target after ${s.steps} steps`,
+    wrong_target: `${n} over: the robot reached the ${(s.robot || {}).reached || "?"}, not the target ${s.target}, after ${s.steps} steps`,
   };
   box.textContent = texts[outcome] ||
     `${n} halted: ${outcome.replace(/_/g, " ")} after ${s.steps} steps — Reset e-stop and Start, or New episode`;
@@ -255,7 +256,9 @@ function showStatus(s) {
   $("success").textContent = s.success ? "yes" : "no";
   $("success").dataset.success = s.success ? "true" : "false";
   $("current-instruction").textContent = s.instruction || "—";
+  showReached(s);
   const ex = s.executor || {};
+  showSpeed(s);
   const control = s.loop || {};
   const jitter = control.jitter_s || {};
   $("loop").textContent = control.rate_hz
@@ -268,6 +271,32 @@ function showStatus(s) {
   showAction(s);
   showOutcome(s);
   showSafety(s.safety || {});
+}
+
+// Which object the robot is at now (the world's success rule): the target, another object
+// (flagged: an instruction that named another object is not a silent failure) or none.
+function showReached(s) {
+  const reached = (s.robot || {}).reached || "";
+  const el = $("reached");
+  el.dataset.reached = reached;
+  el.dataset.wrong = reached && reached !== s.target ? "true" : "false";
+  el.textContent = !reached ? "nothing yet"
+    : reached === s.target ? `${reached} (the target)` : `${reached} — not the target ${s.target}`;
+}
+
+// The faster-than-real-time switch follows the server (another client may flip it); only
+// simulated robots offer it.
+function showSpeed(s) {
+  const ex = s.executor || {};
+  const box = $("fast");
+  box.disabled = !s.simulated;
+  box.parentElement.title = s.simulated
+    ? "simulated robots: the clock skips ahead whenever no inference is pending"
+    : "only for simulated robots";
+  if (document.activeElement !== box) box.checked = !!ex.faster_than_real_time;
+  box.parentElement.dataset.speedup = String(ex.speedup ?? 1);
+  box.parentElement.lastChild.textContent = ex.faster_than_real_time
+    ? ` faster than real time (×${fmt(ex.speedup ?? 1, 1)})` : " faster than real time";
 }
 
 // ---- connection -------------------------------------------------------------------------------
@@ -376,6 +405,7 @@ function drawScene(scene) {
   const scale = Math.min((canvas.width - 2 * pad) / (b.x1 - b.x0), (canvas.height - 2 * pad) / (b.y1 - b.y0));
   const X = (x) => pad + (x - b.x0) * scale;
   const Y = (y) => canvas.height - pad - (y - b.y0) * scale;
+  canvas.dataset.view = JSON.stringify({ x0: b.x0, y0: b.y0, pad, scale });  // console.js's overlay
   ctx.clearRect(0, 0, canvas.width, canvas.height);
   ctx.save();
   ctx.beginPath(); ctx.rect(pad, pad, canvas.width - 2 * pad, canvas.height - 2 * pad); ctx.clip();
@@ -471,7 +501,8 @@ async function pollScene() {
 
 // ---- episode history (GET /v1/episodes) -------------------------------------------------------
 const kOutcomeWords = {
-  success: "success", timeout: "timeout", stopped: "stopped", reset: "stopped by the user",
+  success: "success", timeout: "timeout", stopped: "stopped", wrong_target: "wrong target",
+  reset: "stopped by the user",
   estop: "e-stop", collision: "collision", fall: "fall", workspace: "workspace",
 };
 let historyKey = "";
@@ -589,6 +620,9 @@ $("reset").addEventListener("click", action("e-stop released; press Start to mov
 $("start").addEventListener("click", action("started", "POST", "/v1/start"));
 $("episode").addEventListener("click", action("new episode", "POST", "/v1/episode",
   () => ($("target-pick").value ? { target: $("target-pick").value } : {})));
+$("fast").addEventListener("change", (event) => action(
+  event.target.checked ? "running faster than real time" : "running in real time", "POST", "/v1/speed",
+  () => ({ faster_than_real_time: event.target.checked }))());
 $("token-form").addEventListener("submit", (event) => {
   event.preventDefault();
   token = $("token").value.trim();

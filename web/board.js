@@ -8,6 +8,8 @@
 // data-boundaries = [{"run", "step", "stage"}] (where a later stage begins); window.vlaBoard
 // has the same (points(key)).
 
+import { drawAxes, extent } from "./chart.js";
+
 const POLL_MS = 2000;
 const MAX_SELECTED = 2;
 const COLOURS = ["#2563eb", "#ea580c"];
@@ -116,32 +118,6 @@ function toggle(name, on) {
 
 // ---- drawing -----------------------------------------------------------------------------
 
-function niceTicks(lo, hi, count = 5) {
-  const span = hi - lo;
-  const raw = span / count;
-  const mag = Math.pow(10, Math.floor(Math.log10(raw)));
-  const step = [1, 2, 5, 10].map((m) => m * mag).find((s) => s >= raw) || 10 * mag;
-  const ticks = [];
-  for (let t = Math.ceil(lo / step) * step; t <= hi + step * 1e-9; t += step) ticks.push(t);
-  return ticks;
-}
-
-function formatTick(v) {
-  if (v === 0) return "0";
-  const a = Math.abs(v);
-  if (a < 1e-4 || a >= 1e5) return v.toExponential(1);
-  return String(Number(v.toPrecision(4)));
-}
-
-function extent(values) {
-  let lo = Infinity, hi = -Infinity;
-  for (const v of values) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
-  if (!isFinite(lo)) return [0, 1];
-  if (lo === hi) { const d = Math.abs(lo) * 0.1 || 1; return [lo - d, hi + d]; }
-  const pad = (hi - lo) * 0.05;
-  return [lo - pad, hi + pad];
-}
-
 // Where each stage begins in a run: the first record of every new stage.
 function boundaries(records) {
   const out = [];
@@ -150,47 +126,6 @@ function boundaries(records) {
     if (r.stage !== last) { out.push({ step: r.step, stage: r.stage || "" }); last = r.stage; }
   }
   return out;
-}
-
-function drawAxes(ctx, box, xr, yr, canvas) {
-  const { left, top, width, height } = box;
-  ctx.strokeStyle = "#1d2330";
-  ctx.lineWidth = 1;
-  ctx.strokeRect(left, top, width, height);
-  ctx.fillStyle = "#6b7280";
-  ctx.font = "11px system-ui, sans-serif";
-  ctx.textAlign = "center";
-  ctx.textBaseline = "top";
-  for (const t of niceTicks(xr[0], xr[1])) {
-    const x = left + ((t - xr[0]) / (xr[1] - xr[0])) * width;
-    ctx.fillRect(x, top + height, 1, 4);
-    ctx.fillText(formatTick(t), x, top + height + 6);
-  }
-  ctx.textAlign = "right";
-  ctx.textBaseline = "middle";
-  for (const t of niceTicks(yr[0], yr[1])) {
-    const y = top + height - ((t - yr[0]) / (yr[1] - yr[0])) * height;
-    ctx.fillStyle = "#eef0f3";
-    ctx.fillRect(left + 1, y, width - 2, 1);
-    ctx.fillStyle = "#6b7280";
-    ctx.fillRect(left - 4, y, 4, 1);
-    ctx.fillText(formatTick(t), left - 6, y);
-  }
-  ctx.fillStyle = "#1d2330";
-  ctx.font = "12px system-ui, sans-serif";
-  ctx.textAlign = "center";
-  ctx.textBaseline = "bottom";
-  ctx.fillText("step", left + width / 2, canvas.height - 4);
-  ctx.save();
-  ctx.translate(14, top + height / 2);
-  ctx.rotate(-Math.PI / 2);
-  ctx.textBaseline = "middle";
-  ctx.fillText(canvas.dataset.unit, 0, 0);
-  ctx.restore();
-  ctx.font = "bold 13px system-ui, sans-serif";
-  ctx.textAlign = "left";
-  ctx.textBaseline = "top";
-  ctx.fillText(canvas.dataset.title, left, 6);
 }
 
 function drawChart(canvas) {

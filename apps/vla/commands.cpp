@@ -11,6 +11,7 @@ void add_all_commands(CLI::App& app) {
   add_eval_command(app);
   add_serve_command(app);
   add_board_command(app);
+  add_view_command(app);
 #ifdef VLA_HAVE_ROS2
   add_ros2_sim_command(app);
 #endif

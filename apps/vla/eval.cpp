@@ -14,10 +14,12 @@
 #include <vector>
 
 #include "commands.h"
+#include "eval_suite.h"
 #include "eval_workers.h"
 #include "vla/core/error.h"
 #include "vla/core/progress.h"
 #include "vla/eval/closed_loop.h"
+#include "vla/eval/episode_claims.h"
 #include "vla/eval/failure_classes.h"
 #include "vla/eval/offline_eval.h"
 #include "vla/eval/report.h"
@@ -40,7 +42,33 @@ struct EvalOptions {
   eval::OfflineConfig off;
   eval::ClosedLoopConfig cl;
   eval::QaEvalConfig qa_config;
+  std::string suite;  // --suite: a benchmark suite instead of the modes above (eval_suite.h)
+  eval::SuiteEvalConfig suite_config;
 };
+
+// --suite runs alone: a checkpoint or `expert`, none of the other modes.
+void check_suite_usage(const EvalOptions& o) {
+  if (o.policy.empty() || !o.expert.empty()) {
+    throw CLI::ValidationError("vla eval", "--suite needs --policy CKPT (or --policy expert)");
+  }
+  if (!o.offline.empty() || !o.qa.empty() || o.closed_loop > 0 || o.workers > 1) {
+    throw CLI::ValidationError(
+        "vla eval", "--suite runs on its own: drop --offline, --qa, --closed-loop and --workers");
+  }
+}
+
+// The suite's settings from the flags it shares with the closed loop.
+eval::SuiteEvalConfig suite_config(const EvalOptions& o) {
+  eval::SuiteEvalConfig c = o.suite_config;
+  c.world = o.cl.world;
+  c.suite = o.suite;
+  c.seed = o.seed;
+  c.max_steps = o.cl.max_steps;
+  c.replan_every = o.cl.replan_every;
+  c.image_width = o.cl.image_width;
+  c.image_height = o.cl.image_height;
+  return c;
+}
 
 // Usage errors (exit 2) before anything is loaded.
 void check_usage(EvalOptions& o) {
@@ -77,27 +105,40 @@ void check_usage(EvalOptions& o) {
   }
 }
 
+// `vla eval --workers N` hands the episodes out through this file in OUT/shards/, named to
+// its ranks by this variable; ranks of an outside launcher (no variable) keep round-robin shards.
+constexpr const char* kClaimsFile = "claims";
+constexpr const char* kClaimsVariable = "VLA_EVAL_CLAIMS";
+
 // The closed-loop episodes of this process's shard (all of them unsharded) of a policy, or of
 // the world's expert when `policy` is null, with a progress bar (rank 0 only when sharded).
-eval::ClosedLoopResult run_closed_loop_shard(EvalOptions& o, const policy::Policy* policy) {
+// With `claims` (the --workers launcher's ranks) the episodes are handed out one at a time
+// (eval/episode_claims.h) and rank 0's bar counts every rank's finished episodes.
+eval::ClosedLoopResult run_closed_loop_shard(EvalOptions& o, const policy::Policy* policy,
+                                             eval::EpisodeClaims* claims = nullptr) {
   const std::size_t targets =
       o.cl.targets.empty() ? o.cl.sim_world().targets().size() : o.cl.targets.size();
   const int plan = o.closed_loop * static_cast<int>(targets) * (o.held_out ? 2 : 1);
   const eval::EpisodeShard& shard = o.cl.shard;
-  const int mine = (plan - shard.index + shard.count - 1) / shard.count;
+  const int mine = claims ? plan : (plan - shard.index + shard.count - 1) / shard.count;
+  if (claims) o.cl.claim = [claims](int index) { return claims->claims(index); };
   std::unique_ptr<ProgressBar> bar;
   if (shard.index == 0) {
-    bar = std::make_unique<ProgressBar>(
-        shard.count > 1 ? "episodes (rank 0 of " + std::to_string(shard.count) + ")"
-                        : std::string("episodes"),
-        mine);
+    const std::string ranks = std::to_string(shard.count);
+    bar = std::make_unique<ProgressBar>(claims            ? "episodes (" + ranks + " ranks)"
+                                        : shard.count > 1 ? "episodes (rank 0 of " + ranks + ")"
+                                                          : std::string("episodes"),
+                                        mine);
   }
   int successes = 0;
+  std::int64_t shown = 0;
   auto on_episode = [&](int done, int, const eval::EpisodeResult& e) {
     successes += e.success ? 1 : 0;
+    const std::int64_t all = claims ? claims->finished() : shown + 1;
     if (!bar) return;
-    bar->set_field("success%", 100.0 * successes / done);
-    bar->advance();
+    bar->set_field("success%", 100.0 * successes / done);  // this rank's
+    bar->advance(all - shown);
+    shown = all;
   };
   std::unique_ptr<eval::StepTraceCsv> trace;
   eval::StepObserver on_step;
@@ -142,6 +183,10 @@ bool run_closed_loop_episodes(EvalOptions& o, const policy::Policy* policy, eval
   const std::filesystem::path shards = shard_dir(o.out);
   if (o.workers > 1) {
     std::filesystem::remove_all(shards);
+    std::filesystem::create_directories(shards);
+    // The ranks take episodes one at a time from this file (they inherit the variable).
+    eval::EpisodeClaims::create(shards / kClaimsFile);
+    setenv(kClaimsVariable, (shards / kClaimsFile).c_str(), /*overwrite=*/1);
     const int cores = std::max(1u, std::thread::hardware_concurrency());
     launch_eval_workers(o.workers, o.threads > 0 ? o.threads : std::max(1, cores / o.workers));
   } else {
@@ -152,7 +197,11 @@ bool run_closed_loop_episodes(EvalOptions& o, const policy::Policy* policy, eval
       return true;
     }
     std::filesystem::create_directories(shards);
-    eval::write_shard(shards, o.cl.shard.index, run_closed_loop_shard(o, policy));
+    std::unique_ptr<eval::EpisodeClaims> claims;
+    if (const char* file = std::getenv(kClaimsVariable); file && o.shard_only) {
+      claims = std::make_unique<eval::EpisodeClaims>(file);
+    }
+    eval::write_shard(shards, o.cl.shard.index, run_closed_loop_shard(o, policy, claims.get()));
     if (o.shard_only || o.cl.shard.index != 0) return false;
     wait_for_shards(shards, o.cl.shard.count, 24 * 3600.0);
   }
@@ -167,6 +216,12 @@ bool run_closed_loop_episodes(EvalOptions& o, const policy::Policy* policy, eval
 }
 
 void run_eval(EvalOptions& o) {
+  if (!o.suite.empty()) {
+    check_suite_usage(o);
+    if (o.threads > 0) torch::set_num_threads(o.threads);
+    run_suite_eval(o.policy, suite_config(o), o.out);
+    return;
+  }
   check_usage(o);
   if (o.threads > 0) torch::set_num_threads(o.threads);
   // A rank of --workers runs closed-loop episodes only; the launcher did the rest.
@@ -218,8 +273,11 @@ void add_eval_command(CLI::App& app) {
   auto o = std::make_shared<EvalOptions>();
   CLI::App* cmd = app.add_subcommand(
       "eval", "Evaluate a policy: seed-001 offline metrics, closed-loop episodes and/or visual QA");
-  cmd->add_option("--policy", o->policy, "policy checkpoint directory (config.json, ...)");
-  cmd->add_option("--world", o->cl.world, "closed loop: the world (default: the first listed)")
+  cmd->add_option("--policy", o->policy,
+                  "policy checkpoint directory (config.json, ...); with --suite, `expert` runs "
+                  "the world's scripted expert");
+  cmd->add_option("--world,--task", o->cl.world,
+                  "closed loop and --suite: the world (default: the first listed)")
       ->check(CLI::IsMember(sim::world_names()));
   cmd->add_option("--expert", o->expert,
                   "closed loop only: drive with the world's scripted expert instead of a policy, "
@@ -293,6 +351,21 @@ void add_eval_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--threads", o->threads, "torch intra-op threads (default: libtorch's)")
       ->check(CLI::Range(1, 256));
+  cmd->add_option("--suite", o->suite,
+                  "run the world's benchmark suite (tabletop: instruct) with --policy CKPT or "
+                  "--policy expert; writes results.json, report.md and failures/*.gif to --out");
+  cmd->add_option("--episodes-per-template", o->suite_config.episodes_per_template,
+                  "--suite: episodes per task template")
+      ->check(CLI::Range(1, 10000))
+      ->capture_default_str();
+  cmd->add_option("--templates-per-category", o->suite_config.templates_per_category,
+                  "--suite: run only the first K templates of each category (0 = all)")
+      ->check(CLI::Range(0, 10000))
+      ->capture_default_str();
+  cmd->add_option("--failure-gifs", o->suite_config.failure_gifs,
+                  "--suite: GIFs of the first N failed episodes")
+      ->check(CLI::Range(0, 100000))
+      ->capture_default_str();
   cmd->add_flag("--shard-only", o->shard_only,
                 "(set by --workers for its ranks) write this rank's shard to OUT/shards/ and "
                 "leave the merge to the launcher")

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "serve_teleop.h"
 #include "signal_wait.h"
 #include "vla/core/config.h"
 #include "vla/core/error.h"
@@ -60,6 +61,7 @@ void add_serve_command(CLI::App& app) {
     std::string robot = "sim";
     int ros_domain = 0;
     std::vector<std::string> ros_overrides;
+    bool teleop = false;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
@@ -80,7 +82,12 @@ void add_serve_command(CLI::App& app) {
   cmd->add_option("--target", o->target,
                   "target of the first episode (default: the world's; nav: medkit of ball, "
                   "medkit, trash_bin; tabletop: pick_place, or another task family)");
-  cmd->add_option("--episode-log", o->episode_log, "directory to log deployed episodes to (HDF5)");
+  cmd->add_option("--episode-log", o->episode_log,
+                  "directory to log deployed episodes to (HDF5); with --teleop, where recorded "
+                  "demonstrations go (default: recordings)");
+  cmd->add_flag("--teleop", o->teleop,
+                "drive the robot from the browser (/teleop.html) instead of a policy, and record "
+                "demonstrations (docs/teleop.md); no checkpoint needed");
   cmd->add_option("--set", o->overrides,
                   "override a runtime config key: --set executor.control_hz=50 (repeatable)");
   cmd->add_option("--robot", o->robot, "sim (the --task simulator, in-process) or ros2 (over DDS)")
@@ -95,12 +102,13 @@ void add_serve_command(CLI::App& app) {
   cmd->callback([o] {
     StopSignals stop_signals;  // before any thread starts
 
-    runtime::RuntimeConfig runtime_config = config::load<runtime::RuntimeConfig>("", o->overrides);
+    runtime::RuntimeConfig runtime_config = config::load<runtime::RuntimeConfig>(
+        "", o->teleop ? teleop_overrides(o->overrides) : o->overrides);
     runtime_config.world = o->task;
     runtime_config.seed = o->seed;
     runtime_config.target =
         o->target.empty() ? runtime_config.sim_world().default_target() : o->target;
-    runtime_config.episode_log_dir = o->episode_log;
+    runtime_config.episode_log_dir = o->teleop ? "" : o->episode_log;  // teleop: the recorder's
     try {  // an unknown target of the world is a usage error
       runtime_config.sim_world().check_target(runtime_config.target);
     } catch (const Error& e) {
@@ -114,15 +122,22 @@ void add_serve_command(CLI::App& app) {
     server_config.token = o->token;
     server_config.validate();  // refuse a public bind without a token before loading anything
 
+    std::shared_ptr<runtime::TeleopSource> teleop;
+    if (o->teleop) {
+      teleop = make_teleop_source(runtime_config);
+      if (!o->checkpoint.empty())
+        log::warn("serve: --teleop: the person drives; --checkpoint ignored");
+    }
     const fs::path checkpoint =
         o->checkpoint.empty() ? default_checkpoint() : fs::path(o->checkpoint);
-    if (!fs::exists(checkpoint / "config.json")) {
+    if (!teleop && !fs::exists(checkpoint / "config.json")) {
       throw_invalid_argument("no policy checkpoint at '" + checkpoint.string() +
                              "' (config.json missing): pass --checkpoint DIR, e.g. a run's "
                              "checkpoints/latest from `vla train`");
     }
-    log::info("serve: loading policy from {}", checkpoint.string());
-    std::shared_ptr<runtime::ActionSource> source = runtime::load_policy_source(checkpoint);
+    if (!teleop) log::info("serve: loading policy from {}", checkpoint.string());
+    std::shared_ptr<runtime::ActionSource> source =
+        teleop ? teleop : runtime::load_policy_source(checkpoint);
     std::shared_ptr<runtime::Session> session;
     if (o->robot == "ros2") {
 #ifdef VLA_HAVE_ROS2
@@ -140,7 +155,7 @@ void add_serve_command(CLI::App& app) {
       const runtime::ActionSourceInfo info = source->info();
       const bool text =
           info.json_commands && world.features().takes(sim::ActionInterface::kJsonCommand);
-      if (!text && info.action_dim != space.dim()) {
+      if (!teleop && !text && info.action_dim != space.dim()) {
         throw_invalid_argument("the policy at '" + checkpoint.string() + "' emits " +
                                std::to_string(info.action_dim) + " action values, the " +
                                world.name() + " world takes " + std::to_string(space.dim()) + " (" +
@@ -149,9 +164,18 @@ void add_serve_command(CLI::App& app) {
       }
       session = runtime::make_sim_session(runtime_config, source);
     }
+    if (teleop) {
+      const std::string dir =
+          attach_teleop_recorder(*session, *teleop, runtime_config, o->episode_log);
+      log::info("serve: teleop: the browser drives the robot; recordings go to {}", dir);
+    }
     serve::Server server(server_config, source, session);
     server.start();
     std::cout << "vla serve: " << server.url(/*with_token=*/true) << std::endl;
+    if (teleop) {  // the token (if any) rides in the fragment, as on the console's URL
+      const std::string token = o->token.empty() ? "" : "#token=" + o->token;
+      std::cout << "vla serve: teleop page " << server.url() << "teleop.html" << token << std::endl;
+    }
     std::cout << "vla serve: policy WebSocket ws://" << o->host << ":" << server.port()
               << "/ (openpi protocol); Ctrl-C stops" << std::endl;
 

@@ -19,3 +19,9 @@ vla_add_test(cli_eval_workers_tests MODULE cli
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/eval_workers_cli_test.cpp)
 target_compile_definitions(cli_eval_workers_tests PRIVATE VLA_BINARY="$<TARGET_FILE:vla>")
 add_dependencies(cli_eval_workers_tests vla)
+
+# `vla eval --suite instruct` with the scripted expert (the benchmark suite's one command).
+vla_add_test(cli_eval_suite_tests MODULE cli
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/eval_suite_cli_test.cpp)
+target_compile_definitions(cli_eval_suite_tests PRIVATE VLA_BINARY="$<TARGET_FILE:vla>")
+add_dependencies(cli_eval_suite_tests vla)

@@ -46,10 +46,10 @@ TEST(Cli, BadValueAndMissingSubcommandExitTwo) {
 
 TEST(Cli, UnknownSubcommandExitsTwoNamingItEvenWithHelp) {
   for (const std::string args :
-       {"view", "view --help", "--log-level warn view --help", "view -h"}) {
+       {"replay", "replay --help", "--log-level warn replay --help", "replay -h"}) {
     const auto run = run_vla(args);
     EXPECT_EQ(run.exit_code, 2) << args << ": " << run.output;
-    EXPECT_NE(run.output.find("unknown subcommand 'view'"), std::string::npos)
+    EXPECT_NE(run.output.find("unknown subcommand 'replay'"), std::string::npos)
         << args << ": " << run.output;
   }
   // Known subcommands and top-level help are unchanged.

@@ -151,6 +151,34 @@ TEST(Executor, CollisionFromTheRobotStopsIt) {
   EXPECT_EQ(rig.executor->safety().snapshot().counters.collision, 1);
 }
 
+// Faster than real time: the clock runs well ahead of the wall, every action still passes the
+// limits, and the robot keeps being driven (no stale stops) because time passes at the wall's
+// pace while inference runs. A robot that is not simulated refuses it.
+TEST(Executor, FasterThanRealTimeRunsTheClockAheadOfTheWall) {
+  Rig rig;
+  EXPECT_THROW(rig.executor->set_faster_than_real_time(true), Error);
+  rig.robot->simulated_ = true;
+  rig.executor->set_faster_than_real_time(true);
+  const double clock0 = rig.executor->now_s();
+  const auto wall0 = std::chrono::steady_clock::now();
+  rig.executor->start();
+  ASSERT_TRUE(wait_for([&] { return rig.robot->applied().size() >= 500; }, 20.0));
+  rig.executor->stop();
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  const double clock = rig.executor->now_s() - clock0;
+  EXPECT_GT(clock, 2.0 * wall) << "clock " << clock << " s in " << wall << " s of wall time";
+  EXPECT_GE(clock, 500 * kPeriod * 0.99);
+  EXPECT_TRUE(rig.robot->violations().empty()) << rig.robot->violations()[0];
+  const ExecutorStatus st = rig.executor->status();
+  EXPECT_TRUE(st.faster_than_real_time);
+  EXPECT_GT(st.chunks_accepted, 10);
+  // Stops only while waiting for the first chunk and the executor's own final braking.
+  EXPECT_LT(rig.robot->stop_times().size(), 0.1 * rig.robot->applied().size());
+  rig.executor->set_faster_than_real_time(false);
+  EXPECT_FALSE(rig.executor->status().faster_than_real_time);
+}
+
 TEST(Executor, StartsAndStopsCleanly) {
   Rig rig;
   for (int i = 0; i < 3; ++i) {

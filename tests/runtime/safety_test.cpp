@@ -108,6 +108,39 @@ TEST(Safety, BrakesBeforeAValueBound) {
   EXPECT_NEAR(prev, 1.0, 1e-3);  // it still gets there
 }
 
+// A step in the request (0 → 0.9, a teleop key) is approached within the acceleration limit
+// and reached without carrying past it; the way back down likewise.
+TEST(Safety, AStepRequestIsReachedWithoutOvershoot) {
+  ActionLimits l;
+  l.min = {-2.0};
+  l.max = {2.0};
+  l.max_velocity = {2.0};
+  l.max_acceleration = {4.0};
+  l.max_step = {kUnlimited};
+  SafetyLayer safety(l, kPeriod);
+  safety.restart({0.0}, 0.0);
+  const double alpha = 4.0 * kPeriod * kPeriod;
+  double prev = 0.0, prev2 = 0.0, t = 0.0, peak = 0.0;
+  auto run = [&](double target, int ticks) {
+    for (int k = 0; k < ticks; ++k) {
+      t += kPeriod;
+      safety.mark_fresh(t);
+      const double a = safety.filter(std::vector<double>{target}, RobotStatus{}, t).action[0];
+      ASSERT_LE(std::abs(a - 2 * prev + prev2), alpha + 1e-12) << "tick " << k;
+      peak = target > 0 ? std::max(peak, a) : std::min(peak, a);
+      prev2 = prev;
+      prev = a;
+    }
+  };
+  run(0.9, 200);
+  EXPECT_LE(peak, 0.9 + 1e-9) << "carried past the requested 0.9";
+  EXPECT_NEAR(prev, 0.9, 1e-3);
+  peak = 0.0;
+  run(-0.5, 200);
+  EXPECT_GE(peak, -0.5 - 1e-9) << "carried past the requested -0.5";
+  EXPECT_NEAR(prev, -0.5, 1e-3);
+}
+
 TEST(Safety, NanChunksAreRejectedWhole) {
   SafetyLayer safety(test_limits(), kPeriod);
   safety.restart({0.0, 0.0, 0.0}, 0.0);

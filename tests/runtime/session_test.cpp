@@ -127,5 +127,37 @@ TEST(Session, SafetyStatusIsPerEpisodeWithEpisodeTimes) {
   EXPECT_TRUE(j["safety"]["latched"].get<bool>());
 }
 
+// An episode that ends at another object than its target (a free-text instruction named
+// another one) is reported as such, in the status and in the history, never as a bare failure.
+TEST(Session, AnEpisodeEndingAtAnotherObjectSaysWhichOne) {
+  SessionRig rig;
+  Session& s = *rig.session;
+  s.set_instruction("go to the ball");
+  ASSERT_TRUE(wait_for([&] { return rig.applied() >= 5; }, 5.0));
+  rig.robot->end_at("ball");
+  ASSERT_TRUE(wait_for([&] { return s.status().state == SessionState::kDone; }, 5.0));
+  const nlohmann::json j = to_json(s.status());
+  EXPECT_EQ(j["outcome"], "wrong_target");
+  EXPECT_EQ(j["robot"]["reached"], "ball");
+  ASSERT_TRUE(wait_for([&] { return !s.episodes().empty(); }, 5.0));
+  const EpisodeRecord r = s.episodes().back();
+  EXPECT_EQ(r.outcome, "wrong_target");
+  EXPECT_FALSE(r.success);
+  EXPECT_NE(r.reason.find("ball"), std::string::npos) << r.reason;
+  EXPECT_NE(r.reason.find("medkit"), std::string::npos) << r.reason;
+}
+
+// Faster than real time is for simulated robots only; the status says whether it is on.
+TEST(Session, FasterThanRealTimeOnlyForSimulatedRobots) {
+  SessionRig rig;
+  EXPECT_THROW(rig.session->set_faster_than_real_time(true), Error);
+  EXPECT_FALSE(to_json(rig.session->status())["simulated"].get<bool>());
+  rig.robot->simulated_ = true;
+  rig.session->set_faster_than_real_time(true);
+  const nlohmann::json j = to_json(rig.session->status());
+  EXPECT_TRUE(j["simulated"].get<bool>());
+  EXPECT_TRUE(j["executor"]["faster_than_real_time"].get<bool>());
+}
+
 }  // namespace
 }  // namespace vla::runtime

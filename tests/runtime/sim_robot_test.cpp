@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <string>
 
 #include "vla/core/error.h"
 #include "vla/runtime/safety.h"
@@ -153,6 +154,52 @@ TEST(SimRobot, LimitsAndSceneDescribeTheEpisode) {
   robot.reset(5, "ball");
   EXPECT_EQ(robot.status().steps, 0);
   EXPECT_THROW(robot.reset(5, "unicorn"), Error);
+}
+
+// Steers the base at the named object with twists until it is about half a metre from the
+// object's surface or something stops it; false on a collision or after 40 s.
+bool drive_to(SimRobot& robot, const std::string& name) {
+  nlohmann::json object;
+  const nlohmann::json scene = robot.scene();
+  for (const auto& o : scene["objects"]) {
+    if (o["name"] == name) object = o;
+  }
+  if (object.is_null()) return false;  // not in this layout
+  const double size = std::max(object["half_x"].get<double>(), object["half_y"].get<double>());
+  for (int step = 0; step < 2000; ++step) {
+    const RobotStatus s = robot.status();
+    if (s.collision) return false;
+    const double dx = object["x"].get<double>() - s.position[0];
+    const double dy = object["y"].get<double>() - s.position[1];
+    const double bearing = std::remainder(std::atan2(dy, dx) - s.state[2], 2 * std::numbers::pi);
+    const bool near = std::hypot(dx, dy) < size + 0.45;
+    if (near && std::abs(bearing) < 0.1) return true;
+    const double v = near || std::abs(bearing) > 0.3 ? 0.0 : 0.3;
+    robot.apply({v, std::clamp(2.0 * bearing, -1.0, 1.0)});
+  }
+  return false;
+}
+
+// `reached` names the object the robot is at by the world's rule: nothing at the start, the
+// other object (not the target) after driving up to it, so a free-text instruction that named
+// another object is visible instead of a silent failure.
+TEST(SimRobot, ReachedNamesTheObjectItStandsAtEvenWhenItIsNotTheTarget) {
+  int arrivals = 0;
+  for (std::uint64_t seed = 0; seed < 8 && arrivals < 2; ++seed) {
+    SimRobot robot(small_config(), seed, "medkit");
+    const RobotStatus start = robot.status();
+    if (start.reached == "ball") continue;   // spawned at it: nothing to drive to
+    if (!drive_to(robot, "ball")) continue;  // an obstacle in the way on this layout
+    ++arrivals;
+    const RobotStatus at = robot.status();
+    EXPECT_EQ(at.reached, "ball") << "seed " << seed;
+    EXPECT_EQ(at.target, "medkit");
+    EXPECT_FALSE(at.success);
+    // Backing away leaves nothing reached.
+    for (int i = 0; i < 100 && !robot.status().collision; ++i) robot.apply({-0.3, 0.0});
+    if (!robot.status().collision) EXPECT_EQ(robot.status().reached, "") << "seed " << seed;
+  }
+  EXPECT_EQ(arrivals, 2) << "the base reached the ball on fewer than two of eight layouts";
 }
 
 TEST(SimRobot, TabletopArmMovesToJointTargetsAndShowsBothCameras) {

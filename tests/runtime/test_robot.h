@@ -91,6 +91,12 @@ class RecordingRobot : public Robot {
     s.velocity = {0.0};
     s.steps = steps_;
     s.collision = collision_;
+    if (!ended_at_.empty()) {  // end_at(): the episode is over at that object
+      s.episode_done = true;
+      s.target = "medkit";
+      s.reached = ended_at_;
+      s.success = ended_at_ == s.target;
+    }
     return s;
   }
   void reset(std::uint64_t, const std::string&) override {
@@ -107,7 +113,14 @@ class RecordingRobot : public Robot {
     return h;
   }
   double control_period_s() const override { return period_; }
+  bool simulated() const override { return simulated_.load(); }
+  std::atomic<bool> simulated_{false};  // its clock is its own: faster than real time allowed
 
+  // From now on the robot reports its episode over, at `object` (target "medkit").
+  void end_at(const std::string& object) {
+    std::lock_guard lock(mutex_);
+    ended_at_ = object;
+  }
   void set_collision(bool c) {
     std::lock_guard lock(mutex_);
     collision_ = c;
@@ -137,6 +150,7 @@ class RecordingRobot : public Robot {
   double time_ = 0.0;
   int steps_ = 0;
   bool collision_ = false;
+  std::string ended_at_;
   std::vector<std::string> violations_;
   std::vector<std::vector<double>> applied_;
   std::vector<SteadyTime> apply_times_, stop_times_;

@@ -6,14 +6,34 @@
 #                        web/node_modules exist; see tests/web/README.md); likewise
 #                        serve_browser_safety (safety_e2e.mjs), serve_browser_world (world_e2e.mjs),
 #                        serve_browser_history (history_e2e.mjs: episode table, model card),
-#                        serve_browser_board (board_e2e.mjs: `vla board` over two fake runs)
+#                        serve_browser_console (console_e2e.mjs: plots, timeline, replay, log),
+#                        serve_browser_board (board_e2e.mjs: `vla board` over two fake runs),
+#                        serve_browser_teleop(_arm) (teleop_e2e.mjs: keys drive nav / the arm, a
+#                        recording is kept; serve_teleop_train trains on it)
 #   serve_board_tests  — `vla board`'s JSON endpoints over a real BoardServer
+#   serve_teleop_tests — `vla serve --teleop`'s endpoints over a real Server (TeleopSource)
+#   serve_view_tests   — `vla view`'s JSON, image and WAV endpoints over a real ViewServer;
+#                        serve_browser_view (view_e2e.mjs) draws the same dataset in Chromium
 vla_add_test(serve_tests MODULE serve
   SOURCES codec_test.cpp protocol_decode_test.cpp http_parts_test.cpp access_test.cpp
   LIBS vla_serve)
 # `vla board`'s endpoints (board_api.h) over a real BoardServer; no policy, no torch.
 vla_add_test(serve_board_tests MODULE serve
   SOURCES board_test.cpp test_client.cpp
+  LIBS vla_serve)
+# `vla view`'s endpoints (view_api.h) over a real ViewServer, on a dataset the suite writes
+# (view_dataset.cpp, shared with make_view_dataset, the browser test's fixture).
+add_library(serve_view_dataset OBJECT view_dataset.cpp)
+target_link_libraries(serve_view_dataset PUBLIC vla_data PRIVATE vla_warnings)
+vla_add_test(serve_view_tests MODULE serve
+  SOURCES view_test.cpp test_client.cpp
+  LIBS serve_view_dataset vla_serve)
+add_executable(make_view_dataset make_view_dataset.cpp)
+target_link_libraries(make_view_dataset PRIVATE serve_view_dataset vla_warnings)
+# `vla serve --teleop`'s endpoints (teleop_routes.h) over a real Server and Session driven by a
+# TeleopSource, with the recorder; no policy, no torch.
+vla_add_test(serve_teleop_tests MODULE serve
+  SOURCES teleop_test.cpp test_client.cpp
   LIBS vla_serve)
 # The fixture (tiny policy + server), compiled once for the suite and the checkpoint writer;
 # tiny_policy.cpp and world_policy.cpp are the suite's only torch translation units.
@@ -25,6 +45,8 @@ vla_use_torch_pch(serve_test_fixture)
 vla_add_test(serve_server_tests MODULE serve
   SOURCES api_test.cpp estop_reset_test.cpp protocol_test.cpp bad_input_test.cpp test_client.cpp
           hardening_test.cpp slow_attack.cpp world_serve_test.cpp episodes_test.cpp
+          speed_test.cpp
+          trace_routes_test.cpp
   LIBS serve_test_fixture vla_serve vla_text)
 
 # The tiny checkpoint writer (browser test, trying `vla serve` before a trained policy exists).
@@ -105,6 +127,18 @@ if(VLA_NODE AND VLA_CHROMIUM AND EXISTS ${playwright_dir} AND TARGET vla)
     LABELS "serve;browser" TIMEOUT 80 FIXTURES_REQUIRED serve_safety_policy
     ENVIRONMENT "PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1")
 
+  # The console's plots, timeline, replay and episode log (tests/web/console_e2e.mjs): nav with
+  # the safety test's tiny policy and a 100-step budget; what is drawn checked against
+  # GET /v1/trace. Screenshots OUT/console.png, OUT/console-replay.png. Bounded (60 s).
+  add_test(NAME serve_browser_console
+           COMMAND ${VLA_NODE} ${PROJECT_SOURCE_DIR}/tests/web/console_e2e.mjs
+                   --vla $<TARGET_FILE:vla> --chromium ${VLA_CHROMIUM}
+                   --checkpoint ${safety_e2e_dir}/tiny_policy --out ${CMAKE_CURRENT_BINARY_DIR}/console_e2e
+                   --timeout-s 60)
+  set_tests_properties(serve_browser_console PROPERTIES
+    LABELS "serve;browser" TIMEOUT 90 FIXTURES_REQUIRED serve_safety_policy
+    ENVIRONMENT "PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1")
+
   # A world with two cameras and an arm (tests/web/world_e2e.mjs): `vla serve --task tabletop`
   # with a tiny untrained policy of the tabletop's shape; both pictures live and not blank, the
   # arm drawn on the map. Bounded by the script itself (55 s).
@@ -122,6 +156,35 @@ if(VLA_NODE AND VLA_CHROMIUM AND EXISTS ${playwright_dir} AND TARGET vla)
     LABELS "serve;browser" TIMEOUT 90 FIXTURES_REQUIRED serve_world_policy
     ENVIRONMENT "PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1")
 
+  # Teleoperated recording (tests/web/teleop_e2e.mjs): `vla serve --teleop` (nav, no checkpoint);
+  # W drives forward and A turns left (pose from /v1/status), a recording is kept and read back
+  # from the HDF5 dataset with its instruction and sample count. Bounded by the script (60 s).
+  add_test(NAME serve_browser_teleop
+           COMMAND ${VLA_NODE} ${PROJECT_SOURCE_DIR}/tests/web/teleop_e2e.mjs
+                   --vla $<TARGET_FILE:vla> --chromium ${VLA_CHROMIUM}
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/teleop_e2e --timeout-s 60)
+  set_tests_properties(serve_browser_teleop PROPERTIES
+    LABELS "serve;browser" TIMEOUT 90 RUN_SERIAL TRUE FIXTURES_SETUP serve_teleop_recording
+    ENVIRONMENT "PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1")
+  # The same page on the tabletop arm: R raises the hand, G closes the gripper, the kept episode
+  # holds 7-D joint targets.
+  add_test(NAME serve_browser_teleop_arm
+           COMMAND ${VLA_NODE} ${PROJECT_SOURCE_DIR}/tests/web/teleop_e2e.mjs
+                   --vla $<TARGET_FILE:vla> --chromium ${VLA_CHROMIUM} --task tabletop
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/teleop_arm_e2e --timeout-s 60)
+  set_tests_properties(serve_browser_teleop_arm PROPERTIES
+    LABELS "serve;browser" TIMEOUT 90 RUN_SERIAL TRUE
+    ENVIRONMENT "PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1")
+  # ... and `vla train` takes the nav recording as it is (a few steps of nav_flow on it).
+  add_test(NAME serve_teleop_train
+           COMMAND $<TARGET_FILE:vla> train --config ${PROJECT_SOURCE_DIR}/configs/nav_flow.yaml
+                   --set data.path=${CMAKE_CURRENT_BINARY_DIR}/teleop_e2e/recordings
+                   --set steps=3 --set batch_size=4 --set eval_every=0 --set checkpoint_every=3
+                   --set out=${CMAKE_CURRENT_BINARY_DIR}/teleop_e2e/train)
+  set_tests_properties(serve_teleop_train PROPERTIES
+    LABELS serve TIMEOUT 120 FIXTURES_REQUIRED serve_teleop_recording
+    PASS_REGULAR_EXPRESSION "checkpoint: .*step_000003")
+
   # The training board (tests/web/board_e2e.mjs): `vla board` over two fake runs written by the
   # script (37 and 23 training points); both drawn, stage boundary marked, appended lines drawn
   # live, SIGINT stops it. Screenshot OUT/board.png (docs/images/board.png). Bounded (40 s).
@@ -132,6 +195,22 @@ if(VLA_NODE AND VLA_CHROMIUM AND EXISTS ${playwright_dir} AND TARGET vla)
                    --out ${board_e2e_dir} --timeout-s 40)
   set_tests_properties(serve_browser_board PROPERTIES
     LABELS "serve;browser" TIMEOUT 90
+    ENVIRONMENT "PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1")
+
+  # The dataset viewer (tests/web/view_e2e.mjs): `vla view` over make_view_dataset's folder;
+  # the episode table, the scrubbed frame, plot point counts, the waveform and the frame-set
+  # filter checked against the endpoints. Screenshot OUT/view.png (docs/images/view.png).
+  set(view_e2e_dir ${CMAKE_CURRENT_BINARY_DIR}/view_e2e)
+  add_test(NAME serve_browser_view_dataset
+           COMMAND make_view_dataset ${view_e2e_dir}/dataset)
+  set_tests_properties(serve_browser_view_dataset PROPERTIES
+    LABELS serve FIXTURES_SETUP serve_view_dataset)
+  add_test(NAME serve_browser_view
+           COMMAND ${VLA_NODE} ${PROJECT_SOURCE_DIR}/tests/web/view_e2e.mjs
+                   --vla $<TARGET_FILE:vla> --chromium ${VLA_CHROMIUM}
+                   --dataset ${view_e2e_dir}/dataset --out ${view_e2e_dir} --timeout-s 45)
+  set_tests_properties(serve_browser_view PROPERTIES
+    LABELS "serve;browser" TIMEOUT 90 FIXTURES_REQUIRED serve_view_dataset
     ENVIRONMENT "PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1")
 else()
   message(STATUS "serve: browser end-to-end test skipped (needs node, chromium and "

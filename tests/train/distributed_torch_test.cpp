@@ -255,6 +255,9 @@ TEST(DataParallel, FourRanksBehindASlowNetworkTrainTheWeightsOfOneRankOf4B) {
             std::string::npos)
       << four;
   EXPECT_NE(four.find("data parallel: communication share 0."), std::string::npos) << four;
+  // One collective per step: the gradients fit one bucket and the loss rides in it (a separate
+  // loss all-reduce would pay the 20 ms a second time).
+  EXPECT_NE(four.find("blocked in 1.0 collective(s) per step"), std::string::npos) << four;
   // The same tolerance as two ranks: the latency changes when the ranks wait, not what they sum.
   const char* model = "model.safetensors";
   EXPECT_LT(max_abs_diff(checkpoint_file(dir / "one", "step_000004", model),

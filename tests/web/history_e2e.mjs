@@ -5,7 +5,10 @@
 // GET /v1/episodes:
 //   - the table has one row per listed episode, newest first, with the API's outcome per row and
 //     the e-stop's reason in its outcome cell; the success rate above it (0 of 2);
-//   - the model card, opened, shows /v1/info's head.
+//   - the model card, opened, shows /v1/info's head;
+//   - the Reached row shows /v1/status's robot.reached; the "faster than real time" switch sets
+//     it on the server, and episode 3 then runs its 60 steps with the clock ahead of the wall
+//     (the status's speed-up > 1, and the switch's label shows it).
 // Bounded: everything within --timeout-s (default 45 s). Screenshot OUT/history.png.
 //
 //   node tests/web/history_e2e.mjs --vla build/bin/vla --chromium /usr/bin/chromium \
@@ -80,6 +83,34 @@ async function run(args, server) {
   });
   check(card.open && card.visible && card.head === info.head,
     `the model card shows the head "${info.head}" (${JSON.stringify(card)})`);
+
+  // Reached: the page shows what the status says (this untrained policy reaches nothing).
+  const status = await page.evaluate(async () => (await fetch("/v1/status")).json());
+  const reached = await page.getAttribute("#reached", "data-reached");
+  check(reached === (status.robot.reached || ""), `Reached shows the status's "${status.robot.reached}"`);
+
+  // Faster than real time: the switch reaches the server; episode 3 runs ahead of the wall.
+  check(!(await page.isDisabled("#fast")), "the switch is offered for the simulated robot");
+  await page.check("#fast");
+  await waitFor(async () => (await page.evaluate(async () =>
+    (await fetch("/v1/status")).json())).executor.faster_than_real_time, 5000, "the server to run fast");
+  await page.click("#reset");  // episode 3 inherited episode 2's e-stop latch
+  await page.fill("#instruction", "go to the medkit");
+  await page.click("#send");
+  const fast = await waitFor(async () => {
+    const list = await page.evaluate(async () => (await fetch("/v1/episodes")).json());
+    return list.episodes.length === 3 ? list.episodes[2] : null;
+  }, 10000, "episode 3 to end");
+  log("fast episode", JSON.stringify(fast));
+  // The executor's clock ran ahead of the wall (the robot's own time may still lag under a heavy
+  // load, when ticks overrun: robot and wall times are logged, not compared).
+  const after = await page.evaluate(async () => (await fetch("/v1/status")).json());
+  check(fast.outcome === "timeout" && after.executor.speedup > 1,
+    `episode 3 ran faster than real time (clock ×${after.executor.speedup}; ` +
+    `${fast.sim_time_s} s simulated in ${fast.wall_time_s} s)`);
+  const speedup = Number(await page.getAttribute(".fast-switch", "data-speedup"));
+  check(speedup > 1 && (await page.textContent(".fast-switch")).includes("×"),
+    `the switch's label shows the speed-up (×${speedup})`);
   await page.screenshot({ path: path.join(args.out, "history.png"), fullPage: true });
   });
 }

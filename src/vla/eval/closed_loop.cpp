@@ -183,6 +183,12 @@ std::vector<EpisodePlan> plan_episodes(const ClosedLoopConfig& config,
   return plan;
 }
 
+// Whether this process runs plan index `i`: its claim (handed out across processes) or its
+// round-robin shard.
+bool runs_here(const ClosedLoopConfig& config, int i) {
+  return config.claim ? config.claim(i) : i % config.shard.count == config.shard.index;
+}
+
 sim::EnvOptions env_options(const ClosedLoopConfig& config, bool render_depth) {
   sim::EnvOptions options;
   options.image_width = config.image_width;
@@ -330,7 +336,7 @@ ClosedLoopResult run_closed_loop_with(
   int done = 0;
   for (std::size_t index = 0; index < plan.size(); ++index) {
     const int plan_index = static_cast<int>(index);
-    if (plan_index % config.shard.count != config.shard.index) continue;
+    if (!runs_here(config, plan_index)) continue;
     const EpisodePlan& p = plan[index];
     Observation obs = env.reset(p.seed, task_of(p, interface, config));
     const Driver drive = make_driver(p.seed);

@@ -95,6 +95,10 @@ struct ClosedLoopConfig {
     v("gif_frame_every", gif_frame_every);
   }
   EpisodeShard shard;  // not visited: see EpisodeShard
+  // Not visited. When set it replaces the shard's round-robin: a plan index is run iff
+  // claim(index) is true, asked in increasing order (EpisodeClaims::claims: dynamic hand-out
+  // across local worker processes).
+  std::function<bool(int)> claim;
 
   void validate() const;  // throws kBadConfig naming the field
   // The world named by `world` (the registry's first when empty); throws kBadConfig.

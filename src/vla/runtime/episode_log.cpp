@@ -114,6 +114,12 @@ int EpisodeLog::end(bool success) {
   return index;
 }
 
+void EpisodeLog::discard() {
+  std::lock_guard lock(mutex_);
+  active_ = false;
+  steps_.clear();
+}
+
 bool EpisodeLog::active() const {
   std::lock_guard lock(mutex_);
   return active_;

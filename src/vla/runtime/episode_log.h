@@ -52,6 +52,8 @@ class EpisodeLog {
   void record_intervention(const Intervention& intervention);
   // Writes the episode when it has samples; returns its index in the dataset, or -1.
   int end(bool success);
+  // Drops the episode being recorded without writing anything (what is on disk stays).
+  void discard();
 
   bool active() const;
   int samples() const;

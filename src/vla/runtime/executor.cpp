@@ -53,8 +53,27 @@ Executor::~Executor() {
   stop();
 }
 
+namespace {
+double seconds_since(std::chrono::steady_clock::time_point epoch) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - epoch).count();
+}
+}  // namespace
+
 double Executor::now_s() const {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - epoch_).count();
+  return seconds_since(epoch_) + skipped_s_.load();
+}
+
+void Executor::set_faster_than_real_time(bool on) {
+  if (on && !robot_->simulated()) {
+    throw_invalid_argument(
+        "faster than real time needs a simulated robot; this robot's clock is its own");
+  }
+  {
+    std::lock_guard lock(mutex_);
+    fast_ = on;
+    status_.faster_than_real_time = on;
+  }
+  wake_.notify_all();
 }
 
 void Executor::start() {
@@ -138,6 +157,8 @@ void Executor::new_episode() {
   control_stats_.reset();
   inbox_.reset();
   newest_observed_s_ = queued_until_s_ = -1e300;
+  episode_wall0_s_ = seconds_since(epoch_);
+  episode_clock0_s_ = now_s();
   const bool json = status_.json_commands;
   const std::int64_t calls = status_.inference_calls, errors = status_.inference_errors;
   status_ = ExecutorStatus{};
@@ -145,17 +166,23 @@ void Executor::new_episode() {
   status_.inference_calls = calls;
   status_.inference_errors = errors;
   status_.inference_paused = paused_;
+  status_.faster_than_real_time = fast_;
 }
 
 ExecutorStatus Executor::status() const {
   ExecutorStatus s;
+  double wall0 = 0.0, clock0 = 0.0;
   {
     std::lock_guard lock(mutex_);
     s = status_;
+    wall0 = episode_wall0_s_;
+    clock0 = episode_clock0_s_;
   }
   s.running = running_.load();
   s.control = control_stats_.snapshot();
   s.inference_latency_s = inference_stats_.snapshot().latency_s;
+  const double wall = seconds_since(epoch_) - wall0;
+  if (wall > 0.05) s.speedup = (now_s() - clock0) / wall;
   return s;
 }
 
@@ -171,9 +198,31 @@ bool Executor::want_request(double now) const {
 
 bool Executor::sleep_until(double t_s) {
   std::unique_lock lock(mutex_);
-  const auto deadline = epoch_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                     std::chrono::duration<double>(t_s));
-  return !wake_.wait_until(lock, deadline, [this] { return stop_requested_; });
+  // Faster than real time: skip the wait unless inference is wanted or running (then wait on
+  // the wall clock, and skip the rest as soon as the reply is in).
+  // Only while an episode runs: idle, over, paused or latched, the loop keeps the wall's pace
+  // rather than spinning a core.
+  auto may_skip = [this] {
+    return fast_ && !paused_ && !instruction_.empty() && !status_.episode_done &&
+           !safety_.stopped() && !request_in_flight_ && !want_request(now_s());
+  };
+  for (;;) {
+    if (stop_requested_) return false;
+    const double now = now_s();
+    if (now >= t_s) return true;
+    if (may_skip()) {
+      skipped_s_ = skipped_s_.load() + (t_s - now);
+      lock.unlock();
+      wake_.notify_all();  // the inference thread judges want_request on the new time
+      return true;
+    }
+    const auto deadline = epoch_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                       std::chrono::duration<double>(t_s - skipped_s_.load()));
+    if (wake_.wait_until(lock, deadline, [&] { return stop_requested_ || may_skip(); })) {
+      continue;  // stopped, or inference is done: decide again
+    }
+    return true;
+  }
 }
 
 void Executor::inference_loop() {
@@ -216,6 +265,7 @@ void Executor::inference_loop() {
         status_.last_error = error;
       }
     }
+    wake_.notify_all();  // a control thread waiting out the inference may skip ahead again
     if (!error.empty()) {
       // The control thread keeps running: without fresh chunks the stale timeout stops the robot.
       log::error("executor: inference failed: {}", error);

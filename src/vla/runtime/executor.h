@@ -84,6 +84,10 @@ struct ExecutorStatus {
   std::string stop_reason;
   LoopStatsSnapshot control;        // period jitter, overruns; latency = observation → action
   Percentiles inference_latency_s;  // ActionSource::infer wall time
+  bool faster_than_real_time = false;
+  // Executor seconds per wall second since the episode began (1 in real time; more while the
+  // clock runs ahead: set_faster_than_real_time).
+  double speedup = 1.0;
 };
 
 class Executor {
@@ -105,6 +109,14 @@ class Executor {
   // The inference thread stops asking while paused (tests, operators): the robot then stops
   // after the stale timeout.
   void set_inference_paused(bool paused);
+  // Faster than real time, for simulated robots (Robot::simulated()): whenever no inference is
+  // wanted or in flight the executor's clock jumps to the next tick instead of waiting for it,
+  // so an episode runs as fast as the robot steps and inference allow. While a request is in
+  // flight the clock runs at the wall's pace, so the robot executes the previous chunk for the
+  // inference latency exactly as it would in real time (what the policy sees is unchanged).
+  // Throws vla::Error (invalid argument) for a robot that is not simulated.
+  void set_faster_than_real_time(bool on);
+  bool faster_than_real_time() const { return fast_.load(); }
   // Called on the control thread after every tick; set before start().
   void set_tick_observer(TickObserver observer);
   // New episode (call while stopped, after Robot::reset): drops queued chunks and stats.
@@ -113,7 +125,9 @@ class Executor {
   SafetyLayer& safety() { return safety_; }
   const SafetyLayer& safety() const { return safety_; }
   ExecutorStatus status() const;
-  double now_s() const;  // the executor's monotonic clock, seconds
+  // The executor's monotonic clock, seconds: the wall clock since construction plus the time
+  // skipped faster than real time.
+  double now_s() const;
   const ExecutorConfig& config() const { return config_; }
 
  private:
@@ -141,6 +155,9 @@ class Executor {
   LoopStats inference_stats_;
   TickObserver observer_;
   std::chrono::steady_clock::time_point epoch_;
+  std::atomic<bool> fast_{false};
+  std::atomic<double> skipped_s_{0.0};                     // clock time skipped ahead of the wall
+  double episode_wall0_s_ = 0.0, episode_clock0_s_ = 0.0;  // at new_episode (speedup)
 
   mutable std::mutex mutex_;
   std::condition_variable wake_;

@@ -55,6 +55,10 @@ struct RobotStatus {
   bool success = false;
   int steps = 0;       // control periods since reset
   std::string target;  // task target, "" when the robot has none
+  // The object the robot is at now by the world's success rule (sim::World::judge): the target
+  // when the rule holds, else another object it stands at (nav: within reach and facing it),
+  // else "". Robots that cannot judge (a real robot) leave it "".
+  std::string reached;
 };
 
 struct CommandOutcome {
@@ -101,6 +105,10 @@ class Robot {
   virtual std::vector<double> hold_action() const = 0;
   // Seconds one apply() covers.
   virtual double control_period_s() const = 0;
+  // True when the robot's time is its own (a simulator stepped by apply()), so the executor may
+  // run it faster than real time (Executor::set_faster_than_real_time). A real robot, or one
+  // behind a bridge whose clock runs on its own, must say false.
+  virtual bool simulated() const { return false; }
 };
 
 }  // namespace vla::runtime

@@ -23,6 +23,20 @@ double braking_step(double room, double alpha) {
   return alpha * (std::sqrt(1.0 + 2.0 * room / alpha) - 1.0);
 }
 
+// Largest step u >= 0 toward a requested value `room` away after which the following ticks,
+// each changing the step by at most `alpha`, stop exactly there: u + Σ_k max(0, u − kα) <= room.
+// Discrete, not braking_step's continuous bound: from rest, a request within α is one step.
+double stopping_step(double room, double alpha) {
+  if (!std::isfinite(room) || !std::isfinite(alpha) || alpha <= 0) return std::max(0.0, room);
+  if (room <= 0) return 0.0;
+  // For u in [nα, (n+1)α] the sum has n positive terms: (n+1)u − αn(n+1)/2 <= room.
+  const int guess = static_cast<int>(std::sqrt(2.0 * room / alpha));
+  for (int n = std::max(0, guess - 2);; ++n) {
+    const double u = room / (n + 1) + alpha * n / 2.0;
+    if (u <= (n + 1) * alpha) return u;
+  }
+}
+
 constexpr int kKinds = static_cast<int>(InterventionKind::kCommandRefused) + 1;
 constexpr std::size_t kMaxPinned = 32;  // latching events kept per episode
 const char* const kHeldReason = "e-stop reset: stopped until the operator starts";
@@ -294,6 +308,18 @@ std::vector<double> SafetyLayer::clamp_action(const std::vector<double>& desired
       lower = {std::max(lo, p - step), 0};
       upper = {std::min(hi, p + step), 0};
       if (lower.value > upper.value) lower.value = upper.value = std::clamp(p, lo, hi);
+    }
+    // Brake in time to stop at the requested value instead of carrying past it: a step in the
+    // request (a teleop key, a new chunk far from the last) reached at speed would otherwise
+    // overshoot by about u²/2α. Never past the hard bounds: when already too fast to stop, the
+    // acceleration limit's own overshoot is the least there is.
+    const double to_go = desired[i] - p;
+    if (to_go > 0) {
+      const double b = std::max(lower.value, p + stopping_step(to_go, alpha));
+      if (b < upper.value) upper = {b, 2};
+    } else if (to_go < 0) {
+      const double b = std::min(upper.value, p - stopping_step(-to_go, alpha));
+      if (b > lower.value) lower = {b, 2};
     }
     double a = desired[i];
     const Bound* binding = nullptr;

@@ -7,6 +7,7 @@
 #include "vla/core/error.h"
 #include "vla/core/log.h"
 #include "vla/runtime/sim_robot.h"
+#include "vla/runtime/tracing_source.h"
 #include "vla/sim/world.h"
 
 namespace vla::runtime {
@@ -55,6 +56,11 @@ struct Ending {
 Ending robot_ending(const RobotStatus& r, int max_steps) {
   if (!r.episode_done) return {};
   if (r.success) return {"success", "reached the target"};
+  // The robot ended at an object other than the episode's target (e.g. a free-text instruction
+  // named another one): say which, so it is never a silent failure.
+  if (!r.reached.empty() && r.reached != r.target) {
+    return {"wrong_target", "reached the " + r.reached + ", not the episode's target " + r.target};
+  }
   if (r.steps >= max_steps) {
     return {"timeout", "step budget (" + std::to_string(max_steps) + " steps) spent"};
   }
@@ -114,6 +120,7 @@ nlohmann::json to_json(const SessionStatus& s) {
                 {"fallen", r.fallen},
                 {"episode_done", r.episode_done},
                 {"success", r.success},
+                {"reached", r.reached},
                 {"steps", r.steps}};
   const ExecutorStatus& e = s.executor;
   j["executor"] = {{"running", e.running},
@@ -130,7 +137,10 @@ nlohmann::json to_json(const SessionStatus& s) {
                    {"chunks_rejected", e.chunks_rejected},
                    {"stopped", e.stopped},
                    {"stop_reason", e.stop_reason},
-                   {"last_action", e.last_action}};
+                   {"last_action", e.last_action},
+                   {"faster_than_real_time", e.faster_than_real_time},
+                   {"speedup", e.speedup}};
+  j["simulated"] = s.simulated;
   j["chunk"] = {{"sequence", e.current_sequence},
                 {"start_s", e.current_chunk_start_s},
                 {"actions", e.current_chunk}};
@@ -196,8 +206,11 @@ Session::Session(RuntimeConfig config, std::shared_ptr<Robot> robot,
   if (!robot_ || !source_) throw_invalid_argument("session: robot and action source are required");
   info_ = source_->info();
   robot_->reset(config_.seed, config_.target);
-  executor_ = std::make_unique<Executor>(robot_, source_, config_.executor, config_.safety,
-                                         config_.scheduler);
+  // The executor's source records every chunk in the trace (on the executor's clock).
+  auto traced =
+      std::make_shared<TracingSource>(source_, trace_, [this] { return executor_->now_s(); });
+  executor_ = std::make_unique<Executor>(robot_, std::move(traced), config_.executor,
+                                         config_.safety, config_.scheduler);
   executor_->set_tick_observer([this](const TickRecord& t) { on_tick(t); });
   executor_->new_episode();
   if (!config_.episode_log_dir.empty()) {
@@ -211,7 +224,16 @@ Session::Session(RuntimeConfig config, std::shared_ptr<Robot> robot,
   seed_ = config_.seed;
   target_ = config_.target;
   episode_start_s_ = executor_->now_s();
+  episode_wall_start_ = std::chrono::steady_clock::now();
   executor_->safety().begin_episode(episode_start_s_);
+  const sim::Features& features = config_.sim_world().features();
+  if (features.actions.empty()) {
+    trace_.set_layout({}, sim::ActionInterface::kTwist, features.state);
+  } else {
+    trace_.set_layout(features.actions.front().names, features.actions.front().interface,
+                      features.state);
+  }
+  trace_.begin(episode_, episode_start_s_);
   frame_thread_ = std::thread([this] { frame_loop(); });
 }
 
@@ -249,10 +271,22 @@ void Session::frame_loop() {
     try {
       Observation obs = robot_->observe();
       if (!obs.images.empty()) {
-        std::lock_guard lock(frame_mutex_);
-        frames_ = std::move(obs.images);
-        ++frame_id_;
+        // The trace keeps a few frames a second of the policy's camera, for the replay.
+        const double now = executor_->now_s();
+        std::optional<Image> kept;
+        if (trace_.wants_frame(now)) {
+          auto it = obs.images.find(camera_name());
+          kept = it != obs.images.end() ? it->second : obs.images.begin()->second;
+        }
+        std::uint64_t id = 0;
+        {
+          std::lock_guard lock(frame_mutex_);
+          frames_ = std::move(obs.images);
+          id = ++frame_id_;
+        }
+        if (kept) trace_.offer_frame(id, *kept, now);
       }
+      trace_.note_safety(executor_->safety().snapshot());
       if (episode_over_.exchange(false)) {
         std::lock_guard lock(mutex_);
         finish_episode_locked(/*robot_ended=*/true);
@@ -263,7 +297,23 @@ void Session::frame_loop() {
   }
 }
 
+void Session::add_tick_listener(TickObserver listener) {
+  std::lock_guard lock(listeners_mutex_);
+  listeners_.push_back(std::move(listener));
+}
+
 void Session::on_tick(const TickRecord& tick) {
+  trace_.record_tick(tick);  // its own short lock, never mutex_
+  {
+    std::lock_guard lock(listeners_mutex_);
+    for (const TickObserver& listener : listeners_) {
+      try {  // a failing listener must not cost the session its own bookkeeping below
+        listener(tick);
+      } catch (const std::exception& e) {
+        log::error("session: tick listener failed: {}", e.what());
+      }
+    }
+  }
   const std::int64_t n = ++ticks_;
   if (tick.robot.episode_done) episode_over_ = true;
   if (!log_ || (n % config_.log_every != 0 && !tick.robot.episode_done)) return;
@@ -296,7 +346,9 @@ void Session::finish_episode_locked(bool robot_ended) {
     rec.success = robot.episode_done && robot.success;
     rec.steps = robot.steps;
     rec.sim_time_s = robot.time_s;
-    rec.wall_time_s = executor_->now_s() - episode_start_s_;
+    rec.wall_time_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - episode_wall_start_)
+            .count();
     recorded_ = true;
     std::lock_guard lock(history_mutex_);
     history_.push_back(std::move(rec));
@@ -319,11 +371,16 @@ void Session::set_instruction(const std::string& text) {
   }
   instruction_ = text;
   executor_->set_instruction(text);
+  trace_.note("instruction", text, executor_->now_s());
   executor_->safety().resume(executor_->now_s());  // Send is a start; a no-op while latched
   if (log_) {
     if (!log_->active()) {
-      log_->begin(seed_, target_, info_.json_commands ? "json" : "twist",
-                  info_.json_commands ? 2 : info_.action_dim);
+      // The world's step-by-step interface ("twist" for nav, "joint_position" for the arm).
+      const std::string interface =
+          info_.json_commands
+              ? "json"
+              : sim::to_string(config_.sim_world().features().actions.front().interface);
+      log_->begin(seed_, target_, interface, info_.json_commands ? 2 : info_.action_dim);
     }
     log_->set_instruction(text, executor_->now_s());
   }
@@ -356,6 +413,10 @@ void Session::start() {
   started_ = true;
 }
 
+void Session::set_faster_than_real_time(bool on) {
+  executor_->set_faster_than_real_time(on);
+}
+
 void Session::new_episode(std::uint64_t seed, const std::string& target) {
   std::lock_guard lock(mutex_);
   const std::string next_target = target.empty() ? target_ : target;
@@ -371,7 +432,9 @@ void Session::new_episode(std::uint64_t seed, const std::string& target) {
   seed_ = seed;
   target_ = next_target;
   episode_start_s_ = executor_->now_s();
+  episode_wall_start_ = std::chrono::steady_clock::now();
   executor_->safety().begin_episode(episode_start_s_);
+  trace_.begin(episode_, episode_start_s_);
 }
 
 SessionStatus Session::status() const {
@@ -387,6 +450,7 @@ SessionStatus Session::status() const {
     s.state = started_ ? SessionState::kRunning : SessionState::kIdle;
   }
   s.robot = robot_->status();
+  s.simulated = robot_->simulated();
   s.executor = executor_->status();
   s.safety = executor_->safety().snapshot();
   s.source = info_;

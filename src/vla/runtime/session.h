@@ -14,6 +14,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -29,6 +30,7 @@
 #include "vla/core/image.h"
 #include "vla/runtime/action_source.h"
 #include "vla/runtime/episode_log.h"
+#include "vla/runtime/episode_trace.h"
 #include "vla/runtime/executor.h"
 #include "vla/runtime/robot.h"
 #include "vla/runtime/runtime_config.h"
@@ -49,13 +51,15 @@ struct SessionStatus {
   int steps = 0;  // robot control periods this episode
   bool success = false;
   // How the episode ended: "" while it goes on; "success", "timeout" (step budget spent),
-  // "stopped" (the policy stopped short) once the robot reports it over; "collision", "fall",
+  // "stopped" (the policy stopped short), "wrong_target" (it ended at another object,
+  // RobotStatus::reached) once the robot reports it over; "collision", "fall",
   // "workspace" while such a fault latches the robot.
   std::string outcome;
   double time_s = 0.0;          // executor clock when the status was taken
   double episode_time_s = 0.0;  // seconds since the episode began (time_s - its start)
   RobotStatus robot;
   ExecutorStatus executor;  // chunk / command, loop stats, inference latency
+  bool simulated = false;   // Robot::simulated(): faster than real time is possible
   SafetySnapshot safety;    // counters, recent interventions, latch
   ActionSourceInfo source;
   std::uint64_t frame_id = 0;
@@ -78,7 +82,8 @@ struct EpisodeRecord {
   bool success = false;
   int steps = 0;
   double sim_time_s = 0.0;   // the robot's clock at the end (seconds since its reset)
-  double wall_time_s = 0.0;  // executor seconds from the episode's start to its end
+  double wall_time_s = 0.0;  // wall seconds from the episode's start to its end (less than the
+                             // executor's while it runs faster than real time)
 };
 nlohmann::json to_json(const EpisodeRecord& record);
 inline constexpr std::size_t kMaxEpisodeRecords = 1000;  // the oldest are dropped beyond this
@@ -114,6 +119,14 @@ class Session {
   // Stops the executor, writes the logged episode, resets the robot; back to idle. The e-stop
   // latch stays as it was. `target` empty = keep the current one.
   void new_episode(std::uint64_t seed, const std::string& target = "");
+  // Executor::set_faster_than_real_time: simulated robots only (vla::Error otherwise). Stays
+  // set across episodes.
+  void set_faster_than_real_time(bool on);
+  // Another observer of every control tick (the teleop recorder, session_recorder.h), called on
+  // the control thread; what it throws is logged. It must be quick and must not call methods
+  // that take the session's state lock (latest_frame() is fine; status() is not while
+  // new_episode() stops the executor).
+  void add_tick_listener(TickObserver listener);
 
   SessionStatus status() const;
   // The newest frame of the policy's (first) camera and its id (ids grow by one per rendered
@@ -132,6 +145,8 @@ class Session {
 
   std::shared_ptr<ActionSource> source() const { return source_; }
   std::shared_ptr<Robot> robot() const { return robot_; }
+  // This episode's ticks, chunks, events and frames (the console's plots and replay).
+  const EpisodeTrace& trace() const { return trace_; }
   const RuntimeConfig& config() const { return config_; }
 
  private:
@@ -146,6 +161,7 @@ class Session {
   std::shared_ptr<Robot> robot_;
   std::shared_ptr<ActionSource> source_;
   ActionSourceInfo info_;
+  EpisodeTrace trace_;  // before executor_: its observer and source write here until it stops
   std::unique_ptr<Executor> executor_;
   std::unique_ptr<EpisodeLog> log_;
 
@@ -157,11 +173,16 @@ class Session {
   bool started_ = false;
   bool recorded_ = false;         // this episode is in history_
   double episode_start_s_ = 0.0;  // executor clock
+  std::chrono::steady_clock::time_point
+      episode_wall_start_{};  // the wall's (faster than real time)
 
   // Touched by the control thread's tick observer, which must never take mutex_ (stop() joins
   // that thread while holding it).
   std::atomic<std::int64_t> ticks_{0};
   std::atomic<bool> episode_over_{false};  // the robot reported done; the frame thread logs it
+
+  mutable std::mutex listeners_mutex_;
+  std::vector<TickObserver> listeners_;
 
   mutable std::mutex history_mutex_;
   std::deque<EpisodeRecord> history_;

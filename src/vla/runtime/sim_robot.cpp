@@ -193,6 +193,8 @@ RobotStatus SimRobot::status_locked() const {
   s.success = success_;
   s.steps = env_->steps();
   s.target = env_->task().target;
+  const sim::Judgement j = world_.judge(*env_, sim::ArrivalTolerance{});
+  s.reached = j.success ? s.target : j.other_target;
   return s;
 }
 

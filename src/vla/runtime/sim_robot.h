@@ -73,6 +73,7 @@ class SimRobot : public Robot {
   ActionLimits limits() const override;
   std::vector<double> hold_action() const override;
   double control_period_s() const override { return 1.0 / config_.control_hz; }
+  bool simulated() const override { return true; }
 
   // The world's picture of the scene (nav: the top-down map), `pixels_per_metre` scale; empty
   // when the world has none.

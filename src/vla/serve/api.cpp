@@ -6,6 +6,8 @@
 #include "vla/serve/camera_stream.h"
 #include "vla/serve/json_body.h"
 #include "vla/serve/policy_protocol.h"
+#include "vla/serve/teleop_routes.h"
+#include "vla/serve/trace_routes.h"
 #include "vla/serve/web_routes.h"
 
 namespace vla::serve {
@@ -58,6 +60,7 @@ runtime::Session& Api::session() const {
 Router Api::make_router() const {
   Router r;
   add_web_asset_routes(r, "/index.html");
+  add_trace_routes(r, session_);  // GET /v1/trace, /v1/trace/log, /v1/trace/frame, /v1/policy_image
   r.add({"GET", "/healthz", [](const Request&) { return ok({{"status", "ok"}}); }, false, false});
   r.add({"GET", "/metrics",
          [this](const Request&) {
@@ -76,11 +79,13 @@ Router Api::make_router() const {
   r.add({"POST", "/v1/reset", bind(&Api::reset), false, true});
   r.add({"POST", "/v1/start", bind(&Api::start), false, true});
   r.add({"POST", "/v1/episode", bind(&Api::episode), true, true});
+  r.add({"POST", "/v1/speed", bind(&Api::speed), false, true});
   r.add({"GET", "/v1/status", bind(&Api::status), false, true});
   r.add({"GET", "/v1/scene", bind(&Api::scene), false, true});
   r.add({"GET", "/v1/episodes", bind(&Api::episodes), false, true});
   r.add({"GET", "/v1/camera", bind(&Api::camera), true, true});
   r.add({"GET", "/v1/info", bind(&Api::info), false, true});
+  add_teleop_routes(r, source_, session_);  // /v1/teleop, /v1/record (404 unless --teleop)
   return r;
 }
 
@@ -148,6 +153,18 @@ Response Api::episode(const Request& request) const {
     if (!instruction.empty()) s.set_instruction(instruction);
     const runtime::SessionStatus st = s.status();
     return ok({{"ok", true}, {"episode", st.episode}, {"seed", st.seed}, {"target", st.target}});
+  });
+}
+
+Response Api::speed(const Request& request) const {
+  return with_session([&] {
+    const nlohmann::json j = parse_json_object(request.body, {"faster_than_real_time"});
+    const auto field = j.find("faster_than_real_time");
+    if (field == j.end() || !field->is_boolean()) {
+      throw_invalid_argument("\"faster_than_real_time\" must be true or false");
+    }
+    session().set_faster_than_real_time(field->get<bool>());
+    return ok({{"ok", true}, {"faster_than_real_time", field->get<bool>()}});
   });
 }
 

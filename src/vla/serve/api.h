@@ -19,6 +19,8 @@
 //                         last kMaxEpisodeRecords), "total", "successes", "success_rate"}
 //   GET  /v1/info         the action source's info and the protocol metadata, plus the model
 //                         card fields ActionSourceInfo carries
+//   GET  /v1/trace, /v1/trace/log, /v1/trace/frame, /v1/policy_image  the episode's trace for
+//                         the console's plots, timeline and replay (trace_routes.h)
 // Session endpoints answer 404 when the server runs without a session (policy server only).
 #pragma once
 
@@ -52,6 +54,7 @@ class Api {
   Response reset(const Request& request) const;
   Response start(const Request& request) const;
   Response episode(const Request& request) const;
+  Response speed(const Request& request) const;
   Response status(const Request& request) const;
   Response scene(const Request& request) const;
   Response episodes(const Request& request) const;

@@ -29,6 +29,13 @@ void World::check_target(const std::string& target) const {
   throw_invalid_argument("unknown " + name() + " target '" + target + "'; known: " + names);
 }
 
+BenchmarkSuite World::suite(const std::string& suite_name, const SuiteRequest&) const {
+  std::string known;
+  for (const auto& s : suites()) known += (known.empty() ? "" : ", ") + s;
+  throw_invalid_argument("the " + name() + " world has no benchmark suite '" + suite_name +
+                         "' (it has: " + (known.empty() ? "none" : known) + ")");
+}
+
 void World::check_optional_cameras(const std::vector<std::string>& cameras) const {
   const auto& all = features().cameras;
   for (const auto& camera : cameras) {

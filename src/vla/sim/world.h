@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "vla/core/image.h"
+#include "vla/sim/benchmark_suite.h"
 #include "vla/sim/env.h"
 #include "vla/sim/paraphrase_split.h"
 
@@ -94,6 +95,20 @@ class CommandRunner {
   virtual double max_duration_s() const = 0;
 };
 
+// Turns actions of another interface the world takes into actions of its first one (the one a
+// runtime drives control step by step), from the measured state alone — no env: an operator's
+// end-effector deltas (teleop) reach a robot that applies joint positions, simulated or not.
+// One per user (it may keep solver scratch); not thread-safe.
+class ActionConverter {
+ public:
+  virtual ~ActionConverter() = default;
+  // `actions`: one per control period, applied in order starting from `state`
+  // (Observation::state). Returns as many actions of the first interface. Throws vla::Error
+  // (invalid argument) on a wrong action or state size or non-finite values.
+  virtual std::vector<std::vector<double>> convert(const std::vector<std::vector<double>>& actions,
+                                                   const std::vector<double>& state) = 0;
+};
+
 // How close "arrived" is, for worlds whose success is reaching a target (closed-loop eval).
 struct ArrivalTolerance {
   double radius_m = 0.6;
@@ -160,6 +175,11 @@ class World {
   virtual std::unique_ptr<Expert> make_expert(ActionInterface interface) const = 0;
   // nullptr when the world takes no text commands.
   virtual std::unique_ptr<CommandRunner> make_command_runner() const { return nullptr; }
+  // nullptr when the world cannot turn `from` actions into its first interface's (or `from`
+  // is the first interface).
+  virtual std::unique_ptr<ActionConverter> make_action_converter(ActionInterface from) const {
+    return nullptr;
+  }
 
   // The success rule. Worlds without a goal place ignore `tolerance`.
   virtual Judgement judge(const Env& env, const ArrivalTolerance& tolerance) const = 0;
@@ -201,6 +221,11 @@ class World {
   virtual AudioClip episode_audio(const Env& env) const { return {}; }
   // nullptr when labels cannot be mirrored.
   virtual const LabelMirror* mirror() const { return nullptr; }
+  // Closed-loop benchmark suites (benchmark_suite.h; tabletop: "instruct"); none by default.
+  virtual std::vector<std::string> suites() const { return {}; }
+  // The suite's templates and episodes. Throws vla::Error (invalid argument) naming the suites
+  // there are when the world has no suite `name`.
+  virtual BenchmarkSuite suite(const std::string& name, const SuiteRequest& request) const;
   // How the recorders (collect/) store this world's episodes and which dataset generators it
   // has. Default: plain episodes (images, state, the expert's action values or text).
   virtual const Recording& recording() const;

@@ -27,12 +27,16 @@ struct GradientBuckets::State {
   std::vector<torch::Tensor> flat;                // per launched bucket
   std::vector<std::vector<std::size_t>> members;  // the parameters each launched bucket holds
   std::vector<std::unique_ptr<ProcessGroup::Pending>> work;
-  std::exception_ptr error;  // from a hook (the autograd thread); rethrown by finish()
+  std::exception_ptr error;     // from a hook (the autograd thread); rethrown by finish()
+  std::optional<double> value;  // arm()'s, until the last bucket takes it
+  bool value_sent = false;      // the last launched bucket ends with it
 
   void reset() {
     missing.clear();
     for (const auto& b : buckets) missing.push_back(b.size());
     next = 0;
+    value.reset();
+    value_sent = false;
     flat.clear();
     members.clear();
     work.clear();
@@ -50,6 +54,11 @@ struct GradientBuckets::State {
     }
     if (grads.empty()) return;
     torch::Tensor f = torch::cat(grads);
+    const bool floating = f.scalar_type() == torch::kFloat || f.scalar_type() == torch::kDouble;
+    if (b + 1 == buckets.size() && value && floating) {
+      f = torch::cat({f, torch::full({1}, *value, f.options())});
+      value_sent = true;
+    }
     work.push_back(group->allreduce_sum_async(f));
     flat.push_back(std::move(f));
     members.push_back(std::move(have));
@@ -124,13 +133,14 @@ GradientBuckets::~GradientBuckets() {
   }
 }
 
-void GradientBuckets::arm() {
+void GradientBuckets::arm(std::optional<double> value) {
   std::lock_guard<std::mutex> lock(state_->mutex);
   state_->reset();
   state_->armed = true;
+  state_->value = value;
 }
 
-void GradientBuckets::finish() {
+std::optional<double> GradientBuckets::finish() {
   State& s = *state_;
   std::lock_guard<std::mutex> lock(s.mutex);
   s.armed = false;
@@ -150,7 +160,10 @@ void GradientBuckets::finish() {
       offset += n;
     }
   }
+  std::optional<double> mean;
+  if (s.value_sent) mean = s.flat.back()[-1].item<double>();
   s.reset();
+  return mean;
 }
 
 std::size_t GradientBuckets::launched_during_backward() const {

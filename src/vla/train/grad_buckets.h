@@ -15,6 +15,7 @@
 
 #include <cstddef>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "vla/train/adamw.h"
@@ -32,10 +33,14 @@ class GradientBuckets {
   GradientBuckets& operator=(const GradientBuckets&) = delete;
 
   // The next backward is the last micro-batch of a step: reduce while it runs. Without arm(),
-  // backward only accumulates (the grad_accum micro-batches before the last).
-  void arm();
-  // After the armed backward: every gradient is the mean over the ranks.
-  void finish();
+  // backward only accumulates (the grad_accum micro-batches before the last). `value` (the
+  // step's loss) rides along as one more element of the last bucket, so averaging it over the
+  // ranks costs no collective — and no network latency — of its own.
+  void arm(std::optional<double> value = std::nullopt);
+  // After the armed backward: every gradient is the mean over the ranks. Returns the mean of
+  // the armed `value` when it rode along; nullopt when there was none, or the last bucket could
+  // not carry it (no gradient in it, or not a float32/float64 bucket): average it yourself.
+  std::optional<double> finish();
   std::size_t bucket_count() const;
   // Of the last finish()'s buckets, how many the hooks launched while backward still ran.
   std::size_t launched_during_backward() const;

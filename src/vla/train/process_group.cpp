@@ -40,6 +40,7 @@ struct ProcessGroup::Impl {
   c10::intrusive_ptr<c10d::TCPStore> store;
   c10::intrusive_ptr<c10d::ProcessGroupGloo> group;
   std::atomic<std::int64_t> waited_ns{0};  // blocked in collectives (ProcessGroup::waited)
+  std::atomic<std::int64_t> issued{0};     // collectives started (ProcessGroup::collectives)
 
   // Runs one collective; Gloo's errors become one message a user can act on.
   template <class F>
@@ -69,6 +70,7 @@ struct ProcessGroup::Impl {
   template <class F>
   void blocking(const std::string& what, F&& issue) {
     const Clock::time_point t = Clock::now();
+    ++issued;
     const c10::intrusive_ptr<c10d::Work> work = guarded(what, issue);
     complete(what, *work, t, t);
   }
@@ -148,6 +150,10 @@ int ProcessGroup::size() const {
 std::chrono::nanoseconds ProcessGroup::waited() const {
   return std::chrono::nanoseconds(impl_->waited_ns.load());
 }
+
+std::int64_t ProcessGroup::collectives() const {
+  return impl_->issued.load();
+}
 std::chrono::nanoseconds ProcessGroup::injected_delay() const {
   return impl_->env.collective_delay;
 }
@@ -159,6 +165,7 @@ void ProcessGroup::allreduce_sum(std::vector<torch::Tensor>& tensors) {
 std::unique_ptr<ProcessGroup::Pending> ProcessGroup::allreduce_sum_async(torch::Tensor& flat) {
   std::vector<torch::Tensor> one{flat};
   const Clock::time_point issued = Clock::now();
+  ++impl_->issued;
   auto work = impl_->guarded("gradient all-reduce", [&] { return impl_->group->allreduce(one); });
   return std::make_unique<GlooPending>(std::move(work), *impl_, issued);
 }
@@ -216,6 +223,9 @@ std::vector<torch::Tensor> ProcessGroup::allgather(const torch::Tensor& t) {
 void ProcessGroup::barrier() {}
 std::chrono::nanoseconds ProcessGroup::waited() const {
   return std::chrono::nanoseconds(0);
+}
+std::int64_t ProcessGroup::collectives() const {
+  return 0;
 }
 std::chrono::nanoseconds ProcessGroup::injected_delay() const {
   return std::chrono::nanoseconds(0);

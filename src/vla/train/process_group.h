@@ -55,6 +55,8 @@ class ProcessGroup {
   // the asynchronous ones inside Pending::wait() (the injected delay included).
   std::chrono::nanoseconds waited() const;
   std::chrono::nanoseconds injected_delay() const;  // VLA_DIST_DELAY_MS
+  // Collectives this rank has started since join() (each pays one network latency).
+  std::int64_t collectives() const;
 
   struct Impl;  // the c10d objects (process_group.cpp)
 

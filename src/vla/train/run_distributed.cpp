@@ -84,9 +84,9 @@ void TrainingRun::report_comm_share() {
   // Logged even with --quiet, like the global batch: what a data-parallel run costs.
   log::info(
       "data parallel: communication share {:.3f}: rank 0 spent {:.1f} of {:.1f} ms per optimizer "
-      "step blocked in collectives ({} steps, VLA_DIST_DELAY_MS {:g})",
+      "step blocked in {:.1f} collective(s) per step ({} steps, VLA_DIST_DELAY_MS {:g})",
       summary.comm_share, 1e3 * summary.comm_seconds / steps, 1e3 * summary.step_seconds / steps,
-      timed_steps, delay_ms);
+      static_cast<double>(summary.step_collectives) / steps, timed_steps, delay_ms);
 }
 
 safetensors::NamedTensors TrainingRun::gathered_rng_states() {

@@ -32,6 +32,7 @@ torch::Tensor TrainingRun::batch_loss(const LoaderBatch& b, std::size_t source_i
 StepResult TrainingRun::train_step(BatchLoader& loader) {
   const auto started = std::chrono::steady_clock::now();
   const auto waited_before = options.group ? options.group->waited() : std::chrono::nanoseconds(0);
+  const std::int64_t issued_before = options.group ? options.group->collectives() : 0;
   const StageConfig& s = stage();
   const auto& mix = sources[static_cast<std::size_t>(state.stage)];
   StepResult out;
@@ -46,12 +47,16 @@ StepResult TrainingRun::train_step(BatchLoader& loader) {
                              " (loss " + std::to_string(loss.item<double>()) +
                              "); lower optim.lr or raise optim.clip_grad_norm");
     }
-    if (buckets && a + 1 == s.grad_accum) buckets->arm();  // reduce during the last backward
+    const double value = loss.item<double>();
+    if (buckets && a + 1 == s.grad_accum) {  // reduce during the last backward, the loss with it
+      buckets->arm((loss_sum + value) / static_cast<double>(s.grad_accum));
+    }
     (loss / static_cast<double>(s.grad_accum)).backward();
-    loss_sum += loss.item<double>();
+    loss_sum += value;
   }
+  std::optional<double> global_loss;  // the ranks' mean, where it rode with the gradients
   if (buckets) {
-    buckets->finish();  // every gradient is now the mean over the ranks
+    global_loss = buckets->finish();  // every gradient is now the mean over the ranks
     if (lead() && state.stage_step == 0) {
       log::info("data parallel: {} of {} gradient buckets launched during backward",
                 buckets->launched_during_backward(), buckets->bucket_count());
@@ -72,7 +77,8 @@ StepResult TrainingRun::train_step(BatchLoader& loader) {
   state.cursor = loader.cursor();
   out.loss = loss_sum / static_cast<double>(s.grad_accum);
   if (options.group) {
-    out.loss = options.group->mean(out.loss);  // the global batch's loss
+    // The global batch's loss.
+    out.loss = global_loss ? *global_loss : options.group->mean(out.loss);
     const double step_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     const double comm_s =
@@ -81,6 +87,7 @@ StepResult TrainingRun::train_step(BatchLoader& loader) {
     window.comm_s += comm_s;
     summary.step_seconds += step_s;
     summary.comm_seconds += comm_s;
+    summary.step_collectives += options.group->collectives() - issued_before;
     ++timed_steps;
   }
   window.loss_sum += out.loss;

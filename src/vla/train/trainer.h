@@ -56,8 +56,10 @@ struct TrainSummary {
   double first_loss = MetricsRecord::kNone, last_loss = MetricsRecord::kNone;
   double last_val_loss = MetricsRecord::kNone;
   // Data parallel (rank 0): this run's time in optimizer steps and, of it, blocked in collectives
-  // (gradient all-reduce waits after backward, the loss all-reduce); comm_share is their ratio.
+  // (gradient all-reduce waits after backward; the loss rides in the last bucket); comm_share is
+  // their ratio; step_collectives the collectives those steps started.
   double step_seconds = 0, comm_seconds = 0;
+  std::int64_t step_collectives = 0;
   double comm_share = MetricsRecord::kNone;
   std::filesystem::path checkpoint;  // the last one written
   std::vector<StageReport> stages;   // the stages started in this run

@@ -6,6 +6,8 @@
 
 #include "vla/core/error.h"
 #include "vla/core/rng.h"
+#include "vla/sim/worlds/tabletop/tabletop_held_out_combinations.h"
+#include "vla/sim/worlds/tabletop/tabletop_instruct_families.h"
 #include "vla/sim/worlds/tabletop/tabletop_instructions.h"
 #include "vla/sim/worlds/tabletop/tabletop_layout.h"
 #include "vla/sim/worlds/tabletop/tabletop_model.h"
@@ -143,7 +145,8 @@ void TabletopEnv::build_world(std::uint64_t seed) {
 Observation TabletopEnv::reset(std::uint64_t seed, const TaskSpec& task) {
   const std::string family = task.target.empty() ? "pick_place" : task.target;
   const auto& families = task_families();
-  if (std::find(families.begin(), families.end(), family) == families.end()) {
+  if (std::find(families.begin(), families.end(), family) == families.end() &&
+      !is_instruct_family(family)) {
     std::string known;
     for (const auto& f : families) known += (known.empty() ? "" : ", ") + f;
     throw_invalid_argument("tabletop: unknown task family '" + family + "'; known: " + known);
@@ -152,7 +155,7 @@ Observation TabletopEnv::reset(std::uint64_t seed, const TaskSpec& task) {
     throw_invalid_argument("tabletop: action interface '" + to_string(task.action_interface) +
                            "' is not an arm interface (joint_position, joint_delta, ee_delta)");
   }
-  scene_ = sample_scene(seed);
+  scene_ = episode_scene(seed, family);  // held-out (kind, colour) pairs only in novel_combo
   const bool held_out = task.held_out_instructions || config_.held_out_instructions;
   TabletopTask t = make_task(scene_, family, seed, held_out);
   if (!task.instruction.empty()) t.instruction = task.instruction;
@@ -167,7 +170,7 @@ Observation TabletopEnv::reset(std::uint64_t seed, const TabletopTask& task,
     throw_invalid_argument("tabletop: action interface '" + to_string(interface) +
                            "' is not an arm interface");
   }
-  scene_ = sample_scene(seed);
+  scene_ = episode_scene(seed, task.family);
   for (const TaskStep& s : task.steps) {
     for (const std::string& name : {s.object, s.target}) {
       if (!name.empty() && scene_.index_of(name) < 0) {
@@ -403,8 +406,8 @@ StepResult TabletopEnv::step(const Action& action) {
       for (int i = 0; i < kArmJoints; ++i) target[i] = q[i] + action.values[i];
       break;
     case ActionInterface::kEndEffectorDelta: {
-      double dp[3] = {action.values[0], action.values[1], action.values[2]};
-      double dr[3] = {action.values[3], action.values[4], action.values[5]};
+      std::array<double, 3> dp = {action.values[0], action.values[1], action.values[2]};
+      std::array<double, 3> dr = {action.values[3], action.values[4], action.values[5]};
       const double pn = std::sqrt(dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2]);
       const double rn = std::sqrt(dr[0] * dr[0] + dr[1] * dr[1] + dr[2] * dr[2]);
       if (pn > config_.max_ee_step_m) {
@@ -415,18 +418,7 @@ StepResult TabletopEnv::step(const Action& action) {
         for (double& v : dr) v *= config_.max_ee_step_rad / rn;
         clamped = true;
       }
-      const Pose now = ik_->forward(q);
-      Pose goal = now;
-      for (int k = 0; k < 3; ++k) goal.pos[k] += dp[k];
-      const double angle = std::sqrt(dr[0] * dr[0] + dr[1] * dr[1] + dr[2] * dr[2]);
-      if (angle > 0) {
-        mjtNum axis[3] = {dr[0] / angle, dr[1] / angle, dr[2] / angle}, qd[4], qn[4], qg[4];
-        mju_axisAngle2Quat(qd, axis, angle);
-        mju_mat2Quat(qn, now.mat.data());
-        mju_mulQuat(qg, qd, qn);
-        mju_quat2Mat(goal.mat.data(), qg);
-      }
-      const IkResult ik = ik_->solve(goal, q);
+      const IkResult ik = ik_->solve(offset_pose(ik_->forward(q), dp, dr), q);
       target = ik.q;  // the closest the solver got when it did not converge
       break;
     }

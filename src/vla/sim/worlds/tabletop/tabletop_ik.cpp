@@ -117,4 +117,19 @@ IkResult ArmIk::solve(const Pose& target, const JointVector& seed, const IkOptio
   return result;
 }
 
+Pose offset_pose(const Pose& now, const std::array<double, 3>& dp,
+                 const std::array<double, 3>& dr) {
+  Pose goal = now;
+  for (int k = 0; k < 3; ++k) goal.pos[k] += dp[k];
+  const double angle = std::sqrt(dr[0] * dr[0] + dr[1] * dr[1] + dr[2] * dr[2]);
+  if (angle > 0) {
+    mjtNum axis[3] = {dr[0] / angle, dr[1] / angle, dr[2] / angle}, qd[4], qn[4], qg[4];
+    mju_axisAngle2Quat(qd, axis, angle);
+    mju_mat2Quat(qn, now.mat.data());
+    mju_mulQuat(qg, qd, qn);
+    mju_quat2Mat(goal.mat.data(), qg);
+  }
+  return goal;
+}
+
 }  // namespace vla::sim::tabletop

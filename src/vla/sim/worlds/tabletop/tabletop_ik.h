@@ -64,6 +64,11 @@ class ArmIk {
   int site_ = -1;
 };
 
+// The ee_delta interface's goal: `now` moved by `dp` (metres) and turned by the rotation vector
+// `dr` (radians, world frame, applied before the current orientation). Shared by the env and
+// the world's ActionConverter so both read an end-effector delta the same way.
+Pose offset_pose(const Pose& now, const std::array<double, 3>& dp, const std::array<double, 3>& dr);
+
 // Rotation vector (axis × angle, world frame) that turns `from` into `to`.
 std::array<double, 3> rotation_error(const std::array<double, 9>& from,
                                      const std::array<double, 9>& to);

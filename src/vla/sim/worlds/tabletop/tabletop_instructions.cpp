@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "vla/core/error.h"
+#include "vla/sim/worlds/tabletop/tabletop_instruct_families.h"
 
 namespace vla::sim::tabletop {
 namespace {
@@ -348,12 +349,15 @@ void check_family(const std::string& family) {
   for (const std::string& f : kFamilies) {
     if (f == family) return;
   }
+  if (is_instruct_family(family)) return;
   throw_invalid_argument("tabletop: unknown task family '" + family +
-                         "'; known: pick_place, attribute, relational, two_step, context, bell");
+                         "'; known: pick_place, attribute, relational, two_step, context, bell "
+                         "(and the evaluation families negation, tool_use, subtask, novel_combo)");
 }
 
 const std::vector<std::string>& paraphrase_templates(const std::string& family,
                                                      InstructionSplit split) {
+  if (const auto* instruct = instruct_templates(family, split)) return *instruct;
   return splits_for(family).get(split);
 }
 

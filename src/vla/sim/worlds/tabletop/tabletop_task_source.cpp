@@ -60,9 +60,14 @@ TabletopTask make_task(const TabletopScene& scene, const std::string& family, st
                        bool held_out) {
   check_family(family);
   if (!kUseLanguageSampler) return basic_task(scene, family, seed);
+  return make_task_draft(scene, family, seed, held_out).task;
+}
+
+TaskDraft make_task_draft(const TabletopScene& scene, const std::string& family, std::uint64_t seed,
+                          bool held_out) {
   TaskOptions options;  // workspace: arm_workspace(), fitted to the arm's reach region
-  return sample_task(scene, family, mix_seed(seed, 0x7461736B),  // "task"
-                     held_out ? InstructionSplit::kHeldOut : InstructionSplit::kTrain, options);
+  return draft_task(scene, family, mix_seed(seed, 0x7461736B),  // "task"
+                    held_out ? InstructionSplit::kHeldOut : InstructionSplit::kTrain, options);
 }
 
 nlohmann::json annotation_json(const TabletopScene& scene, const TabletopTask& task,

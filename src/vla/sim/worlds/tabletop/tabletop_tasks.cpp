@@ -9,6 +9,7 @@
 #include "vla/core/error.h"
 #include "vla/core/rng.h"
 #include "vla/sim/worlds/tabletop/tabletop_choice.h"
+#include "vla/sim/worlds/tabletop/tabletop_instruct_families.h"
 
 namespace vla::sim::tabletop {
 namespace {
@@ -439,6 +440,7 @@ int fitting_container(const TabletopScene& scene, int object, const std::string&
 TaskDraft draft_task(const TabletopScene& scene, const std::string& family, std::uint64_t seed,
                      InstructionSplit split, const TaskOptions& options) {
   check_family(family);
+  if (is_instruct_family(family)) return draft_instruct_task(scene, family, seed, split, options);
   Rng rng(mix_seed(seed, family_stream(family)));
   using Keep = std::function<bool(int, const Reference&)>;
   auto forms = [](std::initializer_list<ReferenceForm> f) -> Keep {

@@ -6,8 +6,10 @@
 #include <limits>
 
 #include "vla/core/error.h"
+#include "vla/sim/worlds/tabletop/tabletop_ee_converter.h"
 #include "vla/sim/worlds/tabletop/tabletop_env.h"
 #include "vla/sim/worlds/tabletop/tabletop_expert.h"
+#include "vla/sim/worlds/tabletop/tabletop_instruct_suite.h"
 #include "vla/sim/worlds/tabletop/tabletop_instructions.h"
 #include "vla/sim/worlds/tabletop/tabletop_layout.h"
 #include "vla/sim/worlds/tabletop/tabletop_model.h"
@@ -131,6 +133,10 @@ class TabletopWorld : public World {
     }
     return std::make_unique<ArmExpert>(interface);
   }
+  std::unique_ptr<ActionConverter> make_action_converter(ActionInterface from) const override {
+    if (from != ActionInterface::kEndEffectorDelta) return nullptr;
+    return std::make_unique<EeDeltaToJoints>();
+  }
 
   Judgement judge(const Env& env, const ArrivalTolerance&) const override {
     Judgement j;
@@ -232,6 +238,11 @@ class TabletopWorld : public World {
     return as_tabletop(env).episode_audio();
   }
   const Recording& recording() const override { return tabletop_recording(); }
+  std::vector<std::string> suites() const override { return {kInstructSuite}; }
+  BenchmarkSuite suite(const std::string& name, const SuiteRequest& request) const override {
+    if (name == kInstructSuite) return instruct_suite(request);
+    return World::suite(name, request);
+  }
   // On the wire the gripper is a joint whose position is the finger gap in metres, as the
   // state reports it; the action's gripper is the command s = gap / max_opening.
   std::vector<std::string> joint_names() const override {

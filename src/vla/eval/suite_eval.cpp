@@ -1,0 +1,272 @@
+#include "vla/eval/suite_eval.h"
+
+#include <algorithm>
+#include <memory>
+
+#include "vla/core/error.h"
+#include "vla/core/rng.h"
+#include "vla/policy/heads/registry.h"
+#include "vla/sim/env.h"
+#include "vla/sim/registry.h"
+
+namespace vla::eval {
+
+const sim::World& SuiteEvalConfig::sim_world() const {
+  try {
+    return sim::find_world(world.empty() ? sim::world_names().front() : world);
+  } catch (const Error& e) {
+    throw_bad_config(std::string("suite.world: ") + e.what());
+  }
+}
+
+void SuiteEvalConfig::validate() const {
+  const sim::World& w = sim_world();
+  const auto suites = w.suites();
+  if (std::find(suites.begin(), suites.end(), suite) == suites.end()) {
+    std::string known;
+    for (const auto& s : suites) known += (known.empty() ? "" : ", ") + s;
+    throw_bad_config("suite: the " + w.name() + " world has no suite '" + suite +
+                     "' (it has: " + (known.empty() ? "none" : known) + ")");
+  }
+  if (episodes_per_template < 1) throw_bad_config("suite.episodes_per_template must be >= 1");
+  if (templates_per_category < 0) {
+    throw_bad_config("suite.templates_per_category must be >= 0 (0 = all)");
+  }
+  if (max_steps < 0) throw_bad_config("suite.max_steps must be >= 0 (0 = world default)");
+  if (replan_every < 0) throw_bad_config("suite.replan_every must be >= 0 (0 = whole chunk)");
+  if (image_width < 8 || image_height < 8) {
+    throw_bad_config("suite.image_width/image_height must be >= 8");
+  }
+  if (failure_gifs < 0 || gif_frame_every < 1 || gif_max_frames < 1) {
+    throw_bad_config("suite.failure_gifs must be >= 0, gif_frame_every and gif_max_frames >= 1");
+  }
+}
+
+CategoryResult overall_result(const std::vector<SuiteEpisodeResult>& episodes, int templates) {
+  CategoryResult c;
+  c.category = "all";
+  c.templates = templates;
+  double steps = 0;
+  for (const auto& e : episodes) {
+    ++c.episodes;
+    c.successes += e.success ? 1 : 0;
+    steps += e.steps;
+  }
+  c.success_ci = wilson_interval(c.successes, c.episodes);
+  c.mean_steps = c.episodes > 0 ? steps / c.episodes : 0.0;
+  return c;
+}
+
+std::vector<CategoryResult> category_results(const std::vector<std::string>& categories,
+                                             const std::vector<sim::SuiteTemplate>& templates,
+                                             const std::vector<SuiteEpisodeResult>& episodes) {
+  std::vector<CategoryResult> out;
+  for (const std::string& name : categories) {
+    std::vector<SuiteEpisodeResult> mine;
+    std::copy_if(episodes.begin(), episodes.end(), std::back_inserter(mine),
+                 [&](const SuiteEpisodeResult& e) { return e.category == name; });
+    const int n = static_cast<int>(
+        std::count_if(templates.begin(), templates.end(),
+                      [&](const sim::SuiteTemplate& t) { return t.category == name; }));
+    CategoryResult c = overall_result(mine, n);
+    c.category = name;
+    out.push_back(c);
+  }
+  return out;
+}
+
+namespace {
+
+// One GIF frame: every colour camera of the observation side by side (tabletop: overhead |
+// front), in the world's camera order, so a failure shows what the policy saw.
+Image side_by_side(const sim::World& world, const Observation& obs) {
+  std::vector<const Image*> views;
+  for (const sim::CameraFeature& c : world.features().cameras) {
+    const auto it = obs.images.find(c.name);
+    if (it != obs.images.end() && it->second.channels == 3 && !it->second.empty()) {
+      views.push_back(&it->second);
+    }
+  }
+  if (views.empty()) return {};
+  const int h = views.front()->height;
+  int w = 0;
+  for (const Image* v : views) w += v->height == h ? v->width : 0;
+  Image out(w, h, 3);
+  int x0 = 0;
+  for (const Image* v : views) {
+    if (v->height != h) continue;
+    for (int y = 0; y < h; ++y) std::copy(v->row(y), v->row(y) + v->width * 3, out.row(y) + x0 * 3);
+    x0 += v->width;
+  }
+  return out;
+}
+
+struct EpisodeRun {
+  SuiteEpisodeResult result;
+  std::vector<Image> frames;
+};
+
+EpisodeRun run_episode(const sim::World& world, sim::Env& env, const sim::SuiteEpisode& plan,
+                       const sim::SuiteTemplate& t, const DriverFactory& make_driver,
+                       const SuiteEvalConfig& config, bool keep_frames) {
+  sim::TaskSpec task = plan.task;
+  task.action_interface = world.features().actions.front().interface;
+  task.max_steps = config.max_steps;
+  Observation obs = env.reset(plan.seed, task);
+  EpisodeRun run;
+  SuiteEpisodeResult& e = run.result;
+  e.category = plan.category;
+  e.template_id = plan.template_id;
+  e.instruction = env.task().instruction;
+  e.seed = plan.seed;
+  e.held_out = t.held_out;
+  auto frame = [&](const Observation& o) {
+    if (!keep_frames || static_cast<int>(run.frames.size()) >= config.gif_max_frames) return;
+    Image f = side_by_side(world, o);
+    if (!f.empty()) run.frames.push_back(std::move(f));
+  };
+  frame(obs);
+  const Driver drive = make_driver(plan.seed);
+  bool done = false;
+  while (!done) {
+    const DriverStep next = drive(env, obs);
+    if (next.rows.empty()) {
+      throw Error(ErrorCategory::kInternal, "suite: the driver returned no action rows");
+    }
+    const std::size_t rows =
+        config.replan_every > 0
+            ? std::min(static_cast<std::size_t>(config.replan_every), next.rows.size())
+            : next.rows.size();
+    for (std::size_t i = 0; i < rows && !done; ++i) {
+      sim::StepResult r = env.step(sim::Action::vector(next.rows[i]));
+      e.rejected += r.rejected ? 1 : 0;
+      e.truncated = r.truncated;
+      done = r.done;
+      obs = std::move(r.observation);
+      if (done || env.steps() % config.gif_frame_every == 0) frame(obs);
+    }
+  }
+  e.steps = env.steps();
+  e.success = world.judge(env, {}).success;
+  return run;
+}
+
+}  // namespace
+
+SuiteResult run_suite_with(const DriverFactory& make_driver, const std::string& driver_name,
+                           bool render, const SuiteEvalConfig& config,
+                           const SuiteProgress& on_episode) {
+  config.validate();
+  const sim::World& world = config.sim_world();
+  sim::SuiteRequest request;
+  request.episodes_per_template = config.episodes_per_template;
+  request.templates_per_category = config.templates_per_category;
+  request.seed = config.seed;
+  const sim::BenchmarkSuite suite = world.suite(config.suite, request);
+
+  SuiteResult res;
+  res.config = config;
+  res.config.world = world.name();
+  res.world = world.name();
+  res.suite = suite.name;
+  res.description = suite.description;
+  res.success_rule = world.success_rule({});
+  res.driver = driver_name;
+  res.interface = sim::to_string(world.features().actions.front().interface);
+  res.templates = suite.templates;
+
+  sim::EnvOptions options;
+  options.image_width = config.image_width;
+  options.image_height = config.image_height;
+  options.render = render;
+  const std::unique_ptr<sim::Env> env = world.make_env(options);
+  sim::EnvOptions with_images = options;
+  with_images.render = true;
+  std::unique_ptr<sim::Env> gif_env;  // made at the first failure of a run without images
+  const int total = static_cast<int>(suite.episodes.size());
+  for (std::size_t i = 0; i < suite.episodes.size(); ++i) {
+    const sim::SuiteEpisode& plan = suite.episodes[i];
+    const auto t =
+        std::find_if(suite.templates.begin(), suite.templates.end(),
+                     [&](const sim::SuiteTemplate& x) { return x.id == plan.template_id; });
+    if (t == suite.templates.end()) {
+      throw Error(ErrorCategory::kInternal,
+                  "suite: episode of unknown template " + plan.template_id);
+    }
+    const bool want_gif = static_cast<int>(res.failures.size()) < config.failure_gifs;
+    EpisodeRun run = run_episode(world, *env, plan, *t, make_driver, config, render && want_gif);
+    if (!render && want_gif && !run.result.success) {
+      // A run without images (the expert) replays its failure once more with cameras: env and
+      // driver are deterministic in the seed, so it is the same episode.
+      if (!gif_env) gif_env = world.make_env(with_images);
+      run.frames = run_episode(world, *gif_env, plan, *t, make_driver, config, true).frames;
+    }
+    if (want_gif && !run.result.success && !run.frames.empty()) {
+      char name[32];
+      std::snprintf(name, sizeof name, "%03zu_", i);
+      std::string file = name + plan.template_id + ".gif";
+      std::replace_if(
+          file.begin(), file.end(), [](char c) { return c == '/' || c == '#'; }, '_');
+      run.result.gif = file;
+      res.failures.push_back({res.episodes.size(), std::move(run.frames)});
+    }
+    res.episodes.push_back(std::move(run.result));
+    if (on_episode) on_episode(static_cast<int>(i) + 1, total, res.episodes.back());
+  }
+  res.categories = category_results(suite.categories, suite.templates, res.episodes);
+  res.overall = overall_result(res.episodes, static_cast<int>(suite.templates.size()));
+  return res;
+}
+
+SuiteResult run_suite_policy(const policy::Policy& policy, const SuiteEvalConfig& config,
+                             const SuiteProgress& on_episode) {
+  config.validate();
+  if (policy.model()->is_training()) {
+    throw_invalid_argument("suite evaluation needs the policy in eval mode (model()->eval())");
+  }
+  const sim::World& world = config.sim_world();
+  const sim::ActionSpace& space = world.features().actions.front();
+  if (policy::describe_head(policy.config().head).emits_commands ||
+      policy.config().action_dim != space.dim()) {
+    throw_invalid_argument("suite evaluation in the " + world.name() + " world needs " +
+                           sim::to_string(space.interface) + " actions (action_dim " +
+                           std::to_string(space.dim()) + "); this policy has head \"" +
+                           policy.config().head + "\" with action_dim " +
+                           std::to_string(policy.config().action_dim));
+  }
+  const std::uint64_t sample_seed = config.seed;
+  DriverFactory make = [&policy, sample_seed](std::uint64_t episode_seed) -> Driver {
+    auto state = std::make_shared<policy::EpisodeState>(
+        policy.new_episode(mix_seed(sample_seed ^ episode_seed, 1)));
+    return [&policy, state](const sim::Env&, const Observation& obs) {
+      const policy::PolicyOutput out = policy.act(obs, *state);
+      const torch::Tensor a = out.chunk.actions.to(torch::kDouble).contiguous();
+      const auto* p = a.data_ptr<double>();
+      DriverStep step;
+      for (std::int64_t i = 0; i < a.size(0); ++i) {
+        step.rows.emplace_back(p + i * a.size(1), p + (i + 1) * a.size(1));
+      }
+      return step;
+    };
+  };
+  return run_suite_with(make, policy.config().head, /*render=*/true, config, on_episode);
+}
+
+SuiteResult run_suite_expert(const SuiteEvalConfig& config, const SuiteProgress& on_episode) {
+  config.validate();
+  const sim::World& world = config.sim_world();
+  const sim::ActionInterface interface = world.features().actions.front().interface;
+  world.make_expert(interface);  // throws now, naming the interface, when the world has none
+  DriverFactory make = [&world, interface](std::uint64_t) -> Driver {
+    std::shared_ptr<sim::Expert> expert = world.make_expert(interface);
+    return [expert](const sim::Env& env, const Observation&) {
+      DriverStep step;
+      step.rows.push_back(expert->next(env).values);
+      return step;
+    };
+  };
+  // The expert reads privileged state: no images (failures are replayed with them for GIFs).
+  return run_suite_with(make, "expert", /*render=*/false, config, on_episode);
+}
+
+}  // namespace vla::eval

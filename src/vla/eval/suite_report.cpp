@@ -1,0 +1,125 @@
+#include "vla/eval/suite_report.h"
+
+#include <cstdio>
+#include <sstream>
+
+#include "vla/core/config_json.h"
+#include "vla/core/file_io.h"
+#include "vla/sim/gif_writer.h"
+
+namespace vla::eval {
+namespace {
+
+nlohmann::json category_json(const CategoryResult& c) {
+  return {{"category", c.category},           {"templates", c.templates},
+          {"episodes", c.episodes},           {"successes", c.successes},
+          {"success_rate", c.success_rate()}, {"success_ci95", {c.success_ci.lo, c.success_ci.hi}},
+          {"mean_steps", c.mean_steps}};
+}
+
+std::string pct(double x) {
+  char b[16];
+  std::snprintf(b, sizeof b, "%.1f %%", 100.0 * x);
+  return b;
+}
+
+std::string category_row(const CategoryResult& c) {
+  char steps[16];
+  std::snprintf(steps, sizeof steps, "%.1f", c.mean_steps);
+  return "| " + c.category + " | " + std::to_string(c.templates) + " | " +
+         std::to_string(c.successes) + "/" + std::to_string(c.episodes) + " | " +
+         pct(c.success_rate()) + " | " + pct(c.success_ci.lo) + " – " + pct(c.success_ci.hi) +
+         " | " + steps + " |\n";
+}
+
+}  // namespace
+
+nlohmann::json suite_results_json(const SuiteResult& r, const std::string& policy) {
+  nlohmann::json categories = nlohmann::json::array();
+  for (const CategoryResult& c : r.categories) categories.push_back(category_json(c));
+  nlohmann::json templates = nlohmann::json::array();
+  for (const sim::SuiteTemplate& t : r.templates) {
+    templates.push_back({{"id", t.id},
+                         {"category", t.category},
+                         {"family", t.family},
+                         {"template_index", t.template_index},
+                         {"held_out", t.held_out},
+                         {"text", t.text}});
+  }
+  nlohmann::json episodes = nlohmann::json::array();
+  for (const SuiteEpisodeResult& e : r.episodes) {
+    episodes.push_back({{"category", e.category},
+                        {"template_id", e.template_id},
+                        {"instruction", e.instruction},
+                        {"seed", e.seed},
+                        {"held_out", e.held_out},
+                        {"success", e.success},
+                        {"truncated", e.truncated},
+                        {"steps", e.steps},
+                        {"rejected", e.rejected},
+                        {"gif", e.gif.empty() ? "" : "failures/" + e.gif}});
+  }
+  return {{"format", "libvla-suite"},
+          {"format_version", 1},
+          {"policy", policy},
+          {"driver", r.driver},
+          {"world", r.world},
+          {"suite", r.suite},
+          {"description", r.description},
+          {"success_rule", r.success_rule},
+          {"interface", r.interface},
+          {"config", config::to_json(r.config)},
+          {"template_count", r.templates.size()},
+          {"categories", categories},
+          {"overall", category_json(r.overall)},
+          {"templates", templates},
+          {"episodes", episodes}};
+}
+
+std::string suite_markdown(const SuiteResult& r, const std::string& policy) {
+  std::ostringstream md;
+  md << "# Benchmark suite `" << r.suite << "` (" << r.world << " world)\n\n"
+     << r.description << ".\n\n- policy: `" << policy << "` (" << r.driver << ", "
+     << r.interface << ")\n- " << r.templates.size() << " task templates, "
+     << r.config.episodes_per_template << " episode(s) each, seed " << r.config.seed
+     << "\n- success = " << r.success_rule << "\n\n"
+     << "| category | templates | successes | success | 95 % CI (Wilson) | mean steps |\n"
+     << "|---|---|---|---|---|---|\n";
+  for (const CategoryResult& c : r.categories) md << category_row(c);
+  md << category_row(r.overall);
+  if (!r.failures.empty()) {
+    md << "\n## Failures (first " << r.failures.size() << ")\n\n";
+    for (const FailureClip& f : r.failures) {
+      const SuiteEpisodeResult& e = r.episodes[f.episode];
+      md << "- `" << e.template_id << "` seed " << e.seed << ": \"" << e.instruction
+         << "\" — [failures/" << e.gif << "](failures/" << e.gif << ")\n";
+    }
+  }
+  return md.str();
+}
+
+std::vector<std::filesystem::path> write_suite_report(const std::filesystem::path& out_dir,
+                                                      const SuiteResult& r,
+                                                      const std::string& policy) {
+  std::filesystem::create_directories(out_dir);
+  std::vector<std::filesystem::path> written;
+  auto put = [&](const std::filesystem::path& name, const std::string& bytes) {
+    write_file_atomic(out_dir / name, bytes);
+    written.push_back(out_dir / name);
+  };
+  put("results.json", suite_results_json(r, policy).dump(2) + "\n");
+  put("report.md", suite_markdown(r, policy));
+  for (const FailureClip& f : r.failures) {
+    if (f.frames.empty()) continue;
+    sim::GifWriter gif(f.frames[0].width, f.frames[0].height, 10 * r.config.gif_frame_every);
+    for (const Image& frame : f.frames) {
+      if (frame.width == f.frames[0].width && frame.height == f.frames[0].height) {
+        gif.add_frame(frame);
+      }
+    }
+    put(std::filesystem::path("failures") / r.episodes[f.episode].gif, gif.finish());
+  }
+  return written;
+}
+
+}  // namespace vla::eval

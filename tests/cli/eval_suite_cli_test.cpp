@@ -1,0 +1,58 @@
+// `vla eval --task tabletop --suite instruct`: the one command of the benchmark suite, run with
+// the scripted expert (`--policy expert`), writes results.json and the per-category table, and
+// refuses an unknown suite and a suite mixed with other modes.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+#include "tests/support/run_vla.h"
+#include "tests/support/temp_dir.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using vla::testing::fresh_path;
+using vla::testing::run_vla;
+
+bool has(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+TEST(EvalSuiteCli, ExpertRunsTheInstructSuiteAndWritesTheCategoryTable) {
+  const fs::path dir = fresh_path("eval_suite_cli_expert");
+  const auto run = run_vla(
+      "eval --task tabletop --suite instruct --policy expert --episodes-per-template 1 "
+      "--templates-per-category 1 --width 16 --height 16 --out " +
+      dir.string());
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_TRUE(has(run.output, "| negation | 1 |")) << run.output;
+  EXPECT_TRUE(has(run.output, "| all | 9 |")) << run.output;
+  const std::string json = read(dir / "results.json");
+  EXPECT_TRUE(has(json, "\"format\": \"libvla-suite\"")) << json.substr(0, 400);
+  EXPECT_TRUE(has(json, "\"success_ci95\"")) << json.substr(0, 400);
+  EXPECT_TRUE(has(read(dir / "report.md"), "| held_out_paraphrase |"));
+}
+
+TEST(EvalSuiteCli, RefusesUnknownSuitesAndMixedModes) {
+  const fs::path dir = fresh_path("eval_suite_cli_refusals");
+  const auto unknown =
+      run_vla("eval --task tabletop --suite simpler --policy expert --out " + dir.string());
+  EXPECT_NE(unknown.exit_code, 0);
+  EXPECT_TRUE(has(unknown.output, "has no suite 'simpler'")) << unknown.output;
+  EXPECT_TRUE(has(unknown.output, "instruct")) << unknown.output;
+  const auto mixed =
+      run_vla("eval --task tabletop --suite instruct --policy expert --closed-loop 1");
+  EXPECT_EQ(mixed.exit_code, 2) << mixed.output;
+  const auto no_policy = run_vla("eval --task tabletop --suite instruct");
+  EXPECT_EQ(no_policy.exit_code, 2) << no_policy.output;
+}
+
+}  // namespace

@@ -1,0 +1,119 @@
+// Benchmark suites in closed loop (eval/suite_eval.h): the tabletop "instruct" suite with the
+// scripted expert (its sanity check) and with a tiny untrained checkpoint of the tabletop's
+// shape, and the report they write.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "tests/support/temp_dir.h"
+#include "tests/support/tiny_policy.h"
+#include "vla/core/error.h"
+#include "vla/eval/suite_eval.h"
+#include "vla/eval/suite_report.h"
+
+namespace vla::eval {
+namespace {
+
+std::string read(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+SuiteEvalConfig smoke_config() {
+  SuiteEvalConfig cfg;
+  cfg.world = "tabletop";
+  cfg.suite = "instruct";
+  cfg.episodes_per_template = 1;
+  cfg.templates_per_category = 1;  // one episode per category
+  cfg.image_width = cfg.image_height = 16;
+  return cfg;
+}
+
+TEST(SuiteEval, ExpertSucceedsInEveryCategoryAndTheReportSaysSo) {
+  const SuiteResult r = run_suite_expert(smoke_config());
+  ASSERT_EQ(r.categories.size(), 9u);
+  ASSERT_EQ(r.episodes.size(), 9u);
+  EXPECT_EQ(r.driver, "expert");
+  EXPECT_EQ(r.interface, "joint_position");
+  for (const CategoryResult& c : r.categories) {
+    EXPECT_EQ(c.episodes, 1) << c.category;
+    EXPECT_EQ(c.templates, 1) << c.category;
+    EXPECT_LE(c.success_ci.lo, c.success_rate());
+    EXPECT_GE(c.success_ci.hi, c.success_rate());
+  }
+  EXPECT_EQ(r.overall.category, "all");
+  EXPECT_GE(r.overall.successes, 8) << "the expert executes the resolved task";
+  for (const SuiteEpisodeResult& e : r.episodes) {
+    EXPECT_EQ(e.rejected, 0);
+    EXPECT_FALSE(e.instruction.empty());
+    EXPECT_EQ(e.held_out, e.category == "held_out_paraphrase");
+  }
+
+  const std::filesystem::path dir = vla::testing::fresh_dir("suite_eval_expert");
+  const auto files = write_suite_report(dir, r, "expert");
+  ASSERT_FALSE(files.empty());
+  EXPECT_EQ(files.front().filename(), "results.json");
+  const nlohmann::json j = nlohmann::json::parse(read(dir / "results.json"));
+  EXPECT_EQ(j["format"], "libvla-suite");
+  EXPECT_EQ(j["world"], "tabletop");
+  EXPECT_EQ(j["suite"], "instruct");
+  EXPECT_EQ(j["template_count"], 9);
+  ASSERT_EQ(j["categories"].size(), 9u);
+  EXPECT_EQ(j["categories"][0]["category"], "atomic");
+  EXPECT_EQ(j["categories"][0]["success_ci95"].size(), 2u);
+  EXPECT_EQ(j["episodes"].size(), 9u);
+  EXPECT_EQ(j["overall"]["episodes"], 9);
+  const std::string md = read(dir / "report.md");
+  for (const char* row : {"| atomic |", "| negation |", "| tool_use |", "| subtask |",
+                          "| novel_combination |", "| held_out_paraphrase |", "| all |"}) {
+    EXPECT_NE(md.find(row), std::string::npos) << row << "\n" << md;
+  }
+}
+
+TEST(SuiteEval, TinyTabletopCheckpointRunsAndItsFailuresGetGifs) {
+  const std::filesystem::path ckpt = vla::testing::fresh_dir("suite_eval_tiny_tabletop");
+  auto created = policy::Policy::create(bench::tiny_tabletop_config(),
+                                        testing::cached_command_tokenizer_json());
+  created->model()->eval();
+  created->save(ckpt);
+  const auto policy = policy::Policy::load(ckpt);
+  SuiteEvalConfig cfg = smoke_config();
+  cfg.image_width = cfg.image_height = 32;
+  cfg.max_steps = 3;  // an untrained policy only has to run, not succeed
+  cfg.failure_gifs = 2;
+  int progress = 0;
+  const SuiteResult r =
+      run_suite_policy(*policy, cfg, [&](int done, int total, const SuiteEpisodeResult&) {
+        progress = done;
+        EXPECT_EQ(total, 9);
+      });
+  EXPECT_EQ(progress, 9);
+  ASSERT_EQ(r.episodes.size(), 9u);
+  EXPECT_EQ(r.driver, "flow");
+  int failed = 0;
+  for (const SuiteEpisodeResult& e : r.episodes) {
+    EXPECT_LE(e.steps, 3);
+    failed += e.success ? 0 : 1;
+  }
+  ASSERT_EQ(r.failures.size(), std::min(failed, 2));
+  for (const FailureClip& f : r.failures) {
+    EXPECT_FALSE(f.frames.empty());
+    EXPECT_EQ(f.frames[0].width, 64);  // overhead | front
+  }
+  const std::filesystem::path dir = vla::testing::fresh_dir("suite_eval_tiny_report");
+  write_suite_report(dir, r, ckpt.string());
+  for (const FailureClip& f : r.failures) {
+    EXPECT_TRUE(std::filesystem::exists(dir / "failures" / r.episodes[f.episode].gif));
+  }
+  // A JSON-command policy cannot drive the arm; an unknown suite is a config error.
+  EXPECT_THROW(run_suite_policy(*testing::tiny_policy("json"), cfg), Error);
+  cfg.suite = "simpler";
+  EXPECT_THROW(run_suite_expert(cfg), Error);
+}
+
+}  // namespace
+}  // namespace vla::eval
