@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include "test_robot.h"
+#include "tests/support/temp_dir.h"
 #include "vla/core/error.h"
+#include "vla/data/episode_dataset.h"
 #include "vla/runtime/session.h"
 
 namespace vla::runtime {
@@ -42,7 +44,9 @@ TEST(WorldSession, ProbeWorldServesItsSceneFramesAndSteps) {
 
 TEST(WorldSession, TabletopArmServesBothCamerasAndTheArmInItsScene) {
   auto source = std::make_shared<ScriptedSource>(8, 7, 0.1, 0.05);
-  auto session = make_sim_session(world_config("tabletop", ""), source);
+  RuntimeConfig config = world_config("tabletop", "");
+  config.episode_log_dir = vla::testing::fresh_path("world_session_tabletop_log").string();
+  auto session = make_sim_session(config, source);
   EXPECT_EQ(session->scene()["world"], "tabletop");
   EXPECT_GE(session->scene()["links"].size(), 3u);
   const Observation obs = session->robot()->observe();
@@ -52,6 +56,11 @@ TEST(WorldSession, TabletopArmServesBothCamerasAndTheArmInItsScene) {
   ASSERT_TRUE(wait_for([&] { return session->status().steps >= 10; }, 30.0))
       << to_json(session->status()).dump();
   ASSERT_TRUE(wait_for([&] { return session->latest_frame().has_value(); }, 5.0));
+  // The logged episode names the arm's interface (joint targets), not the nav base's twist.
+  session->new_episode(5);
+  const data::Episode logged = data::EpisodeReader(config.episode_log_dir).read(0);
+  EXPECT_EQ(logged.action_interface, "joint_position");
+  EXPECT_EQ(logged.actions.front().size(), 7u);
   RuntimeConfig bad = world_config("moon", "");
   EXPECT_THROW(bad.validate(), Error);
 }
