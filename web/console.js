@@ -204,10 +204,18 @@ function poseOf(tick) {
   return { x: tick.position[0], y: tick.position[1], yaw: yawAt >= 0 ? tick.state[yawAt] : 0 };
 }
 
-// Nav: the chunk's twist rows still ahead of `t`, integrated from `pose` (unicycle, dt each).
+// The chunk's rows still ahead of `t` as map points from `pose`. Nav: the twist rows integrated
+// from the current pose (unicycle, dt each). Other worlds (an arm): the server's prediction of
+// where each row puts the tool (chunk.path, the world's kinematics), from the tool's position.
 function predictedPath(chunk, pose, t) {
   const names = trace.meta.action_names || [];
-  if (!chunk || names[0] !== "v" || names[1] !== "omega") return [];
+  if (!chunk) return [];
+  if (names[0] !== "v" || names[1] !== "omega") {
+    const path = chunk.path || [];
+    if (path.length !== chunk.rows.length) return [];
+    const ahead = path.filter((p, r) => chunk.start_s + (r + 1) * chunk.dt_s >= t);
+    return ahead.length ? [[pose.x, pose.y], ...ahead.map((p) => [p[0], p[1]])] : [];
+  }
   let { x, y, yaw } = pose;
   const out = [[x, y]];
   chunk.rows.forEach((row, r) => {

@@ -202,6 +202,35 @@ TEST(SimRobot, ReachedNamesTheObjectItStandsAtEvenWhenItIsNotTheTarget) {
   EXPECT_EQ(arrivals, 2) << "the base reached the ball on fewer than two of eight layouts";
 }
 
+// The predicted path of a chunk, from the world's kinematics: nav a straight line along the
+// heading for a forward twist (and where the base then really goes); the arm's tool where its
+// joint targets put it — the hold action's row is the tool's position now.
+TEST(SimRobot, PredictedPathFollowsTheWorldsKinematics) {
+  SimRobot nav(small_config(), 3, "ball");
+  const RobotStatus s0 = nav.status();
+  const std::vector<std::vector<double>> forward(10, {0.2, 0.0});
+  const auto path = nav.predicted_path(forward, 0.02);
+  ASSERT_EQ(path.size(), 10u);
+  const double yaw = s0.state[2];
+  EXPECT_NEAR(path.back()[0], s0.position[0] + 10 * 0.2 * 0.02 * std::cos(yaw), 1e-9);
+  EXPECT_NEAR(path.back()[1], s0.position[1] + 10 * 0.2 * 0.02 * std::sin(yaw), 1e-9);
+  const auto turning = nav.predicted_path({{0.2, 1.0}, {0.2, 1.0}, {0.2, 1.0}}, 0.1);
+  ASSERT_EQ(turning.size(), 3u);
+  const double bend = std::atan2(turning[2][1] - turning[1][1], turning[2][0] - turning[1][0]);
+  EXPECT_NEAR(std::remainder(bend - yaw, 2 * std::numbers::pi), 0.2, 1e-9);  // two turns in
+
+  SimRobot arm(sim::find_world("tabletop"), small_config(), 4, "");
+  const auto here = arm.predicted_path({arm.hold_action()}, 0.02);
+  ASSERT_EQ(here.size(), 1u);
+  const RobotStatus a = arm.status();  // position: the tool's
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(here[0][k], a.position[k], 1e-6) << k;
+  std::vector<double> bent = arm.hold_action();
+  bent[0] += 0.3;  // the shoulder pans: the tool swings round the base
+  const auto there = arm.predicted_path({bent}, 0.02);
+  EXPECT_GT(std::hypot(there[0][0] - here[0][0], there[0][1] - here[0][1]), 0.05);
+  EXPECT_NEAR(there[0][2], here[0][2], 1e-6);
+}
+
 TEST(SimRobot, TabletopArmMovesToJointTargetsAndShowsBothCameras) {
   SimRobotConfig c = small_config();
   c.control_hz = 10.0;

@@ -1,8 +1,9 @@
 // Browser test of the console's plots, timeline, replay and episode log (run by CTest as
-// serve_browser_console): `vla serve` (nav) with the tiny untrained policy and a 100-step budget,
-// headless Chromium through playwright-core. One episode: an instruction, a changed
-// instruction, an e-stop, reset and Start, then the step budget ends it. Checked against what
-// the server says (GET /v1/trace, /v1/status), not against fixed numbers:
+// serve_browser_console): `vla serve` (nav) with the tiny untrained policy and a 160-step
+// budget (3.2 s: the e-stop must come before it ends on a loaded machine; longer, the untrained
+// policy may collide), headless Chromium through playwright-core. One episode: an instruction,
+// a changed instruction, an e-stop, reset and Start, then the step budget ends it. Checked
+// against what the server says (GET /v1/trace, /v1/status), not against fixed numbers:
 //   - the policy input image has the policy's input size (status.source.image_width/height);
 //   - while running, the map overlay draws the current chunk's predicted path from the latest
 //     pose (its first point is that tick's position);
@@ -158,7 +159,7 @@ async function main() {
   fs.mkdirSync(args.out, { recursive: true });
   // 100 steps: 2 s of motion at 50 Hz, then the robot ends the episode by timeout.
   const serveArgs = ["serve", "--port", "0", "--seed", "3", "--target", "medkit",
-                     "--checkpoint", args.checkpoint, "--set", "robot.max_steps=100"];
+                     "--checkpoint", args.checkpoint, "--set", "robot.max_steps=160"];
   const server = startServer(args.vla, serveArgs, { log, urlTimeoutS: 30, stderr: "tail" });
   await runAgainstServer("console-e2e", server, args.timeoutS, () => run(server));
 }

@@ -7,7 +7,8 @@
 //     the declared size, not blank (a spread of pixel values), the policy's input labelled;
 //   - under an instruction the steps advance;
 //   - the map draws the arm: at the canvas positions of its links' segments (data-arm) the
-//     pixels are the arm's colour.
+//     pixels are the arm's colour; and the chunk's predicted path, the tool positions the
+//     server predicts (/v1/trace chunks' `path`).
 // Bounded: everything within --timeout-s (default 55 s). Screenshot OUT/world-tabletop.png.
 //
 //   node tests/web/world_e2e.mjs --vla build/bin/vla --chromium /usr/bin/chromium \
@@ -109,6 +110,20 @@ async function run(args, server) {
   }, 5000, "the map to draw the arm");
   check(segments === scene.links.length - 1, `the map drew ${segments} arm segments from the scene's links`);
   check(hits * 2 >= segments, `the arm's colour lies under ${hits} of its ${segments} segment midpoints`);
+
+  // The predicted path of the arm's chunk on the map: the tool's positions the server predicts
+  // from the world's kinematics (a chunk's `path` in /v1/trace), drawn from the tool onwards.
+  const drawn = await waitFor(async () => {
+    const t = await page.$eval("#map-overlay", (c) => JSON.parse(c.dataset.trajectory || "[]"));
+    return t.length > 1 ? t : null;
+  }, 10000, "the arm's predicted path on the map");
+  const trace = await page.evaluate(async () => (await fetch("/v1/trace")).json());
+  const predicted = trace.chunks.flatMap((c) => c.path || []).map((p) => `${p[0]},${p[1]}`);
+  const onPath = drawn.slice(1).filter((p) => predicted.includes(`${p[0]},${p[1]}`)).length;
+  check(trace.chunks.length > 0 && trace.chunks.every((c) => (c.path || []).length === c.rows.length),
+    `every traced chunk carries one predicted tool position per row (${trace.chunks.length} chunks)`);
+  check(onPath === drawn.length - 1,
+    `the drawn path's ${drawn.length - 1} points are the server's predicted tool positions (${onPath} found)`);
 
   // The target picker lists the world's targets; New episode starts the one picked (and the
   // server survives it: the tabletop env rebuilds its renderer on reset).

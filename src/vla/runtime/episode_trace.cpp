@@ -35,7 +35,8 @@ nlohmann::json tick_json(const TraceTick& t) {
 
 nlohmann::json chunk_json(const TraceChunk& c) {
   return {{"i", c.index},   {"sequence", c.sequence},   {"start_s", c.start_s},
-          {"dt_s", c.dt_s}, {"latency_s", c.latency_s}, {"rows", c.rows}};
+          {"dt_s", c.dt_s}, {"latency_s", c.latency_s}, {"rows", c.rows},
+          {"path", c.path}};
 }
 
 }  // namespace
@@ -133,8 +134,10 @@ void EpisodeTrace::record_tick(const TickRecord& tick) {
   }
 }
 
-void EpisodeTrace::record_chunk(const ActionReply& reply, double observed_s) {
+void EpisodeTrace::record_chunk(const ActionReply& reply, double observed_s,
+                                std::vector<std::array<double, 3>> path) {
   auto c = std::make_shared<TraceChunk>();
+  c->path = std::move(path);
   c->sequence = reply.sequence;
   c->dt_s = reply.dt_s;
   c->latency_s = reply.latency_s;

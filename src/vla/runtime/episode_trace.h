@@ -24,6 +24,7 @@
 // whole 15,000-tick trace), never while it builds JSON.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <mutex>
@@ -54,6 +55,9 @@ struct TraceChunk {
   double dt_s = 0.0;
   double latency_s = 0.0;  // ActionSource::infer wall time
   std::vector<std::vector<double>> rows;
+  // Where the robot would be after each row, from its state when the chunk arrived
+  // (Robot::predicted_path: world-frame [x, y, z] m); empty where the robot cannot say.
+  std::vector<std::array<double, 3>> path;
 };
 
 struct TraceEvent {
@@ -96,7 +100,8 @@ class EpisodeTrace {
   void begin(std::int64_t episode, double origin_s);
 
   void record_tick(const TickRecord& tick);
-  void record_chunk(const ActionReply& reply, double observed_s);
+  void record_chunk(const ActionReply& reply, double observed_s,
+                    std::vector<std::array<double, 3>> path = {});
   void note(const std::string& kind, const std::string& text, double time_s);
   // Interventions of this episode not seen before (by kind and first time) become events; a
   // non-latching one within kMergeS of the last event of its kind is counted into that one.

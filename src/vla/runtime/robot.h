@@ -10,6 +10,7 @@
 // and HTTP handlers read status() and scene()).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -109,6 +110,12 @@ class Robot {
   // run it faster than real time (Executor::set_faster_than_real_time). A real robot, or one
   // behind a bridge whose clock runs on its own, must say false.
   virtual bool simulated() const { return false; }
+  // Where the robot would be after each row of a chunk (`dt_s` apart) from its current state:
+  // sim::World::predicted_path for a simulated robot; empty where the robot cannot say.
+  virtual std::vector<std::array<double, 3>> predicted_path(
+      const std::vector<std::vector<double>>& rows, double dt_s) const {
+    return {};
+  }
 };
 
 }  // namespace vla::runtime

@@ -207,8 +207,11 @@ Session::Session(RuntimeConfig config, std::shared_ptr<Robot> robot,
   info_ = source_->info();
   robot_->reset(config_.seed, config_.target);
   // The executor's source records every chunk in the trace (on the executor's clock).
-  auto traced =
-      std::make_shared<TracingSource>(source_, trace_, [this] { return executor_->now_s(); });
+  auto traced = std::make_shared<TracingSource>(
+      source_, trace_, [this] { return executor_->now_s(); },
+      [robot = robot_](const std::vector<std::vector<double>>& rows, double dt_s) {
+        return robot->predicted_path(rows, dt_s);
+      });
   executor_ = std::make_unique<Executor>(robot_, std::move(traced), config_.executor,
                                          config_.safety, config_.scheduler);
   executor_->set_tick_observer([this](const TickRecord& t) { on_tick(t); });

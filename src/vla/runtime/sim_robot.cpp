@@ -198,6 +198,12 @@ RobotStatus SimRobot::status_locked() const {
   return s;
 }
 
+std::vector<std::array<double, 3>> SimRobot::predicted_path(
+    const std::vector<std::vector<double>>& rows, double dt_s) const {
+  std::lock_guard lock(mutex_);
+  return world_.predicted_path(*env_, rows, dt_s);
+}
+
 RobotStatus SimRobot::status() const {
   std::lock_guard lock(mutex_);
   return status_locked();

@@ -3,10 +3,11 @@
 namespace vla::runtime {
 
 TracingSource::TracingSource(std::shared_ptr<ActionSource> inner, EpisodeTrace& trace,
-                             std::function<double()> clock)
+                             std::function<double()> clock, PathPredictor predict)
     : inner_(std::move(inner)),
       trace_(trace),
       clock_(std::move(clock)),
+      predict_(std::move(predict)),
       json_commands_(inner_->info().json_commands) {}
 
 ActionReply TracingSource::infer(const ActionRequest& request) {
@@ -23,7 +24,15 @@ ActionReply TracingSource::infer(const ActionRequest& request) {
     timing.latency_s = reply.latency_s;
     trace_.record_chunk(timing, observed);
   } else {
-    trace_.record_chunk(reply, observed);
+    std::vector<std::array<double, 3>> path;
+    if (predict_) {
+      try {
+        path = predict_(reply.actions, reply.dt_s);
+      } catch (const std::exception&) {
+        path.clear();  // a picture only: a chunk the robot cannot predict is still traced
+      }
+    }
+    trace_.record_chunk(reply, observed, std::move(path));
   }
   return reply;
 }

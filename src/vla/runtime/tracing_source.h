@@ -14,9 +14,13 @@ namespace vla::runtime {
 
 class TracingSource : public ActionSource {
  public:
-  // `clock`: the executor's clock (the trace's times are on it); `trace` outlives this source.
+  // Where the robot would go under a chunk's rows (Robot::predicted_path), or empty.
+  using PathPredictor = std::function<std::vector<std::array<double, 3>>(
+      const std::vector<std::vector<double>>& rows, double dt_s)>;
+  // `clock`: the executor's clock (the trace's times are on it); `trace` outlives this source;
+  // `predict` (optional) fills each chunk's path.
   TracingSource(std::shared_ptr<ActionSource> inner, EpisodeTrace& trace,
-                std::function<double()> clock);
+                std::function<double()> clock, PathPredictor predict = {});
   ActionSourceInfo info() const override { return inner_->info(); }
   ActionReply infer(const ActionRequest& request) override;
 
@@ -24,6 +28,7 @@ class TracingSource : public ActionSource {
   std::shared_ptr<ActionSource> inner_;
   EpisodeTrace& trace_;
   std::function<double()> clock_;
+  PathPredictor predict_;
   bool json_commands_;
 };
 

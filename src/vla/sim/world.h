@@ -11,6 +11,7 @@
 // respect to that env, as the env itself is not.
 #pragma once
 
+#include <array>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -179,6 +180,14 @@ class World {
   // is the first interface).
   virtual std::unique_ptr<ActionConverter> make_action_converter(ActionInterface from) const {
     return nullptr;
+  }
+  // Where the robot would be after each row of `rows` — actions of the first interface, `dt_s`
+  // apart, applied from the env's current state — as world-frame points [x, y, z] in metres:
+  // nav the base (z = 0), an arm its tool. For drawing a chunk's predicted path (the console's
+  // map); empty where the world cannot say.
+  virtual std::vector<std::array<double, 3>> predicted_path(
+      const Env& env, const std::vector<std::vector<double>>& rows, double dt_s) const {
+    return {};
   }
 
   // The success rule. Worlds without a goal place ignore `tolerance`.

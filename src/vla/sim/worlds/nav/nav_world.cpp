@@ -170,6 +170,21 @@ class NavWorld : public World {
     }
     return out;
   }
+  // The base's positions under twist rows [v, omega] from its pose (unicycle, dt_s per row).
+  std::vector<std::array<double, 3>> predicted_path(const Env& env,
+                                                    const std::vector<std::vector<double>>& rows,
+                                                    double dt_s) const override {
+    Pose2 p = as_nav(env).robot_pose();
+    std::vector<std::array<double, 3>> out;
+    for (const std::vector<double>& row : rows) {
+      if (row.size() < 2) return {};
+      p.x += row[0] * std::cos(p.yaw) * dt_s;
+      p.y += row[0] * std::sin(p.yaw) * dt_s;
+      p.yaw += row[1] * dt_s;
+      out.push_back({p.x, p.y, 0.0});
+    }
+    return out;
+  }
   Motion motion(const Env& env) const override {
     const NavEnv& nav = as_nav(env);
     const Pose2 pose = nav.robot_pose();

@@ -154,6 +154,21 @@ class TabletopWorld : public World {
         std::all_of(v.begin(), v.end(), [](double x) { return std::abs(x) < kAtRestRadPerS; });
     return m;
   }
+  // The tool's position at each row's joint targets (forward kinematics; the gripper value is
+  // not a position). Rows the arm would not reach in a period still show where they aim.
+  std::vector<std::array<double, 3>> predicted_path(const Env& env,
+                                                    const std::vector<std::vector<double>>& rows,
+                                                    double) const override {
+    const TabletopEnv& t = as_tabletop(env);
+    std::vector<std::array<double, 3>> out;
+    for (const std::vector<double>& row : rows) {
+      if (row.size() < static_cast<std::size_t>(kArmJoints)) return {};
+      JointVector q{};
+      std::copy_n(row.begin(), kArmJoints, q.begin());
+      out.push_back(t.ik().forward(q).pos);
+    }
+    return out;
+  }
   std::vector<double> hold_action(const Env& env) const override {
     const TabletopEnv& t = as_tabletop(env);
     const JointVector q = t.joint_positions();
