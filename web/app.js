@@ -4,21 +4,12 @@
 // commands. When the server stops answering, everything on the page is marked stale (banner,
 // greyed values, fps cleared) instead of showing the last values as if live. E-STOP: the sticky
 // button in the header, or the Escape key anywhere on the page.
-// Plain browser JavaScript, no build step, no network beyond this server.
-"use strict";
+// Plain browser JavaScript (an ES module), no build step, no network beyond this server.
+import { makeApi, readToken } from "./api.js";
 
 const $ = (id) => document.getElementById(id);
 
-// The token (when the server needs one) comes from the URL fragment "#token=…" — fragments are
-// never sent to the server or logged — or from the token form; it is kept for this tab only.
-function readToken() {
-  const match = location.hash.match(/token=([^&]+)/);
-  if (match) {
-    sessionStorage.setItem("vla-token", decodeURIComponent(match[1]));
-    history.replaceState(null, "", location.pathname);
-  }
-  return sessionStorage.getItem("vla-token") || "";
-}
+// The token (api.js readToken), or the one typed into the token form.
 let token = readToken();
 
 function setMessage(text, isError = false) {
@@ -27,33 +18,10 @@ function setMessage(text, isError = false) {
   m.style.color = isError ? "var(--danger)" : "";
 }
 
-// A server that hangs is as gone as one that refuses: requests give up after this long.
-const kRequestTimeoutMs = 2000;
 // No status for this long: the page is stale.
 const kStaleAfterMs = 1500;
 
-async function api(method, path, body) {
-  const headers = {};
-  if (token) headers["Authorization"] = "Bearer " + token;
-  if (body !== undefined) headers["Content-Type"] = "application/json";
-  const abort = new AbortController();
-  const timer = setTimeout(() => abort.abort(), kRequestTimeoutMs);
-  let res;
-  try {
-    res = await fetch(path, {
-      method, headers, body: body === undefined ? undefined : JSON.stringify(body), cache: "no-store",
-      signal: abort.signal,
-    });
-  } catch (e) {
-    throw new Error(`${method} ${path}: the server does not answer`);
-  } finally {
-    clearTimeout(timer);
-  }
-  if (res.status === 401 || res.status === 403) $("token-form").hidden = false;
-  const data = await res.json().catch(() => ({}));
-  if (!res.ok) throw new Error(data.error || `${method} ${path}: HTTP ${res.status}`);
-  return data;
-}
+const api = makeApi(() => token, () => { $("token-form").hidden = false; });
 
 // ---- cameras ----------------------------------------------------------------------------------
 // The big picture is the policy's camera (/v1/camera without a name). A world with more cameras

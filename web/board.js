@@ -9,6 +9,7 @@
 // has the same (points(key)).
 
 import { drawAxes, extent } from "./chart.js";
+import { pageApi } from "./page_api.js";
 
 const POLL_MS = 2000;
 const MAX_SELECTED = 2;
@@ -18,20 +19,7 @@ const CHART_KEYS = ["loss", "val_loss", "lr", "examples_per_s"];
 const $ = (id) => document.getElementById(id);
 
 // The token (when the board was started with --token) comes from the URL fragment "#token=…".
-function readToken() {
-  const match = location.hash.match(/token=([^&]+)/);
-  if (match) sessionStorage.setItem("vla-board-token", decodeURIComponent(match[1]));
-  return sessionStorage.getItem("vla-board-token") || "";
-}
-const token = readToken();
-
-async function getJson(path) {
-  const headers = token ? { Authorization: "Bearer " + token } : {};
-  const res = await fetch(path, { headers, cache: "no-store" });
-  const body = await res.json().catch(() => ({}));
-  if (!res.ok) throw new Error(body.error || `${path}: HTTP ${res.status}`);
-  return body;
-}
+const { getJson } = pageApi("vla-board-token");
 
 const state = {
   runs: [],          // from /v1/runs

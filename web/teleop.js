@@ -3,48 +3,15 @@
 // the command to /v1/teleop/command; the server's TeleopSource feeds it through the executor and
 // safety layer like a policy's actions, and stops the robot when commands stop coming (dead man).
 // Letting go of everything sends {"release": true} at once. The recorder (POST /v1/record)
-// writes the session's ticks into an HDF5 episode dataset. Plain browser JavaScript, no build.
-"use strict";
+// writes the session's ticks into an HDF5 episode dataset. Plain browser JavaScript (an ES
+// module), no build.
+import { makeApi, readToken } from "./api.js";
 
 const $ = (id) => document.getElementById(id);
 
 // The token rides in the URL fragment like the console's (index.html); kept for this tab only.
-function readToken() {
-  const match = location.hash.match(/token=([^&]+)/);
-  if (match) {
-    sessionStorage.setItem("vla-token", decodeURIComponent(match[1]));
-    history.replaceState(null, "", location.pathname);
-  }
-  return sessionStorage.getItem("vla-token") || "";
-}
 const token = readToken();
-const kRequestTimeoutMs = 2000;
-
-async function api(method, path, body) {
-  const headers = {};
-  if (token) headers["Authorization"] = "Bearer " + token;
-  if (body !== undefined) headers["Content-Type"] = "application/json";
-  const abort = new AbortController();
-  const timer = setTimeout(() => abort.abort(), kRequestTimeoutMs);
-  let res;
-  try {
-    res = await fetch(path, {
-      method, headers, body: body === undefined ? undefined : JSON.stringify(body), cache: "no-store",
-      signal: abort.signal,
-    });
-  } catch (e) {
-    throw new Error(`${method} ${path}: the server does not answer`);
-  } finally {
-    clearTimeout(timer);
-  }
-  const data = await res.json().catch(() => ({}));
-  if (!res.ok) {
-    const error = new Error(data.error || `${method} ${path}: HTTP ${res.status}`);
-    error.status = res.status;
-    throw error;
-  }
-  return data;
-}
+const api = makeApi(() => token);
 
 function setMessage(text, isError = false) {
   $("message").textContent = text;

@@ -12,30 +12,14 @@
 // episode rows data-index; frame items data-name and data-category. window.vlaView has the state.
 
 import { drawAxes, extent } from "./chart.js";
+import { pageApi } from "./page_api.js";
 
 const PALETTE = ["#2563eb", "#ea580c", "#16a34a", "#9333ea", "#dc2626", "#0891b2", "#ca8a04",
   "#db2777", "#4b5563", "#65a30d"];
 const $ = (id) => document.getElementById(id);
 
 // The token (when the viewer was started with --token) comes from the URL fragment "#token=…".
-function readToken() {
-  const match = location.hash.match(/token=([^&]+)/);
-  if (match) sessionStorage.setItem("vla-view-token", decodeURIComponent(match[1]));
-  return sessionStorage.getItem("vla-view-token") || "";
-}
-const token = readToken();
-const authHeaders = () => (token ? { Authorization: "Bearer " + token } : {});
-
-async function fetchOk(path) {
-  const res = await fetch(path, { headers: authHeaders(), cache: "no-store" });
-  if (!res.ok) {
-    const body = await res.json().catch(() => ({}));
-    throw new Error(body.error || `${path}: HTTP ${res.status}`);
-  }
-  return res;
-}
-const getJson = async (path) => (await fetchOk(path)).json();
-const getBlob = async (path) => (await fetchOk(path)).blob();
+const { token, getJson, getBlob } = pageApi("vla-view-token");
 // <img src> cannot send a header: the token goes in the query (the server accepts ?token=).
 const withToken = (path) => (token ? path + "&token=" + encodeURIComponent(token) : path);
 

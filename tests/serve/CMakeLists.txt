@@ -45,7 +45,7 @@ vla_use_torch_pch(serve_test_fixture)
 vla_add_test(serve_server_tests MODULE serve
   SOURCES api_test.cpp estop_reset_test.cpp protocol_test.cpp bad_input_test.cpp test_client.cpp
           hardening_test.cpp slow_attack.cpp world_serve_test.cpp episodes_test.cpp
-          speed_test.cpp
+          speed_test.cpp session_server.cpp
           trace_routes_test.cpp
   LIBS serve_test_fixture vla_serve vla_text)
 

@@ -7,17 +7,13 @@
 // model card fields.
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <thread>
 
+#include "serve_fixture.h"
 #include "test_client.h"
-#include "vla/runtime/policy_source.h"
-#include "vla/runtime/session.h"
 #include "vla/serve/server.h"
-#include "vla/sim/world.h"
 #include "world_policy.h"
 
 namespace vla::serve::testing {
@@ -25,69 +21,37 @@ namespace {
 
 using json = nlohmann::json;
 
-json get_json(int port, const std::string& target) {
-  const HttpResult r = http_request(port, "GET", target);
-  EXPECT_EQ(r.status, 200) << target << ": " << r.body;
-  return json::parse(r.body, nullptr, /*allow_exceptions=*/false);
-}
-
-int post(int port, const std::string& target, const json& body) {
-  const HttpResult r = http_request(port, "POST", target, body.dump());
-  EXPECT_EQ(r.status, 200) << target << ": " << r.body;
-  return r.status;
-}
-
-template <class Pred>
-bool eventually(Pred done, double seconds) {
-  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  while (std::chrono::steady_clock::now() < until) {
-    if (done()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  return done();
-}
-
 TEST(EpisodeHistory, RowsCarryTheOutcomeAndReasonOfEachFinishedEpisode) {
   constexpr int kMaxSteps = 40;  // 0.8 s at the robot's 50 Hz
-  const std::filesystem::path policy_dir = world_policy_dir("nav");
   const std::string readme = "# tiny nav policy\nuntrained, for tests\n";
-  { std::ofstream(policy_dir / "README.md") << readme; }
-  auto source = runtime::load_policy_source(policy_dir);
-  runtime::RuntimeConfig config;
-  config.world = "nav";
-  config.seed = 3;
-  config.target = config.sim_world().default_target();
-  config.robot.max_steps = kMaxSteps;
-  const std::string instruction =
-      config.sim_world().instructions(config.target, sim::InstructionSplit::kTrain).front();
-  std::shared_ptr<runtime::Session> session = runtime::make_sim_session(config, source);
-  ServerConfig sc;
-  sc.port = 0;
-  sc.worker_threads = 2;
-  Server server(sc, source, session);
-  server.start();
-  const int port = server.port();
+  { std::ofstream(world_policy_dir("nav") / "README.md") << readme; }
+  SessionServer s("nav", [](runtime::RuntimeConfig& c) { c.robot.max_steps = kMaxSteps; });
+  const std::shared_ptr<runtime::ActionSource>& source = s.source;
+  const runtime::RuntimeConfig& config = s.config;
+  const std::string instruction = s.instruction();
+  const int port = s.port;
 
   json list = get_json(port, "/v1/episodes");
   EXPECT_EQ(list["episodes"].size(), 0u);
   EXPECT_EQ(list["total"], 0);
 
   // Episode 1 runs out of steps: the robot ends it, "timeout".
-  post(port, "/v1/instruction", {{"instruction", instruction}});
+  post_json(port, "/v1/instruction", {{"instruction", instruction}});
   ASSERT_TRUE(eventually([&] { return get_json(port, "/v1/status")["state"] == "done"; }, 30.0));
   ASSERT_TRUE(
       eventually([&] { return get_json(port, "/v1/episodes")["episodes"].size() == 1u; }, 5.0));
-  post(port, "/v1/episode", json::object());  // the reset after it: no second row for episode 1
+  post_json(port, "/v1/episode",
+            json::object());  // the reset after it: no second row for episode 1
 
   // Episode 2 is e-stopped, then replaced: "estop" with the operator's reason.
-  post(port, "/v1/instruction", {{"instruction", instruction}});
-  post(port, "/v1/estop", {{"reason", "test e-stop"}});
-  post(port, "/v1/episode", json::object());
+  post_json(port, "/v1/instruction", {{"instruction", instruction}});
+  post_json(port, "/v1/estop", {{"reason", "test e-stop"}});
+  post_json(port, "/v1/episode", json::object());
   // Episode 3 never gets an instruction: no row. Episode 4 is reset by the user mid-way.
-  post(port, "/v1/reset", json::object());
-  post(port, "/v1/episode", json::object());
-  post(port, "/v1/instruction", {{"instruction", instruction}});
-  post(port, "/v1/episode", json::object());
+  post_json(port, "/v1/reset", json::object());
+  post_json(port, "/v1/episode", json::object());
+  post_json(port, "/v1/instruction", {{"instruction", instruction}});
+  post_json(port, "/v1/episode", json::object());
 
   list = get_json(port, "/v1/episodes");
   const json& rows = list["episodes"];
@@ -125,7 +89,7 @@ TEST(EpisodeHistory, RowsCarryTheOutcomeAndReasonOfEachFinishedEpisode) {
   EXPECT_EQ(info["readme"], readme) << "the checkpoint folder's README.md";
   EXPECT_EQ(info["recipe"], "") << "not a RUN/checkpoints/step_N folder: no run config";
 
-  server.stop();
+  s.server->stop();
 }
 
 }  // namespace

@@ -5,10 +5,13 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "vla/runtime/action_source.h"
+#include "vla/runtime/runtime_config.h"
 #include "vla/runtime/session.h"
 #include "vla/serve/server.h"
 #include "vla/serve/server_config.h"
@@ -39,6 +42,33 @@ struct ServeFixture {
 std::unique_ptr<ServeFixture> start_server(ServerConfig config = ServerConfig{},
                                            bool with_session = true,
                                            const std::string& head = "flow");
+
+// A real Session of `world`'s SimRobot (seed 3, the world's default target) driven by the tiny
+// untrained policy of the world's shape (world_policy.h), served on 127.0.0.1, port 0, with two
+// workers. `tweak` adjusts the RuntimeConfig (step budget, camera sizes, ...) before the session
+// is made. Implemented in session_server.cpp (serve_server_tests).
+struct SessionServer {
+  explicit SessionServer(const std::string& world,
+                         const std::function<void(runtime::RuntimeConfig&)>& tweak = {});
+  ~SessionServer();  // stops the server before the session goes
+  SessionServer(const SessionServer&) = delete;
+  SessionServer& operator=(const SessionServer&) = delete;
+
+  // The world's first training instruction for config.target.
+  std::string instruction() const;
+
+  runtime::RuntimeConfig config;
+  std::shared_ptr<runtime::ActionSource> source;
+  std::shared_ptr<runtime::Session> session;
+  std::unique_ptr<Server> server;
+  int port = 0;
+};
+
+// GET / POST (JSON body) on a fresh connection, expecting 200 (a gtest failure naming the target
+// and the body otherwise). get_json answers the parsed body, a discarded value when it is no
+// JSON; post_json the status.
+nlohmann::json get_json(int port, const std::string& target);
+int post_json(int port, const std::string& target, const nlohmann::json& body);
 
 // A PNG of a w×h RGB gradient, base64-encoded (for /v1/act bodies).
 std::string png_base64(int width = 32, int height = 32, int shade = 0);

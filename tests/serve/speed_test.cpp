@@ -9,12 +9,9 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "serve_fixture.h"
 #include "test_client.h"
-#include "vla/runtime/policy_source.h"
-#include "vla/runtime/session.h"
 #include "vla/serve/server.h"
-#include "vla/sim/world.h"
-#include "world_policy.h"
 
 namespace vla::serve::testing {
 namespace {
@@ -29,21 +26,9 @@ json status_of(int port) {
 
 TEST(Speed, FasterThanRealTimeRunsAnEpisodeAheadOfTheWallClock) {
   constexpr int kMaxSteps = 400;
-  auto source = runtime::load_policy_source(world_policy_dir("nav"));
-  runtime::RuntimeConfig config;
-  config.world = "nav";
-  config.seed = 3;
-  config.target = config.sim_world().default_target();
-  config.robot.max_steps = kMaxSteps;
-  const std::string instruction =
-      config.sim_world().instructions(config.target, sim::InstructionSplit::kTrain).front();
-  std::shared_ptr<runtime::Session> session = runtime::make_sim_session(config, source);
-  ServerConfig sc;
-  sc.port = 0;
-  sc.worker_threads = 2;
-  Server server(sc, source, session);
-  server.start();
-  const int port = server.port();
+  SessionServer s("nav", [](runtime::RuntimeConfig& c) { c.robot.max_steps = kMaxSteps; });
+  const std::string instruction = s.instruction();
+  const int port = s.port;
 
   EXPECT_TRUE(status_of(port)["simulated"].get<bool>());
   for (const char* bad : {"{}", R"({"faster_than_real_time": "yes"})",
@@ -90,7 +75,7 @@ TEST(Speed, FasterThanRealTimeRunsAnEpisodeAheadOfTheWallClock) {
   st = status_of(port);
   EXPECT_FALSE(st["executor"]["faster_than_real_time"].get<bool>());
   EXPECT_LT(st["executor"]["speedup"].get<double>(), 1.2) << st["executor"].dump();
-  server.stop();
+  s.server->stop();
 }
 
 }  // namespace

@@ -24,15 +24,8 @@ namespace {
 
 using json = nlohmann::json;
 
-template <class Pred>
-bool eventually(Pred done, double seconds) {
-  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  while (std::chrono::steady_clock::now() < until) {
-    if (done()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(40));
-  }
-  return done();
-}
+// The tests' polls, every 40 ms.
+constexpr std::chrono::milliseconds kPoll(40);
 
 struct TeleopServer {
   std::shared_ptr<runtime::TeleopSource> teleop;
@@ -115,7 +108,7 @@ TEST(TeleopEndpoints, CommandsDriveTheRobotForward) {
         const json v = s.get("/v1/status")["robot"]["velocity"];
         return std::abs(v[0].get<double>()) < 1e-3;
       },
-      5.0));
+      5.0, kPoll));
 }
 
 TEST(TeleopEndpoints, MalformedCommandsAnswer400AndChangeNothing) {
@@ -207,7 +200,8 @@ TEST(TeleopEndpoints, RecordKeepReadsBackAndALaterDiscardLeavesItIntact) {
   EXPECT_GT(actions.back()[1], 0.2);
 
   ASSERT_EQ(s.post("/v1/record", R"({"op": "start", "instruction": "a bad take"})").status, 200);
-  ASSERT_TRUE(eventually([&] { return s.get("/v1/record")["samples"].get<int>() > 5; }, 5.0));
+  ASSERT_TRUE(
+      eventually([&] { return s.get("/v1/record")["samples"].get<int>() > 5; }, 5.0, kPoll));
   ASSERT_EQ(s.post("/v1/record", R"({"op": "discard"})").status, 200);
   st = s.get("/v1/record");
   EXPECT_EQ(st["state"], "idle");

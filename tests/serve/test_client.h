@@ -3,9 +3,11 @@
 // would. Beast-free header; test_client.cpp is the only test file that compiles Beast.
 #pragma once
 
+#include <chrono>
 #include <map>
 #include <memory>
 #include <string>
+#include <thread>
 #include <utility>
 
 namespace vla::serve::testing {
@@ -52,5 +54,18 @@ class WsClient {
 // The HTTP status a WebSocket upgrade got (101 when accepted).
 int websocket_upgrade_status(int port, const std::string& target,
                              const std::map<std::string, std::string>& headers = {});
+
+// Polls `done` every `poll` until it holds or `seconds` have passed; whether it held in the end.
+// The server acts on its own threads, so a test waits for a state rather than a fixed time.
+template <class Pred>
+bool eventually(Pred done, double seconds,
+                std::chrono::milliseconds poll = std::chrono::milliseconds(50)) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < until) {
+    if (done()) return true;
+    std::this_thread::sleep_for(poll);
+  }
+  return done();
+}
 
 }  // namespace vla::serve::testing

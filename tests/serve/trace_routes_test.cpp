@@ -8,76 +8,21 @@
 // policy's commands are events and its chunks carry no rows.
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <nlohmann/json.hpp>
-#include <thread>
 
 #include "serve_fixture.h"
 #include "test_client.h"
 #include "vla/core/image.h"
-#include "vla/runtime/policy_source.h"
-#include "vla/runtime/session.h"
 #include "vla/serve/server.h"
-#include "vla/sim/world.h"
-#include "world_policy.h"
 
 namespace vla::serve::testing {
 namespace {
 
 using json = nlohmann::json;
 
-json get_json(int port, const std::string& target) {
-  const HttpResult r = http_request(port, "GET", target);
-  EXPECT_EQ(r.status, 200) << target << ": " << r.body;
-  return json::parse(r.body, nullptr, /*allow_exceptions=*/false);
-}
-
-void post(int port, const std::string& target, const json& body) {
-  const HttpResult r = http_request(port, "POST", target, body.dump());
-  EXPECT_EQ(r.status, 200) << target << ": " << r.body;
-}
-
-template <class Pred>
-bool eventually(Pred done, double seconds) {
-  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  while (std::chrono::steady_clock::now() < until) {
-    if (done()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  return done();
-}
-
-struct TraceServer {
-  std::shared_ptr<runtime::ActionSource> source;
-  std::shared_ptr<runtime::Session> session;
-  std::unique_ptr<Server> server;
-  std::string instruction;
-  int port = 0;
-};
-
-TraceServer start_nav(int max_steps) {
-  TraceServer t;
-  t.source = runtime::load_policy_source(world_policy_dir("nav"));
-  runtime::RuntimeConfig config;
-  config.world = "nav";
-  config.seed = 3;
-  config.target = config.sim_world().default_target();
-  config.robot.max_steps = max_steps;
-  t.instruction =
-      config.sim_world().instructions(config.target, sim::InstructionSplit::kTrain).front();
-  t.session = runtime::make_sim_session(config, t.source);
-  ServerConfig sc;
-  sc.port = 0;
-  sc.worker_threads = 2;
-  t.server = std::make_unique<Server>(sc, t.source, t.session);
-  t.server->start();
-  t.port = t.server->port();
-  return t;
-}
-
 TEST(TraceRoutes, TheTraceOfAnEpisodeListsItsTicksChunksEventsAndFrames) {
   constexpr int kMaxSteps = 40;
-  TraceServer t = start_nav(kMaxSteps);
+  SessionServer t("nav", [](runtime::RuntimeConfig& c) { c.robot.max_steps = kMaxSteps; });
   const int port = t.port;
   const runtime::ActionSourceInfo info = t.source->info();
 
@@ -87,7 +32,7 @@ TEST(TraceRoutes, TheTraceOfAnEpisodeListsItsTicksChunksEventsAndFrames) {
   EXPECT_EQ(j["action_names"], json({"v", "omega"}));
   EXPECT_EQ(j["action_units"], json({"m/s", "rad/s"}));
 
-  post(port, "/v1/instruction", {{"instruction", t.instruction}});
+  post_json(port, "/v1/instruction", {{"instruction", t.instruction()}});
   ASSERT_TRUE(eventually([&] { return get_json(port, "/v1/status")["state"] == "done"; }, 30.0));
   ASSERT_TRUE(eventually([&] { return get_json(port, "/v1/trace")["ended"] == true; }, 5.0));
 
@@ -123,7 +68,7 @@ TEST(TraceRoutes, TheTraceOfAnEpisodeListsItsTicksChunksEventsAndFrames) {
   const json& events = j["events"];
   ASSERT_GE(events.size(), 2u) << events.dump();
   EXPECT_EQ(events.front()["kind"], "instruction");
-  EXPECT_EQ(events.front()["text"], t.instruction);
+  EXPECT_EQ(events.front()["text"], t.instruction());
   EXPECT_EQ(events.back()["kind"], "end");
   EXPECT_EQ(events.back()["tick"], total - 1);
 
@@ -167,12 +112,12 @@ TEST(TraceRoutes, TheTraceOfAnEpisodeListsItsTicksChunksEventsAndFrames) {
   EXPECT_EQ(seen.height, info.image_height);
 
   // A new episode starts a new trace; an operator e-stop is an event of it.
-  post(port, "/v1/episode", json::object());
+  post_json(port, "/v1/episode", json::object());
   j = get_json(port, "/v1/trace");
   EXPECT_EQ(j["episode"], 2);
   EXPECT_TRUE(j["ticks"].empty());
-  post(port, "/v1/instruction", {{"instruction", t.instruction}});
-  post(port, "/v1/estop", {{"reason", "trace test e-stop"}});
+  post_json(port, "/v1/instruction", {{"instruction", t.instruction()}});
+  post_json(port, "/v1/estop", {{"reason", "trace test e-stop"}});
   ASSERT_TRUE(eventually(
       [&] {
         const json now = get_json(port, "/v1/trace");
@@ -189,7 +134,7 @@ TEST(TraceRoutes, TheTraceOfAnEpisodeListsItsTicksChunksEventsAndFrames) {
 
 TEST(TraceRoutes, JsonCommandsAreEventsAndTheirChunksCarryNoRows) {
   auto f = start_server(ServerConfig{}, /*with_session=*/true, "json");
-  post(f->port, "/v1/instruction", {{"instruction", "go to the medkit"}});
+  post_json(f->port, "/v1/instruction", {{"instruction", "go to the medkit"}});
   json j;
   ASSERT_TRUE(eventually(
       [&] {

@@ -12,15 +12,14 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "serve_fixture.h"
 #include "test_client.h"
 #include "vla/core/image.h"
-#include "vla/runtime/policy_source.h"
 #include "vla/runtime/session.h"
 #include "vla/runtime/sim_robot.h"
 #include "vla/serve/server.h"
 #include "vla/sim/registry.h"
 #include "vla/sim/world.h"
-#include "world_policy.h"
 
 namespace vla::serve::testing {
 namespace {
@@ -31,46 +30,14 @@ json body_json(const HttpResult& r) {
   return json::parse(r.body, nullptr, /*allow_exceptions=*/false);
 }
 
-struct WorldServer {
-  std::shared_ptr<runtime::ActionSource> source;
-  std::shared_ptr<runtime::Session> session;
-  std::unique_ptr<Server> server;
-  runtime::RuntimeConfig config;
-  ~WorldServer() {
-    if (server) server->stop();
-    server.reset();
-    session.reset();
-  }
-};
-
 // `width` × `height`: every camera's render size (0: SimRobotConfig's default).
-std::unique_ptr<WorldServer> start_world(const std::string& world, int width = 0, int height = 0,
-                                         std::vector<std::string> extra_cameras = {}) {
-  auto w = std::make_unique<WorldServer>();
-  w->source = runtime::load_policy_source(world_policy_dir(world));
-  w->config.world = world;
-  w->config.seed = 3;
-  w->config.target = w->config.sim_world().default_target();
-  if (width > 0) w->config.robot.image_width = width;
-  if (height > 0) w->config.robot.image_height = height;
-  w->config.robot.extra_cameras = std::move(extra_cameras);
-  w->session = runtime::make_sim_session(w->config, w->source);
-  ServerConfig sc;
-  sc.port = 0;
-  sc.worker_threads = 2;
-  w->server = std::make_unique<Server>(sc, w->source, w->session);
-  w->server->start();
-  return w;
-}
-
-template <class Pred>
-bool eventually(Pred done, double seconds) {
-  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  while (std::chrono::steady_clock::now() < until) {
-    if (done()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  return done();
+std::unique_ptr<SessionServer> start_world(const std::string& world, int width = 0, int height = 0,
+                                           std::vector<std::string> extra_cameras = {}) {
+  return std::make_unique<SessionServer>(world, [&](runtime::RuntimeConfig& c) {
+    if (width > 0) c.robot.image_width = width;
+    if (height > 0) c.robot.image_height = height;
+    c.robot.extra_cameras = std::move(extra_cameras);
+  });
 }
 
 // A camera's newest JPEG over REST, waiting for its first frame (503 until then).
@@ -110,7 +77,7 @@ std::vector<std::string> declared_cameras(const std::string& world,
 
 // What every world must show: steps advance under the policy, the scene is the world's, each
 // declared camera is served at its declared size.
-void check_world(const std::string& world, WorldServer& w) {
+void check_world(const std::string& world, SessionServer& w) {
   const int port = w.server->port();
   const sim::World& descriptor = sim::find_world(world);
 

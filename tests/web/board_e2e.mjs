@@ -14,10 +14,7 @@
 //   node tests/web/board_e2e.mjs --vla build/bin/vla --chromium /usr/bin/chromium --out build/board_e2e
 import fs from "node:fs";
 import path from "node:path";
-import {
-  parseArgs, makeLog, makeCheck, waitFor, makeProfile, removeProfile, launchBrowser, firstPage,
-  interruptServer, killServer, finish, runMain, startServer,
-} from "./lib.mjs";
+import { parseArgs, makeLog, makeCheck, waitFor, runMain, runPageTest } from "./lib.mjs";
 
 const log = makeLog("board-e2e");
 const check = makeCheck(log);
@@ -117,36 +114,10 @@ async function main() {
   fs.mkdirSync(args.out, { recursive: true });
   const runsDir = path.join(args.out, "runs");
   writeRuns(runsDir);
-  const { child, url } = startServer(args.vla, ["board", runsDir, "--port", "0"],
-    { log, urlTimeoutS: 20 });
-  const profile = makeProfile("vla-board-e2e-");
-  let context = null, page = null, failed = null;
-  const deadline = setTimeout(() => { killServer(child); log("FAILED: over the time limit"); process.exit(1); },
-    (args.timeoutS + 20) * 1000);
-  try {
-    const address = await url;
-    log("board at", address);
-    context = await launchBrowser(args.chromium, profile, { width: 1280, height: 900 });
-    page = await firstPage(context, log);
-    await page.goto(address);
-    await checkPage(page, args, runsDir);
-    await page.screenshot({ path: path.join(args.out, "board.png"), fullPage: true });
-    log("screenshot", path.join(args.out, "board.png"));
-  } catch (e) {
-    failed = e;
-    if (page) await page.screenshot({ path: path.join(args.out, "board-failed.png"), fullPage: true }).catch(() => {});
-  } finally {
-    if (context) await context.close().catch(() => {});
-    removeProfile(profile);
-  }
-  if (!failed) {
-    const stopped = await interruptServer(child);
-    if (stopped) failed = stopped;
-    else check(true, "SIGINT stops vla board with exit status 0");
-  }
-  killServer(child);
-  clearTimeout(deadline);
-  finish("board-e2e", failed);
+  await runPageTest({
+    name: "board", args, serveArgs: ["board", runsDir, "--port", "0"], viewport: { width: 1280, height: 900 },
+    log, check, what: "board", body: (page) => checkPage(page, args, runsDir),
+  });
 }
 
 runMain("board-e2e", main);

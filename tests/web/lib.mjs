@@ -195,6 +195,43 @@ export async function runAgainstServer(tag, server, timeoutS, body) {
   finish(tag, failed);
 }
 
+// A standalone page's test (board_e2e, view_e2e): starts `vla <serveArgs>` (its URL within
+// 20 s), opens it in a fresh headless Chromium at `viewport`, runs `body(page, address)`, saves
+// OUT/<name>.png (OUT/<name>-failed.png on failure), then checks that SIGINT stops the server
+// with exit status 0 and ends the test (finish, tag "<name>-e2e"). Past timeoutS + 20 s the
+// server is killed and the test fails, so a hang never runs into CTest's own timeout.
+export async function runPageTest({ name, args, serveArgs, viewport, log, check, what, body }) {
+  const { child, url } = startServer(args.vla, serveArgs, { log, urlTimeoutS: 20 });
+  const profile = makeProfile(`vla-${name}-e2e-`);
+  let context = null, page = null, failed = null;
+  const deadline = setTimeout(() => { killServer(child); log("FAILED: over the time limit"); process.exit(1); },
+    (args.timeoutS + 20) * 1000);
+  try {
+    const address = await url;
+    log(what, "at", address);
+    context = await launchBrowser(args.chromium, profile, viewport);
+    page = await firstPage(context, log);
+    await page.goto(address);
+    await body(page, address);
+    await page.screenshot({ path: path.join(args.out, `${name}.png`), fullPage: true });
+    log("screenshot", path.join(args.out, `${name}.png`));
+  } catch (e) {
+    failed = e;
+    if (page) await page.screenshot({ path: path.join(args.out, `${name}-failed.png`), fullPage: true }).catch(() => {});
+  } finally {
+    if (context) await context.close().catch(() => {});
+    removeProfile(profile);
+  }
+  if (!failed) {
+    const stopped = await interruptServer(child);
+    if (stopped) failed = stopped;
+    else check(true, `SIGINT stops vla ${serveArgs[0]} with exit status 0`);
+  }
+  killServer(child);
+  clearTimeout(deadline);
+  finish(`${name}-e2e`, failed);
+}
+
 // The end of a test: "[tag] FAILED: message" and exit status 1, or "[tag] passed".
 export function finish(tag, failed) {
   if (failed) {

@@ -21,10 +21,7 @@
 //        --dataset build/tests/serve/view_e2e/dataset --out build/tests/serve/view_e2e
 import fs from "node:fs";
 import path from "node:path";
-import {
-  parseArgs, makeLog, makeCheck, waitFor, makeProfile, removeProfile, launchBrowser, firstPage,
-  interruptServer, killServer, finish, runMain, startServer,
-} from "./lib.mjs";
+import { parseArgs, makeLog, makeCheck, waitFor, runMain, runPageTest } from "./lib.mjs";
 
 const log = makeLog("view-e2e");
 const check = makeCheck(log);
@@ -174,35 +171,10 @@ async function main() {
   if (!args.dataset || !fs.existsSync(path.join(args.dataset, "episodes.hdf5"))) {
     throw new Error(`--dataset ${args.dataset}: no episodes.hdf5 (run make_view_dataset first)`);
   }
-  const { child, url } = startServer(args.vla, ["view", args.dataset, "--port", "0"], { log, urlTimeoutS: 20 });
-  const profile = makeProfile("vla-view-e2e-");
-  let context = null, page = null, failed = null;
-  const deadline = setTimeout(() => { killServer(child); log("FAILED: over the time limit"); process.exit(1); },
-    (args.timeoutS + 20) * 1000);
-  try {
-    const address = await url;
-    log("viewer at", address);
-    context = await launchBrowser(args.chromium, profile, { width: 1280, height: 1000 });
-    page = await firstPage(context, log);
-    await page.goto(address);
-    await checkPage(page, address, args);
-    await page.screenshot({ path: path.join(args.out, "view.png"), fullPage: true });
-    log("screenshot", path.join(args.out, "view.png"));
-  } catch (e) {
-    failed = e;
-    if (page) await page.screenshot({ path: path.join(args.out, "view-failed.png"), fullPage: true }).catch(() => {});
-  } finally {
-    if (context) await context.close().catch(() => {});
-    removeProfile(profile);
-  }
-  if (!failed) {
-    const stopped = await interruptServer(child);
-    if (stopped) failed = stopped;
-    else check(true, "SIGINT stops vla view with exit status 0");
-  }
-  killServer(child);
-  clearTimeout(deadline);
-  finish("view-e2e", failed);
+  await runPageTest({
+    name: "view", args, serveArgs: ["view", args.dataset, "--port", "0"], viewport: { width: 1280, height: 1000 },
+    log, check, what: "viewer", body: (page, address) => checkPage(page, address, args),
+  });
 }
 
 runMain("view-e2e", main);

@@ -1,67 +1,27 @@
 #include "vla/data/episode_dataset.h"
 
-#include <fcntl.h>
 #include <hdf5.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <cerrno>
-#include <cstring>
-#include <mutex>
 #include <utility>
 
 #include "vla/core/error.h"
 #include "vla/core/file_io.h"
 #include "vla/core/os_error.h"
+#include "vla/data/episode_summary.h"
+#include "vla/data/hdf5_handles.h"
 
 namespace vla::data {
 namespace fs = std::filesystem;
 namespace {
 
-// RAII for HDF5 ids; the close function matches the id's kind.
-class H5 {
- public:
-  H5(hid_t id, herr_t (*close)(hid_t), const std::string& what) : id_(id), close_(close) {
-    if (id_ < 0) throw_bad_file("HDF5: cannot open " + what);
-  }
-  ~H5() {
-    if (id_ >= 0) close_(id_);
-  }
-  H5(const H5&) = delete;
-  H5& operator=(const H5&) = delete;
-  operator hid_t() const { return id_; }
-
- private:
-  hid_t id_;
-  herr_t (*close_)(hid_t);
-};
-
-void check(herr_t status, const std::string& what) {
-  if (status < 0) throw_io("HDF5: " + what + " failed");
-}
-
-// Our errors name the file and what failed; HDF5's own stack dump on stderr would only bury
-// that one line.
-void quiet_hdf5() {
-  static std::once_flag once;
-  std::call_once(once, [] { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); });
-}
-
-// Opens an existing HDF5 file read-only. The OS is asked first, so a file that cannot be opened
-// says why (permission denied, ...) and one that opens but is no HDF5 file says it is damaged.
-hid_t open_for_reading(const fs::path& path) {
-  quiet_hdf5();
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) throw_io("cannot read '" + path.string() + "': " + os_reason(errno));
-  ::close(fd);
-  const hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (id < 0) {
-    throw_bad_file("'" + path.string() +
-                   "' is not a readable HDF5 file (truncated or damaged): move it out of the "
-                   "way to record that episode again");
-  }
-  return id;
-}
+using hdf5::check;
+using hdf5::dataset_dims;
+using hdf5::H5;
+using hdf5::link_names;
+using hdf5::open_for_reading;
+using hdf5::read_scalar_attr;
+using hdf5::read_string_attr;
 
 // An HDF5 file built in memory (core driver, no backing store). Its bytes reach the disk only
 // through write_file_atomic (temp + fsync + rename, every step checked), so a full disk fails
@@ -70,7 +30,7 @@ hid_t open_for_reading(const fs::path& path) {
 class MemoryFile {
  public:
   explicit MemoryFile(fs::path target) : target_(std::move(target)) {
-    quiet_hdf5();
+    quiet_hdf5_errors_on_this_thread();
     H5 access(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "file access list");
     check(H5Pset_fapl_core(access, 1 << 20, /*backing_store=*/0), "H5Pset_fapl_core");
     // The name only identifies the file inside HDF5; nothing is created under it.
@@ -143,34 +103,6 @@ void write_scalar_attr(hid_t object, const char* name, hid_t type, T value) {
   check(H5Awrite(attr, type, &value), std::string("write attr ") + name);
 }
 
-std::string read_string_attr(hid_t object, const char* name) {
-  H5 attr(H5Aopen(object, name, H5P_DEFAULT), H5Aclose, std::string("attribute ") + name);
-  H5 type(H5Aget_type(attr), H5Tclose, "attr type");
-  if (H5Tis_variable_str(type) > 0) {
-    char* value = nullptr;
-    H5 mem(H5Tcopy(H5T_C_S1), H5Tclose, "string type");
-    H5Tset_size(mem, H5T_VARIABLE);
-    H5Tset_cset(mem, H5Tget_cset(type));
-    check(H5Aread(attr, mem, &value), "read attr");
-    std::string out = value ? value : "";
-    H5free_memory(value);
-    return out;
-  }
-  const std::size_t size = H5Tget_size(type);
-  std::string out(size, '\0');
-  check(H5Aread(attr, type, out.data()), std::string("read attr ") + name);
-  out.resize(std::strlen(out.c_str()));
-  return out;
-}
-
-template <typename T>
-T read_scalar_attr(hid_t object, const char* name, hid_t type) {
-  H5 attr(H5Aopen(object, name, H5P_DEFAULT), H5Aclose, std::string("attribute ") + name);
-  T value{};
-  check(H5Aread(attr, type, &value), std::string("read attr ") + name);
-  return value;
-}
-
 // A dataset of `dims`, chunked per time step and gzip-compressed (images compress well).
 void write_dataset(hid_t group, const char* name, hid_t type, const std::vector<hsize_t>& dims,
                    const void* data) {
@@ -184,14 +116,6 @@ void write_dataset(hid_t group, const char* name, hid_t type, const std::vector<
   }
   H5 set(H5Dcreate2(group, name, type, space, H5P_DEFAULT, props, H5P_DEFAULT), H5Dclose, name);
   if (data != nullptr) check(H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), name);
-}
-
-std::vector<hsize_t> dataset_dims(hid_t set) {
-  H5 space(H5Dget_space(set), H5Sclose, "dataspace");
-  const int rank = H5Sget_simple_extent_ndims(space);
-  std::vector<hsize_t> dims(std::max(rank, 0));
-  H5Sget_simple_extent_dims(space, dims.data(), nullptr);
-  return dims;
 }
 
 std::vector<std::vector<double>> read_matrix(hid_t group, const char* name) {
@@ -464,21 +388,7 @@ Episode EpisodeReader::read(int index) const {
     }
   }
   // Extra cameras and action spaces: every other [T, H, W, 3] obs dataset, every actions_<x>.
-  auto names_in = [](hid_t group) {
-    std::vector<std::string> names;
-    H5G_info_t info;
-    H5Gget_info(group, &info);
-    for (hsize_t i = 0; i < info.nlinks; ++i) {
-      const ssize_t len =
-          H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
-      std::string name(static_cast<std::size_t>(std::max<ssize_t>(len, 0)), '\0');
-      H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(), name.size() + 1,
-                         H5P_DEFAULT);
-      names.push_back(name);
-    }
-    return names;
-  };
-  for (const std::string& name : names_in(obs)) {
+  for (const std::string& name : link_names(obs)) {
     if (name == "front" || name == "front_depth" || name == "state") continue;
     H5 set(H5Dopen2(obs, name.c_str(), H5P_DEFAULT), H5Dclose, name);
     const auto dims = dataset_dims(set);
@@ -494,7 +404,7 @@ Episode EpisodeReader::read(int index) const {
       images.push_back(std::move(im));
     }
   }
-  for (const std::string& name : names_in(demo)) {
+  for (const std::string& name : link_names(demo)) {
     if (name.rfind("actions_", 0) != 0 || name == "actions_text") continue;
     e.extra_actions[name] = read_matrix(demo, name.c_str());
   }

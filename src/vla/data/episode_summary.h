@@ -30,8 +30,9 @@ struct EpisodeSummary {
 
 // Turns off HDF5's own error-stack printing on the calling thread. Our errors name the file and
 // what failed; HDF5's dump on stderr would bury that line. A thread-safe HDF5 build keeps this
-// setting per thread, so a server reading episodes on worker threads calls it on each read
-// (EpisodeReader turns it off once, on whichever thread first opens a file).
+// setting per thread, so every episode read and write (EpisodeReader, EpisodeWriter,
+// read_episode_summaries) calls it on its own thread; callers need it only around HDF5 calls of
+// their own.
 void quiet_hdf5_errors_on_this_thread();
 
 // One summary per episode in DIR/episodes.hdf5, in index order. Throws vla::Error (naming the

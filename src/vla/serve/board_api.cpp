@@ -6,7 +6,6 @@
 #include <fstream>
 
 #include "vla/core/error.h"
-#include "vla/serve/http_server.h"
 #include "vla/serve/web_routes.h"
 
 namespace vla::serve {
@@ -218,40 +217,6 @@ Router BoardApi::make_router() const {
          },
          false, true});
   return r;
-}
-
-BoardServer::BoardServer(ServerConfig config, fs::path runs_dir) {
-  config.validate();
-  metrics_.set_help("vla_http_requests_total", "HTTP requests answered, by route and status");
-  api_ = std::make_unique<BoardApi>(std::move(runs_dir));
-  http_ = std::make_unique<HttpServer>(std::move(config), api_->make_router(), WebSocketRoutes{},
-                                       metrics_);
-}
-
-BoardServer::~BoardServer() {
-  stop();
-}
-
-void BoardServer::start() {
-  http_->start();
-}
-
-void BoardServer::stop() {
-  if (http_) http_->stop();
-}
-
-int BoardServer::port() const {
-  return http_->port();
-}
-
-std::string BoardServer::url(bool with_token) const {
-  const ServerConfig& c = http_->config();
-  std::string host = c.host;
-  if (host == "0.0.0.0") host = "127.0.0.1";
-  if (host.find(':') != std::string::npos && !host.starts_with("[")) host = "[" + host + "]";
-  std::string url = "http://" + host + ":" + std::to_string(port()) + "/";
-  if (with_token && !c.token.empty()) url += "#token=" + c.token;
-  return url;
 }
 
 }  // namespace vla::serve

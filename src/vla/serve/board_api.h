@@ -23,19 +23,15 @@
 #include <cstdint>
 #include <filesystem>
 #include <map>
-#include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
-#include "vla/serve/metrics.h"
+#include "vla/serve/page_server.h"
 #include "vla/serve/router.h"
-#include "vla/serve/server_config.h"
 
 namespace vla::serve {
-
-class HttpServer;
 
 class BoardApi {
  public:
@@ -72,24 +68,7 @@ class BoardApi {
   mutable std::int64_t generations_ = 0;
 };
 
-// The dashboard's HTTP server: BoardApi's router on HttpServer.
-class BoardServer {
- public:
-  BoardServer(ServerConfig config, std::filesystem::path runs_dir);
-  ~BoardServer();
-  BoardServer(const BoardServer&) = delete;
-  BoardServer& operator=(const BoardServer&) = delete;
-
-  void start();  // throws vla::Error (kIo) when the address cannot be bound
-  void stop();   // idempotent
-  int port() const;
-  // "http://127.0.0.1:PORT/" (with "#token=…" when a token is set and asked for).
-  std::string url(bool with_token = false) const;
-
- private:
-  Metrics metrics_;
-  std::unique_ptr<BoardApi> api_;
-  std::unique_ptr<HttpServer> http_;
-};
+// The dashboard's HTTP server: BoardApi's router on HttpServer (page_server.h).
+using BoardServer = PageServer<BoardApi>;
 
 }  // namespace vla::serve

@@ -5,6 +5,7 @@
 #include "vla/serve/camera_stream.h"
 #include "vla/serve/http_server.h"
 #include "vla/serve/policy_endpoint.h"
+#include "vla/serve/server_url.h"
 
 namespace vla::serve {
 
@@ -47,13 +48,7 @@ int Server::port() const {
 }
 
 std::string Server::url(bool with_token) const {
-  const ServerConfig& c = http_->config();
-  std::string host = c.host;
-  if (host == "0.0.0.0") host = "127.0.0.1";  // where a local browser reaches it
-  if (host.find(':') != std::string::npos && !host.starts_with("[")) host = "[" + host + "]";
-  std::string url = "http://" + host + ":" + std::to_string(port()) + "/";
-  if (with_token && !c.token.empty()) url += "#token=" + c.token;
-  return url;
+  return server_url(http_->config(), port(), with_token);
 }
 
 }  // namespace vla::serve

@@ -10,8 +10,6 @@
 #include "vla/core/image.h"
 #include "vla/serve/depth_colour.h"
 #include "vla/serve/episode_view_json.h"
-#include "vla/serve/http_server.h"
-#include "vla/serve/server_url.h"
 #include "vla/serve/web_routes.h"
 
 namespace vla::serve {
@@ -388,34 +386,6 @@ Router ViewApi::make_router() const {
          }),
          true, true});
   return r;
-}
-
-ViewServer::ViewServer(ServerConfig config, fs::path dataset_dir) {
-  config.validate();
-  metrics_.set_help("vla_http_requests_total", "HTTP requests answered, by route and status");
-  api_ = std::make_unique<ViewApi>(std::move(dataset_dir));
-  http_ = std::make_unique<HttpServer>(std::move(config), api_->make_router(), WebSocketRoutes{},
-                                       metrics_);
-}
-
-ViewServer::~ViewServer() {
-  stop();
-}
-
-void ViewServer::start() {
-  http_->start();
-}
-
-void ViewServer::stop() {
-  if (http_) http_->stop();
-}
-
-int ViewServer::port() const {
-  return http_->port();
-}
-
-std::string ViewServer::url(bool with_token) const {
-  return server_url(http_->config(), port(), with_token);
 }
 
 }  // namespace vla::serve

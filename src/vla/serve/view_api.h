@@ -42,13 +42,10 @@
 #include "vla/data/frame_dataset.h"
 #include "vla/data/qa_dataset.h"
 #include "vla/serve/frame_browser.h"
-#include "vla/serve/metrics.h"
+#include "vla/serve/page_server.h"
 #include "vla/serve/router.h"
-#include "vla/serve/server_config.h"
 
 namespace vla::serve {
-
-class HttpServer;
 
 // The kinds of dataset in `dir` ("episodes", "frames", "qa"), by the files that mark them.
 std::vector<std::string> dataset_kinds(const std::filesystem::path& dir);
@@ -103,24 +100,8 @@ class ViewApi {
   mutable std::shared_ptr<const data::Episode> cached_;
 };
 
-// The viewer's HTTP server: ViewApi's router on HttpServer.
-class ViewServer {
- public:
-  ViewServer(ServerConfig config, std::filesystem::path dataset_dir);
-  ~ViewServer();
-  ViewServer(const ViewServer&) = delete;
-  ViewServer& operator=(const ViewServer&) = delete;
-
-  const ViewApi& api() const { return *api_; }
-  void start();  // throws vla::Error (kIo) when the address cannot be bound
-  void stop();   // idempotent
-  int port() const;
-  std::string url(bool with_token = false) const;
-
- private:
-  Metrics metrics_;
-  std::unique_ptr<ViewApi> api_;
-  std::unique_ptr<HttpServer> http_;
-};
+// The viewer's HTTP server: ViewApi's router on HttpServer (page_server.h); api() is the
+// ViewApi, for the dataset's kinds.
+using ViewServer = PageServer<ViewApi>;
 
 }  // namespace vla::serve
