@@ -245,7 +245,8 @@ void add_record_command(CLI::App& app) {
                   "max_command_steps, stop_radius_m; tabletop: bell_episode_s, max_episode_s); "
                   "kept with the dataset, so a resume with another value is refused");
   cmd->add_flag("--held-out", o->held_out,
-                "frame instructions and QA questions from the held-out paraphrases");
+                "frame instructions and QA questions from the held-out paraphrases (tabletop QA: "
+                "also held-out scenes, with one held-out object-colour pair each)");
   cmd->callback([o] {
     const sim::World& world = sim::find_world(o->task);
     sim::EnvOptions env_options;

@@ -25,3 +25,13 @@ vla_add_test(cli_eval_suite_tests MODULE cli
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/eval_suite_cli_test.cpp)
 target_compile_definitions(cli_eval_suite_tests PRIVATE VLA_BINARY="$<TARGET_FILE:vla>")
 add_dependencies(cli_eval_suite_tests vla)
+
+# The tabletop scene QA set (`vla record --qa --held-out`) scored by `vla eval --qa` with a tiny
+# tabletop-shaped checkpoint written in-process (hence TORCH).
+if(TARGET vla_test_support_torch)
+  vla_add_test(cli_scene_qa_tests MODULE cli TORCH
+    SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/scene_qa_cli_test.cpp
+    LIBS vla_data vla_sim vla_test_support_torch)
+  target_compile_definitions(cli_scene_qa_tests PRIVATE VLA_BINARY="$<TARGET_FILE:vla>")
+  add_dependencies(cli_scene_qa_tests vla)
+endif()

@@ -62,6 +62,31 @@ TEST(QaEval, CountsExactMatchesPerKind) {
   EXPECT_EQ(run_qa_eval(*policy, dir, one).overall.n, 1);
 }
 
+// A QA row has no robot state; a policy with a state input (the arm worlds') still answers it,
+// with the state that the image and question do not depend on (zeros), as the greedy answer to
+// the same observation with a zero state.
+TEST(QaEval, PolicyWithStateAnswersRowsWithoutState) {
+  policy::PolicyConfig config = testing::tiny_eval_config("flow");
+  config.state_dim = 7;  // the tabletop arm's 6 joints + gripper
+  auto policy =
+      policy::Policy::create(config, testing::cached_command_tokenizer_json(), /*seed=*/0);
+  policy->model()->eval();
+  const fs::path dir = testing::fresh_dir("qa_state");
+  Image img(16, 16, 3);
+  write_png(dir / data::kQaImageDir / "qa_000000.png", img);
+  Observation obs;
+  obs.images[policy->config().cameras.empty() ? "front" : policy->config().cameras.front()] = img;
+  obs.instruction = "Describe the scene.";
+  obs.state.assign(static_cast<std::size_t>(policy->config().state_dim), 0.0);
+  const std::string own = policy->answer(obs);
+  data::write_qa_csv(dir / data::kQaCsvName,
+                     {{"qa_000000.png", "Describe the scene.", own.empty() ? "x" : own}});
+  const QaEvalResult r = run_qa_eval(*policy, dir, QaEvalConfig{});
+  ASSERT_EQ(r.samples.size(), 1u);
+  EXPECT_EQ(r.samples[0].prediction, own);
+  EXPECT_EQ(r.per_kind.at("describe the").n, 1);
+}
+
 TEST(QaEval, MissingSetNamesTheFile) {
   auto policy = testing::tiny_policy("json");
   const fs::path dir = testing::fresh_dir("qa_missing");

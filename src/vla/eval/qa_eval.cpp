@@ -62,6 +62,9 @@ QaEvalResult run_qa_eval(const policy::Policy& policy, const std::filesystem::pa
     Observation obs;
     obs.images[camera] = to_rgb(read_png(qa_dir / data::kQaImageDir / row.image_file_name));
     obs.instruction = row.question;
+    // A QA row has no robot state, but a policy with a state input (tabletop: 6 joints + the
+    // gripper) needs one to encode its prefix; zeros keep the answer a function of image + text.
+    obs.state.assign(static_cast<std::size_t>(policy.config().state_dim), 0.0);
     QaSample s{row.image_file_name, row.question, row.answer, policy.answer(obs, config.max_tokens),
                false};
     s.correct = normalize_answer(s.prediction) == normalize_answer(s.answer);

@@ -62,7 +62,7 @@ class QaSource {
  public:
   virtual ~QaSource() = default;
   // `questions` rows about the scene drawn from `scene_seed`, from the held-out paraphrases when
-  // asked.
+  // asked (tabletop: also a held-out scene, one held-out kind-colour pair in it).
   virtual QaScene scene(std::uint64_t scene_seed, int questions, bool held_out) = 0;
 };
 

@@ -3,6 +3,7 @@
 #include "vla/core/error.h"
 #include "vla/sim/worlds/tabletop/tabletop_env.h"
 #include "vla/sim/worlds/tabletop/tabletop_options.h"
+#include "vla/sim/worlds/tabletop/tabletop_scene_qa.h"
 #include "vla/sim/worlds/tabletop/tabletop_task_source.h"
 
 namespace vla::sim::tabletop {
@@ -59,6 +60,17 @@ class TabletopRecording : public Recording {
   }
   AudioClip episode_audio(const Env& env) const override {
     return as_tabletop(env).episode_audio();
+  }
+  // Scene QA (tabletop_scene_qa.h): rows depend on the scene and the front image's size only.
+  nlohmann::json qa_settings(const EnvOptions& options) const override {
+    const TabletopConfig c = tabletop_config(options);
+    c.validate();
+    return {{"image_width", c.image_width}, {"image_height", c.image_height}, {"camera", "front"}};
+  }
+  std::unique_ptr<QaSource> qa_source(const EnvOptions& options) const override {
+    TabletopConfig c = tabletop_config(options);
+    c.wrist_camera = false;  // QA rows use the front image only
+    return make_scene_qa_source(c);
   }
 };
 
