@@ -8,7 +8,7 @@
 //   - the model card, opened, shows /v1/info's head;
 //   - the Reached row shows /v1/status's robot.reached; the "faster than real time" switch sets
 //     it on the server, and episode 3 then runs its 60 steps with the clock ahead of the wall
-//     (the status's speed-up > 1, and the switch's label shows it).
+//     (the status's speed-up > 1.05 — real time gives exactly 1 — and the label shows it).
 // Bounded: everything within --timeout-s (default 45 s). Screenshot OUT/history.png.
 //
 //   node tests/web/history_e2e.mjs --vla build/bin/vla --chromium /usr/bin/chromium \
@@ -105,11 +105,11 @@ async function run(args, server) {
   // The executor's clock ran ahead of the wall (the robot's own time may still lag under a heavy
   // load, when ticks overrun: robot and wall times are logged, not compared).
   const after = await page.evaluate(async () => (await fetch("/v1/status")).json());
-  check(fast.outcome === "timeout" && after.executor.speedup > 1,
+  check(fast.outcome === "timeout" && after.executor.speedup > 1.05,
     `episode 3 ran faster than real time (clock ×${after.executor.speedup}; ` +
     `${fast.sim_time_s} s simulated in ${fast.wall_time_s} s)`);
   const speedup = Number(await page.getAttribute(".fast-switch", "data-speedup"));
-  check(speedup > 1 && (await page.textContent(".fast-switch")).includes("×"),
+  check(speedup > 1.05 && (await page.textContent(".fast-switch")).includes("×"),
     `the switch's label shows the speed-up (×${speedup})`);
   await page.screenshot({ path: path.join(args.out, "history.png"), fullPage: true });
   });

@@ -114,22 +114,18 @@ void EpisodeTrace::record_tick(const TickRecord& tick) {
   }
   if (!tick.command.empty() && tick.command != last_command_) {
     last_command_ = tick.command;
-    if (events_.size() < kMaxEvents) {
+    if (event_room_locked()) {
       const double t = tick.time_s - origin_s_;
       events_.push_back({t, ticks_total_, "command", tick.command, 1, t});
-    } else {
-      ++dropped_events_;
     }
   }
   ++ticks_total_;
   if (tick.robot.episode_done) {
     ended_ = true;
     const std::string text = tick.robot.success ? "success" : "episode over";
-    if (events_.size() < kMaxEvents) {
+    if (event_room_locked()) {
       const double t = tick.time_s - origin_s_;
       events_.push_back({t, ticks_total_ - 1, "end", text, 1, t});
-    } else {
-      ++dropped_events_;
     }
   }
 }
@@ -153,13 +149,20 @@ void EpisodeTrace::record_chunk(const ActionReply& reply, double observed_s,
 
 void EpisodeTrace::note(const std::string& kind, const std::string& text, double time_s) {
   std::lock_guard lock(mutex_);
-  if (events_.size() >= kMaxEvents) {
-    ++dropped_events_;
-    return;
-  }
+  if (!event_room_locked()) return;
   // In time order, like the safety events (the caller's time may lag a tick).
   TraceEvent e{time_s - origin_s_, ticks_total_, kind, text};
   e.last_s = e.time_s;
+  insert_in_time_order_locked(std::move(e));
+}
+
+bool EpisodeTrace::event_room_locked() {
+  if (events_.size() < kMaxEvents) return true;
+  ++dropped_events_;
+  return false;
+}
+
+void EpisodeTrace::insert_in_time_order_locked(TraceEvent e) {
   auto at = std::upper_bound(events_.begin(), events_.end(), e.time_s,
                              [](double t, const TraceEvent& x) { return t < x.time_s; });
   events_.insert(at, std::move(e));
@@ -205,10 +208,7 @@ void EpisodeTrace::add_safety_event_locked(const Intervention& i) {
       }
     }
   }
-  if (events_.size() >= kMaxEvents) {
-    ++dropped_events_;
-    return;
-  }
+  if (!event_room_locked()) return;
   // The tick it happened at: the first recorded after its time (the snapshot lags a little).
   std::int64_t tick = ticks_total_;
   for (auto it = ticks_.rbegin(); it != ticks_.rend() && (*it)->time_s > t; ++it) {
@@ -217,9 +217,7 @@ void EpisodeTrace::add_safety_event_locked(const Intervention& i) {
   TraceEvent e{t, tick, kind, i.reason};
   e.count = i.count;
   e.last_s = t;
-  auto at = std::upper_bound(events_.begin(), events_.end(), t,
-                             [](double x, const TraceEvent& ev) { return x < ev.time_s; });
-  events_.insert(at, std::move(e));
+  insert_in_time_order_locked(std::move(e));
 }
 
 bool EpisodeTrace::wants_frame(double now_s) const {

@@ -123,6 +123,10 @@ class EpisodeTrace {
   std::int64_t ticks_total() const;
 
  private:
+  // Whether one more event fits (counting it as dropped when not); caller holds mutex_.
+  bool event_room_locked();
+  void insert_in_time_order_locked(TraceEvent e);  // by time_s, after equal times
+
   mutable std::mutex mutex_;
   std::int64_t episode_ = 0;
   double origin_s_ = 0.0;

@@ -158,7 +158,7 @@ void Executor::new_episode() {
   inbox_.reset();
   newest_observed_s_ = queued_until_s_ = -1e300;
   episode_wall0_s_ = seconds_since(epoch_);
-  episode_clock0_s_ = now_s();
+  episode_clock0_s_ = episode_wall0_s_ + skipped_s_.load();  // the same reading: see status()
   const bool json = status_.json_commands;
   const std::int64_t calls = status_.inference_calls, errors = status_.inference_errors;
   status_ = ExecutorStatus{};
@@ -181,8 +181,11 @@ ExecutorStatus Executor::status() const {
   s.running = running_.load();
   s.control = control_stats_.snapshot();
   s.inference_latency_s = inference_stats_.snapshot().latency_s;
-  const double wall = seconds_since(epoch_) - wall0;
-  if (wall > 0.05) s.speedup = (now_s() - clock0) / wall;
+  // One wall reading for both: in real time the ratio is exactly 1 (two readings would make it
+  // a hair above, which a check for "ran ahead" could mistake for skipping).
+  const double wall_now = seconds_since(epoch_);
+  const double wall = wall_now - wall0;
+  if (wall > 0.05) s.speedup = (wall_now + skipped_s_.load() - clock0) / wall;
   return s;
 }
 
