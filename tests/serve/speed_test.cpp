@@ -19,9 +19,7 @@ namespace {
 using json = nlohmann::json;
 
 json status_of(int port) {
-  const HttpResult r = http_request(port, "GET", "/v1/status");
-  EXPECT_EQ(r.status, 200) << r.body;
-  return json::parse(r.body, nullptr, /*allow_exceptions=*/false);
+  return get_json(port, "/v1/status");
 }
 
 TEST(Speed, FasterThanRealTimeRunsAnEpisodeAheadOfTheWallClock) {
