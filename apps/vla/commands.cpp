@@ -8,6 +8,7 @@ void add_all_commands(CLI::App& app) {
   add_sim_command(app);
   add_record_command(app);
   add_train_command(app);
+  add_audio_command(app);
   add_eval_command(app);
   add_serve_command(app);
   add_board_command(app);
@@ -16,6 +17,7 @@ void add_all_commands(CLI::App& app) {
   add_ros2_sim_command(app);
 #endif
   add_bench_command(app);
+  add_sounds_command(app);
 }
 
 }  // namespace vla::app

@@ -12,12 +12,14 @@ void add_render_command(CLI::App& app);
 void add_sim_command(CLI::App& app);
 void add_record_command(CLI::App& app);
 void add_train_command(CLI::App& app);
+void add_audio_command(CLI::App& app);
 void add_eval_command(CLI::App& app);
 void add_serve_command(CLI::App& app);
 void add_board_command(CLI::App& app);
 void add_view_command(CLI::App& app);
 void add_ros2_sim_command(CLI::App& app);  // only with the ros2 module (VLA_HAVE_ROS2)
 void add_bench_command(CLI::App& app);
+void add_sounds_command(CLI::App& app);
 
 // Registers every built-in subcommand on `app`.
 void add_all_commands(CLI::App& app);

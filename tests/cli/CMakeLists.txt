@@ -35,3 +35,14 @@ if(TARGET vla_test_support_torch)
   target_compile_definitions(cli_scene_qa_tests PRIVATE VLA_BINARY="$<TARGET_FILE:vla>")
   add_dependencies(cli_scene_qa_tests vla)
 endif()
+
+# `vla sounds`: the sound corpus (WAV + clips.jsonl) and its espeak-ng speech bank.
+vla_add_test(cli_sounds_tests MODULE cli SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/sounds_cli_test.cpp)
+target_compile_definitions(cli_sounds_tests PRIVATE VLA_BINARY="$<TARGET_FILE:vla>")
+add_dependencies(cli_sounds_tests vla)
+
+# `vla audio pretrain|align`: recipe resolution and the errors before training.
+vla_add_test(cli_audio_tests MODULE cli SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/audio_cli_test.cpp)
+target_compile_definitions(cli_audio_tests PRIVATE VLA_BINARY="$<TARGET_FILE:vla>"
+  VLA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(cli_audio_tests vla)

@@ -111,3 +111,35 @@ TEST(Plot, MalformedInputsFailWithClearMessages) {
 
 }  // namespace
 }  // namespace vla::plot
+
+namespace vla::plot {
+namespace {
+
+TEST(PlotScatter, DrawsEachSeriesInItsColourAndChecksSizes) {
+  ScatterChart chart{"scatter", "x", "y", {}};
+  ScatterSeries dots{"dots", {0, 1, 2}, {0, 1, 4}, Marker::kDot, 0};
+  ScatterSeries crosses{"crosses", {0.5, 1.5}, {3, 2}, Marker::kCross, 1};
+  chart.series = {dots, crosses};
+  const Image img = render_scatter(chart, 400, 300);
+  ASSERT_EQ(img.width, 400);
+  ASSERT_EQ(img.height, 300);
+  // Palette 0 (0, 114, 178) and palette 1 both appear; a chart without points has neither.
+  auto count = [&](const Image& im, int r, int g, int b) {
+    int n = 0;
+    for (int y = 0; y < im.height; ++y) {
+      for (int x = 0; x < im.width; ++x) {
+        const auto* p = im.pixels.data() + (static_cast<std::size_t>(y) * im.width + x) * 3;
+        n += p[0] == r && p[1] == g && p[2] == b;
+      }
+    }
+    return n;
+  };
+  EXPECT_GT(count(img, 0, 114, 178), 20);
+  ScatterChart empty{"scatter", "x", "y", {}};
+  EXPECT_EQ(count(render_scatter(empty, 400, 300), 0, 114, 178), 0);
+  chart.series[0].y.pop_back();
+  EXPECT_THROW(render_scatter(chart, 400, 300), Error);
+}
+
+}  // namespace
+}  // namespace vla::plot

@@ -10,6 +10,9 @@
 namespace vla::audio {
 namespace {
 
+// The bell task's distractors, listed explicitly: SoundKind has grown the corpus classes
+// (is_distractor is true for all of them), but recorded bell episodes and their success rates
+// depend on drawing from exactly these four.
 constexpr SoundKind kDistractors[] = {SoundKind::kPiano, SoundKind::kBark, SoundKind::kClap,
                                       SoundKind::kBabble};
 

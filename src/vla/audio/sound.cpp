@@ -8,12 +8,29 @@
 namespace vla::audio {
 namespace {
 
-constexpr std::array<std::pair<SoundKind, const char*>, 5> kNames = {{
+constexpr std::array<std::pair<SoundKind, const char*>, 22> kNames = {{
     {SoundKind::kBell, "bell"},
     {SoundKind::kPiano, "piano"},
     {SoundKind::kBark, "bark"},
     {SoundKind::kClap, "clap"},
     {SoundKind::kBabble, "babble"},
+    {SoundKind::kBicycleBell, "bicycle_bell"},
+    {SoundKind::kDoorbell, "doorbell"},
+    {SoundKind::kChurchBell, "church_bell"},
+    {SoundKind::kSpeech, "speech"},
+    {SoundKind::kKnock, "knock"},
+    {SoundKind::kAlarm, "alarm"},
+    {SoundKind::kSiren, "siren"},
+    {SoundKind::kWater, "water"},
+    {SoundKind::kMachinery, "machinery"},
+    {SoundKind::kWhistle, "whistle"},
+    {SoundKind::kFootsteps, "footsteps"},
+    {SoundKind::kGlass, "glass"},
+    {SoundKind::kWind, "wind"},
+    {SoundKind::kRain, "rain"},
+    {SoundKind::kTyping, "typing"},
+    {SoundKind::kPhoneRing, "phone_ring"},
+    {SoundKind::kSilence, "silence"},
 }};
 
 }  // namespace
@@ -37,6 +54,15 @@ SoundKind parse_sound_kind(const std::string& name) {
 
 bool is_distractor(SoundKind kind) {
   return kind != SoundKind::kBell;
+}
+
+const std::vector<SoundKind>& all_sound_kinds() {
+  static const std::vector<SoundKind> kinds = [] {
+    std::vector<SoundKind> all;
+    for (const auto& [k, name] : kNames) all.push_back(k);
+    return all;
+  }();
+  return kinds;
 }
 
 }  // namespace vla::audio

@@ -17,26 +17,79 @@ std::vector<float> synthesize(SoundKind kind, std::uint64_t seed, int sample_rat
   }
   // A stream per kind: the same seed gives unrelated bell and piano draws.
   Rng rng(mix_seed(seed, 0xA0D10 + static_cast<std::uint64_t>(kind)));
-  std::vector<float> out;
+  using Synth = std::vector<float> (*)(Rng&, int);
+  Synth synth = nullptr;
   switch (kind) {
     case SoundKind::kBell:
-      out = detail::synth_bell(rng, sample_rate_hz);
+      synth = detail::synth_bell;
       break;
     case SoundKind::kPiano:
-      out = detail::synth_piano(rng, sample_rate_hz);
+      synth = detail::synth_piano;
       break;
     case SoundKind::kBark:
-      out = detail::synth_bark(rng, sample_rate_hz);
+      synth = detail::synth_bark;
       break;
     case SoundKind::kClap:
-      out = detail::synth_clap(rng, sample_rate_hz);
+      synth = detail::synth_clap;
       break;
     case SoundKind::kBabble:
-      out = detail::synth_babble(rng, sample_rate_hz);
+      synth = detail::synth_babble;
       break;
-    default:
-      throw_invalid_argument("audio::synthesize: unknown SoundKind");
+    case SoundKind::kBicycleBell:
+      synth = detail::synth_bicycle_bell;
+      break;
+    case SoundKind::kDoorbell:
+      synth = detail::synth_doorbell;
+      break;
+    case SoundKind::kChurchBell:
+      synth = detail::synth_church_bell;
+      break;
+    case SoundKind::kKnock:
+      synth = detail::synth_knock;
+      break;
+    case SoundKind::kAlarm:
+      synth = detail::synth_alarm;
+      break;
+    case SoundKind::kSiren:
+      synth = detail::synth_siren;
+      break;
+    case SoundKind::kWater:
+      synth = detail::synth_water;
+      break;
+    case SoundKind::kMachinery:
+      synth = detail::synth_machinery;
+      break;
+    case SoundKind::kWhistle:
+      synth = detail::synth_whistle;
+      break;
+    case SoundKind::kFootsteps:
+      synth = detail::synth_footsteps;
+      break;
+    case SoundKind::kGlass:
+      synth = detail::synth_glass;
+      break;
+    case SoundKind::kWind:
+      synth = detail::synth_wind;
+      break;
+    case SoundKind::kRain:
+      synth = detail::synth_rain;
+      break;
+    case SoundKind::kTyping:
+      synth = detail::synth_typing;
+      break;
+    case SoundKind::kPhoneRing:
+      synth = detail::synth_phone_ring;
+      break;
+    case SoundKind::kSilence:
+      // A label, not a sound: one second of nothing, so that a silence event adds no signal.
+      return std::vector<float>(static_cast<std::size_t>(sample_rate_hz), 0.0f);
+    case SoundKind::kSpeech:
+      throw_invalid_argument(
+          "audio::synthesize: speech is not synthesised; it is real speech rendered by "
+          "espeak-ng into a speech bank (speech_bank.h, `vla sounds --speech N`)");
   }
+  if (synth == nullptr) throw_invalid_argument("audio::synthesize: unknown SoundKind");
+  std::vector<float> out = synth(rng, sample_rate_hz);
   dsp::normalize_peak(out);
   return out;
 }

@@ -8,6 +8,10 @@
 //   bark   — one to three short noisy bursts through moving formant filters
 //   clap   — one to four short filtered noise transients
 //   babble — speech-like syllables: noise through moving formant filters
+//   the corpus classes (bicycle_bell ... phone_ring) — see docs/audio.md and synth_kinds.h
+// Two kinds are not synthesised: kSilence gives one second of zeros (peak 0: a label for "room
+// noise only"), and kSpeech throws vla::Error (kInvalidArgument): speech is real speech from
+// espeak-ng, rendered into a speech bank (speech_bank.h).
 // Throws vla::Error (kInvalidArgument) when sample_rate_hz is outside 4000..192000.
 #pragma once
 

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "vla/core/rng.h"
@@ -27,5 +29,36 @@ std::vector<float> synth_piano(Rng& rng, int rate);
 std::vector<float> synth_bark(Rng& rng, int rate);
 std::vector<float> synth_clap(Rng& rng, int rate);
 std::vector<float> synth_babble(Rng& rng, int rate);
+
+// The corpus classes (corpus.h). Bells: synth_bells.cpp; beeps, sirens, whistles and phones:
+// synth_signals.cpp; knocks, steps, glass, keys and motors: synth_household.cpp; water, wind and
+// rain: synth_nature.cpp.
+std::vector<float> synth_bicycle_bell(Rng& rng, int rate);
+std::vector<float> synth_doorbell(Rng& rng, int rate);
+std::vector<float> synth_church_bell(Rng& rng, int rate);
+std::vector<float> synth_alarm(Rng& rng, int rate);
+std::vector<float> synth_siren(Rng& rng, int rate);
+std::vector<float> synth_whistle(Rng& rng, int rate);
+std::vector<float> synth_phone_ring(Rng& rng, int rate);
+std::vector<float> synth_knock(Rng& rng, int rate);
+std::vector<float> synth_footsteps(Rng& rng, int rate);
+std::vector<float> synth_glass(Rng& rng, int rate);
+std::vector<float> synth_typing(Rng& rng, int rate);
+std::vector<float> synth_machinery(Rng& rng, int rate);
+std::vector<float> synth_water(Rng& rng, int rate);
+std::vector<float> synth_wind(Rng& rng, int rate);
+std::vector<float> synth_rain(Rng& rng, int rate);
+
+// Shared pieces of the corpus synthesizers (synth_parts.cpp).
+// Adds amp·e^(-t/tau)·sin(2πft + phase) from sample `start` to the end of `out` (or until the
+// envelope is below -80 dB), with a 1 ms attack so that strikes do not click.
+void add_decaying_sine(std::vector<float>& out, std::size_t start, double hz, double amp,
+                       double tau_s, double phase, int rate);
+// Adds a struck-noise impulse: hash noise with an exponential decay `tau_s` through a resonator
+// at centre_hz (bandwidth bw_hz), `len_s` long, from `start`.
+void add_noise_hit(std::vector<float>& out, std::size_t start, double centre_hz, double bw_hz,
+                   double amp, double tau_s, double len_s, std::uint64_t noise_seed, int rate);
+// Samples for `seconds`, never more than 1.5 s (the synthesizers' length contract).
+std::size_t clip_samples(double seconds, int rate);
 
 }  // namespace vla::audio::detail

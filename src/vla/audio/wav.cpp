@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstring>
 
+#include "vla/audio/resample.h"
 #include "vla/core/error.h"
 #include "vla/core/file_io.h"
 
@@ -164,6 +165,10 @@ void write_wav(const std::string& path, const AudioClip& clip) {
 
 AudioClip read_wav(const std::string& path) {
   return decode_wav(read_file(path), path);
+}
+
+AudioClip read_wav(const std::string& path, int target_rate_hz) {
+  return resample(read_wav(path), target_rate_hz);
 }
 
 }  // namespace vla::audio

@@ -17,6 +17,8 @@ namespace vla::audio {
 
 void write_wav(const std::string& path, const AudioClip& clip);
 AudioClip read_wav(const std::string& path);
+// read_wav, then resample() (resample.h) to `target_rate_hz` (unchanged when it already is).
+AudioClip read_wav(const std::string& path, int target_rate_hz);
 
 // The same on bytes in memory; `source_name` names the data in error messages.
 std::string encode_wav(const AudioClip& clip);

@@ -425,6 +425,33 @@ bool clip(double& x0, double& y0, double& x1, double& y1, const Frame& f) {
   return true;
 }
 
+// Legend: top-right inside the plot area, one swatch + label per labelled entry.
+void draw_legend(Canvas& c, const Frame& f, const std::vector<std::pair<std::string, Rgb>>& entries,
+                 int width, int height) {
+  const int s = width >= 640 && height >= 360 ? 2 : 1;
+  int legend_w = 0, rows = 0;
+  for (const auto& [label, col] : entries) {
+    if (label.empty()) continue;
+    legend_w = std::max(legend_w, Canvas::text_width(label, s));
+    ++rows;
+  }
+  if (rows == 0) return;
+  const int row_h = Canvas::text_height(s) + 4 * s;
+  const int box_w = legend_w + 20 * s;
+  const int bx1 = f.x1 - 4 * s, bx0 = bx1 - box_w;
+  const int by0 = f.y0 + 4 * s, by1 = by0 + rows * row_h + 2 * s;
+  c.fill_rect(bx0, by0, bx1, by1, kWhite);
+  c.rect_outline(bx0, by0, bx1, by1, kAxis);
+  int row = 0;
+  for (const auto& [label, col] : entries) {
+    if (label.empty()) continue;
+    const int y = by0 + 3 * s + row * row_h;
+    c.fill_rect(bx0 + 3 * s, y + 2 * s, bx0 + 12 * s, y + Canvas::text_height(s) - 2 * s, col);
+    c.text(bx0 + 16 * s, y, label, kBlack, s);
+    ++row;
+  }
+}
+
 }  // namespace
 
 Image render_line_chart(const LineChart& chart, int width, int height) {
@@ -497,31 +524,11 @@ Image render_line_chart(const LineChart& chart, int width, int height) {
     }
   }
 
-  // Legend: top-right inside the plot area, one swatch + label per labelled series.
-  const int s = width >= 640 && height >= 360 ? 2 : 1;
-  int legend_w = 0, rows = 0;
-  for (const Series& ser : chart.series) {
-    if (ser.label.empty()) continue;
-    legend_w = std::max(legend_w, Canvas::text_width(ser.label, s));
-    ++rows;
+  std::vector<std::pair<std::string, Rgb>> legend;
+  for (std::size_t i = 0; i < chart.series.size(); ++i) {
+    legend.emplace_back(chart.series[i].label, kPalette[i % kPalette.size()]);
   }
-  if (rows > 0) {
-    const int row_h = Canvas::text_height(s) + 4 * s;
-    const int box_w = legend_w + 20 * s;
-    const int bx1 = f.x1 - 4 * s, bx0 = bx1 - box_w;
-    const int by0 = f.y0 + 4 * s, by1 = by0 + rows * row_h + 2 * s;
-    c.fill_rect(bx0, by0, bx1, by1, kWhite);
-    c.rect_outline(bx0, by0, bx1, by1, kAxis);
-    int row = 0;
-    for (std::size_t i = 0; i < chart.series.size(); ++i) {
-      if (chart.series[i].label.empty()) continue;
-      const int y = by0 + 3 * s + row * row_h;
-      const Rgb col = kPalette[i % kPalette.size()];
-      c.fill_rect(bx0 + 3 * s, y + 2 * s, bx0 + 12 * s, y + Canvas::text_height(s) - 2 * s, col);
-      c.text(bx0 + 16 * s, y, chart.series[i].label, kBlack, s);
-      ++row;
-    }
-  }
+  draw_legend(c, f, legend, width, height);
   return c.take();
 }
 
@@ -559,6 +566,47 @@ Image render_histogram(const Histogram& hist, int width, int height) {
     c.fill_rect(x0 + 1, y, std::max(x0 + 1, x1 - 1), f.y1 - 1, kPalette[0]);
     c.rect_outline(x0, y, std::max(x0, x1), f.y1, kAxis);
   }
+  return c.take();
+}
+
+Image render_scatter(const ScatterChart& chart, int width, int height) {
+  check_size(width, height, "render_scatter");
+  Range xr, yr;
+  for (std::size_t i = 0; i < chart.series.size(); ++i) {
+    const ScatterSeries& s = chart.series[i];
+    if (s.x.size() != s.y.size()) {
+      throw_invalid_argument("render_scatter: series " + std::to_string(i) + " ('" + s.label +
+                             "') has " + std::to_string(s.x.size()) + " x values but " +
+                             std::to_string(s.y.size()) + " y values");
+    }
+    for (std::size_t k = 0; k < s.x.size(); ++k) {
+      if (!std::isfinite(s.x[k]) || !std::isfinite(s.y[k])) continue;
+      xr.add(s.x[k]);
+      yr.add(s.y[k]);
+    }
+  }
+  Canvas c(width, height);
+  Frame f =
+      draw_frame(c, chart.title, chart.x_label, chart.y_label, xr, yr, false, false, true, false);
+  const int r = width >= 640 ? 3 : 2;
+  std::vector<std::pair<std::string, Rgb>> legend;
+  for (std::size_t i = 0; i < chart.series.size(); ++i) {
+    const ScatterSeries& s = chart.series[i];
+    const std::size_t colour = s.colour >= 0 ? static_cast<std::size_t>(s.colour) : i;
+    const Rgb col = kPalette[colour % kPalette.size()];
+    legend.emplace_back(s.label, col);
+    for (std::size_t k = 0; k < s.x.size(); ++k) {
+      if (!std::isfinite(s.x[k]) || !std::isfinite(s.y[k])) continue;
+      const int X = f.px(s.x[k]), Y = f.py(s.y[k]);
+      if (s.marker == Marker::kCross) {
+        c.line(X - r, Y - r, X + r, Y + r, col);
+        c.line(X - r, Y + r, X + r, Y - r, col);
+      } else {
+        c.fill_rect(X - r + 1, Y - r + 1, X + r - 1, Y + r - 1, col);
+      }
+    }
+  }
+  draw_legend(c, f, legend, width, height);
   return c.take();
 }
 

@@ -40,4 +40,21 @@ struct Histogram {
 // Bars of equal width over [min, max] of the finite values; the y axis counts samples.
 Image render_histogram(const Histogram& hist, int width = 800, int height = 480);
 
+enum class Marker { kDot, kCross };
+
+struct ScatterSeries {
+  std::string label;  // empty: not in the legend
+  std::vector<double> x, y;
+  Marker marker = Marker::kDot;
+  int colour = -1;  // palette index; -1 = the series' index (so two series can share a colour)
+};
+
+struct ScatterChart {
+  std::string title, x_label, y_label;
+  std::vector<ScatterSeries> series;
+};
+
+// Points (dots or crosses) on linear axes, legend for labelled series.
+Image render_scatter(const ScatterChart& chart, int width = 800, int height = 600);
+
 }  // namespace vla::plot
