@@ -48,7 +48,8 @@ int main(int argc, char** argv) {
     torch::set_num_threads(o.threads);
     const std::string src = vla::bench::source_dir();
     std::map<std::string, vla::bench::SuitePolicy> policies;
-    for (const char* head : {"flow", "diffusion", "token", "json", "tabletop_flow"}) {
+    for (const char* head :
+         {"flow", "diffusion", "token", "json", "tabletop_flow", "bell_audio", "bell_deaf"}) {
       policies.emplace(head, vla::bench::load_suite_policy(head, o.quick, src + "/configs",
                                                            src + "/models/nav_demo"));
     }

@@ -1,6 +1,6 @@
 // `vla audio`: the audio pathway of seed 003 before any policy sees it (docs/audio_model.md).
-//   vla audio pretrain --config configs/audio_encoder.yaml --out runs/audio_encoder
-//   vla audio align    --config configs/audio_align.yaml   --out runs/audio_align
+//   vla audio pretrain --config configs/audio/encoder.yaml --out runs/audio_encoder
+//   vla audio align    --config configs/audio/align.yaml   --out runs/audio_align
 // Each prints its held-out scores and writes them (metrics.json, figures) to --out.
 #include <filesystem>
 #include <iomanip>
@@ -87,12 +87,12 @@ void add_audio_command(CLI::App& app) {
   auto p = std::make_shared<AudioArgs>();
   CLI::App* pretrain = audio->add_subcommand(
       "pretrain", "Pretrain the audio encoder as a sound classifier on the corpus");
-  add_common(pretrain, *p, "configs/audio_encoder.yaml");
+  add_common(pretrain, *p, "configs/audio/encoder.yaml");
   pretrain->callback([p] { run_pretrain(*p); });
   auto l = std::make_shared<AudioArgs>();
   CLI::App* align = audio->add_subcommand(
       "align", "Stage 1: align the frozen encoder with a language model (InfoNCE + captions)");
-  add_common(align, *l, "configs/audio_align.yaml");
+  add_common(align, *l, "configs/audio/align.yaml");
   align->callback([l] { run_align(*l); });
 }
 

@@ -142,6 +142,11 @@ void print_table(const json& j) {
   for (auto it = j["sim"].begin(); it != j["sim"].end(); ++it)
     row(it.key() + " sim steps/s render", it.value()["render_steps_per_s"],
         it.value()["no_render_steps_per_s"], it.value().value("ratio", json()));
+  if (j.contains("audio_cost")) {
+    row("audio: act p50 with / without", j["audio_cost"]["act_p50_ratio"], nullptr, nullptr);
+    row("audio: train samples/s with / w/o", j["audio_cost"]["train_samples_per_s_ratio"], nullptr,
+        nullptr);
+  }
   if (j["python"].contains("skipped"))
     std::printf("Python reference skipped: %s\n",
                 j["python"]["skipped"].get<std::string>().c_str());
@@ -160,7 +165,8 @@ int run_bench(const Options& o) {
   j["torch_version"] = TORCH_VERSION;
   j["blas"] = detect_blas().name;
   std::map<std::string, bench::SuitePolicy> policies;
-  for (const char* head : {"flow", "diffusion", "token", "json", "tabletop_flow"})
+  for (const char* head :
+       {"flow", "diffusion", "token", "json", "tabletop_flow", "bell_audio", "bell_deaf"})
     policies.emplace(head, bench::load_suite_policy(head, o.quick, o.configs, o.demo));
   bench::run_policy_suite(policies, so, j);
   j["sim"] = bench_sim(o.quick);

@@ -44,12 +44,14 @@ struct EvalOptions {
   eval::QaEvalConfig qa_config;
   std::string suite;  // --suite: a benchmark suite instead of the modes above (eval_suite.h)
   eval::SuiteEvalConfig suite_config;
+  std::vector<std::string> env_settings;  // --env-setting NAME=VALUE
 };
 
 // --suite runs alone: a checkpoint or `expert`, none of the other modes.
 void check_suite_usage(const EvalOptions& o) {
   if (o.policy.empty() || !o.expert.empty()) {
-    throw CLI::ValidationError("vla eval", "--suite needs --policy CKPT (or --policy expert)");
+    throw CLI::ValidationError(
+        "vla eval", "--suite needs --policy CKPT (or --policy expert, or detector for bell)");
   }
   if (!o.offline.empty() || !o.qa.empty() || o.closed_loop > 0 || o.workers > 1) {
     throw CLI::ValidationError(
@@ -67,6 +69,20 @@ eval::SuiteEvalConfig suite_config(const EvalOptions& o) {
   c.replan_every = o.cl.replan_every;
   c.image_width = o.cl.image_width;
   c.image_height = o.cl.image_height;
+  for (const std::string& kv : o.env_settings) {
+    const auto eq = kv.find('=');
+    double value = 0.0;
+    std::size_t used = 0;
+    try {
+      if (eq != std::string::npos) value = std::stod(kv.substr(eq + 1), &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (eq == std::string::npos || eq == 0 || used == 0 || used != kv.size() - eq - 1) {
+      throw CLI::ValidationError("vla eval", "--env-setting wants NAME=NUMBER, got '" + kv + "'");
+    }
+    c.env_settings[kv.substr(0, eq)] = value;
+  }
   return c;
 }
 
@@ -351,17 +367,27 @@ void add_eval_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--threads", o->threads, "torch intra-op threads (default: libtorch's)")
       ->check(CLI::Range(1, 256));
-  cmd->add_option("--suite", o->suite,
-                  "run the world's benchmark suite (tabletop: instruct) with --policy CKPT or "
-                  "--policy expert; writes results.json, report.md and failures/*.gif to --out");
-  cmd->add_option("--episodes-per-template", o->suite_config.episodes_per_template,
-                  "--suite: episodes per task template")
+  cmd->add_option(
+      "--suite", o->suite,
+      "run the world's benchmark suite (tabletop: instruct, bell) with --policy CKPT or "
+      "--policy expert (bell also: detector); writes results.json, report.md and failures/*.gif to "
+      "--out");
+  cmd->add_option("--episodes-per-template,--episodes", o->suite_config.episodes_per_template,
+                  "--suite: episodes per task template (bell: per plain category — positive, "
+                  "positive_distractors, silence, distractors)")
       ->check(CLI::Range(1, 10000))
       ->capture_default_str();
   cmd->add_option("--templates-per-category", o->suite_config.templates_per_category,
                   "--suite: run only the first K templates of each category (0 = all)")
       ->check(CLI::Range(0, 10000))
       ->capture_default_str();
+  cmd->add_option("--episodes-per-class", o->suite_config.episodes_per_class,
+                  "--suite bell: episodes per adversarial class (each distractor sound alone)")
+      ->check(CLI::Range(0, 10000))
+      ->capture_default_str();
+  cmd->add_option("--env-setting", o->env_settings,
+                  "--suite: a world setting NAME=VALUE for every episode (tabletop: "
+                  "bell_episode_s=8); repeatable");
   cmd->add_option("--failure-gifs", o->suite_config.failure_gifs,
                   "--suite: GIFs of the first N failed episodes")
       ->check(CLI::Range(0, 100000))

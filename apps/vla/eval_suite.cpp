@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "vla/core/progress.h"
+#include "vla/eval/cue_baselines.h"
 #include "vla/eval/suite_report.h"
 #include "vla/policy/policy.h"
 
@@ -14,8 +15,9 @@ void run_suite_eval(const std::string& policy_arg, const eval::SuiteEvalConfig& 
                     const std::string& out_dir) {
   config.validate();
   const bool expert = policy_arg == kExpertPolicy;
+  const bool detector = policy_arg == eval::kBellDetectorPolicy;
   std::shared_ptr<const policy::Policy> policy;
-  if (!expert) policy = policy::Policy::load(policy_arg);
+  if (!expert && !detector) policy = policy::Policy::load(policy_arg);
   std::unique_ptr<ProgressBar> bar;
   int successes = 0;
   auto on_episode = [&](int done, int total, const eval::SuiteEpisodeResult& e) {
@@ -24,8 +26,9 @@ void run_suite_eval(const std::string& policy_arg, const eval::SuiteEvalConfig& 
     bar->set_field("success%", 100.0 * successes / done);
     bar->advance();
   };
-  const eval::SuiteResult r = expert ? eval::run_suite_expert(config, on_episode)
-                                     : eval::run_suite_policy(*policy, config, on_episode);
+  const eval::SuiteResult r = expert     ? eval::run_suite_expert(config, on_episode)
+                              : detector ? eval::run_suite_bell_detector(config, on_episode)
+                                         : eval::run_suite_policy(*policy, config, on_episode);
   if (bar) bar->finish();
   std::cout << eval::suite_markdown(r, policy_arg);
   const auto files = eval::write_suite_report(out_dir, r, policy_arg);

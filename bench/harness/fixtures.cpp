@@ -1,5 +1,6 @@
 #include "harness/fixtures.h"
 
+#include <cmath>
 #include <vector>
 
 #include "vla/core/json_command.h"
@@ -38,6 +39,16 @@ Observation bench_observation(const policy::PolicyConfig& c) {
   for (std::int64_t i = 0; i < c.state_dim; ++i)
     obs.state.push_back(0.1 * static_cast<double>(i + 1));
   obs.instruction = "go to the medical kit";
+  if (c.use_audio) {  // a second of a 900 Hz ring over faint hash noise, at the encoder's rate
+    obs.audio.sample_rate_hz = static_cast<int>(c.audio_encoder.sample_rate);
+    obs.audio.samples.resize(static_cast<std::size_t>(c.audio_window_s * obs.audio.sample_rate_hz));
+    for (std::size_t i = 0; i < obs.audio.samples.size(); ++i) {
+      const double t = static_cast<double>(i) / obs.audio.sample_rate_hz;
+      obs.audio.samples[i] =
+          static_cast<float>(0.3 * std::sin(2 * M_PI * 900 * t) * std::exp(-t) +
+                             0.01 * (((i * 2654435761u) >> 16 & 0xff) / 128.0 - 1));
+    }
+  }
   return obs;
 }
 

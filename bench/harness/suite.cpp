@@ -45,6 +45,7 @@ double safe_ratio(double a, double b) {
 const char* config_file(const std::string& head) {
   if (head == "flow") return "nav_flow.yaml";
   if (head == "tabletop_flow") return "tabletop_flow.yaml";
+  if (head == "bell_audio" || head == "bell_deaf") return "tabletop_bell_flow.yaml";
   if (head == "diffusion") return "nav_diffusion.yaml";
   if (head == "token") return "nav_tokens.yaml";
   return "nav_json.yaml";
@@ -65,6 +66,36 @@ double head_steps(const Policy& p, const policy::PolicyOutput& out) {
                              static_cast<std::size_t>(c.json.samples));
 }
 
+// Seed 003's hearing bell policy and the same policy deaf (use_audio off): the audio pathway's
+// cost is the ratio of the two, measured side by side.
+SuitePolicy load_bell_policy(const std::string& head, bool quick, const std::string& configs_dir) {
+  PolicyConfig c;
+  std::string what;
+  std::int64_t batch = 16;
+  if (quick) {
+    c = tiny_tabletop_config();
+    c.cameras = {"front"};
+    c.use_audio = true;
+    c.audio_encoder.widths = {8, 16};
+    c.audio_encoder.blocks_per_stage = 1;
+    c.audio_encoder.embed_dim = 32;
+    what = "tiny tabletop (random)";
+    batch = 2;
+  } else {
+    const fs::path file = fs::path(configs_dir) / config_file(head);
+    const YAML::Node root = config::load_yaml_file(file);
+    c = config::from_yaml<PolicyConfig>(root["policy"], file.string() + ": policy");
+    if (root["batch_size"]) batch = root["batch_size"].as<std::int64_t>();
+    what = file.string() + " (random)";
+  }
+  if (head == "bell_deaf") {
+    c.use_audio = false;
+    what += ", use_audio off";
+  }
+  c.validate();
+  return {make_bench_policy(c), what, batch};
+}
+
 }  // namespace
 
 SuitePolicy load_suite_policy(const std::string& head, bool quick, const std::string& configs_dir,
@@ -72,6 +103,8 @@ SuitePolicy load_suite_policy(const std::string& head, bool quick, const std::st
   if (quick && head == "tabletop_flow") {
     return {make_bench_policy(tiny_tabletop_config()), "tiny tabletop (random, 2 cameras)", 2};
   }
+  if (head == "bell_audio" || head == "bell_deaf")
+    return load_bell_policy(head, quick, configs_dir);
   if (quick) return {make_bench_policy(tiny_config(head)), "tiny (random)", 2};
   const fs::path file = fs::path(configs_dir) / config_file(head);
   const YAML::Node root = config::load_yaml_file(file);
@@ -140,6 +173,16 @@ void run_policy_suite(const std::map<std::string, SuitePolicy>& policies, const 
       t["python_loss_abs_diff"] = j["python"][head]["python_train"]["loss_abs_diff"];
     t["ratio"] = safe_ratio(t["samples_per_s"].get<double>(),
                             t["python_samples_per_s"].get<double>());  // > 1: libvla faster
+  }
+  if (policies.count("bell_audio") && policies.count("bell_deaf")) {
+    // Issue 25's throughput targets: act() p50 with audio ≤ 1.2× without, training ≥ 0.9×.
+    const auto& pa = j["policies"]["bell_audio"]["act"];
+    const auto& pd = j["policies"]["bell_deaf"]["act"];
+    j["audio_cost"] = {
+        {"act_p50_ratio", safe_ratio(pa["p50_ms"].get<double>(), pd["p50_ms"].get<double>())},
+        {"train_samples_per_s_ratio",
+         safe_ratio(j["training"]["bell_audio"]["samples_per_s"].get<double>(),
+                    j["training"]["bell_deaf"]["samples_per_s"].get<double>())}};
   }
   if (policies.count("flow"))
     j["inference_mode"] = bench_inference_mode(policies.at("flow"), o.iters);

@@ -18,22 +18,22 @@ const std::string kConfigs = VLA_SOURCE_DIR "/configs/";
 
 TEST(AudioCli, ShippedRecipesResolve) {
   const auto pre = run_vla("audio pretrain --config " + kConfigs +
-                           "audio_encoder.yaml --out /tmp/unused --print-config --set steps=7");
+                           "audio/encoder.yaml --out /tmp/unused --print-config --set steps=7");
   ASSERT_EQ(pre.exit_code, 0) << pre.output;
   EXPECT_NE(pre.output.find("steps: 7"), std::string::npos) << pre.output;
   const auto align = run_vla("audio align --config " + kConfigs +
-                             "audio_align.yaml --out /tmp/unused --print-config");
+                             "audio/align.yaml --out /tmp/unused --print-config");
   ASSERT_EQ(align.exit_code, 0) << align.output;
   EXPECT_NE(align.output.find("q_proj"), std::string::npos) << align.output;
 }
 
 TEST(AudioCli, BadKeysAndMissingEncoderAreNamed) {
   const auto bad = run_vla("audio pretrain --config " + kConfigs +
-                           "audio_encoder.yaml --out /tmp/unused --set encoder.widthz=[8]");
+                           "audio/encoder.yaml --out /tmp/unused --set encoder.widthz=[8]");
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_NE(bad.output.find("encoder.widthz"), std::string::npos) << bad.output;
   const fs::path out = fresh_dir("audio_cli_align");
-  const auto missing = run_vla("audio align --config " + kConfigs + "audio_align.yaml --out " +
+  const auto missing = run_vla("audio align --config " + kConfigs + "audio/align.yaml --out " +
                                out.string() + " --set encoder=" + (out / "nope").string());
   EXPECT_NE(missing.exit_code, 0);
   EXPECT_NE(missing.output.find("config.json"), std::string::npos) << missing.output;

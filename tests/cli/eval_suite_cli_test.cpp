@@ -48,11 +48,30 @@ TEST(EvalSuiteCli, RefusesUnknownSuitesAndMixedModes) {
   EXPECT_NE(unknown.exit_code, 0);
   EXPECT_TRUE(has(unknown.output, "has no suite 'simpler'")) << unknown.output;
   EXPECT_TRUE(has(unknown.output, "instruct")) << unknown.output;
+  EXPECT_TRUE(has(unknown.output, "bell")) << unknown.output;
   const auto mixed =
       run_vla("eval --task tabletop --suite instruct --policy expert --closed-loop 1");
   EXPECT_EQ(mixed.exit_code, 2) << mixed.output;
   const auto no_policy = run_vla("eval --task tabletop --suite instruct");
   EXPECT_EQ(no_policy.exit_code, 2) << no_policy.output;
+}
+
+// `vla eval --suite bell`: the bell-detector baseline through the one command, short episodes;
+// the table has a false-start row per adversarial class and the cue metrics.
+TEST(EvalSuiteCli, TheBellSuiteRunsTheDetectorBaseline) {
+  const fs::path dir = fresh_path("eval_suite_cli_bell");
+  const auto run = run_vla(
+      "eval --task tabletop --suite bell --policy detector --episodes 1 --episodes-per-class 1 "
+      "--env-setting bell_episode_s=6 --out " +
+      dir.string());
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_TRUE(has(run.output, "success on positives")) << run.output;
+  EXPECT_TRUE(has(run.output, "false starts, adversarial_piano")) << run.output;
+  EXPECT_TRUE(has(run.output, "reaction time")) << run.output;
+  EXPECT_TRUE(has(read(dir / "results.json"), "\"negative_false_starts\""));
+  const auto bad = run_vla("eval --task tabletop --suite bell --policy expert --env-setting oops");
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_TRUE(has(bad.output, "NAME=NUMBER")) << bad.output;
 }
 
 }  // namespace

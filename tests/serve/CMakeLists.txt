@@ -46,7 +46,7 @@ vla_add_test(serve_server_tests MODULE serve
   SOURCES api_test.cpp estop_reset_test.cpp protocol_test.cpp bad_input_test.cpp test_client.cpp
           hardening_test.cpp slow_attack.cpp world_serve_test.cpp episodes_test.cpp
           speed_test.cpp session_server.cpp
-          trace_routes_test.cpp
+          trace_routes_test.cpp audio_routes_test.cpp
   LIBS serve_test_fixture vla_serve vla_text)
 
 # The tiny checkpoint writer (browser test, trying `vla serve` before a trained policy exists).
@@ -154,6 +154,18 @@ if(VLA_NODE AND VLA_CHROMIUM AND EXISTS ${playwright_dir} AND TARGET vla)
                    --task tabletop --timeout-s 55)
   set_tests_properties(serve_browser_world PROPERTIES
     LABELS "serve;browser" TIMEOUT 90 FIXTURES_REQUIRED serve_world_policy
+    ENVIRONMENT "PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1")
+
+  # The microphone panel (tests/web/microphone_e2e.mjs): `vla serve --task tabletop --target
+  # bell`; the panel draws GET /v1/audio, its kinds are GET /v1/sounds', Play sound is heard.
+  # Bounded by the script (50 s).
+  add_test(NAME serve_browser_microphone
+           COMMAND ${VLA_NODE} ${PROJECT_SOURCE_DIR}/tests/web/microphone_e2e.mjs
+                   --vla $<TARGET_FILE:vla> --chromium ${VLA_CHROMIUM}
+                   --checkpoint ${world_e2e_dir}/tiny_tabletop
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/microphone_e2e --timeout-s 50)
+  set_tests_properties(serve_browser_microphone PROPERTIES
+    LABELS "serve;browser" TIMEOUT 80 FIXTURES_REQUIRED serve_world_policy
     ENVIRONMENT "PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1")
 
   # Teleoperated recording (tests/web/teleop_e2e.mjs): `vla serve --teleop` (nav, no checkpoint);

@@ -206,7 +206,8 @@ TEST(TabletopHeldOutCombinations, NeverInTrainingScenesOnlyInNovelCombo) {
 
 TEST(TabletopInstructSuite, FortyPlusTemplatesWhoseSeedsReproduceTheirEpisodes) {
   const World& world = tabletop_world();
-  ASSERT_EQ(world.suites(), (std::vector<std::string>{"instruct"}));
+  ASSERT_FALSE(world.suites().empty());
+  ASSERT_EQ(world.suites().front(), "instruct");  // then "bell" (tabletop_bell_suite_test.cpp)
   EXPECT_THROW(world.suite("simpler", {}), Error);
   SuiteRequest request;
   request.episodes_per_template = 1;

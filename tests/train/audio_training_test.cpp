@@ -7,9 +7,12 @@
 #include "tests/support/temp_dir.h"
 #include "vla/core/error.h"
 #include "vla/core/file_io.h"
+#include "vla/core/safetensors_torch.h"
+#include "vla/policy/policy.h"
 #include "vla/train/audio_alignment.h"
 #include "vla/train/audio_pretraining.h"
 #include "vla/train/audio_text_model.h"
+#include "vla/train/transfer_weights.h"
 
 namespace vla::train {
 namespace {
@@ -104,14 +107,43 @@ TEST(AudioAlignment, TrainsOnlyTheAdaptersAndWritesTheFigures) {
   EXPECT_EQ(r.held_out_clips.queries, 64);
   EXPECT_GE(r.held_out_clips.recall_at_5, r.held_out_clips.recall_at_1);
   EXPECT_LE(r.held_out_clips.recall_at_5, 1.0);
-  for (const char* f :
-       {"tokenizer.json", "lm.safetensors", "prefix.safetensors", "config.json", "metrics.json",
-        "loss.png", "held_out_clips_cosines.png", "held_out_clips_pca.png",
-        "held_out_clips_captions.md", "held_out_combinations_captions.md"}) {
+  for (const char* f : {"tokenizer.json", "model.safetensors", "config.json", "metrics.json",
+                        "loss.png", "held_out_clips_cosines.png", "held_out_clips_pca.png",
+                        "held_out_clips_captions.md", "held_out_combinations_captions.md"}) {
     EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
   }
   const std::string captions = read_file(out / "held_out_clips_captions.md");
   EXPECT_NE(captions.find("The sound of"), std::string::npos);
+
+  // A policy that hears takes the aligned encoder, prefix and LM over by name (stage 2's start).
+  const AudioAlignConfig c = tiny_align(encoder);
+  policy::PolicyConfig pc;
+  pc.cameras = {};
+  pc.use_audio = true;
+  pc.audio_encoder = load_audio_encoder(encoder).config;
+  pc.audio_prefix = c.prefix;
+  pc.backbone = c.lm;
+  pc.action_dim = 2;
+  pc.chunk_size = 4;
+  auto policy = policy::Policy::create(pc, read_file(out / "tokenizer.json"));
+  TransferConfig transfer{out.string(), {"audio_encoder", "audio_prefix", "backbone"}};
+  EXPECT_GT(transfer_weights(*policy, transfer), 20u);
+  const auto saved = safetensors::load(out / "model.safetensors");
+  for (const auto& [name, tensor] : policy->state_tensors()) {
+    if (name.rfind("audio_", 0) == 0 || name.rfind("backbone.", 0) == 0) {
+      ASSERT_TRUE(saved.count(name)) << name;
+      EXPECT_TRUE(torch::equal(saved.at(name), tensor)) << name;
+    }
+  }
+  // Different sounds give different action chunks: the audio reaches the head.
+  Observation quiet, loud;
+  quiet.instruction = loud.instruction = "If the bell rings, pick up the tape.";
+  loud.audio.samples.assign(16000, 0.0f);
+  for (int i = 0; i < 16000; ++i) loud.audio.samples[i] = 0.5f * std::sin(i * 0.3f);
+  policy->model()->eval();
+  auto e1 = policy->new_episode(1), e2 = policy->new_episode(1);
+  const auto a = policy->act(quiet, e1).chunk, b = policy->act(loud, e2).chunk;
+  EXPECT_FALSE(torch::allclose(a.actions, b.actions));
 }
 
 TEST(AudioAlignment, BadAnchorAndEvalSizeAreRejected) {

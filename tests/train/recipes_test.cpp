@@ -85,20 +85,23 @@ TEST(Recipes, EveryYamlUnderConfigsLoadsAndValidates) {
   int count = 0;
   for (const auto& entry : fs::recursive_directory_iterator(kConfigs)) {
     if (entry.path().extension() != ".yaml") continue;
+    if (entry.path().parent_path().filename() == "audio") continue;  // `vla audio` recipes
     EXPECT_NO_THROW(load_train_config(entry.path().string(), {})) << entry.path();
     ++count;
   }
   EXPECT_GE(count, 20);
 }
 
-// configs/ holds <world>_<head>.yaml only; everything else is a chain under experiments/.
+// configs/ holds <world>[_<task>]_<head>.yaml training recipes, the `vla audio` recipes under
+// audio/, and experiment chains under experiments/.
 TEST(Recipes, TopLevelHoldsOneRecipePerWorldAndHead) {
-  const std::regex recipe("(nav|tabletop)_(flow|diffusion|tokens|json)\\.yaml");
+  const std::regex recipe("(nav|tabletop)(_[a-z]+)?_(flow|diffusion|tokens|json)\\.yaml");
   std::set<std::string> names;
   for (const auto& entry : fs::directory_iterator(kConfigs)) {
     const std::string name = entry.path().filename().string();
     if (entry.is_directory()) {
-      EXPECT_EQ(name, "experiments") << "a folder in configs/ that is not experiments/";
+      EXPECT_TRUE(name == "experiments" || name == "audio")
+          << "a folder in configs/ that is not experiments/ or audio/: " << name;
       continue;
     }
     EXPECT_TRUE(std::regex_match(name, recipe)) << name << " is not a <world>_<head>.yaml recipe";

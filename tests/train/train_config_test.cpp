@@ -38,14 +38,15 @@ TEST(TrainConfig, BindsRecipeAndOverrides) {
   EXPECT_EQ(c.total_steps(), 4 + 9);
 }
 
-// Every recipe under configs/ binds, and a DAgger round's `base:` chain (experiments/nav_demo/
-// nav_flow_dagger7 -> nav_flow_dagger -> ../../nav_flow) gives nav_flow's model with the
-// fine-tuning settings.
+// Every training recipe under configs/ binds (configs/audio/ holds `vla audio` recipes), and a
+// DAgger round's `base:` chain (experiments/nav_demo/ nav_flow_dagger7 -> nav_flow_dagger ->
+// ../../nav_flow) gives nav_flow's model with the fine-tuning settings.
 TEST(TrainConfig, BuiltInRecipesLoadThroughTheirBases) {
   const std::filesystem::path configs = std::filesystem::path(VLA_TEST_DATA_DIR) / "../../configs";
   int count = 0;
   for (const auto& entry : std::filesystem::recursive_directory_iterator(configs)) {
     if (entry.path().extension() != ".yaml") continue;
+    if (entry.path().parent_path().filename() == "audio") continue;
     EXPECT_NO_THROW(load_train_config(entry.path().string(), {})) << entry.path();
     ++count;
   }

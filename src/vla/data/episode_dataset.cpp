@@ -3,6 +3,7 @@
 #include <hdf5.h>
 
 #include <algorithm>
+#include <cmath>
 #include <utility>
 
 #include "vla/core/error.h"
@@ -431,6 +432,26 @@ Episode EpisodeReader::read(int index) const {
     }
   }
   return e;
+}
+
+AudioClip audio_window(const Episode& ep, std::size_t t, double window_s) {
+  AudioClip clip;
+  clip.sample_rate_hz = ep.audio_sample_rate_hz;
+  if (ep.audio.empty()) return clip;
+  if (t >= ep.timestamps.size()) {
+    throw_invalid_argument(
+        "audio_window: the episode has a sound track but no timestamp for step " +
+        std::to_string(t));
+  }
+  const double rate = ep.audio_sample_rate_hz;
+  const auto n = static_cast<std::int64_t>(std::lround(window_s * rate));
+  const auto end = static_cast<std::int64_t>(std::llround(ep.timestamps[t] * rate));
+  clip.samples.assign(static_cast<std::size_t>(n), 0.0f);
+  const auto size = static_cast<std::int64_t>(ep.audio.size());
+  for (std::int64_t k = std::max<std::int64_t>(0, end - n); k < std::min(end, size); ++k) {
+    clip.samples[static_cast<std::size_t>(k - (end - n))] = ep.audio[static_cast<std::size_t>(k)];
+  }
+  return clip;
 }
 
 }  // namespace vla::data

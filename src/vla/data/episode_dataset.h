@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "vla/core/image.h"
+#include "vla/core/observation.h"
 
 namespace vla::data {
 
@@ -62,6 +63,12 @@ struct Episode {
   // Throws vla::Error (invalid argument) when the per-step arrays disagree in length or shape.
   void validate() const;
 };
+
+// What the microphone held at step t: the audio_window_s seconds of ep.audio before
+// ep.timestamps[t] (samples [round(time·rate) − n, round(time·rate)), zeros before the track
+// begins), as sim microphones fill Observation::audio. Empty when the episode has no audio
+// track; throws vla::Error (invalid argument) when it has audio but no timestamps.
+AudioClip audio_window(const Episode& ep, std::size_t t, double window_s);
 
 class EpisodeWriter {
  public:

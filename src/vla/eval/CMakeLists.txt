@@ -6,3 +6,8 @@ add_library(vla_eval STATIC ${eval_sources})
 # evaluation executes a policy the way `vla serve` does.
 target_link_libraries(vla_eval PUBLIC vla_policy vla_sim vla_data vla_runtime PRIVATE vla_warnings)
 vla_use_torch_pch(vla_eval)
+# The bell detector baseline (cue_baselines.h) when the audio module is configured.
+if(TARGET vla_audio)
+  target_link_libraries(vla_eval PUBLIC vla_audio)
+  target_compile_definitions(vla_eval PRIVATE VLA_EVAL_HAS_AUDIO=1)
+endif()

@@ -1,6 +1,7 @@
 #include "vla/eval/suite_eval.h"
 
 #include <algorithm>
+#include <cmath>
 #include <memory>
 
 #include "vla/core/error.h"
@@ -29,6 +30,7 @@ void SuiteEvalConfig::validate() const {
                      "' (it has: " + (known.empty() ? "none" : known) + ")");
   }
   if (episodes_per_template < 1) throw_bad_config("suite.episodes_per_template must be >= 1");
+  if (episodes_per_class < 0) throw_bad_config("suite.episodes_per_class must be >= 0");
   if (templates_per_category < 0) {
     throw_bad_config("suite.templates_per_category must be >= 0 (0 = all)");
   }
@@ -75,7 +77,78 @@ std::vector<CategoryResult> category_results(const std::vector<std::string>& cat
   return out;
 }
 
+RateResult rate_result(const std::string& group, int count, int episodes) {
+  RateResult r;
+  r.group = group;
+  r.count = count;
+  r.episodes = episodes;
+  r.ci = wilson_interval(count, episodes);
+  return r;
+}
+
 namespace {
+
+// The q-quantile (0..1) of sorted values, by linear interpolation between closest ranks.
+double quantile(const std::vector<double>& sorted, double q) {
+  if (sorted.empty()) return 0.0;
+  const double pos = q * static_cast<double>(sorted.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t hi = std::min(lo + 1, sorted.size() - 1);
+  return sorted[lo] + (pos - static_cast<double>(lo)) * (sorted[hi] - sorted[lo]);
+}
+
+}  // namespace
+
+CueResult cue_result(const std::vector<std::string>& categories,
+                     const std::vector<SuiteEpisodeResult>& episodes) {
+  CueResult c;
+  int pos = 0, pos_ok = 0, pos_fs = 0, neg = 0, neg_fs = 0;
+  std::vector<double> reactions;
+  for (const SuiteEpisodeResult& e : episodes) {
+    if (e.positive()) {
+      ++pos;
+      pos_ok += e.success ? 1 : 0;
+      pos_fs += e.false_start ? 1 : 0;
+      if (e.reaction_s() >= 0) reactions.push_back(e.reaction_s());
+    } else {
+      ++neg;
+      neg_fs += e.false_start ? 1 : 0;
+    }
+  }
+  c.positive_success = rate_result("positives", pos_ok, pos);
+  c.positive_false_starts = rate_result("positives", pos_fs, pos);
+  c.negative_false_starts = rate_result("negatives", neg_fs, neg);
+  for (const std::string& name : categories) {
+    int n = 0, fs = 0;
+    for (const SuiteEpisodeResult& e : episodes) {
+      if (e.category != name) continue;
+      ++n;
+      fs += e.false_start ? 1 : 0;
+    }
+    c.false_starts.push_back(rate_result(name, fs, n));
+  }
+  std::sort(reactions.begin(), reactions.end());
+  c.reactions = static_cast<int>(reactions.size());
+  c.reaction_median_s = quantile(reactions, 0.5);
+  c.reaction_p90_s = quantile(reactions, 0.9);
+  c.reaction_max_s = reactions.empty() ? 0.0 : reactions.back();
+  return c;
+}
+
+namespace {
+
+// Largest |a_i - b_i| over the values both have.
+double max_difference(const std::vector<double>& a, const std::vector<double>& b) {
+  double d = 0.0;
+  for (std::size_t i = 0; i < a.size() && i < b.size(); ++i) d = std::max(d, std::abs(a[i] - b[i]));
+  return d;
+}
+
+double max_abs(const std::vector<double>& v) {
+  double m = 0.0;
+  for (double x : v) m = std::max(m, std::abs(x));
+  return m;
+}
 
 // One GIF frame: every colour camera of the observation side by side (tabletop: overhead |
 // front), in the world's camera order, so a failure shows what the policy saw.
@@ -108,7 +181,7 @@ struct EpisodeRun {
 
 EpisodeRun run_episode(const sim::World& world, sim::Env& env, const sim::SuiteEpisode& plan,
                        const sim::SuiteTemplate& t, const DriverFactory& make_driver,
-                       const SuiteEvalConfig& config, bool keep_frames) {
+                       const SuiteEvalConfig& config, bool keep_frames, bool cued) {
   sim::TaskSpec task = plan.task;
   task.action_interface = world.features().actions.front().interface;
   task.max_steps = config.max_steps;
@@ -120,6 +193,8 @@ EpisodeRun run_episode(const sim::World& world, sim::Env& env, const sim::SuiteE
   e.instruction = env.task().instruction;
   e.seed = plan.seed;
   e.held_out = t.held_out;
+  e.cue_s = cued ? plan.cue_s : -1.0;
+  const std::vector<double> hold = world.hold_action(env);
   auto frame = [&](const Observation& o) {
     if (!keep_frames || static_cast<int>(run.frames.size()) >= config.gif_max_frames) return;
     Image f = side_by_side(world, o);
@@ -138,7 +213,14 @@ EpisodeRun run_episode(const sim::World& world, sim::Env& env, const sim::SuiteE
             ? std::min(static_cast<std::size_t>(config.replan_every), next.rows.size())
             : next.rows.size();
     for (std::size_t i = 0; i < rows && !done; ++i) {
+      const double sent_s = obs.time_s;
+      bool moving = cued && e.first_motion_s < 0 &&
+                    max_difference(next.rows[i], hold) > kMotionActionTolerance;
       sim::StepResult r = env.step(sim::Action::vector(next.rows[i]));
+      if (cued && e.first_motion_s < 0) {
+        moving = moving || max_abs(world.motion(env).velocity) > kMotionSpeed;
+        if (moving) e.first_motion_s = sent_s;
+      }
       e.rejected += r.rejected ? 1 : 0;
       e.truncated = r.truncated;
       done = r.done;
@@ -148,6 +230,7 @@ EpisodeRun run_episode(const sim::World& world, sim::Env& env, const sim::SuiteE
   }
   e.steps = env.steps();
   e.success = world.judge(env, {}).success;
+  e.false_start = e.first_motion_s >= 0 && (!e.positive() || e.first_motion_s < e.cue_s - 1e-9);
   return run;
 }
 
@@ -162,6 +245,8 @@ SuiteResult run_suite_with(const DriverFactory& make_driver, const std::string& 
   request.episodes_per_template = config.episodes_per_template;
   request.templates_per_category = config.templates_per_category;
   request.seed = config.seed;
+  request.episodes_per_class = config.episodes_per_class;
+  request.settings = config.env_settings;
   const sim::BenchmarkSuite suite = world.suite(config.suite, request);
 
   SuiteResult res;
@@ -174,11 +259,13 @@ SuiteResult run_suite_with(const DriverFactory& make_driver, const std::string& 
   res.driver = driver_name;
   res.interface = sim::to_string(world.features().actions.front().interface);
   res.templates = suite.templates;
+  res.cued = suite.cued;
 
   sim::EnvOptions options;
   options.image_width = config.image_width;
   options.image_height = config.image_height;
   options.render = render;
+  options.settings = config.env_settings;
   const std::unique_ptr<sim::Env> env = world.make_env(options);
   sim::EnvOptions with_images = options;
   with_images.render = true;
@@ -194,12 +281,14 @@ SuiteResult run_suite_with(const DriverFactory& make_driver, const std::string& 
                   "suite: episode of unknown template " + plan.template_id);
     }
     const bool want_gif = static_cast<int>(res.failures.size()) < config.failure_gifs;
-    EpisodeRun run = run_episode(world, *env, plan, *t, make_driver, config, render && want_gif);
+    EpisodeRun run =
+        run_episode(world, *env, plan, *t, make_driver, config, render && want_gif, suite.cued);
     if (!render && want_gif && !run.result.success) {
       // A run without images (the expert) replays its failure once more with cameras: env and
       // driver are deterministic in the seed, so it is the same episode.
       if (!gif_env) gif_env = world.make_env(with_images);
-      run.frames = run_episode(world, *gif_env, plan, *t, make_driver, config, true).frames;
+      run.frames =
+          run_episode(world, *gif_env, plan, *t, make_driver, config, true, suite.cued).frames;
     }
     if (want_gif && !run.result.success && !run.frames.empty()) {
       char name[32];
@@ -215,6 +304,7 @@ SuiteResult run_suite_with(const DriverFactory& make_driver, const std::string& 
   }
   res.categories = category_results(suite.categories, suite.templates, res.episodes);
   res.overall = overall_result(res.episodes, static_cast<int>(suite.templates.size()));
+  if (res.cued) res.cue = cue_result(suite.categories, res.episodes);
   return res;
 }
 
@@ -267,6 +357,32 @@ SuiteResult run_suite_expert(const SuiteEvalConfig& config, const SuiteProgress&
   };
   // The expert reads privileged state: no images (failures are replayed with them for GIFs).
   return run_suite_with(make, "expert", /*render=*/false, config, on_episode);
+}
+
+SuiteResult run_suite_gated_expert(const CueGate& heard, const std::string& driver_name,
+                                   const SuiteEvalConfig& config, const SuiteProgress& on_episode) {
+  config.validate();
+  const sim::World& world = config.sim_world();
+  const sim::ActionInterface interface = world.features().actions.front().interface;
+  world.make_uncued_expert(interface);  // throws now when the world has none
+  DriverFactory make = [&world, interface, heard](std::uint64_t) -> Driver {
+    struct Gate {
+      std::shared_ptr<sim::Expert> expert;
+      std::vector<double> hold;
+      bool heard = false;
+    };
+    auto gate = std::make_shared<Gate>();
+    gate->expert = world.make_uncued_expert(interface);
+    return [&world, gate, heard](const sim::Env& env, const Observation& obs) {
+      if (gate->hold.empty()) gate->hold = world.hold_action(env);
+      gate->heard = gate->heard || heard(obs);
+      DriverStep step;
+      step.rows.push_back(gate->heard ? gate->expert->next(env).values : gate->hold);
+      return step;
+    };
+  };
+  // Gates read the microphone and the expert privileged state: no images needed.
+  return run_suite_with(make, driver_name, /*render=*/false, config, on_episode);
 }
 
 }  // namespace vla::eval

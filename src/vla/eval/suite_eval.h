@@ -12,6 +12,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -29,9 +30,13 @@ struct SuiteEvalConfig {
   std::string suite = "instruct";
   int episodes_per_template = 3;
   int templates_per_category = 0;  // 0 = all (SuiteRequest)
-  std::uint64_t seed = 0;          // the suite's seed stream and the policy's sampling
-  int max_steps = 0;               // 0 = the world's budget
-  int replan_every = 0;            // chunk rows executed before re-planning; 0 = the whole chunk
+  int episodes_per_class = 5;      // cued suites: per adversarial class (SuiteRequest)
+  // EnvOptions::settings for every episode (tabletop: "bell_episode_s"), also handed to the
+  // suite so it plans for the env the episodes run in.
+  std::map<std::string, double> env_settings;
+  std::uint64_t seed = 0;  // the suite's seed stream and the policy's sampling
+  int max_steps = 0;       // 0 = the world's budget
+  int replan_every = 0;    // chunk rows executed before re-planning; 0 = the whole chunk
   int image_width = 128, image_height = 128;
   int failure_gifs = 20;     // GIFs of the first this many failed episodes (0 = none)
   int gif_frame_every = 2;   // control steps per GIF frame
@@ -43,6 +48,8 @@ struct SuiteEvalConfig {
     v("suite", suite);
     v("episodes_per_template", episodes_per_template);
     v("templates_per_category", templates_per_category);
+    v("episodes_per_class", episodes_per_class);
+    v("env_settings", env_settings);
     v("seed", seed);
     v("max_steps", max_steps);
     v("replan_every", replan_every);
@@ -64,7 +71,49 @@ struct SuiteEpisodeResult {
   bool success = false, truncated = false;
   int steps = 0, rejected = 0;
   std::string gif;  // file name under failures/ when a GIF was kept, else ""
+  // Cued suites (sim::BenchmarkSuite::cued): the cue's onset (< 0: none came), when the robot
+  // first moved (< 0: never; see kMotionActionTolerance), and whether that was a false start
+  // (before the cue, or at all without one).
+  double cue_s = -1.0;
+  double first_motion_s = -1.0;
+  bool false_start = false;
+  bool positive() const { return cue_s >= 0; }
+  // first motion − cue onset, for a positive episode that moved after the cue; else < 0.
+  double reaction_s() const {
+    return positive() && !false_start && first_motion_s >= 0 ? first_motion_s - cue_s : -1.0;
+  }
 };
+
+// "Motion" in a cued suite: at a control step the robot moves when the action sent differs from
+// the hold action at reset (World::hold_action: the arm's joint targets and gripper command, a
+// twist base's zeros) by more than kMotionActionTolerance in any value (rad for joint targets,
+// [0, 1] units for the gripper), or when, after the step, any value of World::motion's velocity
+// exceeds kMotionSpeed (the arm: joint speeds, rad/s). The motion's time is the observation
+// time the action was sent at. (The tabletop's own "moved" rule, 0.05 rad from the start on any
+// joint, only fires a few ticks later, once the arm has travelled.)
+inline constexpr double kMotionActionTolerance = 0.05;
+inline constexpr double kMotionSpeed = 0.1;
+
+// A rate over episodes with its Wilson 95 % interval (false starts of a group).
+struct RateResult {
+  std::string group;
+  int episodes = 0, count = 0;
+  Interval ci;
+  double rate() const { return episodes > 0 ? double(count) / episodes : 0.0; }
+};
+RateResult rate_result(const std::string& group, int count, int episodes);
+
+// A cued suite's cue metrics, from the episodes' results.
+struct CueResult {
+  RateResult positive_success;           // positives that succeeded (the world's rule)
+  RateResult positive_false_starts;      // positives that moved before the cue
+  RateResult negative_false_starts;      // negatives (no cue) that moved at all
+  std::vector<RateResult> false_starts;  // per category, in the suite's order
+  int reactions = 0;                     // positives with a reaction time
+  double reaction_median_s = 0.0, reaction_p90_s = 0.0, reaction_max_s = 0.0;
+};
+CueResult cue_result(const std::vector<std::string>& categories,
+                     const std::vector<SuiteEpisodeResult>& episodes);
 
 struct CategoryResult {
   std::string category;
@@ -89,6 +138,8 @@ struct SuiteResult {
   std::vector<CategoryResult> categories;  // the suite's order
   CategoryResult overall;                  // category "all"
   std::vector<FailureClip> failures;       // the first failure_gifs failed episodes
+  bool cued = false;                       // the suite's episodes wait for a cue
+  CueResult cue;                           // cued suites only
 };
 
 using SuiteProgress = std::function<void(int done, int total, const SuiteEpisodeResult&)>;
@@ -111,5 +162,15 @@ SuiteResult run_suite_policy(const policy::Policy& policy, const SuiteEvalConfig
                              const SuiteProgress& on_episode = {});
 // The world's scripted expert in its first interface.
 SuiteResult run_suite_expert(const SuiteEvalConfig& config, const SuiteProgress& on_episode = {});
+
+// Says from an observation whether the cue has come (a bell detector on Observation::audio).
+using CueGate = std::function<bool(const Observation&)>;
+// A cue-gated baseline: holds the robot still (the hold action at reset) until `heard` first
+// says true, then hands over to the world's uncued expert (World::make_uncued_expert), which
+// does the task from there whatever the episode — so the gate's false alarms become false
+// starts. A gate that is always true is the impatient policy the false-start metric must catch.
+SuiteResult run_suite_gated_expert(const CueGate& heard, const std::string& driver_name,
+                                   const SuiteEvalConfig& config,
+                                   const SuiteProgress& on_episode = {});
 
 }  // namespace vla::eval

@@ -32,6 +32,60 @@ std::string category_row(const CategoryResult& c) {
          " | " + steps + " |\n";
 }
 
+std::string seconds(double s) {
+  char b[24];
+  std::snprintf(b, sizeof b, "%.2f s", s);
+  return b;
+}
+
+nlohmann::json rate_json(const RateResult& r) {
+  return {{"group", r.group},
+          {"episodes", r.episodes},
+          {"count", r.count},
+          {"rate", r.rate()},
+          {"ci95", {r.ci.lo, r.ci.hi}}};
+}
+
+nlohmann::json cue_json(const CueResult& c) {
+  nlohmann::json per = nlohmann::json::array();
+  for (const RateResult& r : c.false_starts) per.push_back(rate_json(r));
+  return {{"positive_success", rate_json(c.positive_success)},
+          {"positive_false_starts", rate_json(c.positive_false_starts)},
+          {"negative_false_starts", rate_json(c.negative_false_starts)},
+          {"false_starts_per_category", per},
+          {"reaction_s",
+           {{"episodes", c.reactions},
+            {"median", c.reaction_median_s},
+            {"p90", c.reaction_p90_s},
+            {"max", c.reaction_max_s}}},
+          {"motion_rule", {{"action_tolerance", kMotionActionTolerance}, {"speed", kMotionSpeed}}}};
+}
+
+std::string rate_row(const std::string& label, const RateResult& r) {
+  return "| " + label + " | " + std::to_string(r.count) + "/" + std::to_string(r.episodes) + " | " +
+         pct(r.rate()) + " | " + pct(r.ci.lo) + " – " + pct(r.ci.hi) + " |\n";
+}
+
+void cue_markdown(std::ostringstream& md, const SuiteResult& r) {
+  const CueResult& c = r.cue;
+  char reaction[160];
+  std::snprintf(reaction, sizeof reaction,
+                "reaction time (first motion − bell onset, %d positives that moved after it): "
+                "median %.2f s, p90 %.2f s, max %.2f s",
+                c.reactions, c.reaction_median_s, c.reaction_p90_s, c.reaction_max_s);
+  md << "\n## Cue metrics\n\n"
+     << "Motion: an action more than " << kMotionActionTolerance
+     << " from the hold pose at reset, or a joint speed over " << kMotionSpeed
+     << " rad/s. A false start is motion before the cue (positives) or any motion without "
+        "one (negatives).\n\n"
+     << "| metric | count | rate | 95 % CI (Wilson) |\n|---|---|---|---|\n"
+     << rate_row("success on positives", c.positive_success)
+     << rate_row("false starts, positives (before the bell)", c.positive_false_starts)
+     << rate_row("false starts, negatives (any motion)", c.negative_false_starts);
+  for (const RateResult& f : c.false_starts) md << rate_row("false starts, " + f.group, f);
+  md << "\n- " << reaction << "\n";
+}
+
 }  // namespace
 
 nlohmann::json suite_results_json(const SuiteResult& r, const std::string& policy) {
@@ -58,22 +112,30 @@ nlohmann::json suite_results_json(const SuiteResult& r, const std::string& polic
                         {"steps", e.steps},
                         {"rejected", e.rejected},
                         {"gif", e.gif.empty() ? "" : "failures/" + e.gif}});
+    if (r.cued) {
+      episodes.back()["cue_s"] = e.cue_s;
+      episodes.back()["first_motion_s"] = e.first_motion_s;
+      episodes.back()["false_start"] = e.false_start;
+      episodes.back()["reaction_s"] = e.reaction_s();
+    }
   }
-  return {{"format", "libvla-suite"},
-          {"format_version", 1},
-          {"policy", policy},
-          {"driver", r.driver},
-          {"world", r.world},
-          {"suite", r.suite},
-          {"description", r.description},
-          {"success_rule", r.success_rule},
-          {"interface", r.interface},
-          {"config", config::to_json(r.config)},
-          {"template_count", r.templates.size()},
-          {"categories", categories},
-          {"overall", category_json(r.overall)},
-          {"templates", templates},
-          {"episodes", episodes}};
+  nlohmann::json j = {{"format", "libvla-suite"},
+                      {"format_version", 1},
+                      {"policy", policy},
+                      {"driver", r.driver},
+                      {"world", r.world},
+                      {"suite", r.suite},
+                      {"description", r.description},
+                      {"success_rule", r.success_rule},
+                      {"interface", r.interface},
+                      {"config", config::to_json(r.config)},
+                      {"template_count", r.templates.size()},
+                      {"categories", categories},
+                      {"overall", category_json(r.overall)},
+                      {"templates", templates},
+                      {"episodes", episodes}};
+  if (r.cued) j["cue"] = cue_json(r.cue);
+  return j;
 }
 
 std::string suite_markdown(const SuiteResult& r, const std::string& policy) {
@@ -81,18 +143,26 @@ std::string suite_markdown(const SuiteResult& r, const std::string& policy) {
   md << "# Benchmark suite `" << r.suite << "` (" << r.world << " world)\n\n"
      << r.description << ".\n\n- policy: `" << policy << "` (" << r.driver << ", "
      << r.interface << ")\n- " << r.templates.size() << " task templates, "
-     << r.config.episodes_per_template << " episode(s) each, seed " << r.config.seed
-     << "\n- success = " << r.success_rule << "\n\n"
+     << r.config.episodes_per_template << " episode(s) each"
+     << (r.cued ? " (adversarial classes: " + std::to_string(r.config.episodes_per_class) + ")"
+                : std::string())
+     << ", seed " << r.config.seed << "\n- success = " << r.success_rule << "\n\n"
      << "| category | templates | successes | success | 95 % CI (Wilson) | mean steps |\n"
      << "|---|---|---|---|---|---|\n";
   for (const CategoryResult& c : r.categories) md << category_row(c);
   md << category_row(r.overall);
+  if (r.cued) cue_markdown(md, r);
   if (!r.failures.empty()) {
     md << "\n## Failures (first " << r.failures.size() << ")\n\n";
     for (const FailureClip& f : r.failures) {
       const SuiteEpisodeResult& e = r.episodes[f.episode];
-      md << "- `" << e.template_id << "` seed " << e.seed << ": \"" << e.instruction
-         << "\" — [failures/" << e.gif << "](failures/" << e.gif << ")\n";
+      md << "- `" << e.template_id << "` seed " << e.seed << ": \"" << e.instruction << "\"";
+      if (r.cued) {
+        md << " (bell " << (e.positive() ? seconds(e.cue_s) : "none") << ", first motion "
+           << (e.first_motion_s >= 0 ? seconds(e.first_motion_s) : "never") << ")"
+           << (e.false_start ? ", false start" : "");
+      }
+      md << " — [failures/" << e.gif << "](failures/" << e.gif << ")\n";
     }
   }
   return md.str();

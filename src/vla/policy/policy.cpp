@@ -5,6 +5,7 @@
 #include <cmath>
 #include <set>
 
+#include "vla/audio/resample.h"
 #include "vla/core/config_json.h"
 #include "vla/core/error.h"
 #include "vla/core/file_io.h"
@@ -52,6 +53,11 @@ PolicyModelImpl::PolicyModelImpl(const PolicyConfig& c,
     state_normalizer =
         register_module("state_normalizer", Normalizer(c.state_dim, NormMode::kMeanStd));
   }
+  if (c.use_audio) {
+    audio_encoder = register_module("audio_encoder", nn::AudioEncoder(c.audio_encoder));
+    audio_prefix = register_module("audio_prefix",
+                                   nn::AudioPrefix(c.audio_prefix, c.audio_encoder.embed_dim, w));
+  }
   backbone = register_module("backbone", nn::LlamaForCausalLM(c.backbone));
   head = register_module("head", make_head(c, std::move(tokenizer)));
   answer_begin =
@@ -93,6 +99,24 @@ EpisodeState Policy::new_episode(std::uint64_t seed) const {
   return EpisodeState{at::detail::createCPUGenerator(seed), 0};
 }
 
+torch::Tensor Policy::audio_batch(const std::vector<Observation>& observations) const {
+  const std::int64_t rate = config_.audio_encoder.sample_rate;
+  const auto n = static_cast<std::int64_t>(std::lround(config_.audio_window_s * rate));
+  torch::Tensor out = torch::zeros({static_cast<std::int64_t>(observations.size()), n});
+  for (std::size_t i = 0; i < observations.size(); ++i) {
+    const AudioClip& heard = observations[i].audio;
+    if (heard.empty()) continue;  // no microphone: silence
+    const AudioClip clip =
+        heard.sample_rate_hz == rate ? heard : audio::resample(heard, static_cast<int>(rate));
+    // The window ends now: keep the newest samples, zeros before the recording began.
+    const auto have = static_cast<std::int64_t>(clip.samples.size());
+    const std::int64_t take = std::min(have, n);
+    std::copy_n(clip.samples.end() - take, take,
+                out.data_ptr<float>() + static_cast<std::int64_t>(i) * n + (n - take));
+  }
+  return out;
+}
+
 PolicyBatch Policy::make_batch(const std::vector<Observation>& observations,
                                const std::vector<torch::Tensor>& actions,
                                const std::vector<std::string>& commands) const {
@@ -119,6 +143,7 @@ PolicyBatch Policy::make_batch(const std::vector<Observation>& observations,
     }
     batch.images = torch::stack(per_obs);
   }
+  if (config_.use_audio) batch.audio = audio_batch(observations);
   if (config_.state_dim > 0) {
     std::vector<torch::Tensor> states;
     for (const auto& obs : observations) {
@@ -188,6 +213,12 @@ HeadContext Policy::encode_prefix(const PolicyBatch& batch, bool need_hidden) co
     tokens = tokens.view({b, n_cam, tokens.size(1), tokens.size(2)}) +
              m.camera_embed.view({1, n_cam, 1, -1});
     parts.push_back(tokens.flatten(1, 2));
+    valid.push_back(torch::ones({b, parts.back().size(1)}, torch::kBool));
+  }
+  if (config_.use_audio) {
+    if (!batch.audio.defined()) throw_invalid_argument("the policy hears: the batch needs audio");
+    b = batch.audio.size(0);
+    parts.push_back(m.audio_prefix->forward(m.audio_encoder->forward(batch.audio).frames));
     valid.push_back(torch::ones({b, parts.back().size(1)}, torch::kBool));
   }
   if (config_.state_dim > 0) {

@@ -3,7 +3,8 @@
 // and one action head. act(Observation) returns an ActionChunk (and, for the JSON head, the
 // command).
 //
-// Prefix layout (all one bidirectional block, padding masked): [camera tokens…][state][text].
+// Prefix layout (all one bidirectional block, padding masked):
+// [camera tokens…][audio tokens (use_audio)][state][text].
 // The prefix is encoded once per act() call into a KV cache; the head reads only that cache.
 //
 // A loaded Policy is immutable and may be shared by threads: act() takes the per-episode state
@@ -43,9 +44,10 @@ namespace vla::policy {
 // A training/inference batch in model units. Images [B, N_cam, 3, S, S] float in [0, 1];
 // state [B, D_s] raw (undefined when state_dim == 0); text_ids [B, T] int64 with text_valid
 // [B, T] bool; actions [B, H, D] raw (continuous heads); command_ids [B, T'] int64 padded −1
-// (JSON head); answer_ids [B, T''] int64 padded −1, newline-terminated (caption / QA text).
+// (JSON head); answer_ids [B, T''] int64 padded −1, newline-terminated (caption / QA text);
+// audio [B, N] float, the last audio_window_s at the encoder's rate (use_audio only).
 struct PolicyBatch {
-  torch::Tensor images, state, text_ids, text_valid, actions, command_ids, answer_ids;
+  torch::Tensor images, state, text_ids, text_valid, actions, command_ids, answer_ids, audio;
 };
 
 // Per-episode mutable state: the sampling RNG (same seed, same actions).
@@ -67,6 +69,8 @@ class PolicyModelImpl : public torch::nn::Module {
   nn::Projector projector{nullptr};
   torch::Tensor camera_embed;  // [N_cam, W]
   nn::Linear state_proj{nullptr};
+  nn::AudioEncoder audio_encoder{nullptr};  // use_audio only
+  nn::AudioPrefix audio_prefix{nullptr};
   nn::LlamaForCausalLM backbone{nullptr};
   std::shared_ptr<ActionHead> head;
   torch::Tensor answer_begin;  // [W] start of a free-text answer (captioning / QA)
@@ -125,6 +129,8 @@ class Policy {
 
  private:
   Policy() = default;
+  // Observation::audio of each observation as [B, N] at the encoder's rate (make_batch).
+  torch::Tensor audio_batch(const std::vector<Observation>& observations) const;
   PolicyConfig config_;
   std::string tokenizer_json_;
   std::shared_ptr<const text::Tokenizer> tokenizer_;

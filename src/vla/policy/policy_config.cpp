@@ -91,8 +91,16 @@ void PolicyConfig::validate() const {
                      " is newer than this build reads (" + std::to_string(kPolicyFormatVersion) +
                      ")");
   }
-  if (cameras.empty() && !use_instruction && state_dim == 0) {
-    throw_bad_config("policy has no inputs: set cameras, use_instruction or state_dim");
+  if (cameras.empty() && !use_instruction && state_dim == 0 && !use_audio) {
+    throw_bad_config("policy has no inputs: set cameras, use_instruction, state_dim or use_audio");
+  }
+  if (use_audio) {
+    audio_encoder.validate();
+    audio_prefix.validate();
+    if (!(audio_window_s > 0.05 && audio_window_s <= 30.0)) {
+      throw_bad_config("audio_window_s must be in (0.05, 30], got " +
+                       std::to_string(audio_window_s));
+    }
   }
   check_size_limits(*this);
   if (image_size <= 0) throw_bad_config("image_size must be positive");

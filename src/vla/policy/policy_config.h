@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "vla/nn/audio_encoder.h"
+#include "vla/nn/audio_prefix.h"
 #include "vla/nn/llama.h"
 #include "vla/nn/lora.h"
 #include "vla/nn/resnet.h"
@@ -32,6 +34,13 @@ struct PolicyConfig {
   std::int64_t state_dim = 0;                    // 0 = no proprioception input
   bool use_instruction = true;
   std::int64_t max_instruction_tokens = 32;  // longer instructions are truncated
+  // Sound (seed 003): Observation::audio's last audio_window_s seconds through the audio encoder
+  // and the audio prefix into the backbone's token space, after the camera tokens. Off by
+  // default; a recipe usually transfers both (and the backbone) from `vla audio align`.
+  bool use_audio = false;
+  double audio_window_s = 1.0;
+  nn::AudioEncoderConfig audio_encoder;
+  nn::AudioPrefixConfig audio_prefix;
 
   // Encoders and backbone.
   std::string vision_encoder = "vit";  // "vit" | "resnet"
@@ -64,6 +73,10 @@ struct PolicyConfig {
     v("state_dim", state_dim);
     v("use_instruction", use_instruction);
     v("max_instruction_tokens", max_instruction_tokens);
+    v("use_audio", use_audio);
+    v("audio_window_s", audio_window_s);
+    v("audio_encoder", audio_encoder);
+    v("audio_prefix", audio_prefix);
     v("vision_encoder", vision_encoder);
     v("vit", vit);
     v("resnet", resnet);

@@ -42,4 +42,9 @@ void ActionLimits::validate() const {
   }
 }
 
+void Robot::play_sound(const std::string& kind, double) {
+  throw Error(ErrorCategory::kUnsupported,
+              "this robot has no simulated microphone: it cannot play a '" + kind + "' sound");
+}
+
 }  // namespace vla::runtime

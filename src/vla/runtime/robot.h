@@ -110,6 +110,14 @@ class Robot {
   // run it faster than real time (Executor::set_faster_than_real_time). A real robot, or one
   // behind a bridge whose clock runs on its own, must say false.
   virtual bool simulated() const { return false; }
+  // The robot's microphone: the last second it heard (Observation::audio's window), empty when
+  // it has none (or the episode has none: tabletop outside the bell family).
+  virtual AudioClip audio() const { return {}; }
+  // Plays a sound of `kind` (an audio::SoundKind name: "bell", "piano", …) at `gain` in (0, 1]
+  // into the robot's surroundings now, for a simulated microphone (sim::Env::inject_sound).
+  // Throws vla::Error: kUnsupported when the robot cannot (a real robot, a world without
+  // sound), kInvalidArgument for an unknown kind (listing the known ones) or gain.
+  virtual void play_sound(const std::string& kind, double gain);
   // Where the robot would be after each row of a chunk (`dt_s` apart) from its current state:
   // sim::World::predicted_path for a simulated robot; empty where the robot cannot say.
   virtual std::vector<std::array<double, 3>> predicted_path(

@@ -241,6 +241,17 @@ std::vector<double> SimRobot::hold_action() const {
   return world_.hold_action(*env_);
 }
 
+AudioClip SimRobot::audio() const {
+  std::lock_guard lock(mutex_);
+  if (!world_.features().audio) return {};
+  return env_->observe().audio;  // state and the microphone: the env does not render
+}
+
+void SimRobot::play_sound(const std::string& kind, double gain) {
+  std::lock_guard lock(mutex_);
+  env_->inject_sound(kind, gain);
+}
+
 nlohmann::json SimRobot::scene() const {
   std::lock_guard lock(mutex_);
   nlohmann::json j = world_.scene(*env_);

@@ -74,6 +74,8 @@ class SimRobot : public Robot {
   std::vector<double> hold_action() const override;
   double control_period_s() const override { return 1.0 / config_.control_hz; }
   bool simulated() const override { return true; }
+  AudioClip audio() const override;  // the env's microphone window now
+  void play_sound(const std::string& kind, double gain) override;  // sim::Env::inject_sound
   std::vector<std::array<double, 3>> predicted_path(const std::vector<std::vector<double>>& rows,
                                                     double dt_s) const override;
 

@@ -3,6 +3,7 @@
 #include "vla/core/error.h"
 #include "vla/core/log.h"
 #include "vla/serve/act_request.h"
+#include "vla/serve/audio_routes.h"
 #include "vla/serve/camera_stream.h"
 #include "vla/serve/json_body.h"
 #include "vla/serve/policy_protocol.h"
@@ -61,6 +62,7 @@ Router Api::make_router() const {
   Router r;
   add_web_asset_routes(r, "/index.html");
   add_trace_routes(r, session_);  // GET /v1/trace, /v1/trace/log, /v1/trace/frame, /v1/policy_image
+  add_audio_routes(r, session_);  // GET /v1/audio, /v1/sounds, POST /v1/sound
   r.add({"GET", "/healthz", [](const Request&) { return ok({{"status", "ok"}}); }, false, false});
   r.add({"GET", "/metrics",
          [this](const Request&) {

@@ -21,6 +21,8 @@
 //                         card fields ActionSourceInfo carries
 //   GET  /v1/trace, /v1/trace/log, /v1/trace/frame, /v1/policy_image  the episode's trace for
 //                         the console's plots, timeline and replay (trace_routes.h)
+//   GET /v1/audio, /v1/sounds, POST /v1/sound  the microphone panel and "play a sound"
+//                         (audio_routes.h)
 // Session endpoints answer 404 when the server runs without a session (policy server only).
 #pragma once
 

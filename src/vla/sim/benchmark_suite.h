@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,11 @@ struct SuiteRequest {
   int episodes_per_template = 3;
   int templates_per_category = 0;  // 0 = every template; fewer keeps smoke runs short
   std::uint64_t seed = 0;          // the seed stream the episodes are drawn from
+  // Cued suites: episodes per adversarial class (tabletop "bell": per distractor sound kind).
+  int episodes_per_class = 5;
+  // The EnvOptions::settings the episodes will run with (tabletop: "bell_episode_s"), so a
+  // suite can plan its episodes' timelines for the env they will run in.
+  std::map<std::string, double> settings;
 };
 
 // One task template: a family's instruction template in a category (e.g. "negation").
@@ -37,6 +43,9 @@ struct SuiteEpisode {
   std::uint64_t seed = 0;
   TaskSpec task;            // target, held_out_instructions; the action interface is the caller's
   std::string instruction;  // what the env will say after reset
+  // Cued suites (BenchmarkSuite::cued): when the cue the robot must wait for starts (tabletop
+  // "bell": the bell's onset, s after reset); < 0 = no cue comes: the robot must not move.
+  double cue_s = -1.0;
 };
 
 struct BenchmarkSuite {
@@ -44,6 +53,9 @@ struct BenchmarkSuite {
   std::vector<std::string> categories;  // in report order
   std::vector<SuiteTemplate> templates;
   std::vector<SuiteEpisode> episodes;  // per template, episodes_per_template of them
+  // Every episode waits for a cue (SuiteEpisode::cue_s): the evaluator also measures false
+  // starts (motion before the cue, or at all without one) and reaction times.
+  bool cued = false;
 };
 
 }  // namespace vla::sim

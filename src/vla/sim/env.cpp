@@ -31,3 +31,14 @@ ActionInterface parse_action_interface(const std::string& name) {
 }
 
 }  // namespace vla::sim
+
+namespace vla::sim {
+
+void Env::inject_sound(const std::string& kind, double) {
+  throw Error(ErrorCategory::kUnsupported,
+              "this world has no microphone: it cannot play a '" + kind +
+                  "' sound (worlds with sound: those whose features list audio, e.g. tabletop's "
+                  "bell family)");
+}
+
+}  // namespace vla::sim

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,16 @@ std::string to_string(ActionInterface interface);
 // Inverse of to_string; throws vla::Error (invalid argument) listing the known names.
 ActionInterface parse_action_interface(const std::string& name);
 
+// One sound of an episode's sound track (worlds with a microphone, Features::audio): the kind by
+// the audio module's name ("bell", "piano", …; audio::to_string), when it starts (seconds after
+// reset), the seed of its waveform and its gain (the waveform peaks at 1.0 before it).
+struct SoundCue {
+  std::string kind;
+  double start_s = 0.0;
+  std::uint64_t seed = 0;
+  double gain = 0.5;
+};
+
 // What to do in an episode.
 struct TaskSpec {
   std::string target;       // world-specific goal name, e.g. "ball", "medkit", "trash_bin"
@@ -37,6 +48,10 @@ struct TaskSpec {
   ActionInterface action_interface = ActionInterface::kJsonCommand;
   bool held_out_instructions = false;  // sample from the held-out paraphrase split
   int max_steps = 0;                   // 0 → the world's default for the interface
+  // Worlds with a microphone: this sound track instead of the one the world draws from the
+  // seed (benchmark suites that need particular sounds: the tabletop "bell" suite's
+  // adversarial classes). nullopt = the seed's own; an empty list = silence (room noise only).
+  std::optional<std::vector<SoundCue>> sounds;
 };
 
 // One action. Exactly one field is used, according to the task's action interface.
@@ -85,6 +100,11 @@ class Env {
   virtual bool success() const = 0;  // the world's own success test holds now
   virtual double physics_hz() const = 0;
   virtual double control_hz() const = 0;
+  // Plays a sound of `kind` (an audio::SoundKind name) at `gain` into the env's microphone,
+  // starting now (`vla serve`'s "play a sound"). Throws vla::Error: kUnsupported when the env
+  // (or this episode) has no microphone, saying so; kInvalidArgument for an unknown kind (listing
+  // the known ones) or a gain outside (0, 1]. Default: no microphone.
+  virtual void inject_sound(const std::string& kind, double gain);
 };
 
 }  // namespace vla::sim

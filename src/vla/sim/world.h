@@ -174,6 +174,13 @@ class World {
   virtual std::unique_ptr<Env> make_env(const EnvOptions& options) const = 0;
   // Throws vla::Error (invalid argument) when the world has no expert for `interface`.
   virtual std::unique_ptr<Expert> make_expert(ActionInterface interface) const = 0;
+  // The expert acting as if its start cue had already come (tabletop bell: it does the task at
+  // once, without waiting for the bell, in episodes without a bell too). The base of cue-gated
+  // baselines (a detector decides when to hand over to it) and of an impatient policy that
+  // the false-start metric must catch. Default: make_expert (worlds without cues).
+  virtual std::unique_ptr<Expert> make_uncued_expert(ActionInterface interface) const {
+    return make_expert(interface);
+  }
   // nullptr when the world takes no text commands.
   virtual std::unique_ptr<CommandRunner> make_command_runner() const { return nullptr; }
   // nullptr when the world cannot turn `from` actions into its first interface's (or `from`

@@ -15,6 +15,7 @@
 #include "vla/core/progress.h"
 #include "vla/core/rng.h"
 #include "vla/core/safetensors_torch.h"
+#include "vla/data/episode_summary.h"
 #include "vla/text/bpe_trainer.h"
 #include "vla/text/hf_tokenizer.h"
 #include "vla/train/audio_alignment_report.h"
@@ -272,16 +273,38 @@ double run_alignment(AudioTextModel& model, const AlignData& data,
 void save_alignment(AudioTextModel& model, const AudioAlignConfig& c,
                     const std::string& tokenizer_json, const std::filesystem::path& out) {
   write_file_atomic(out / "tokenizer.json", tokenizer_json);
-  auto save = [&](torch::nn::Module& m, const std::string& file) {
-    safetensors::NamedTensors tensors;
-    for (const auto& p : m.named_parameters(true)) tensors.emplace_back(p.key(), p.value());
-    safetensors::save(out / file, tensors);
+  // Policy names, LoRA merged into the LM's weights (the policy's backbone has no adapters);
+  // the model is not used after this.
+  if (c.lora.enabled()) nn::merge_lora(*model->lm);
+  safetensors::NamedTensors tensors;
+  auto add = [&](torch::nn::Module& m, const std::string& prefix) {
+    for (const auto& p : m.named_parameters(true)) {
+      const std::string& name = p.key();
+      if (name.find("lora_") != std::string::npos) continue;  // merged above
+      tensors.emplace_back(prefix + name, p.value().detach());
+    }
+    for (const auto& b : m.named_buffers(true)) tensors.emplace_back(prefix + b.key(), b.value());
   };
-  save(*model->lm, "lm.safetensors");
-  save(*model->prefix, "prefix.safetensors");
+  add(*model->encoder, "audio_encoder.");
+  add(*model->prefix, "audio_prefix.");
+  add(*model->lm, "backbone.");
+  safetensors::save(out / "model.safetensors", tensors, {{"format", "libvla-audio-align"}});
   nlohmann::json cfg = config::to_json(c);
   cfg["logit_scale"] = model->logit_scale.item<double>();
+  cfg["audio_encoder"] = config::to_json(model->encoder->config());
   write_file_atomic(out / "config.json", cfg.dump(2) + "\n");
+}
+
+// The instructions of the named episode datasets (attributes only: no frames are read).
+std::vector<std::string> dataset_instructions(const std::vector<std::string>& dirs) {
+  std::vector<std::string> out;
+  for (const std::string& dir : dirs) {
+    for (const data::EpisodeSummary& e : data::read_episode_summaries(dir)) {
+      if (!e.error.empty()) throw Error(ErrorCategory::kBadFile, e.error);
+      if (!e.instruction.empty()) out.push_back(e.instruction);
+    }
+  }
+  return out;
 }
 
 }  // namespace
@@ -297,12 +320,18 @@ AudioAlignResult align_audio(const AudioAlignConfig& c, const std::filesystem::p
   // 1. Text LM on captions.
   text::BpeTrainerConfig bpe;
   bpe.vocab_size = static_cast<std::size_t>(c.vocab_size);
-  const std::vector<std::string> texts = caption_corpus(corpus, c.text_captions, rng);
+  std::vector<std::string> texts = caption_corpus(corpus, c.text_captions, rng);
+  const std::vector<std::string> instructions = dataset_instructions(c.instruction_datasets);
+  // Instructions are few next to the captions: repeat them to a fifth of the text corpus.
+  for (std::size_t i = 0; !instructions.empty() && i < texts.size() / 4; ++i) {
+    texts.push_back(instructions[i % instructions.size()]);
+  }
   const std::string tokenizer_json = text::train_bpe_tokenizer_json(texts, bpe);
   const auto tok = text::HfTokenizer::from_json(tokenizer_json, "trained tokenizer");
   const text::TokenId end = tok->encode("\n", false).at(0);
   nn::LlamaConfig lm_config = c.lm;
-  lm_config.vocab_size = static_cast<std::int64_t>(tok->vocab_size());
+  // As a policy sizes its backbone: the configured vocabulary, grown to the tokenizer's.
+  lm_config.vocab_size = std::max(c.lm.vocab_size, static_cast<std::int64_t>(tok->vocab_size()));
   AudioTextModel model(encoder.encoder, c.prefix, lm_config);
   AudioAlignResult result;
   result.text_lm_loss = pretrain_text_lm(model, *tok, texts, end, c);
@@ -333,7 +362,6 @@ AudioAlignResult align_audio(const AudioAlignConfig& c, const std::filesystem::p
       std::max(1e-9,
                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   write_png(out / "loss.png", plot::render_line_chart(curves));
-  save_alignment(model, c, tokenizer_json, out);
 
   // 3. Held-out figures.
   nlohmann::json metrics = {{"text_lm_loss", result.text_lm_loss},
@@ -353,6 +381,7 @@ AudioAlignResult align_audio(const AudioAlignConfig& c, const std::filesystem::p
     metrics[name] = split_json(s);
   }
   write_file_atomic(out / "metrics.json", metrics.dump(2) + "\n");
+  save_alignment(model, c, tokenizer_json, out);  // last: it merges the LoRA weights
   return result;
 }
 

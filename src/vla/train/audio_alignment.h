@@ -1,6 +1,6 @@
 // Stage 1 of seed 003 (§3.2.1): align the frozen audio encoder with a language model.
 //
-// `vla audio align --config configs/audio_align.yaml --out DIR` runs, in order:
+// `vla audio align --config configs/audio/align.yaml --out DIR` runs, in order:
 //   1. text LM: a byte-level BPE tokenizer and a small Llama trained on the corpus's captions
 //      (every template, random label sets). No pretrained LM can be downloaded here, so this
 //      stands in for SmolLM2: a model that already writes captions before it can hear;
@@ -11,13 +11,19 @@
 //   3. evaluation on held-out clips and held-out class combinations: in-batch Recall@1/@5
 //      (batch 64), positive/negative cosine histograms, a PCA of audio vs text embeddings,
 //      generated captions next to their labels.
-// DIR/ gets tokenizer.json, lm.safetensors (LoRA included), prefix.safetensors, config.json,
-// metrics.json, cosines.png, pca.png, captions.md, loss.png.
+// DIR/ gets tokenizer.json, model.safetensors, config.json, metrics.json, loss.png and per
+// held-out split <split>_cosines.png, _pca.png, _captions.md. model.safetensors holds what a
+// policy with `use_audio` takes over (train recipe `transfer: {from: DIR, modules:
+// [audio_encoder, audio_prefix, backbone]}` with `tokenizer.path: DIR/tokenizer.json`): the
+// encoder as audio_encoder.*, the prefix as audio_prefix.*, the LM with its LoRA merged as
+// backbone.*. The instructions of `instruction_datasets` join the text LM's corpus and the
+// tokenizer, so the policy's instructions are words this LM knows.
 #pragma once
 
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "vla/nn/audio_prefix.h"
 #include "vla/nn/llama.h"
@@ -31,7 +37,8 @@ struct AudioAlignConfig {
   AudioCorpusConfig corpus;                    // clips for alignment (same corpus as the encoder)
   std::int64_t vocab_size = 512;
   nn::LlamaConfig lm;
-  std::int64_t text_captions = 20000;  // captions the text LM trains on
+  std::int64_t text_captions = 20000;             // captions the text LM trains on
+  std::vector<std::string> instruction_datasets;  // episode datasets whose instructions join it
   std::int64_t lm_steps = 1200;
   double lm_lr = 2e-3;
   nn::AudioPrefixConfig prefix;
@@ -58,6 +65,7 @@ struct AudioAlignConfig {
     v("vocab_size", vocab_size);
     v("lm", lm);
     v("text_captions", text_captions);
+    v("instruction_datasets", instruction_datasets);
     v("lm_steps", lm_steps);
     v("lm_lr", lm_lr);
     v("prefix", prefix);

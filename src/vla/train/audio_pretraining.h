@@ -2,7 +2,7 @@
 // on the sound corpus (the seed's DyMN comes pretrained on AudioSet; here the corpus plays
 // AudioSet's part), then frozen by the stages after it.
 //
-// `vla audio pretrain --config configs/audio_encoder.yaml --out DIR` writes DIR/:
+// `vla audio pretrain --config configs/audio/encoder.yaml --out DIR` writes DIR/:
 //   classifier.safetensors  encoder.* and head.* weights
 //   config.json             {"encoder": AudioEncoderConfig, "corpus": ..., "classes": [names]}
 //   metrics.json            held-out scores (below), parameter count, steps/s

@@ -102,6 +102,8 @@ class EpisodeSource : public ExampleSource {
     if (!ep.front.empty()) e.observation.images[spec_.camera] = ep.front[t];
     e.observation.state = ep.states[t];
     e.observation.instruction = ep.instruction;
+    if (spec_.audio_window_s > 0)
+      e.observation.audio = data::audio_window(ep, t, spec_.audio_window_s);
     if (spec_.continuous) {
       std::vector<double> unused;
       action_sample(i, e.actions, unused);

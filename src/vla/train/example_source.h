@@ -70,6 +70,7 @@ struct SampleSpec {
   std::int64_t chunk_size = 1;   // H
   std::int64_t action_dim = 2;   // D
   std::string chunk_pad = "zero";
+  double audio_window_s = 0.0;  // > 0: Observation::audio gets this much of the sound track
 };
 
 struct SplitSources {

@@ -32,6 +32,7 @@ TrainingRun::TrainingRun(const TrainConfig& config_in, fs::path out_dir_in,
   spec.chunk_size = pc.chunk_size;
   spec.action_dim = pc.action_dim;
   spec.chunk_pad = config.data.chunk_pad;
+  spec.audio_window_s = pc.use_audio ? pc.audio_window_s : 0.0;
   // One open per distinct (kind, path): stages that share a dataset share its split.
   std::map<std::pair<std::string, std::string>, SplitSources> opened;
   for (const auto& stage : stages) {

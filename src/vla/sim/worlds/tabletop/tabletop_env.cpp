@@ -23,6 +23,22 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
+#if VLA_SIM_HAS_AUDIO
+// The microphone's room-noise seed of an episode (the same after a sound is injected).
+std::uint64_t microphone_seed(std::uint64_t seed) {
+  return mix_seed(seed, 0x6D6963);  // "mic"
+}
+
+audio::SoundKind sound_kind(const std::string& name) {
+  std::string known;
+  for (audio::SoundKind k : audio::all_sound_kinds()) {
+    if (audio::to_string(k) == name) return k;
+    known += (known.empty() ? "" : ", ") + audio::to_string(k);
+  }
+  throw_invalid_argument("unknown sound kind '" + name + "'; known: " + known);
+}
+#endif
+
 bool is_arm_interface(ActionInterface i) {
   return i == ActionInterface::kJointPosition || i == ActionInterface::kJointDelta ||
          i == ActionInterface::kEndEffectorDelta;
@@ -159,6 +175,10 @@ Observation TabletopEnv::reset(std::uint64_t seed, const TaskSpec& task) {
   const bool held_out = task.held_out_instructions || config_.held_out_instructions;
   TabletopTask t = make_task(scene_, family, seed, held_out);
   if (!task.instruction.empty()) t.instruction = task.instruction;
+  if (task.sounds && !t.requires_bell) {
+    throw_invalid_argument("tabletop: a sound track was given for the '" + family +
+                           "' family, which has no microphone (only the bell family hears)");
+  }
   spec_ = task;
   spec_.target = family;
   return start_episode(seed, std::move(t), task.action_interface);
@@ -215,16 +235,7 @@ Observation TabletopEnv::start_episode(std::uint64_t seed, TabletopTask task,
   bell_time_s_ = -1.0;
   double episode_s = config_.max_episode_s;
   if (task_.requires_bell) {
-#if VLA_SIM_HAS_AUDIO
-    const audio::BellEpisodePlan plan =
-        audio::plan_bell_episode(mix_seed(seed, 0x62656C6C), config_.bell_episode_s);  // "bell"
-    sound_->microphone = std::make_unique<audio::Microphone>(mix_seed(seed, 0x6D6963), plan.events,
-                                                             config_.audio_noise_level);  // "mic"
-    bell_time_s_ = plan.positive ? plan.bell_time_s : -1.0;
-#else
-    throw Error(ErrorCategory::kInvalidArgument,
-                "tabletop: the bell family needs vla_audio (configure VLA_MODULES with audio)");
-#endif
+    plan_sound(seed);
     if (bell_time_s_ < 0) active_steps_ = {TaskStep{"stay", "", "", {1.0, 0.0}, 0.0}};
     episode_s = std::max(episode_s, config_.bell_episode_s);
   } else {
@@ -240,6 +251,72 @@ Observation TabletopEnv::start_episode(std::uint64_t seed, TabletopTask task,
   success_ = false;
   done_ = false;
   return observe();
+}
+
+// The bell family's sound track: the task's explicit one (TaskSpec::sounds), else the seed's
+// plan (plan_bell_episode); sets bell_time_s_ (the first bell's onset, -1 without one).
+void TabletopEnv::plan_sound(std::uint64_t seed) {
+#if VLA_SIM_HAS_AUDIO
+  std::vector<audio::SoundEvent> events;
+  bell_time_s_ = -1.0;
+  if (spec_.sounds) {
+    for (const SoundCue& c : *spec_.sounds) {
+      if (!std::isfinite(c.start_s) || c.start_s < 0 || !(c.gain > 0 && c.gain <= 1)) {
+        throw_invalid_argument(
+            "tabletop: a sound starts at a finite time >= 0 with a gain in "
+            "(0, 1]; got start " +
+            std::to_string(c.start_s) + " s, gain " + std::to_string(c.gain));
+      }
+      const audio::SoundKind kind = sound_kind(c.kind);
+      events.push_back({kind, c.start_s, c.seed, static_cast<float>(c.gain)});
+      if (kind == audio::SoundKind::kBell && (bell_time_s_ < 0 || c.start_s < bell_time_s_)) {
+        bell_time_s_ = c.start_s;
+      }
+    }
+    std::stable_sort(events.begin(), events.end(),
+                     [](const auto& a, const auto& b) { return a.start_s < b.start_s; });
+  } else {
+    audio::BellEpisodePlan plan =
+        audio::plan_bell_episode(mix_seed(seed, 0x62656C6C), config_.bell_episode_s);  // "bell"
+    events = std::move(plan.events);
+    bell_time_s_ = plan.positive ? plan.bell_time_s : -1.0;
+  }
+  sound_->microphone = std::make_unique<audio::Microphone>(microphone_seed(seed), std::move(events),
+                                                           config_.audio_noise_level);
+#else
+  (void)seed;
+  throw Error(ErrorCategory::kInvalidArgument,
+              "tabletop: the bell family needs vla_audio (configure VLA_MODULES with audio)");
+#endif
+}
+
+void TabletopEnv::inject_sound(const std::string& kind, double gain) {
+#if VLA_SIM_HAS_AUDIO
+  if (!sound_->microphone) {
+    throw Error(ErrorCategory::kUnsupported,
+                "tabletop: this episode (family '" + task_.family +
+                    "') has no microphone; only bell-family episodes hear sounds (start one "
+                    "with target 'bell')");
+  }
+  if (!(gain > 0 && gain <= 1)) {
+    throw_invalid_argument("sound gain must be in (0, 1], got " + std::to_string(gain));
+  }
+  const audio::SoundKind k = sound_kind(kind);
+  const double t = time_s();
+  std::vector<audio::SoundEvent> events = sound_->microphone->events();
+  const auto n = static_cast<std::uint64_t>(events.size());
+  events.push_back({k, t, mix_seed(seed_, 0x696E6A00 + n), static_cast<float>(gain)});  // "inj"
+  sound_->microphone = std::make_unique<audio::Microphone>(
+      microphone_seed(seed_), std::move(events), config_.audio_noise_level);
+  if (k != audio::SoundKind::kBell || done_) return;
+  if (bell_time_s_ < 0) {  // a negative episode: now the task is to be done
+    active_steps_ = task_.steps;
+    step_done_.assign(active_steps_.size(), false);  // (it has not moved: it is not over)
+  }
+  if (bell_time_s_ < 0 || bell_time_s_ > t) bell_time_s_ = t;
+#else
+  Env::inject_sound(kind, gain);
+#endif
 }
 
 JointVector TabletopEnv::joint_positions() const {

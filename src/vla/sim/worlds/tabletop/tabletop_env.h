@@ -107,6 +107,11 @@ class TabletopEnv : public Env {
 
   Observation observe() override;
   Image render_camera(const std::string& camera, int width, int height) override;
+  // Bell family only (other families have no microphone: kUnsupported). The sound starts now.
+  // An injected bell is this episode's bell when none has rung yet: a negative episode becomes
+  // a positive one from now (the task's steps replace the stay), a positive one whose bell is
+  // still ahead takes the earlier onset.
+  void inject_sound(const std::string& kind, double gain) override;
   // The whole sound track from 0 to now (empty outside the bell family), for WAV export.
   AudioClip episode_audio() const;
 
@@ -115,6 +120,7 @@ class TabletopEnv : public Env {
   struct Sound;
   Observation start_episode(std::uint64_t seed, TabletopTask task, ActionInterface interface);
   void build_world(std::uint64_t seed);
+  void plan_sound(std::uint64_t seed);
   void physics_step(const JointVector& q_set, const JointVector& qd_set, double finger);
   StepResult finish_step(bool clamped);
 

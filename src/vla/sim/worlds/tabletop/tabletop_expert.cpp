@@ -57,12 +57,13 @@ std::vector<double> ExpertAction::joint_position() const {
 TabletopExpert::TabletopExpert(const ExpertOptions& options) : options_(options) {}
 
 void TabletopExpert::reset(const TabletopEnv& env) {
-  steps_ = env.active_steps();
+  const bool bell = env.tabletop_task().requires_bell;
+  steps_ = bell && !options_.wait_for_bell ? env.tabletop_task().steps : env.active_steps();
   phases_.clear();
   for (std::size_t s = 0; s < steps_.size(); ++s) plan_step(s, phases_.size());
   // Bell episodes: wait for the bell first (negatives hold still through their single stay).
   wait_until_s_ = -1.0;
-  if (env.tabletop_task().requires_bell && env.bell_episode()) {
+  if (bell && options_.wait_for_bell && env.bell_episode()) {
     wait_until_s_ = env.bell_time_s() + options_.bell_reaction_s;
     phases_.insert(phases_.begin(), Phase{Move::kWait, 0});
   }

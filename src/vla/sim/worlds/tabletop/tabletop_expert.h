@@ -30,6 +30,9 @@ struct ExpertOptions {
   double grip_s = 0.7;           // closing time
   double release_s = 0.5;        // opening time
   double bell_reaction_s = 0.5;  // after the bell starts
+  // false: bell episodes ignore the bell — the task's own steps at once, in negatives too (the
+  // impatient policy of the bell suite's tests, and what a bell detector hands over to).
+  bool wait_for_bell = true;
   int max_grasp_attempts = 3;
 };
 
@@ -43,7 +46,8 @@ class TabletopExpert {
  public:
   explicit TabletopExpert(const ExpertOptions& options = ExpertOptions{});
 
-  // Call after env.reset(); plans from the env's active steps.
+  // Call after env.reset() (or at any later time: it plans from the current pose); plans from
+  // the env's active steps (wait_for_bell false: the task's steps).
   void reset(const TabletopEnv& env);
   // The next action for the env's current state.
   ExpertAction act(const TabletopEnv& env);

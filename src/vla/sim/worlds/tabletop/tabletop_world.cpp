@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "vla/core/error.h"
+#include "vla/sim/worlds/tabletop/tabletop_bell_suite.h"
 #include "vla/sim/worlds/tabletop/tabletop_ee_converter.h"
 #include "vla/sim/worlds/tabletop/tabletop_env.h"
 #include "vla/sim/worlds/tabletop/tabletop_expert.h"
@@ -30,7 +31,8 @@ const TabletopEnv& as_tabletop(const Env& env) {
 // TabletopExpert in one of the arm interfaces; it plans at its first call (one per episode).
 class ArmExpert : public Expert {
  public:
-  explicit ArmExpert(ActionInterface interface) : interface_(interface) {}
+  explicit ArmExpert(ActionInterface interface, const ExpertOptions& options = {})
+      : interface_(interface), expert_(options) {}
   Action next(const Env& env) override {
     const TabletopEnv& t = as_tabletop(env);
     if (!planned_) {
@@ -132,6 +134,13 @@ class TabletopWorld : public World {
                              " interface (known: joint_position, joint_delta, ee_delta)");
     }
     return std::make_unique<ArmExpert>(interface);
+  }
+  // Bell episodes: the task at once, without waiting for the bell (negatives too).
+  std::unique_ptr<Expert> make_uncued_expert(ActionInterface interface) const override {
+    make_expert(interface);  // the same refusal
+    ExpertOptions options;
+    options.wait_for_bell = false;
+    return std::make_unique<ArmExpert>(interface, options);
   }
   std::unique_ptr<ActionConverter> make_action_converter(ActionInterface from) const override {
     if (from != ActionInterface::kEndEffectorDelta) return nullptr;
@@ -253,9 +262,13 @@ class TabletopWorld : public World {
     return as_tabletop(env).episode_audio();
   }
   const Recording& recording() const override { return tabletop_recording(); }
-  std::vector<std::string> suites() const override { return {kInstructSuite}; }
+  std::vector<std::string> suites() const override {
+    if (!bell_suite_available()) return {kInstructSuite};
+    return {kInstructSuite, kBellSuite};
+  }
   BenchmarkSuite suite(const std::string& name, const SuiteRequest& request) const override {
     if (name == kInstructSuite) return instruct_suite(request);
+    if (name == kBellSuite) return bell_suite(request);
     return World::suite(name, request);
   }
   // On the wire the gripper is a joint whose position is the finger gap in metres, as the

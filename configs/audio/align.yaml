@@ -1,9 +1,9 @@
 # audio_align: stage 1 of seed 003 (§3.2.1; docs/audio_model.md): the frozen encoder of
-# configs/audio_encoder.yaml aligned with a language model. A text LM (the size of the tabletop
+# configs/audio/encoder.yaml aligned with a language model. A text LM (the size of the tabletop
 # policies' backbone) first learns the captions; then the projector (Linear → GELU → Linear),
 # the <audio> / </audio> tokens and LoRA on q/v train with symmetric InfoNCE (normalised
 # embeddings, learned temperature, batch 64) + caption cross-entropy after "The sound of".
-# Run:  vla audio align --config configs/audio_align.yaml --out runs/audio_align
+# Run:  vla audio align --config configs/audio/align.yaml --out runs/audio_align
 encoder: runs/audio_encoder
 corpus:
   clip_s: 1.0

@@ -2,7 +2,7 @@
 # audio encoder (1.4 M parameters, log-mel 64 × 101 per 1 s clip) pretrained as a multi-label
 # classifier on the sound corpus (docs/audio.md), then frozen by the stages after it.
 # Speech bank (once):  vla sounds --speech 200 --out data/sounds --clips 16
-# Run:                 vla audio pretrain --config configs/audio_encoder.yaml --out runs/audio_encoder
+# Run:                 vla audio pretrain --config configs/audio/encoder.yaml --out runs/audio_encoder
 encoder:
   sample_rate: 16000
   n_fft: 512      # 32 ms Hann window
