@@ -7,7 +7,7 @@
 # Data (once):  vla record --task tabletop --family bell --episodes 200 --out data/tabletop_bell
 # Before:       vla audio pretrain ... ; vla audio align ... --set 'instruction_datasets=[data/tabletop_bell]'
 # Train:        vla train --config configs/tabletop_bell_flow.yaml
-# Evaluate:     vla eval --task tabletop --suite bell --policy runs/tabletop_bell_flow/checkpoints/latest
+# Evaluate:     vla eval --task tabletop --suite bell --policy runs/tabletop_bell_flow/checkpoints/step_003000
 policy:
   head: flow
   cameras: [front]

@@ -3,10 +3,12 @@
 # joint-position targets [q*1..q*6 (rad), s (gripper command, 1 = open)], the recorded
 # `actions` of a tabletop dataset, one chunk = 1 s at the world's default 10 Hz control rate.
 #
-# Cameras: the policy takes several (`cameras: [overhead, front]` adds a learned per-camera
-# embedding; `vla bench` measures this config with both), but the trainer's episode source
-# reads one camera per example (Episode::front), so training uses `front` only. List both once
-# the trainer feeds `obs/overhead` too.
+# Cameras: the policy takes several (`cameras: [front, overhead]` adds a learned per-camera
+# embedding; `vla bench` measures this config with both), and the trainer feeds each listed
+# camera from the episodes (`front` from obs/front, `overhead` from obs/overhead; tabletop
+# recordings hold both). This recipe trains on `front` alone, the configuration measured so
+# far; `--set 'policy.cameras=[front, overhead]'` trains with both (about twice the vision
+# cost per example).
 # Data (once):
 #   vla record --task tabletop --family pick_place --episodes 200 --out data/tabletop_pick
 # Train:  vla train --config configs/tabletop_flow.yaml      (docs/training.md)

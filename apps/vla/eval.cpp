@@ -71,6 +71,10 @@ eval::SuiteEvalConfig suite_config(const EvalOptions& o) {
   c.image_height = o.cl.image_height;
   for (const std::string& kv : o.env_settings) {
     const auto eq = kv.find('=');
+    if (eq != std::string::npos && kv.substr(0, eq) == "speech_bank") {
+      c.speech_bank = kv.substr(eq + 1);  // a directory, the one setting that is not a number
+      continue;
+    }
     double value = 0.0;
     std::size_t used = 0;
     try {
@@ -387,7 +391,11 @@ void add_eval_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--env-setting", o->env_settings,
                   "--suite: a world setting NAME=VALUE for every episode (tabletop: "
-                  "bell_episode_s=8); repeatable");
+                  "bell_episode_s=8, speech_bank=DIR); repeatable");
+  cmd->add_option("--speech-bank", o->suite_config.speech_bank,
+                  "--suite: a speech bank (`vla sounds --speech N --out DIR` writes "
+                  "DIR/speech_bank) the microphone plays speech from; bell then adds "
+                  "adversarial_speech");
   cmd->add_option("--failure-gifs", o->suite_config.failure_gifs,
                   "--suite: GIFs of the first N failed episodes")
       ->check(CLI::Range(0, 100000))

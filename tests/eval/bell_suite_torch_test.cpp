@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "tests/support/speech_bank.h"
 #include "tests/support/temp_dir.h"
 #include "vla/eval/cue_baselines.h"
 #include "vla/eval/suite_eval.h"
@@ -91,6 +92,42 @@ TEST(BellSuiteEval, APolicyThatMovesAtOnceFalseStartsEverywhere) {
   EXPECT_EQ(r.cue.reactions, 0);
   ASSERT_EQ(r.failures.size(), 1u) << "failure_gifs = 1";
   EXPECT_FALSE(r.failures.front().frames.empty()) << "replayed with cameras for its GIF";
+}
+
+// With a speech bank the suite adds adversarial_speech (utterances into the microphone): the
+// expert never starts there, a policy that moves at once does; without one the report says
+// speech was left out.
+TEST(BellSuiteEval, SpeechIsAnAdversarialClassWithASpeechBank) {
+  {
+    SuiteEvalConfig cfg = bell_config();
+    cfg.episodes_per_template = 1;
+    const SuiteResult r = run_suite_expert(cfg);
+    ASSERT_EQ(r.notes.size(), 1u);
+    const std::filesystem::path dir = vla::testing::fresh_dir("bell_suite_no_speech");
+    write_suite_report(dir, r, "expert");
+    EXPECT_NE(read(dir / "report.md").find("adversarial_speech left out"), std::string::npos);
+  }
+  if (!vla::testing::speech_bank_available()) GTEST_SKIP() << "espeak-ng is not installed";
+  SuiteEvalConfig cfg = bell_config();
+  cfg.speech_bank = vla::testing::small_speech_bank("bell_eval_speech_bank");
+  const SuiteResult expert = run_suite_expert(cfg);
+  ASSERT_EQ(expert.categories.size(), 4 + adversarial_classes() + 1);
+  EXPECT_TRUE(expert.notes.empty());
+  auto speech_false_starts = [](const SuiteResult& r) {
+    for (const RateResult& f : r.cue.false_starts) {
+      if (f.group == "adversarial_speech") return f;
+    }
+    ADD_FAILURE() << "no adversarial_speech row";
+    return RateResult{};
+  };
+  const RateResult e = speech_false_starts(expert);
+  EXPECT_EQ(e.episodes, 1);
+  EXPECT_EQ(e.count, 0);
+  const SuiteResult impatient =
+      run_suite_gated_expert([](const Observation&) { return true; }, "impatient", cfg);
+  const RateResult i = speech_false_starts(impatient);
+  EXPECT_EQ(i.episodes, 1);
+  EXPECT_EQ(i.count, 1);
 }
 
 TEST(BellSuiteEval, TheDetectorBaselineStartsOnlyWhenItHearsTheBell) {

@@ -12,6 +12,7 @@
 
 #include "serve_fixture.h"
 #include "test_client.h"
+#include "tests/support/speech_bank.h"
 #include "vla/audio/bell_task.h"
 #include "vla/audio/sound.h"
 #include "vla/core/rng.h"
@@ -111,6 +112,34 @@ TEST(AudioRoutes, BadKindsAndGainsAre400sListingTheKinds) {
           .status,
       400)
       << "unknown fields are errors";
+}
+
+// Speech plays from the robot's speech bank (robot.speech_bank); without one the answer is a 422
+// saying a speech bank is needed.
+TEST(AudioRoutes, SpeechNeedsASpeechBank) {
+  {
+    auto w = tabletop("bell", silent_seed());
+    const HttpResult r =
+        http_request(w->port, "POST", "/v1/sound", json{{"kind", "speech"}}.dump());
+    EXPECT_EQ(r.status, 422) << r.body;
+    EXPECT_TRUE(has(r.body, "speech bank")) << r.body;
+  }
+  if (!vla::testing::speech_bank_available()) GTEST_SKIP() << "espeak-ng is not installed";
+  const std::string bank = vla::testing::small_speech_bank("serve_speech_bank");
+  auto w = std::make_unique<SessionServer>("tabletop", [&](runtime::RuntimeConfig& c) {
+    c.target = "bell";
+    c.seed = silent_seed();
+    c.robot.image_width = c.robot.image_height = 32;
+    c.robot.speech_bank = bank;
+  });
+  const HttpResult played =
+      http_request(w->port, "POST", "/v1/sound", json{{"kind", "speech"}, {"gain", 0.8}}.dump());
+  ASSERT_EQ(played.status, 200) << played.body;
+  EXPECT_EQ(body_json(played)["kind"], "speech");
+  const json sounds = get_json(w->port, "/v1/sounds");
+  EXPECT_NE(std::find(sounds["kinds"].begin(), sounds["kinds"].end(), "speech"),
+            sounds["kinds"].end())
+      << sounds;
 }
 
 TEST(AudioRoutes, WorldsAndEpisodesWithoutAMicrophoneSaySo) {

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "tests/support/speech_bank.h"
 #include "vla/audio/sound.h"
 #include "vla/core/error.h"
 #include "vla/sim/registry.h"
@@ -93,6 +94,59 @@ TEST(TabletopBellSuite, HasOneAdversarialClassPerDistractorKind) {
   SuiteRequest bad = small_request();
   bad.settings = {{"bell_length", 8.0}};
   EXPECT_THROW(find_world("tabletop").suite("bell", bad), Error);
+}
+
+// Speech is not synthesised: without a speech bank the suite leaves adversarial_speech out and
+// says so; with one it lists the class, and the env plays the bank's utterances into the
+// microphone window (deterministic in the event seed).
+TEST(TabletopBellSuite, SpeechJoinsWithASpeechBankAndIsHeard) {
+  const BenchmarkSuite without = find_world("tabletop").suite("bell", small_request());
+  ASSERT_EQ(without.notes.size(), 1u);
+  EXPECT_NE(without.notes[0].find("adversarial_speech"), std::string::npos) << without.notes[0];
+  EXPECT_NE(without.notes[0].find("speech bank"), std::string::npos) << without.notes[0];
+  TabletopEnv plain(fast_config());
+  TaskSpec task;
+  task.target = "bell";
+  task.action_interface = ActionInterface::kJointPosition;
+  task.sounds = std::vector<SoundCue>{{"speech", 0.2, 7, 0.8}};
+  try {
+    plain.reset(11, task);
+    ADD_FAILURE() << "speech without a bank did not throw";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.category(), ErrorCategory::kUnsupported);
+    EXPECT_NE(std::string(e.what()).find("speech bank"), std::string::npos) << e.what();
+  }
+
+  if (!vla::testing::speech_bank_available()) GTEST_SKIP() << "espeak-ng is not installed";
+  SuiteRequest request = small_request();
+  request.speech_bank = vla::testing::small_speech_bank("suite_speech_bank");
+  const BenchmarkSuite s = find_world("tabletop").suite("bell", request);
+  EXPECT_TRUE(s.notes.empty());
+  ASSERT_EQ(s.categories.back(), "adversarial_speech");
+  int speech_episodes = 0;
+  for (const SuiteEpisode& e : s.episodes) {
+    if (e.category != "adversarial_speech") continue;
+    ++speech_episodes;
+    EXPECT_LT(e.cue_s, 0.0);
+    for (const SoundCue& c : *e.task.sounds) EXPECT_EQ(c.kind, "speech");
+  }
+  EXPECT_EQ(speech_episodes, 3);
+
+  TabletopConfig config = fast_config();
+  config.speech_bank = request.speech_bank;
+  TabletopEnv env(config);
+  AudioClip heard[2];
+  for (AudioClip& clip : heard) {
+    Observation obs = env.reset(11, task);
+    std::vector<double> still(obs.state.begin(), obs.state.begin() + 6);
+    still.push_back(1.0);
+    while (obs.time_s < 0.2 + 0.5) obs = env.step(Action::vector(still)).observation;
+    clip = obs.audio;
+  }
+  EXPECT_GT(rms(heard[0]), 0.05) << "the utterance is in the window";
+  EXPECT_EQ(heard[0].samples, heard[1].samples) << "the same event seed, the same clip";
+  EXPECT_FALSE(env.bell_episode()) << "speech is no bell";
+  env.inject_sound("speech", 0.5);  // a running episode plays speech too
 }
 
 TEST(TabletopBellSuite, TheEnvPlaysTheGivenSoundTrack) {

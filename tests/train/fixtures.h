@@ -55,6 +55,20 @@ inline std::filesystem::path record_twist_episodes(const std::filesystem::path& 
   return dir;
 }
 
+// `n` short tabletop pick_place episodes (state 7-D, actions 7-D joint targets) with both of the
+// world's cameras, obs/front and obs/overhead, 16×16.
+inline std::filesystem::path record_tabletop_episodes(const std::filesystem::path& dir, int n = 2) {
+  collect::EpisodeRecorderOptions o;
+  o.episodes = n;
+  o.seed = 4;
+  o.targets = {"pick_place"};
+  o.env = tiny_env();
+  o.env.max_steps = 12;  // 1.2 s at 10 Hz: steps to train on, not a finished task
+  o.env.physics_hz = 250;
+  collect::record_episodes(dir, sim::find_world("tabletop"), o);
+  return dir;
+}
+
 // A seed-001 frame set: 7 frames per target (Table 4.1 proportions), two targets.
 inline std::filesystem::path record_frames(const std::filesystem::path& dir) {
   collect::FrameRecorderOptions o;

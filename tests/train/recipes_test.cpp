@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "vla/core/config.h"
+#include "vla/train/audio_alignment.h"
 #include "vla/train/train_config.h"
 
 namespace vla::train {
@@ -179,6 +181,18 @@ std::set<fs::path> check_chain(const std::string& name) {
       if (!c.tokenizer.path.empty()) expect_made(c.tokenizer.path, "tokenizer.path", line);
       EXPECT_FALSE(c.out.empty()) << config << ": a chain's recipe names its run directory";
       made.insert(checkpoint_of(c));
+    } else if (vla && words[1] == "sounds") {
+      const std::string bank = flag_value(words, "--speech-bank");
+      if (!bank.empty()) expect_made(bank, "--speech-bank", line);
+      made.insert(flag_value(words, "--out"));
+    } else if (vla && words.size() > 2 && words[1] == "audio") {
+      // `vla audio pretrain|align`: the recipe exists; align reads the encoder it names.
+      const fs::path config = flag_value(words, "--config");
+      EXPECT_TRUE(fs::exists(config)) << name << ": " << config << " does not exist";
+      if (words[2] == "align" && fs::exists(config)) {
+        expect_made(config::load<AudioAlignConfig>(config).encoder, "encoder", line);
+      }
+      made.insert(flag_value(words, "--out"));
     } else if (vla && words[1] == "eval") {
       for (const char* flag : {"--policy", "--offline", "--qa"}) {
         const std::string p = flag_value(words, flag);

@@ -305,6 +305,56 @@ TEST(Trainer, BadDatasetsAndPatternsFailNamingTheProblem) {
   EXPECT_NE(pattern.find("stages[0].trainable[0]"), std::string::npos) << pattern;
 }
 
+// Episodes feed every camera the policy lists ("front" from obs/front, the others from
+// obs/<name>), each augmented, and a camera the dataset lacks fails before training starts.
+TEST(Trainer, TwoCameraTabletopRecipeTrainsAndAMissingCameraIsNamed) {
+  const fs::path dir = fresh_dir("two_cameras");
+  const std::string episodes = testing::record_tabletop_episodes(dir / "episodes").string();
+  const std::vector<std::string> tabletop = {"data.path=" + episodes,
+                                             "policy.state_dim=7",
+                                             "policy.action_dim=7",
+                                             "policy.cameras=[front, overhead]",
+                                             "data.augment={shift_px: 2, brightness: 0.1}",
+                                             "steps=3",
+                                             "eval_every=3",
+                                             "checkpoint_every=3"};
+  DataConfig data;
+  SampleSpec spec;
+  spec.cameras = {"front", "overhead"};
+  spec.chunk_size = 4;
+  spec.action_dim = 7;
+  const SplitSources s = open_source({"episodes", episodes, 1.0}, data, spec);
+  const Example e = s.train->get(0);
+  ASSERT_EQ(e.observation.images.size(), 2u);
+  EXPECT_NE(e.observation.images.at("front"), e.observation.images.at("overhead"));
+
+  Trainer trainer(tiny_config("tiny_flow.yaml", tabletop), dir / "run", quiet());
+  const TrainSummary summary = trainer.run();
+  EXPECT_EQ(summary.steps, 3);
+  EXPECT_TRUE(std::isfinite(summary.last_loss));
+  auto policy = policy::Policy::load(latest_checkpoint(dir / "run"));
+  EXPECT_EQ(policy->config().cameras, (std::vector<std::string>{"front", "overhead"}));
+
+  std::vector<std::string> wrist = tabletop;
+  wrist[3] = "policy.cameras=[front, wrist]";
+  const std::string missing =
+      error_of([&] { Trainer(tiny_config("tiny_flow.yaml", wrist), dir / "r2", quiet()); });
+  EXPECT_NE(missing.find("'wrist'"), std::string::npos) << missing;
+  EXPECT_NE(missing.find(episodes), std::string::npos) << missing;
+  EXPECT_NE(missing.find("front, overhead"), std::string::npos) << missing;  // what it has
+  EXPECT_FALSE(fs::exists(dir / "r2" / "metrics.jsonl"));  // refused before any step
+
+  // A frame set holds one image per row: a two-camera policy is refused naming the kind.
+  testing::record_frames(dir / "frames");
+  const std::string frames = error_of([&] {
+    Trainer(tiny_config("tiny_json.yaml", {"data.path=" + (dir / "frames").string(),
+                                           "policy.cameras=[front, overhead]"}),
+            dir / "r3", quiet());
+  });
+  EXPECT_NE(frames.find("frames set"), std::string::npos) << frames;
+  EXPECT_NE(frames.find("front, overhead"), std::string::npos) << frames;
+}
+
 TEST(Trainer, InitStartsFromACheckpointsWeightsAndChecksItsArchitecture) {
   const fs::path dir = fresh_dir("init");
   testing::record_twist_episodes(dir / "episodes");

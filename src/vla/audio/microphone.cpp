@@ -17,7 +17,8 @@ std::int64_t to_sample(double time_s, int rate) {
 }  // namespace
 
 Microphone::Microphone(std::uint64_t seed, std::vector<SoundEvent> events, float noise_level,
-                       double window_s, int sample_rate_hz)
+                       double window_s, int sample_rate_hz,
+                       std::shared_ptr<const SpeechBank> speech)
     : seed_(seed),
       events_(std::move(events)),
       noise_level_(noise_level),
@@ -42,7 +43,18 @@ Microphone::Microphone(std::uint64_t seed, std::vector<SoundEvent> events, float
       throw_invalid_argument("audio::Microphone: event " + std::to_string(i) + " (" +
                              to_string(e.kind) + ") has a non-finite start_s or gain");
     }
-    std::vector<float> s = synthesize(e.kind, e.seed, sample_rate_hz_);
+    std::vector<float> s;
+    if (e.kind == SoundKind::kSpeech) {
+      if (!speech) {
+        throw Error(ErrorCategory::kUnsupported,
+                    "audio::Microphone: event " + std::to_string(i) +
+                        " is speech, which needs a speech bank (`vla sounds --speech N --out "
+                        "DIR` writes DIR/speech_bank; give it with --speech-bank DIR)");
+      }
+      s = speech_waveform(*speech, e.seed, sample_rate_hz_);
+    } else {
+      s = synthesize(e.kind, e.seed, sample_rate_hz_);
+    }
     for (float& v : s) v *= e.gain;
     starts_.push_back(to_sample(e.start_s, sample_rate_hz_));
     sounds_.push_back(std::move(s));

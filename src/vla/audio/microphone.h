@@ -1,7 +1,10 @@
 // Microphone: the simulated sound stream of one episode, cut into windows for observations.
 //
 // Contract: the signal is room noise (from `seed`, RMS ~ noise_level) plus every event's waveform
-// (synthesize(kind, seed) * gain, starting at start_s), zero before t = 0, clipped to [-1, 1].
+// (synthesize(kind, seed) * gain, starting at start_s; for speech, which is not synthesised, an
+// utterance of the speech bank picked by the event seed, speech_waveform), zero before t = 0,
+// clipped to [-1, 1]. A speech event without a bank throws vla::Error (kUnsupported) saying a
+// speech bank is needed.
 // Sample i sits at time i / sample_rate_hz; a window ending at time t holds samples
 // [round(t * rate) - n, round(t * rate)) with n = round(window_s * rate). The object is immutable
 // after construction: window() and render() are const, thread-safe and deterministic whatever
@@ -10,9 +13,11 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "vla/audio/sound.h"
+#include "vla/audio/speech_bank.h"
 #include "vla/core/observation.h"
 
 namespace vla::audio {
@@ -20,7 +25,8 @@ namespace vla::audio {
 class Microphone {
  public:
   Microphone(std::uint64_t seed, std::vector<SoundEvent> events, float noise_level = 0.01f,
-             double window_s = 1.0, int sample_rate_hz = kSampleRate);
+             double window_s = 1.0, int sample_rate_hz = kSampleRate,
+             std::shared_ptr<const SpeechBank> speech = nullptr);
 
   // The last window_s seconds of signal ending at time_s (zeros before t = 0).
   AudioClip window(double time_s) const;

@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "vla/audio/dsp.h"
+#include "vla/audio/resample.h"
 #include "vla/audio/wav.h"
 #include "vla/core/error.h"
 #include "vla/core/file_io.h"
@@ -162,7 +163,12 @@ SpeechBank build_speech_bank(const std::string& dir, int count, std::uint64_t se
   return bank;
 }
 
-SpeechBank load_speech_bank(const std::string& dir) {
+SpeechBank load_speech_bank(const std::string& dir_in) {
+  std::string dir = dir_in;
+  if (!fs::is_regular_file(fs::path(dir) / kManifest) &&
+      fs::is_regular_file(fs::path(dir) / "speech_bank" / kManifest)) {
+    dir = (fs::path(dir) / "speech_bank").string();  // `vla sounds --out DIR --speech N`
+  }
   const fs::path manifest_path = fs::path(dir) / kManifest;
   if (!fs::is_regular_file(manifest_path)) {
     throw Error(ErrorCategory::kBadFile,
@@ -214,6 +220,15 @@ SpeechBank load_speech_bank(const std::string& dir) {
     throw Error(ErrorCategory::kBadFile, manifest_path.string() + ": the bank has no clips");
   }
   return bank;
+}
+
+std::vector<float> speech_waveform(const SpeechBank& bank, std::uint64_t seed, int sample_rate_hz) {
+  if (bank.clips.empty()) throw_invalid_argument("audio: the speech bank has no clips");
+  Rng rng(mix_seed(seed, 0x737065656368ULL));  // "speech"
+  const auto last = static_cast<std::int64_t>(bank.clips.size()) - 1;
+  const SpeechClip& clip = bank.clips[static_cast<std::size_t>(rng.uniform_int(0, last))];
+  if (clip.audio.sample_rate_hz == sample_rate_hz) return clip.audio.samples;
+  return resample(clip.audio, sample_rate_hz).samples;
 }
 
 }  // namespace vla::audio

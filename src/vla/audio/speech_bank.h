@@ -45,6 +45,13 @@ bool espeak_available();
 
 // Renders the bank into `dir` (created; existing clips in it are overwritten) and returns it.
 SpeechBank build_speech_bank(const std::string& dir, int count, std::uint64_t seed);
+// `dir` is the bank, or a directory holding one as speech_bank/ (what `vla sounds --out DIR
+// --speech N` writes).
 SpeechBank load_speech_bank(const std::string& dir);
+
+// What a microphone plays for a speech event (microphone.h): one utterance of the bank, picked
+// by the event's seed alone (the same seed, the same clip), at sample_rate_hz. Throws vla::Error
+// (invalid argument) for an empty bank.
+std::vector<float> speech_waveform(const SpeechBank& bank, std::uint64_t seed, int sample_rate_hz);
 
 }  // namespace vla::audio

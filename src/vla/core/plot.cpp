@@ -585,9 +585,16 @@ Image render_scatter(const ScatterChart& chart, int width, int height) {
       yr.add(s.y[k]);
     }
   }
+  // Points on the frame's edge would be half drawn: 5 % of room on every side.
+  for (Range* range : {&xr, &yr}) {
+    if (!range->valid()) continue;
+    const double pad = 0.05 * (range->hi - range->lo);
+    range->lo -= pad;
+    range->hi += pad;
+  }
   Canvas c(width, height);
   Frame f =
-      draw_frame(c, chart.title, chart.x_label, chart.y_label, xr, yr, false, false, true, false);
+      draw_frame(c, chart.title, chart.x_label, chart.y_label, xr, yr, false, true, true, false);
   const int r = width >= 640 ? 3 : 2;
   std::vector<std::pair<std::string, Rgb>> legend;
   for (std::size_t i = 0; i < chart.series.size(); ++i) {

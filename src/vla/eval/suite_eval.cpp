@@ -247,6 +247,7 @@ SuiteResult run_suite_with(const DriverFactory& make_driver, const std::string& 
   request.seed = config.seed;
   request.episodes_per_class = config.episodes_per_class;
   request.settings = config.env_settings;
+  request.speech_bank = config.speech_bank;
   const sim::BenchmarkSuite suite = world.suite(config.suite, request);
 
   SuiteResult res;
@@ -260,12 +261,14 @@ SuiteResult run_suite_with(const DriverFactory& make_driver, const std::string& 
   res.interface = sim::to_string(world.features().actions.front().interface);
   res.templates = suite.templates;
   res.cued = suite.cued;
+  res.notes = suite.notes;
 
   sim::EnvOptions options;
   options.image_width = config.image_width;
   options.image_height = config.image_height;
   options.render = render;
   options.settings = config.env_settings;
+  options.speech_bank = config.speech_bank;
   const std::unique_ptr<sim::Env> env = world.make_env(options);
   sim::EnvOptions with_images = options;
   with_images.render = true;

@@ -34,6 +34,9 @@ struct SuiteEvalConfig {
   // EnvOptions::settings for every episode (tabletop: "bell_episode_s"), also handed to the
   // suite so it plans for the env the episodes run in.
   std::map<std::string, double> env_settings;
+  // EnvOptions::speech_bank for every episode, also handed to the suite (tabletop "bell" then
+  // adds adversarial_speech); "" = none.
+  std::string speech_bank;
   std::uint64_t seed = 0;  // the suite's seed stream and the policy's sampling
   int max_steps = 0;       // 0 = the world's budget
   int replan_every = 0;    // chunk rows executed before re-planning; 0 = the whole chunk
@@ -50,6 +53,7 @@ struct SuiteEvalConfig {
     v("templates_per_category", templates_per_category);
     v("episodes_per_class", episodes_per_class);
     v("env_settings", env_settings);
+    v("speech_bank", speech_bank);
     v("seed", seed);
     v("max_steps", max_steps);
     v("replan_every", replan_every);
@@ -140,6 +144,7 @@ struct SuiteResult {
   std::vector<FailureClip> failures;       // the first failure_gifs failed episodes
   bool cued = false;                       // the suite's episodes wait for a cue
   CueResult cue;                           // cued suites only
+  std::vector<std::string> notes;          // sim::BenchmarkSuite::notes (what was left out)
 };
 
 using SuiteProgress = std::function<void(int done, int total, const SuiteEpisodeResult&)>;

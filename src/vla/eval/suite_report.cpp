@@ -135,6 +135,7 @@ nlohmann::json suite_results_json(const SuiteResult& r, const std::string& polic
                       {"templates", templates},
                       {"episodes", episodes}};
   if (r.cued) j["cue"] = cue_json(r.cue);
+  if (!r.notes.empty()) j["notes"] = r.notes;
   return j;
 }
 
@@ -146,7 +147,9 @@ std::string suite_markdown(const SuiteResult& r, const std::string& policy) {
      << r.config.episodes_per_template << " episode(s) each"
      << (r.cued ? " (adversarial classes: " + std::to_string(r.config.episodes_per_class) + ")"
                 : std::string())
-     << ", seed " << r.config.seed << "\n- success = " << r.success_rule << "\n\n"
+     << ", seed " << r.config.seed << "\n- success = " << r.success_rule << "\n";
+  for (const std::string& note : r.notes) md << "- note: " << note << "\n";
+  md << "\n"
      << "| category | templates | successes | success | 95 % CI (Wilson) | mean steps |\n"
      << "|---|---|---|---|---|---|\n";
   for (const CategoryResult& c : r.categories) md << category_row(c);

@@ -46,6 +46,7 @@ SimRobot::SimRobot(const sim::World& world, SimRobotConfig config, std::uint64_t
   o.render = false;  // stepping stays cheap; observe() renders on demand
   o.max_steps = config_.max_steps;
   o.extra_cameras = config_.extra_cameras;
+  o.speech_bank = config_.speech_bank;
   env_ = world_.make_env(o);
   reset(seed, target);
 }

@@ -38,6 +38,9 @@ struct SimRobotConfig {
   double workspace_margin_m = 0.0;  // workspace = the episode room shrunk by this
   // Optional cameras of the world to render too (tabletop: wrist); the world's others always.
   std::vector<std::string> extra_cameras;
+  // A speech bank directory for worlds that hear (sim::EnvOptions::speech_bank): play_sound
+  // ("speech") then plays its utterances; "" = speech is refused, saying a bank is needed.
+  std::string speech_bank;
 
   template <class V>
   void visit(V& v) {
@@ -49,6 +52,7 @@ struct SimRobotConfig {
     v("jerk_limit", jerk_limit);
     v("workspace_margin_m", workspace_margin_m);
     v("extra_cameras", extra_cameras);
+    v("speech_bank", speech_bank);
   }
   void validate() const;  // throws kBadConfig naming the field
 };

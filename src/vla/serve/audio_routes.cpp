@@ -78,7 +78,16 @@ Response get_audio(const runtime::Session& session) {
 }
 
 Response get_sounds(const runtime::Session& session) {
-  const sim::PlayableSounds& playable = sim::playable_sounds();
+  sim::PlayableSounds playable = sim::playable_sounds();
+  if (!session.config().robot.speech_bank.empty()) {  // the robot plays speech from its bank
+    const std::string speech = audio::to_string(audio::SoundKind::kSpeech);
+    auto& left_out = playable.unplayable;
+    if (const auto it = std::find(left_out.begin(), left_out.end(), speech); it != left_out.end()) {
+      left_out.erase(it);
+      playable.kinds.push_back(speech);
+      playable.distractors.push_back(speech);
+    }
+  }
   bool microphone = false;
   try {
     microphone = session.config().sim_world().features().audio;
@@ -100,7 +109,11 @@ Response post_sound(const runtime::Session& session, const Request& request) {
   }
   const std::string name = kind->get<std::string>();
   const sim::PlayableSounds& playable = sim::playable_sounds();
-  if (std::find(playable.kinds.begin(), playable.kinds.end(), name) == playable.kinds.end()) {
+  // Speech is not synthesised: the robot plays it from its speech bank, or refuses (422) saying
+  // one is needed (robot.speech_bank).
+  const bool speech = name == audio::to_string(audio::SoundKind::kSpeech);
+  if (!speech &&
+      std::find(playable.kinds.begin(), playable.kinds.end(), name) == playable.kinds.end()) {
     const bool known = std::find(playable.unplayable.begin(), playable.unplayable.end(), name) !=
                        playable.unplayable.end();
     throw_invalid_argument((known ? "sound kind '" + name + "' cannot be played into a microphone"

@@ -26,6 +26,9 @@ struct SuiteRequest {
   // The EnvOptions::settings the episodes will run with (tabletop: "bell_episode_s"), so a
   // suite can plan its episodes' timelines for the env they will run in.
   std::map<std::string, double> settings;
+  // The EnvOptions::speech_bank the episodes will run with: cued suites that hear add a speech
+  // class when there is one (tabletop "bell": adversarial_speech).
+  std::string speech_bank;
 };
 
 // One task template: a family's instruction template in a category (e.g. "negation").
@@ -56,6 +59,9 @@ struct BenchmarkSuite {
   // Every episode waits for a cue (SuiteEpisode::cue_s): the evaluator also measures false
   // starts (motion before the cue, or at all without one) and reaction times.
   bool cued = false;
+  // One line each for the report: what the suite left out and why (tabletop "bell" without a
+  // speech bank: no adversarial_speech).
+  std::vector<std::string> notes;
 };
 
 }  // namespace vla::sim

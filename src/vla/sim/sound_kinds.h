@@ -1,7 +1,8 @@
 // The sounds a simulated microphone can play (Env::inject_sound, TaskSpec::sounds), by their
 // audio::SoundKind names: every kind of audio::all_sound_kinds() that audio::synthesize makes
 // into an audible waveform — not kinds it refuses (speech, rendered by espeak-ng into a speech
-// bank instead) nor labels without sound (silence). Kinds the audio module adds join by
+// bank instead: an env plays it only with EnvOptions::speech_bank) nor labels without sound
+// (silence). Kinds the audio module adds join by
 // themselves. Empty in a build without vla_audio.
 #pragma once
 

@@ -69,6 +69,11 @@ struct EnvOptions {
   // tabletop: "bell_episode_s"; see each world's make_env). make_env refuses a name the world
   // does not know, listing the ones it does.
   std::map<std::string, double> settings;
+  // Worlds that hear (Features::audio): a speech bank directory (audio/speech_bank.h; `vla
+  // sounds --speech N --out DIR` writes DIR/speech_bank) whose utterances the microphone plays
+  // for "speech" sounds. Empty = the world cannot play speech (it refuses it, saying a bank is
+  // needed).
+  std::string speech_bank;
 };
 
 // A scripted expert: from the env's privileged state, the next action. May keep a plan made

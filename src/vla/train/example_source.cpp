@@ -1,6 +1,7 @@
 #include "vla/train/example_source.h"
 
 #include <algorithm>
+#include <iterator>
 #include <map>
 #include <optional>
 
@@ -77,6 +78,45 @@ class ImageRowSource : public ExampleSource {
   std::string camera_;
 };
 
+// An episode's frames from `camera` ("front" is Episode::front, the others Episode::cameras),
+// or nullptr when it did not record that camera.
+const std::vector<Image>* camera_frames(const data::Episode& ep, const std::string& camera) {
+  if (camera == "front") return ep.front.empty() ? nullptr : &ep.front;
+  const auto it = ep.cameras.find(camera);
+  return it == ep.cameras.end() || it->second.empty() ? nullptr : &it->second;
+}
+
+std::string joined(const std::vector<std::string>& names) {
+  std::string out;
+  for (const std::string& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out.empty() ? "none" : out;
+}
+
+// Keeps only the cameras the policy reads (the loaded episodes stay in memory for the whole
+// run) and checks that each of them is there, naming the one missing and those recorded.
+void keep_policy_cameras(data::Episode& e, const std::vector<std::string>& cameras,
+                         const std::string& where) {
+  std::vector<std::string> recorded;
+  if (!e.front.empty()) recorded.push_back("front");
+  for (const auto& [name, frames] : e.cameras) {
+    if (!frames.empty()) recorded.push_back(name);
+  }
+  for (const std::string& camera : cameras) {
+    if (camera_frames(e, camera) == nullptr) {
+      throw_bad_config(where + " has no camera '" + camera + "' (it records: " + joined(recorded) +
+                       "); policy.cameras lists " + joined(cameras) +
+                       " — name only recorded cameras, or record the dataset with that camera");
+    }
+  }
+  auto listed = [&cameras](const std::string& name) {
+    return std::find(cameras.begin(), cameras.end(), name) != cameras.end();
+  };
+  if (!listed("front")) std::vector<Image>().swap(e.front);
+  for (auto it = e.cameras.begin(); it != e.cameras.end();) {
+    it = listed(it->first) ? std::next(it) : e.cameras.erase(it);
+  }
+}
+
 struct EpisodeStep {
   std::uint32_t episode, t;
 };
@@ -99,7 +139,9 @@ class EpisodeSource : public ExampleSource {
     const auto [ei, t] = steps_[i];
     const data::Episode& ep = (*episodes_)[ei];
     Example e;
-    if (!ep.front.empty()) e.observation.images[spec_.camera] = ep.front[t];
+    for (const std::string& camera : spec_.cameras) {
+      e.observation.images[camera] = (*camera_frames(ep, camera))[t];  // checked at open
+    }
     e.observation.state = ep.states[t];
     e.observation.instruction = ep.instruction;
     if (spec_.audio_window_s > 0)
@@ -160,6 +202,7 @@ void require_dir(const fs::path& dir, const std::string& kind) {
 SplitSources image_rows(const std::string& kind, const DataSourceConfig& source,
                         const DataConfig& data, const SampleSpec& spec, std::vector<ImageRow> rows,
                         const fs::path& csv) {
+  const std::string camera = spec.cameras.empty() ? "front" : spec.cameras[0];
   const fs::path image_dir = fs::path(source.path) / data::kFrameImageDir;
   if (rows.empty()) throw_bad_file(csv.string() + ": no rows (the dataset is empty)");
   for (std::size_t i = 0; i < rows.size(); ++i) {
@@ -186,11 +229,23 @@ SplitSources image_rows(const std::string& kind, const DataSourceConfig& source,
   auto shared = std::make_shared<const std::vector<ImageRow>>(std::move(rows));
   SplitSources out;
   out.units = unit_of.size();
-  out.train = std::make_shared<ImageRowSource>(kind, source.path, image_dir, shared, train_rows,
-                                               spec.camera);
-  out.test = std::make_shared<ImageRowSource>(kind, source.path, image_dir, shared, test_rows,
-                                              spec.camera);
+  out.train =
+      std::make_shared<ImageRowSource>(kind, source.path, image_dir, shared, train_rows, camera);
+  out.test =
+      std::make_shared<ImageRowSource>(kind, source.path, image_dir, shared, test_rows, camera);
   return out;
+}
+
+// A frame or QA set holds one image per row: it cannot fill several cameras.
+void require_one_camera(const std::string& kind, const DataSourceConfig& source,
+                        const SampleSpec& spec) {
+  if (spec.cameras.size() <= 1) return;
+  throw_bad_config("data source '" + source.path + "' is a " + kind +
+                   " set, one image per row, but policy.cameras lists " +
+                   std::to_string(spec.cameras.size()) + " cameras (" + joined(spec.cameras) +
+                   "); " + kind +
+                   " sets train single-camera policies only — use episodes datasets (which "
+                   "record every camera) for several");
 }
 
 }  // namespace
@@ -200,6 +255,7 @@ SplitSources open_source(const DataSourceConfig& source, const DataConfig& data,
   const fs::path dir(source.path);
   if (source.kind == "frames") {
     require_dir(dir, "frames");
+    require_one_camera("frames", source, spec);
     if (spec.continuous) {
       throw_bad_config("data source '" + source.path +
                        "' is a frame set (JSON command labels); it needs policy.head: json");
@@ -214,6 +270,7 @@ SplitSources open_source(const DataSourceConfig& source, const DataConfig& data,
   }
   if (source.kind == "qa") {
     require_dir(dir, "qa");
+    require_one_camera("qa", source, spec);
     const fs::path csv = dir / data::kQaCsvName;
     if (!fs::exists(csv)) {
       throw_bad_file("data: QA set '" + source.path + "' has no " + data::kQaCsvName);
@@ -231,9 +288,10 @@ SplitSources open_source(const DataSourceConfig& source, const DataConfig& data,
   auto episodes = std::make_shared<std::vector<data::Episode>>();
   for (int i = 0; i < reader.size(); ++i) {
     data::Episode e = reader.read(i);
-    e.depth_mm.clear();  // not a policy input; halves the memory
+    std::vector<std::vector<std::uint16_t>>().swap(e.depth_mm);  // not a policy input
     const std::string where = "data: episode " + std::to_string(i) + " of '" + source.path + "'";
     if (e.num_samples() == 0) throw_bad_file(where + " has no steps");
+    keep_policy_cameras(e, spec.cameras, where);
     if (spec.continuous) {
       if (static_cast<std::int64_t>(e.actions[0].size()) != spec.action_dim) {
         throw_bad_config(where + " has " + std::to_string(e.actions[0].size()) +

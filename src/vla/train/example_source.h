@@ -65,10 +65,14 @@ class ExampleSource {
 
 // What the policy needs from its data.
 struct SampleSpec {
-  std::string camera = "front";  // the Observation::images key the frames go to
-  bool continuous = true;        // chunk targets [H, D] (else a JSON command text)
-  std::int64_t chunk_size = 1;   // H
-  std::int64_t action_dim = 2;   // D
+  // The Observation::images keys the policy reads (PolicyConfig::cameras). Episodes give each
+  // its own recording: "front" is Episode::front, any other name Episode::cameras[name].
+  // Frames and QA sets hold one image per row: they take exactly one camera (or none listed:
+  // the row's image goes to "front").
+  std::vector<std::string> cameras = {"front"};
+  bool continuous = true;       // chunk targets [H, D] (else a JSON command text)
+  std::int64_t chunk_size = 1;  // H
+  std::int64_t action_dim = 2;  // D
   std::string chunk_pad = "zero";
   double audio_window_s = 0.0;  // > 0: Observation::audio gets this much of the sound track
 };
@@ -79,7 +83,9 @@ struct SplitSources {
 };
 
 // Opens the dataset and splits it. Throws vla::Error naming the directory / file / row and what
-// is wrong (missing labels.csv, an image that does not exist, a twist dataset for a JSON head, …).
+// is wrong (missing labels.csv, an image that does not exist, a twist dataset for a JSON head, an
+// episode without one of spec.cameras — naming it and the cameras the episode has —, a frame or
+// QA set for a policy with several cameras, …).
 SplitSources open_source(const DataSourceConfig& source, const DataConfig& data,
                          const SampleSpec& spec);
 

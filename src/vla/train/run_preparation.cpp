@@ -24,10 +24,7 @@ TrainingRun::TrainingRun(const TrainConfig& config_in, fs::path out_dir_in,
   config.validate();
   stages = config.resolved_stages();
   const auto& pc = config.policy;
-  if (pc.cameras.size() > 1) {
-    throw_bad_config("policy.cameras: datasets here hold one camera; give exactly one name");
-  }
-  spec.camera = pc.cameras.empty() ? "front" : pc.cameras[0];
+  spec.cameras = pc.cameras;
   spec.continuous = !policy::describe_head(pc.head).emits_commands;
   spec.chunk_size = pc.chunk_size;
   spec.action_dim = pc.action_dim;

@@ -151,11 +151,25 @@ BenchmarkSuite bell_suite(const SuiteRequest& request) {
     add_plain(suite, c, add_template(c.name, c.text), request.episodes_per_template, episode_s);
   }
   if (request.episodes_per_class == 0) return suite;
+  std::vector<audio::SoundKind> adversarial;
   for (const std::string& name : playable_sounds().distractors) {
-    const audio::SoundKind kind = audio::parse_sound_kind(name);
+    adversarial.push_back(audio::parse_sound_kind(name));
+  }
+  // Speech is not synthesised: its utterances come from the env's speech bank.
+  const std::string speech = audio::to_string(audio::SoundKind::kSpeech);
+  if (!request.speech_bank.empty()) {
+    adversarial.push_back(audio::SoundKind::kSpeech);
+  } else {
+    suite.notes.push_back("adversarial_" + speech +
+                          " left out: no speech bank (give one with --speech-bank DIR; `vla "
+                          "sounds --speech 20 --out DIR` writes DIR/speech_bank)");
+  }
+  for (const audio::SoundKind kind : adversarial) {
     const std::string category = "adversarial_" + audio::to_string(kind);
-    const std::uint64_t stream =
-        add_template(category, "no bell: " + audio::to_string(kind) + " only, 1..3 times");
+    const std::string text = kind == audio::SoundKind::kSpeech
+                                 ? "no bell: spoken utterances of the speech bank only, 1..3 times"
+                                 : "no bell: " + audio::to_string(kind) + " only, 1..3 times";
+    const std::uint64_t stream = add_template(category, text);
     add_adversarial(suite, kind, category, stream, request.episodes_per_class, episode_s);
   }
   return suite;

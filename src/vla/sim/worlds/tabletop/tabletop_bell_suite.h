@@ -12,8 +12,12 @@
 //                          0.3..0.9): one category per audio::SoundKind that
 //                          is_distractor(), from all_sound_kinds(), so new
 //                          kinds join by themselves — those the microphone
-//                          can play (sim/sound_kinds.h: not speech, which
-//                          needs a speech bank, nor the silence label)
+//                          can play (sim/sound_kinds.h: not the silence
+//                          label), then adversarial_speech when
+//                          request.speech_bank names a speech bank (the
+//                          env's EnvOptions::speech_bank: utterances of the
+//                          bank); without one it is left out and
+//                          suite.notes says so
 //
 // The first four take their tracks from audio::plan_bell_episode (the recorder's distribution):
 // seeds of the stream mix_seed(mix_seed(request.seed, "bellsuite"), hash(category)) in order,

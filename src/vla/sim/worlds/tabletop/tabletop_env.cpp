@@ -37,6 +37,15 @@ audio::SoundKind sound_kind(const std::string& name) {
   }
   throw_invalid_argument("unknown sound kind '" + name + "'; known: " + known);
 }
+
+// Speech is not synthesised: the microphone plays utterances of the env's speech bank.
+void require_playable(audio::SoundKind kind, const audio::SpeechBank* speech) {
+  if (kind != audio::SoundKind::kSpeech || speech != nullptr) return;
+  throw Error(ErrorCategory::kUnsupported,
+              "tabletop: playing speech needs a speech bank: `vla sounds --speech 20 --out DIR` "
+              "writes DIR/speech_bank; give it to the env with --speech-bank DIR "
+              "(EnvOptions::speech_bank)");
+}
 #endif
 
 bool is_arm_interface(ActionInterface i) {
@@ -60,6 +69,7 @@ struct TabletopEnv::Ids {
 struct TabletopEnv::Sound {
 #if VLA_SIM_HAS_AUDIO
   std::unique_ptr<audio::Microphone> microphone;
+  std::shared_ptr<const audio::SpeechBank> speech;  // TabletopConfig::speech_bank, else null
 #endif
 };
 
@@ -91,6 +101,15 @@ TabletopEnv::TabletopEnv(const TabletopConfig& config) : config_(config) {
   config_.validate();
   substeps_ = static_cast<int>(std::lround(config_.physics_hz / config_.control_hz));
   sound_ = std::make_unique<Sound>();
+  if (!config_.speech_bank.empty()) {
+#if VLA_SIM_HAS_AUDIO
+    sound_->speech =
+        std::make_shared<const audio::SpeechBank>(audio::load_speech_bank(config_.speech_bank));
+#else
+    throw Error(ErrorCategory::kUnsupported,
+                "tabletop: a speech bank needs vla_audio (configure VLA_MODULES with audio)");
+#endif
+  }
 }
 
 TabletopEnv::~TabletopEnv() = default;
@@ -268,6 +287,7 @@ void TabletopEnv::plan_sound(std::uint64_t seed) {
             std::to_string(c.start_s) + " s, gain " + std::to_string(c.gain));
       }
       const audio::SoundKind kind = sound_kind(c.kind);
+      require_playable(kind, sound_->speech.get());
       events.push_back({kind, c.start_s, c.seed, static_cast<float>(c.gain)});
       if (kind == audio::SoundKind::kBell && (bell_time_s_ < 0 || c.start_s < bell_time_s_)) {
         bell_time_s_ = c.start_s;
@@ -282,7 +302,8 @@ void TabletopEnv::plan_sound(std::uint64_t seed) {
     bell_time_s_ = plan.positive ? plan.bell_time_s : -1.0;
   }
   sound_->microphone = std::make_unique<audio::Microphone>(microphone_seed(seed), std::move(events),
-                                                           config_.audio_noise_level);
+                                                           config_.audio_noise_level, 1.0,
+                                                           audio::kSampleRate, sound_->speech);
 #else
   (void)seed;
   throw Error(ErrorCategory::kInvalidArgument,
@@ -302,12 +323,14 @@ void TabletopEnv::inject_sound(const std::string& kind, double gain) {
     throw_invalid_argument("sound gain must be in (0, 1], got " + std::to_string(gain));
   }
   const audio::SoundKind k = sound_kind(kind);
+  require_playable(k, sound_->speech.get());
   const double t = time_s();
   std::vector<audio::SoundEvent> events = sound_->microphone->events();
   const auto n = static_cast<std::uint64_t>(events.size());
   events.push_back({k, t, mix_seed(seed_, 0x696E6A00 + n), static_cast<float>(gain)});  // "inj"
   sound_->microphone = std::make_unique<audio::Microphone>(
-      microphone_seed(seed_), std::move(events), config_.audio_noise_level);
+      microphone_seed(seed_), std::move(events), config_.audio_noise_level, 1.0, audio::kSampleRate,
+      sound_->speech);
   if (k != audio::SoundKind::kBell || done_) return;
   if (bell_time_s_ < 0) {  // a negative episode: now the task is to be done
     active_steps_ = task_.steps;

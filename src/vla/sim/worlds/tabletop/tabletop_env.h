@@ -51,6 +51,7 @@ struct TabletopConfig {
   double bell_episode_s = 24.0;       // bell family: sound timeline; negatives last this long
   double still_tolerance_rad = 0.05;  // "did not move": every joint within this of its start
   float audio_noise_level = 0.01f;
+  std::string speech_bank;             // EnvOptions::speech_bank: speech sounds play its utterances
   bool held_out_instructions = false;  // the default for resets (TaskSpec can also ask)
 
   void validate() const;  // throws vla::Error (bad config) naming the field

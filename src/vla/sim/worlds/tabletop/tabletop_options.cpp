@@ -12,6 +12,7 @@ TabletopConfig tabletop_config(const EnvOptions& o) {
   if (o.image_width > 0) c.image_width = o.image_width;
   if (o.image_height > 0) c.image_height = o.image_height;
   c.render = o.render;
+  c.speech_bank = o.speech_bank;
   c.wrist_camera = std::find(o.extra_cameras.begin(), o.extra_cameras.end(), kWristCamera) !=
                    o.extra_cameras.end();
   if (o.control_hz > 0) c.control_hz = o.control_hz;
