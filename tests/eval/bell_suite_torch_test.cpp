@@ -61,6 +61,7 @@ TEST(BellSuiteEval, ExpertSucceedsOnPositivesWithoutFalseStarts) {
   for (const SuiteEpisodeResult& e : r.episodes) {
     EXPECT_TRUE(e.success) << e.template_id << " seed " << e.seed;
     EXPECT_EQ(e.first_motion_s >= 0, e.positive()) << e.template_id;
+    EXPECT_EQ(e.first_motion_rule.empty(), !e.positive()) << "a rule names every first motion";
   }
   EXPECT_TRUE(r.failures.empty());
 
@@ -88,6 +89,8 @@ TEST(BellSuiteEval, APolicyThatMovesAtOnceFalseStartsEverywhere) {
   for (const SuiteEpisodeResult& e : r.episodes) {
     EXPECT_GE(e.first_motion_s, 0.0) << e.template_id;
     EXPECT_LT(e.first_motion_s, 0.5) << e.template_id << ": it starts at once";
+    EXPECT_TRUE(e.first_motion_rule == "target" || e.first_motion_rule == "speed")
+        << e.first_motion_rule;
   }
   EXPECT_EQ(r.cue.reactions, 0);
   ASSERT_EQ(r.failures.size(), 1u) << "failure_gifs = 1";

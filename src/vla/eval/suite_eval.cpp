@@ -214,12 +214,15 @@ EpisodeRun run_episode(const sim::World& world, sim::Env& env, const sim::SuiteE
             : next.rows.size();
     for (std::size_t i = 0; i < rows && !done; ++i) {
       const double sent_s = obs.time_s;
-      bool moving = cued && e.first_motion_s < 0 &&
-                    max_difference(next.rows[i], hold) > kMotionActionTolerance;
+      const bool beyond_target = cued && e.first_motion_s < 0 &&
+                                 max_difference(next.rows[i], hold) > kMotionActionTolerance;
       sim::StepResult r = env.step(sim::Action::vector(next.rows[i]));
       if (cued && e.first_motion_s < 0) {
-        moving = moving || max_abs(world.motion(env).velocity) > kMotionSpeed;
-        if (moving) e.first_motion_s = sent_s;
+        const bool too_fast = max_abs(world.motion(env).velocity) > kMotionSpeed;
+        if (beyond_target || too_fast) {
+          e.first_motion_s = sent_s;
+          e.first_motion_rule = beyond_target ? "target" : "speed";
+        }
       }
       e.rejected += r.rejected ? 1 : 0;
       e.truncated = r.truncated;

@@ -80,6 +80,10 @@ struct SuiteEpisodeResult {
   // (before the cue, or at all without one).
   double cue_s = -1.0;
   double first_motion_s = -1.0;
+  // Which rule saw that first motion: "target" (a commanded action beyond
+  // kMotionActionTolerance from the hold pose) or "speed" (a joint faster than kMotionSpeed);
+  // "" when the robot never moved.
+  std::string first_motion_rule;
   bool false_start = false;
   bool positive() const { return cue_s >= 0; }
   // first motion − cue onset, for a positive episode that moved after the cue; else < 0.

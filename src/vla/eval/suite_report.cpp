@@ -115,6 +115,7 @@ nlohmann::json suite_results_json(const SuiteResult& r, const std::string& polic
     if (r.cued) {
       episodes.back()["cue_s"] = e.cue_s;
       episodes.back()["first_motion_s"] = e.first_motion_s;
+      episodes.back()["first_motion_rule"] = e.first_motion_rule;
       episodes.back()["false_start"] = e.false_start;
       episodes.back()["reaction_s"] = e.reaction_s();
     }
@@ -162,8 +163,9 @@ std::string suite_markdown(const SuiteResult& r, const std::string& policy) {
       md << "- `" << e.template_id << "` seed " << e.seed << ": \"" << e.instruction << "\"";
       if (r.cued) {
         md << " (bell " << (e.positive() ? seconds(e.cue_s) : "none") << ", first motion "
-           << (e.first_motion_s >= 0 ? seconds(e.first_motion_s) : "never") << ")"
-           << (e.false_start ? ", false start" : "");
+           << (e.first_motion_s >= 0 ? seconds(e.first_motion_s) + " by " + e.first_motion_rule
+                                     : "never")
+           << ")" << (e.false_start ? ", false start" : "");
       }
       md << " — [failures/" << e.gif << "](failures/" << e.gif << ")\n";
     }
