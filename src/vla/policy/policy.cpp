@@ -106,8 +106,10 @@ torch::Tensor Policy::audio_batch(const std::vector<Observation>& observations) 
   for (std::size_t i = 0; i < observations.size(); ++i) {
     const AudioClip& heard = observations[i].audio;
     if (heard.empty()) continue;  // no microphone: silence
-    const AudioClip clip =
-        heard.sample_rate_hz == rate ? heard : audio::resample(heard, static_cast<int>(rate));
+    // Resample only when the rates differ; no copy otherwise (act() runs this every step).
+    AudioClip converted;
+    if (heard.sample_rate_hz != rate) converted = audio::resample(heard, static_cast<int>(rate));
+    const AudioClip& clip = heard.sample_rate_hz == rate ? heard : converted;
     // The window ends now: keep the newest samples, zeros before the recording began.
     const auto have = static_cast<std::int64_t>(clip.samples.size());
     const std::int64_t take = std::min(have, n);

@@ -86,12 +86,7 @@ torch::Tensor encode_rows(const text::Tokenizer& tok, const std::vector<std::str
 }
 
 torch::Tensor frames_of(AudioTextModel& model, const torch::Tensor& waves) {
-  std::vector<torch::Tensor> parts;
-  for (std::int64_t i = 0; i < waves.size(0); i += 128) {
-    parts.push_back(model->encode_frames(
-        waves.index({torch::indexing::Slice(i, std::min(i + 128, waves.size(0)))})));
-  }
-  return torch::cat(parts, 0);
+  return in_batches(waves, 128, [&](const torch::Tensor& w) { return model->encode_frames(w); });
 }
 
 void set_lr(torch::optim::AdamW& optimizer, double lr) {

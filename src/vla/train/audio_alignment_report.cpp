@@ -15,17 +15,6 @@ namespace {
 
 using audio::SoundKind;
 
-torch::Tensor embed_all(const torch::Tensor& input, std::int64_t batch,
-                        const std::function<torch::Tensor(const torch::Tensor&)>& f) {
-  torch::NoGradGuard no_grad;
-  std::vector<torch::Tensor> parts;
-  for (std::int64_t i = 0; i < input.size(0); i += batch) {
-    parts.push_back(
-        f(input.index({torch::indexing::Slice(i, std::min(i + batch, input.size(0)))})));
-  }
-  return torch::cat(parts, 0);
-}
-
 // Density (fraction per bin) of values over [-1, 1], as a line for the chart.
 plot::Series density(const std::string& label, const std::vector<double>& values, int bins) {
   plot::Series s{label, {}, {}};
@@ -98,9 +87,10 @@ AlignmentSplitScores evaluate_alignment(AudioTextModel& model, const AlignmentEv
                                         const std::string& anchor_text, std::int64_t caption_clips,
                                         const std::filesystem::path& out) {
   model->eval();
+  torch::NoGradGuard no_grad;
   const torch::Tensor a =
-      embed_all(in.frames, 64, [&](const torch::Tensor& f) { return model->audio_embedding(f); });
-  const torch::Tensor t = embed_all(
+      in_batches(in.frames, 64, [&](const torch::Tensor& f) { return model->audio_embedding(f); });
+  const torch::Tensor t = in_batches(
       in.caption_ids, 64, [&](const torch::Tensor& ids) { return model->text_embedding(ids); });
   const RetrievalMetrics r = in_batch_retrieval(a, t, 64);
   AlignmentSplitScores s;

@@ -7,6 +7,15 @@
 
 namespace vla::train {
 
+torch::Tensor in_batches(const torch::Tensor& input, std::int64_t batch,
+                         const std::function<torch::Tensor(const torch::Tensor&)>& f) {
+  std::vector<torch::Tensor> parts;
+  for (std::int64_t i = 0; i < input.size(0); i += batch) {
+    parts.push_back(f(input.slice(0, i, std::min(i + batch, input.size(0)))));
+  }
+  return torch::cat(parts, 0);
+}
+
 torch::Tensor pad_token_rows(const std::vector<std::vector<text::TokenId>>& rows) {
   std::size_t width = 1;
   for (const auto& r : rows) width = std::max(width, r.size());

@@ -10,6 +10,7 @@
 
 #include <torch/torch.h>
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,11 @@
 #include "vla/text/tokenizer.h"
 
 namespace vla::train {
+
+// f over consecutive row slices of `input` (at most `batch` rows each), concatenated: bounded
+// memory when encoding a whole clip pool or split.
+torch::Tensor in_batches(const torch::Tensor& input, std::int64_t batch,
+                         const std::function<torch::Tensor(const torch::Tensor&)>& f);
 
 // Ids [B, T] int64, padded with -1.
 torch::Tensor pad_token_rows(const std::vector<std::vector<text::TokenId>>& rows);
