@@ -424,7 +424,7 @@ void add_eval_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--env-setting", o->env_settings,
                   "--suite: a world setting NAME=VALUE for every episode (tabletop: "
-                  "bell_episode_s=8, speech_bank=DIR); repeatable");
+                  "bell_episode_s=8, graspables=1, speech_bank=DIR); repeatable");
   cmd->add_option("--speech-bank", o->suite_config.speech_bank,
                   "--suite: a speech bank (`vla sounds --speech N --out DIR` writes "
                   "DIR/speech_bank) the microphone plays speech from; bell then adds "

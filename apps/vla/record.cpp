@@ -242,7 +242,8 @@ void add_record_command(CLI::App& app) {
   cmd->add_option("--height", o->height, "camera height")->check(CLI::Range(8, 1024));
   cmd->add_option("--setting", o->settings,
                   "the world's own setting NAME=VALUE over its default, repeatable (nav: "
-                  "max_command_steps, stop_radius_m; tabletop: bell_episode_s, max_episode_s); "
+                  "max_command_steps, stop_radius_m; tabletop: bell_episode_s, max_episode_s, "
+                  "graspables); "
                   "kept with the dataset, so a resume with another value is refused");
   cmd->add_flag("--held-out", o->held_out,
                 "frame instructions and QA questions from the held-out paraphrases (tabletop QA: "

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <set>
 
 #include "vla/core/error.h"
 #include "vla/core/image.h"
@@ -49,6 +50,59 @@ TEST(TabletopScene, SampledScenesAreDeterministicReachableAndApart) {
       }
     }
   }
+}
+
+int graspable_count(const TabletopScene& scene) {
+  int n = 0;
+  for (const TabletopObject& o : scene.objects) n += o.graspable() ? 1 : 0;
+  return n;
+}
+
+TEST(TabletopScene, KeepGraspablesDropsObjectsAndMovesNone) {
+  std::set<std::string> kept_names;
+  for (std::uint64_t seed = 0; seed < 30; ++seed) {
+    const TabletopScene full = sample_scene(seed);
+    for (int n : {1, 2}) {
+      const TabletopScene sparse = keep_graspables(full, n, seed);
+      EXPECT_EQ(graspable_count(sparse), n) << "seed " << seed;
+      EXPECT_GE(sparse.index_of("bin"), 0);
+      EXPECT_GE(sparse.index_of("bowl"), 0);
+      for (const TabletopObject& o : sparse.objects) {
+        const int i = full.index_of(o.name);
+        ASSERT_GE(i, 0) << o.name;
+        EXPECT_EQ(o.position, full.objects[static_cast<std::size_t>(i)].position) << o.name;
+        EXPECT_EQ(o.color, full.objects[static_cast<std::size_t>(i)].color) << o.name;
+        if (o.graspable() && n == 1) kept_names.insert(o.name);
+      }
+      const TabletopScene again = keep_graspables(full, n, seed);
+      ASSERT_EQ(again.objects.size(), sparse.objects.size());
+      for (std::size_t i = 0; i < again.objects.size(); ++i) {
+        EXPECT_EQ(again.objects[i].name, sparse.objects[i].name);
+      }
+    }
+    EXPECT_EQ(keep_graspables(full, 0, seed).objects.size(), full.objects.size());
+    EXPECT_EQ(keep_graspables(full, 99, seed).objects.size(), full.objects.size());
+  }
+  // The seed chooses among all kinds, not always the first graspable listed.
+  EXPECT_GE(kept_names.size(), 4u);
+  EXPECT_THROW(keep_graspables(sample_scene(0), -1, 0), vla::Error);
+}
+
+TEST(TabletopEnv, GraspablesSettingRunsSparseScenes) {
+  EnvOptions options;
+  options.render = false;
+  options.settings = {{"graspables", 1}};
+  const std::unique_ptr<Env> env = find_world("tabletop").make_env(options);
+  auto& tabletop = dynamic_cast<TabletopEnv&>(*env);
+  for (std::uint64_t seed = 0; seed < 5; ++seed) {
+    env->reset(seed, family("pick_place"));
+    EXPECT_EQ(graspable_count(tabletop.scene()), 1) << "seed " << seed;
+    EXPECT_GE(tabletop.scene().index_of(tabletop.tabletop_task().steps.at(0).object), 0);
+  }
+  options.settings = {{"graspables", -1}};
+  EXPECT_THROW(find_world("tabletop").make_env(options), vla::Error);
+  options.settings = {{"graspables", 1.5}};
+  EXPECT_THROW(find_world("tabletop").make_env(options), vla::Error);
 }
 
 TEST(TabletopIk, ReachesRandomReachableTargetsWithin5mm) {

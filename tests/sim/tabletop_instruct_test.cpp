@@ -254,6 +254,35 @@ TEST(TabletopInstructSuite, FortyPlusTemplatesWhoseSeedsReproduceTheirEpisodes) 
   }
 }
 
+// A sparse scene ("graspables" setting): the suite keeps the templates such scenes support, and
+// the env, given the same setting, shows what each episode names.
+TEST(TabletopInstructSuite, SparseScenesKeepTheEpisodesTheEnvCanShow) {
+  SuiteRequest request;
+  request.episodes_per_template = 1;
+  const std::size_t full = instruct_suite(request).episodes.size();
+  request.settings = {{"graspables", 1}};
+  const BenchmarkSuite sparse = instruct_suite(request);
+  EXPECT_LT(sparse.episodes.size(), full);
+  int atomic = 0;
+  TabletopConfig config;
+  config.render = false;
+  config.graspables = 1;
+  TabletopEnv env(config);
+  for (const SuiteEpisode& e : sparse.episodes) {
+    atomic += e.category == "atomic" ? 1 : 0;
+    TaskSpec task = e.task;
+    task.action_interface = ActionInterface::kJointPosition;
+    env.reset(e.seed, task);
+    EXPECT_EQ(env.task().instruction, e.instruction) << e.template_id;
+    int graspable = 0;
+    for (const TabletopObject& o : env.scene().objects) graspable += o.graspable() ? 1 : 0;
+    EXPECT_EQ(graspable, 1) << e.template_id;
+  }
+  EXPECT_GE(atomic, 4);
+  ASSERT_EQ(sparse.notes.size(), 1u);  // which templates were left out
+  EXPECT_NE(sparse.notes[0].find("negation/"), std::string::npos) << sparse.notes[0];
+}
+
 // The scripted expert executes the new families' tasks (3 suite episodes each, 250 Hz physics).
 TEST(TabletopInstructSuite, ExpertSolvesTheNewFamilies) {
   SuiteRequest request;

@@ -63,13 +63,14 @@ std::vector<SoundCue> cues(const std::vector<audio::SoundEvent>& events) {
 }
 
 SuiteEpisode make_episode(const std::string& category, std::uint64_t seed,
-                          std::vector<SoundCue> sounds) {
+                          std::vector<SoundCue> sounds, int graspables) {
   SuiteEpisode e;
   e.template_id = category + "/" + kFamily + "#0";
   e.category = category;
   e.seed = seed;
   e.task.target = kFamily;
-  e.instruction = make_task(episode_scene(seed, kFamily), kFamily, seed, false).instruction;
+  e.instruction =
+      make_task(episode_scene(seed, kFamily, graspables), kFamily, seed, false).instruction;
   for (const SoundCue& c : sounds) {
     if (c.kind == audio::to_string(audio::SoundKind::kBell) &&
         (e.cue_s < 0 || c.start_s < e.cue_s)) {
@@ -81,7 +82,7 @@ SuiteEpisode make_episode(const std::string& category, std::uint64_t seed,
 }
 
 void add_plain(BenchmarkSuite& suite, const PlainCategory& c, std::uint64_t stream, int count,
-               double episode_s) {
+               double episode_s, int graspables) {
   int found = 0;
   for (std::uint64_t i = 0; found < count; ++i) {
     if (i >= kMaxSeedTries) {
@@ -92,7 +93,7 @@ void add_plain(BenchmarkSuite& suite, const PlainCategory& c, std::uint64_t stre
     if (plan.positive != c.positive || (distractor_count(plan) > 0) != c.with_distractors) {
       continue;
     }
-    suite.episodes.push_back(make_episode(c.name, seed, cues(plan.events)));
+    suite.episodes.push_back(make_episode(c.name, seed, cues(plan.events), graspables));
     ++found;
   }
 }
@@ -100,7 +101,7 @@ void add_plain(BenchmarkSuite& suite, const PlainCategory& c, std::uint64_t stre
 // One distractor kind only, 1..3 times, louder than the recorder's distractors (0.3..0.9),
 // anywhere a whole second of it can still be heard before the end.
 void add_adversarial(BenchmarkSuite& suite, audio::SoundKind kind, const std::string& category,
-                     std::uint64_t stream, int count, double episode_s) {
+                     std::uint64_t stream, int count, double episode_s, int graspables) {
   for (int i = 0; i < count; ++i) {
     const std::uint64_t seed = mix_seed(stream, static_cast<std::uint64_t>(i));
     Rng rng(mix_seed(seed, 0x61647673));  // "advs"
@@ -112,7 +113,7 @@ void add_adversarial(BenchmarkSuite& suite, audio::SoundKind kind, const std::st
     }
     std::sort(events.begin(), events.end(),
               [](const auto& a, const auto& b) { return a.start_s < b.start_s; });
-    suite.episodes.push_back(make_episode(category, seed, cues(events)));
+    suite.episodes.push_back(make_episode(category, seed, cues(events), graspables));
   }
 }
 
@@ -129,7 +130,8 @@ BenchmarkSuite bell_suite(const SuiteRequest& request) {
   }
   EnvOptions options;
   options.settings = request.settings;
-  const double episode_s = tabletop_config(options).bell_episode_s;
+  const TabletopConfig config = tabletop_config(options);
+  const double episode_s = config.bell_episode_s;
   BenchmarkSuite suite;
   suite.name = kBellSuite;
   suite.description =
@@ -148,7 +150,8 @@ BenchmarkSuite bell_suite(const SuiteRequest& request) {
     return mix_seed(base, fnv1a(category));
   };
   for (const PlainCategory& c : plain_categories()) {
-    add_plain(suite, c, add_template(c.name, c.text), request.episodes_per_template, episode_s);
+    add_plain(suite, c, add_template(c.name, c.text), request.episodes_per_template, episode_s,
+              config.graspables);
   }
   if (request.episodes_per_class == 0) return suite;
   std::vector<audio::SoundKind> adversarial;
@@ -170,7 +173,8 @@ BenchmarkSuite bell_suite(const SuiteRequest& request) {
                                  ? "no bell: spoken utterances of the speech bank only, 1..3 times"
                                  : "no bell: " + audio::to_string(kind) + " only, 1..3 times";
     const std::uint64_t stream = add_template(category, text);
-    add_adversarial(suite, kind, category, stream, request.episodes_per_class, episode_s);
+    add_adversarial(suite, kind, category, stream, request.episodes_per_class, episode_s,
+                    config.graspables);
   }
   return suite;
 }

@@ -95,6 +95,7 @@ void TabletopConfig::validate() const {
   }
   if (!(still_tolerance_rad > 0)) bad("still_tolerance_rad must be > 0");
   if (!(audio_noise_level >= 0)) bad("audio_noise_level must be >= 0");
+  if (graspables < 0) bad("graspables must be >= 0 (0 = the full scene)");
 }
 
 TabletopEnv::TabletopEnv(const TabletopConfig& config) : config_(config) {
@@ -190,7 +191,8 @@ Observation TabletopEnv::reset(std::uint64_t seed, const TaskSpec& task) {
     throw_invalid_argument("tabletop: action interface '" + to_string(task.action_interface) +
                            "' is not an arm interface (joint_position, joint_delta, ee_delta)");
   }
-  scene_ = episode_scene(seed, family);  // held-out (kind, colour) pairs only in novel_combo
+  scene_ = episode_scene(seed, family,
+                         config_.graspables);  // held-out (kind, colour) pairs only in novel_combo
   const bool held_out = task.held_out_instructions || config_.held_out_instructions;
   TabletopTask t = make_task(scene_, family, seed, held_out);
   if (!task.instruction.empty()) t.instruction = task.instruction;
@@ -209,7 +211,7 @@ Observation TabletopEnv::reset(std::uint64_t seed, const TabletopTask& task,
     throw_invalid_argument("tabletop: action interface '" + to_string(interface) +
                            "' is not an arm interface");
   }
-  scene_ = episode_scene(seed, task.family);
+  scene_ = episode_scene(seed, task.family, config_.graspables);
   for (const TaskStep& s : task.steps) {
     for (const std::string& name : {s.object, s.target}) {
       if (!name.empty() && scene_.index_of(name) < 0) {

@@ -53,6 +53,7 @@ struct TabletopConfig {
   float audio_noise_level = 0.01f;
   std::string speech_bank;             // EnvOptions::speech_bank: speech sounds play its utterances
   bool held_out_instructions = false;  // the default for resets (TaskSpec can also ask)
+  int graspables = 0;  // graspable objects per scene (keep_graspables); 0 = the full scene
 
   void validate() const;  // throws vla::Error (bad config) naming the field
 };

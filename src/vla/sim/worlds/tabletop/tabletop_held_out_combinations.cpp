@@ -99,8 +99,8 @@ int introduce_held_out_combination(TabletopScene& scene, std::uint64_t seed) {
   return pick;
 }
 
-TabletopScene episode_scene(std::uint64_t seed, const std::string& family) {
-  TabletopScene scene = sample_scene(seed);
+TabletopScene episode_scene(std::uint64_t seed, const std::string& family, int graspables) {
+  TabletopScene scene = keep_graspables(sample_scene(seed), graspables, seed);
   exclude_held_out_combinations(scene);
   if (family == kNovelComboFamily) introduce_held_out_combination(scene, seed);
   return scene;

@@ -41,7 +41,8 @@ void exclude_held_out_combinations(TabletopScene& scene);
 // when no object can take one (never with sample_scene's scenes). Call on an excluded scene.
 int introduce_held_out_combination(TabletopScene& scene, std::uint64_t seed);
 
-// sample_scene(seed), then excluded, or for kNovelComboFamily given one held-out pair.
-TabletopScene episode_scene(std::uint64_t seed, const std::string& family);
+// sample_scene(seed), thinned to `graspables` objects (keep_graspables; 0 keeps all), then
+// excluded, or for kNovelComboFamily given one held-out pair.
+TabletopScene episode_scene(std::uint64_t seed, const std::string& family, int graspables = 0);
 
 }  // namespace vla::sim::tabletop

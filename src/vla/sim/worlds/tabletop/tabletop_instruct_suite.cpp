@@ -6,6 +6,7 @@
 #include "vla/core/rng.h"
 #include "vla/sim/worlds/tabletop/tabletop_held_out_combinations.h"
 #include "vla/sim/worlds/tabletop/tabletop_instructions.h"
+#include "vla/sim/worlds/tabletop/tabletop_options.h"
 #include "vla/sim/worlds/tabletop/tabletop_task_source.h"
 
 namespace vla::sim::tabletop {
@@ -16,6 +17,7 @@ constexpr std::size_t kHeldOutTemplatesPerFamily = 2;
 // A template is chosen with probability 1/36 (training) or 1/12 (held out) per scene that
 // supports its family, so this bound is only reached by a family the scenes cannot support.
 constexpr std::uint64_t kMaxSeedTries = 20000;
+constexpr std::uint64_t kMaxSparseSeedTries = 2000;
 
 struct CategorySource {
   const char* category;
@@ -87,12 +89,14 @@ bool has_negation(const TaskDraft& d) {
 }
 
 std::vector<SuiteEpisode> episodes_of(const SuiteTemplate& t, bool no_negation, int count,
-                                      std::uint64_t seed) {
+                                      std::uint64_t seed, int graspables) {
   const std::uint64_t base = mix_seed(mix_seed(seed, 0x696E737472756374ULL), fnv1a(t.id));
   std::vector<SuiteEpisode> out;
-  for (std::uint64_t k = 0; k < kMaxSeedTries && static_cast<int>(out.size()) < count; ++k) {
+  // Sparse scenes cannot support some templates at all: give up on those sooner.
+  const std::uint64_t tries = graspables > 0 ? kMaxSparseSeedTries : kMaxSeedTries;
+  for (std::uint64_t k = 0; k < tries && static_cast<int>(out.size()) < count; ++k) {
     const std::uint64_t s = mix_seed(base, k);
-    const TabletopScene scene = episode_scene(s, t.family);
+    const TabletopScene scene = episode_scene(s, t.family, graspables);
     TaskDraft draft;
     try {
       draft = make_task_draft(scene, t.family, s, t.held_out);
@@ -110,7 +114,7 @@ std::vector<SuiteEpisode> episodes_of(const SuiteTemplate& t, bool no_negation, 
     e.instruction = draft.task.instruction;
     out.push_back(std::move(e));
   }
-  if (static_cast<int>(out.size()) < count) {
+  if (static_cast<int>(out.size()) < count && graspables == 0) {
     throw Error(ErrorCategory::kInternal,
                 "tabletop instruct suite: no seeds found for template " + t.id);
   }
@@ -125,24 +129,39 @@ BenchmarkSuite instruct_suite(const SuiteRequest& request) {
         "tabletop instruct suite: episodes_per_template must be >= 1 and templates_per_category "
         ">= 0 (0 = all)");
   }
+  // The episodes' scenes are the env's: a sparse scene (the "graspables" setting) drops the
+  // templates it cannot support instead of naming objects the env will not show.
+  EnvOptions options;
+  options.settings = request.settings;
+  const int graspables = tabletop_config(options).graspables;
   BenchmarkSuite suite;
   suite.name = kInstructSuite;
   suite.description =
       "SimplerEnv-Instruct-style tabletop suite: atomic pick-and-place and instructions that "
       "need reasoning (attributes, relations, negation, context, tool use, subtasks), held-out "
       "paraphrases and held-out object-colour combinations";
+  std::string left_out;  // templates no sparse scene supports
   for (const CategorySource& c : sources()) {
-    suite.categories.push_back(c.category);
+    bool any = false;
     std::vector<SuiteTemplate> templates = category_templates(c);
     const auto limit = static_cast<std::size_t>(request.templates_per_category);
     if (limit > 0 && templates.size() > limit) templates.resize(limit);
     for (SuiteTemplate& t : templates) {
-      for (SuiteEpisode& e :
-           episodes_of(t, c.no_negation, request.episodes_per_template, request.seed)) {
-        suite.episodes.push_back(std::move(e));
+      std::vector<SuiteEpisode> found =
+          episodes_of(t, c.no_negation, request.episodes_per_template, request.seed, graspables);
+      if (found.empty()) {
+        left_out += (left_out.empty() ? "" : ", ") + t.id;
+        continue;
       }
+      for (SuiteEpisode& e : found) suite.episodes.push_back(std::move(e));
       suite.templates.push_back(std::move(t));
+      any = true;
     }
+    if (any) suite.categories.push_back(c.category);
+  }
+  if (!left_out.empty()) {
+    suite.notes.push_back("left out (no scene with " + std::to_string(graspables) +
+                          " graspable objects supports them): " + left_out);
   }
   return suite;
 }

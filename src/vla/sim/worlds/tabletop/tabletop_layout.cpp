@@ -142,6 +142,35 @@ TabletopScene sample_scene(std::uint64_t seed) {
               "tabletop: could not place the scene for seed " + std::to_string(seed));
 }
 
+TabletopScene keep_graspables(TabletopScene scene, int graspables, std::uint64_t seed) {
+  if (graspables < 0) {
+    throw Error(ErrorCategory::kInvalidArgument,
+                "tabletop: graspables must be >= 0 (0 keeps every object), got " +
+                    std::to_string(graspables));
+  }
+  std::vector<std::size_t> candidates;
+  for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+    if (scene.objects[i].graspable()) candidates.push_back(i);
+  }
+  if (graspables == 0 || static_cast<std::size_t>(graspables) >= candidates.size()) return scene;
+  Rng rng(mix_seed(seed, 0x7370617273ULL));                  // "spars"
+  for (std::size_t i = 0; i + 1 < candidates.size(); ++i) {  // Fisher–Yates
+    const auto j = static_cast<std::size_t>(
+        rng.uniform_int(static_cast<int>(i), static_cast<int>(candidates.size()) - 1));
+    std::swap(candidates[i], candidates[j]);
+  }
+  std::vector<bool> drop(scene.objects.size(), false);
+  for (std::size_t k = static_cast<std::size_t>(graspables); k < candidates.size(); ++k) {
+    drop[candidates[k]] = true;
+  }
+  std::vector<TabletopObject> kept;
+  for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+    if (!drop[i]) kept.push_back(std::move(scene.objects[i]));
+  }
+  scene.objects = std::move(kept);
+  return scene;
+}
+
 static bool place_all(TabletopScene& scene, const ReachRegion& ws, Rng& rng) {
   for (std::size_t i = 0; i < scene.objects.size(); ++i) {
     TabletopObject& o = scene.objects[i];

@@ -70,4 +70,10 @@ double sponge_width(const TabletopObject& sponge);
 // The episode's scene from `seed` (deterministic). Positions are object centres at rest.
 TabletopScene sample_scene(std::uint64_t seed);
 
+// The scene with only `graspables` of its graspable objects (chosen by `seed`), the containers
+// and every kept object where sample_scene put them; 0, or at least the scene's count, keeps
+// all. A sparse scene is a curriculum and a probe: with one graspable object a policy needs no
+// language to know what to pick. Throws vla::Error (invalid argument) for a negative count.
+TabletopScene keep_graspables(TabletopScene scene, int graspables, std::uint64_t seed);
+
 }  // namespace vla::sim::tabletop

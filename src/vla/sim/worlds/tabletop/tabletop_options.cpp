@@ -20,7 +20,8 @@ TabletopConfig tabletop_config(const EnvOptions& o) {
   // max_steps is applied after the settings: it is a budget in control steps at the final rate.
   apply_env_settings("tabletop", o.settings,
                      {{"bell_episode_s", &c.bell_episode_s, nullptr},
-                      {"max_episode_s", &c.max_episode_s, nullptr}});
+                      {"max_episode_s", &c.max_episode_s, nullptr},
+                      {"graspables", nullptr, &c.graspables}});
   if (o.max_steps > 0) c.max_episode_s = o.max_steps / c.control_hz;
   return c;
 }
