@@ -173,5 +173,84 @@ TEST(MoeLora, GatesArePerTokenAndUpdateFollowsTheFormula) {
   EXPECT_THROW(l->merge(), vla::Error);
 }
 
+// InstructVLA stage 2: the language adapter starts silent (the layer computes what the action
+// adapter did), its gates follow 2 sigma(gate(x)) per token, and only it and the gate train.
+TEST(LanguageLora, StartsAtTheExpertThenTrainsOnlyTheLanguageSide) {
+  torch::manual_seed(8);
+  LlamaForCausalLM lm(tiny());
+  LoraConfig action;
+  action.rank = 4;
+  action.alpha = 8;
+  action.target_modules = {"attention_modules"};
+  apply_lora(*lm, action, 1);
+  {
+    torch::NoGradGuard g;  // a trained action adapter, not a zero one
+    for (auto& p : lm->named_parameters()) {
+      if (p.key().find("lora_B") != std::string::npos) p.value().normal_(0.0, 0.1);
+    }
+  }
+  torch::Tensor ids = torch::randint(0, 40, {2, 9}, torch::kLong);
+  torch::Tensor expert_logits;
+  {
+    torch::NoGradGuard g;
+    expert_logits = lm->forward(ids);
+  }
+  std::map<std::string, torch::Tensor> before;
+  for (const auto& p : lm->named_parameters()) before[p.key()] = p.value().clone();
+
+  LoraConfig language = action;
+  language.target_modules = {"q_proj", "v_proj"};
+  const std::vector<std::string> adapted = add_language_lora(*lm, language, 2);
+  EXPECT_EQ(adapted.size(), 4u);  // q and v of 2 layers
+  {
+    torch::NoGradGuard g;
+    EXPECT_LE((lm->forward(ids) - expert_logits).abs().max().item<double>(), 1e-6);
+  }
+  for (const auto& p : lm->named_parameters()) {
+    const bool language_side = p.key().find("lora_lang_") != std::string::npos ||
+                               p.key().find("lora_gate.") != std::string::npos;
+    EXPECT_EQ(p.value().requires_grad(), language_side) << p.key();
+  }
+  train_a_little(lm, 5);
+  for (const auto& p : lm->named_parameters()) {
+    auto it = before.find(p.key());
+    if (it == before.end()) continue;
+    EXPECT_TRUE(torch::equal(it->second, p.value())) << p.key() << " changed";
+  }
+  Linear& q = lm->model->layer_list[0]->self_attn->q_proj;
+  ASSERT_TRUE(q->is_gated());
+  torch::NoGradGuard g;
+  const torch::Tensor x = torch::randn({3, 5, 32});
+  const torch::Tensor lam = q->gates(x);  // [3, 5, 2], moved off 1 by training
+  EXPECT_GT((lam - 1).abs().max().item<double>(), 1e-4);
+  EXPECT_GT((lam[0][0] - lam[2][4]).abs().max().item<double>(), 1e-6);  // per token
+  const auto params = q->named_parameters(true);
+  const torch::Tensor a_lang = params["lora_lang_A"], b_lang = params["lora_lang_B"];
+  EXPECT_GT(b_lang.abs().max().item<double>(), 0.0);
+  const torch::Tensor expected =
+      torch::nn::functional::linear(x, q->weight, q->bias) +
+      lam.narrow(-1, 0, 1) * torch::matmul(x, torch::matmul(q->lora_B(), q->lora_A()).t()) * 2.0 +
+      lam.narrow(-1, 1, 1) * torch::matmul(x, torch::matmul(b_lang, a_lang).t()) * 2.0;
+  EXPECT_LE((q->forward(x) - expected).abs().max().item<double>(), 1e-5);
+  EXPECT_THROW(q->merge(), vla::Error);
+  EXPECT_THROW(q->add_language_adapter({4, 8.0, 0.0, 1}), vla::Error);  // already gated
+}
+
+TEST(LanguageLora, NeedsAPlainActionAdapter) {
+  LlamaForCausalLM lm(tiny());
+  LoraConfig language;
+  language.rank = 4;
+  language.target_modules = {"q_proj"};
+  EXPECT_THROW(add_language_lora(*lm, language), vla::Error);  // no action adapter yet
+  LoraConfig moe = language;
+  moe.num_experts = 2;
+  apply_lora(*lm, moe);
+  EXPECT_THROW(add_language_lora(*lm, language), vla::Error);  // MoE layers do not qualify
+  Linear plain(4, 3);
+  EXPECT_THROW(plain->add_language_adapter({2, 4.0, 0.0, 1}), vla::Error);
+  language.num_experts = 3;
+  EXPECT_THROW(add_language_lora(*lm, language), vla::Error);
+}
+
 }  // namespace
 }  // namespace vla::nn

@@ -10,6 +10,7 @@
 #include <set>
 
 #include "fixtures.h"
+#include "vla/core/safetensors_torch.h"
 #include "vla/data/motion_description.h"
 #include "vla/policy/policy.h"
 #include "vla/train/annotation_source.h"
@@ -179,6 +180,65 @@ TEST(LatentQueries, FilmAddsTheModulatedCameraTokensToTheExpertsContextAndTrains
   no_queries.latent_queries = 0;
   const std::string err = error_of([&] { no_queries.validate(); });
   EXPECT_NE(err.find("expert_film"), std::string::npos) << err;
+}
+
+// InstructVLA's two stages: the Expert (action LoRA, latent queries, motion labels), then the
+// Generalist (language LoRA + gates beside the action LoRA, VLA-IT annotations in the mix),
+// which moves nothing of the Expert.
+TEST(Generalist, StageTwoTrainsOnlyTheLanguageAdaptersAndGates) {
+  const fs::path dir = fresh_dir("generalist");
+  const std::string episodes = testing::record_tabletop_episodes(dir / "episodes", 3).string();
+  std::vector<std::string> recipe = expert_recipe(episodes, "3");
+  recipe.pop_back();
+  const std::string lora =
+      "{rank: 4, alpha: 8, target_modules: [backbone.*.q_proj, backbone.*.v_proj]}";
+  recipe.push_back("checkpoint_every=1");
+  recipe.push_back("keep_checkpoints=20");
+  recipe.push_back("stages=[{name: expert, steps: 3, lora: " + lora +
+                   ", trainable: [latent_queries, head], "
+                   "data: [{kind: episodes, path: " +
+                   episodes +
+                   ", weight: 1}, {kind: motion, "
+                   "path: " +
+                   episodes + ", weight: 1}]}, {name: generalist, steps: 3, language_lora: " +
+                   lora + ", data: [{kind: episodes, path: " + episodes +
+                   ", weight: 1}, {kind: annotations, path: " + episodes + ", weight: 1}]}]");
+  TrainOptions quiet;
+  quiet.progress = false;
+  const TrainSummary s = Trainer(tiny_config("tiny_flow.yaml", recipe), dir / "run", quiet).run();
+  ASSERT_EQ(s.stages.size(), 2u);
+  EXPECT_EQ(s.stages[1].parameters.trainable,
+            s.stages[1].parameters.adapter - s.stages[0].parameters.adapter);
+  const fs::path ck = dir / "run" / "checkpoints";
+  const auto expert = safetensors::load(ck / "step_000003" / "model.safetensors");
+  const auto generalist = safetensors::load(ck / "step_000006" / "model.safetensors");
+  int language = 0, moved = 0;
+  for (const auto& [name, t] : generalist) {
+    const bool language_side = name.find("lora_lang_") != std::string::npos ||
+                               name.find("lora_gate.") != std::string::npos;
+    if (language_side) {
+      ++language;
+      moved += t.abs().max().item<double>() > 0 ? 1 : 0;  // B' and the gate start at zero
+      continue;
+    }
+    ASSERT_TRUE(expert.count(name)) << name;
+    EXPECT_TRUE(torch::equal(t, expert.at(name))) << name << " changed in the generalist stage";
+  }
+  EXPECT_EQ(language, 2 * 4);  // q and v of the one backbone layer: A', B', gate w, gate b
+  EXPECT_EQ(moved, language);
+  auto policy = policy::Policy::load(ck / "step_000006");
+  EXPECT_TRUE(policy->config().language_lora.enabled());
+  torch::NoGradGuard no_grad;
+  const Example e = first_example(episodes);
+  EXPECT_TRUE(std::isfinite(policy->encode_prefix(policy->make_batch({e.observation}))
+                                .prefix.abs()
+                                .max()
+                                .item<double>()));
+
+  policy::PolicyConfig no_action = policy->config();
+  no_action.lora = nn::LoraConfig::disabled();
+  const std::string err = error_of([&] { no_action.validate(); });
+  EXPECT_NE(err.find("beside a plain action adapter"), std::string::npos) << err;
 }
 
 // VLA-IT annotations (seed 002 stage 2): the tabletop recorder's four types become text examples

@@ -51,7 +51,31 @@ void LinearImpl::add_adapter(const AdapterOptions& options) {
   }
 }
 
+void LinearImpl::add_language_adapter(const AdapterOptions& options) {
+  if (!has_adapter() || is_moe()) {
+    throw_invalid_argument("Linear: a language adapter goes beside a plain LoRA adapter");
+  }
+  if (is_gated()) throw_invalid_argument("Linear: a language adapter is already attached");
+  if (merged_) throw_invalid_argument("Linear: unmerge the action adapter first");
+  if (options.rank <= 0 || options.num_experts != 1 || options.dropout < 0.0 ||
+      options.dropout >= 1.0) {
+    throw_invalid_argument(
+        "Linear: a language adapter needs rank > 0, one expert, dropout in [0, 1)");
+  }
+  language_ = options;
+  const double bound = 1.0 / std::sqrt(static_cast<double>(in_));
+  torch::NoGradGuard no_grad;
+  const auto gen = scoped_torch_generator();
+  lang_A_ = register_parameter("lora_lang_A",
+                               torch::empty({options.rank, in_}).uniform_(-bound, bound, gen));
+  lang_B_ = register_parameter("lora_lang_B", torch::zeros({out_, options.rank}));
+  gate_ = register_module("lora_gate", torch::nn::Linear(in_, 2));
+  gate_->weight.zero_();
+  gate_->bias.zero_();
+}
+
 torch::Tensor LinearImpl::gates(const torch::Tensor& x) {
+  if (is_gated()) return 2.0 * torch::sigmoid(gate_->forward(x));
   if (!is_moe()) throw_invalid_argument("Linear::gates: layer has no MoE-LoRA adapter");
   return torch::softmax(scale_head_->forward(x), -1);
 }
@@ -63,8 +87,9 @@ torch::Tensor LinearImpl::delta_weight() const {
 
 void LinearImpl::merge() {
   if (!has_adapter()) throw_invalid_argument("Linear::merge: no adapter to merge");
-  if (is_moe())
-    throw_invalid_argument("Linear::merge: MoE-LoRA gates depend on the input; cannot merge");
+  if (is_moe() || is_gated()) {
+    throw_invalid_argument("Linear::merge: the adapters' gates depend on the input; cannot merge");
+  }
   if (merged_) return;
   torch::NoGradGuard no_grad;
   weight.add_(delta_weight());
@@ -89,6 +114,19 @@ torch::Tensor LinearImpl::forward(const torch::Tensor& x) {
     xa = x * torch::empty_like(x).bernoulli_(keep, scoped_torch_generator()).div_(keep);
   }
   const double scale = adapter_.alpha / static_cast<double>(adapter_.rank);
+  if (is_gated()) {
+    const torch::Tensor lam = gates(x);  // [..., 2]
+    const double lang_scale = language_.alpha / static_cast<double>(language_.rank);
+    torch::Tensor xl = x;
+    if (language_.dropout > 0.0 && is_training()) {
+      const double keep = 1.0 - language_.dropout;
+      xl = x * torch::empty_like(x).bernoulli_(keep, scoped_torch_generator()).div_(keep);
+    }
+    const torch::Tensor action = torch::matmul(torch::matmul(xa, lora_A_.t()), lora_B_.t());
+    const torch::Tensor language = torch::matmul(torch::matmul(xl, lang_A_.t()), lang_B_.t());
+    return y + action * (lam.narrow(-1, 0, 1) * scale) +
+           language * (lam.narrow(-1, 1, 1) * lang_scale);
+  }
   if (!is_moe()) {
     // Two thin matmuls (x Aᵀ) Bᵀ instead of forming B A: r is much smaller than in/out.
     return y + torch::matmul(torch::matmul(xa, lora_A_.t()), lora_B_.t()) * scale;

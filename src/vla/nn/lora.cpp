@@ -143,9 +143,43 @@ std::vector<std::string> apply_lora(torch::nn::Module& root, const LoraConfig& c
   return adapted;
 }
 
+std::vector<std::string> add_language_lora(torch::nn::Module& root, const LoraConfig& config,
+                                           std::uint64_t seed) {
+  config.validate();
+  if (!config.enabled()) throw_bad_config("language_lora.rank is 0: nothing to add");
+  if (config.num_experts != 1 || config.bias != "none") {
+    throw_bad_config(
+        "language_lora: one expert and bias 'none' (the gate between the two adapters is the "
+        "mixture)");
+  }
+  const TorchGeneratorScope scope(make_torch_generator(seed));
+  std::vector<std::string> adapted;
+  for (const auto& item : root.named_modules("", /*include_self=*/false)) {
+    auto* linear = dynamic_cast<LinearImpl*>(item.value().get());
+    if (linear == nullptr || !matches_target(item.key(), config.target_modules)) continue;
+    if (!linear->has_adapter() || linear->is_moe()) continue;
+    linear->add_language_adapter({config.rank, config.alpha, config.dropout, 1});
+    adapted.push_back(item.key());
+  }
+  if (adapted.empty()) {
+    std::string list;
+    for (const auto& p : config.target_modules) list += (list.empty() ? "" : ", ") + p;
+    throw_bad_config("language_lora.target_modules [" + list +
+                     "] matched no layer with a (plain) action LoRA adapter: train one first "
+                     "(lora)");
+  }
+  for (const auto& p : root.named_parameters(true)) {
+    const std::string& name = p.key();
+    p.value().set_requires_grad(name.find("lora_lang_") != std::string::npos ||
+                                name.find("lora_gate.") != std::string::npos);
+  }
+  return adapted;
+}
+
 void merge_lora(torch::nn::Module& root) {
   for (const auto& m : root.modules(true)) {
-    if (auto* l = dynamic_cast<LinearImpl*>(m.get()); l && l->has_adapter() && !l->is_moe())
+    if (auto* l = dynamic_cast<LinearImpl*>(m.get());
+        l && l->has_adapter() && !l->is_moe() && !l->is_gated())
       l->merge();
   }
 }

@@ -66,7 +66,15 @@ bool matches_target(const std::string& path, const std::vector<std::string>& pat
 std::vector<std::string> apply_lora(torch::nn::Module& root, const LoraConfig& config,
                                     std::uint64_t seed = 0);
 
-// Merge / unmerge every adapted (non-MoE) Linear under `root`.
+// InstructVLA stage 2: beside the action adapter of every matching Linear that has a plain
+// LoRA adapter, a language adapter and the per-token gate between the two ("gated" in
+// linear.h). Then only the language adapters and gates train; everything else, the action
+// adapters included, is frozen. Returns the adapted paths; throws kBadConfig if none matched or
+// `config` asks for several experts or a bias mode.
+std::vector<std::string> add_language_lora(torch::nn::Module& root, const LoraConfig& config,
+                                           std::uint64_t seed = 0);
+
+// Merge / unmerge every adapted Linear under `root` that can be (not MoE-LoRA, not gated).
 void merge_lora(torch::nn::Module& root);
 void unmerge_lora(torch::nn::Module& root);
 

@@ -11,6 +11,7 @@
 #include "vla/core/file_io.h"
 #include "vla/core/image.h"
 #include "vla/core/image_torch.h"
+#include "vla/core/rng.h"
 #include "vla/core/rng_torch.h"
 #include "vla/core/safetensors_torch.h"
 #include "vla/nn/attention_mask.h"
@@ -89,6 +90,7 @@ std::shared_ptr<Policy> Policy::create(PolicyConfig config, const std::string& t
   config.validate();
   p->config_ = config;
   p->config_.lora = nn::LoraConfig::disabled();  // enable_lora records it again
+  p->config_.language_lora = nn::LoraConfig::disabled();
   {
     // Every initial weight is drawn from `seed` alone, whatever else the process draws.
     const at::Generator gen = make_torch_generator(seed);
@@ -97,6 +99,7 @@ std::shared_ptr<Policy> Policy::create(PolicyConfig config, const std::string& t
     redraw_torch_default_init(*p->model_, gen);  // torch's own Conv2d layers (vision)
   }
   if (config.lora.enabled()) p->enable_lora(config.lora, seed);
+  if (config.language_lora.enabled()) p->enable_language_lora(config.language_lora, seed);
   return p;
 }
 
@@ -360,6 +363,19 @@ std::vector<std::string> Policy::enable_lora(const nn::LoraConfig& lora, std::ui
   if (config_.lora.enabled()) throw_invalid_argument("policy already has LoRA adapters");
   auto adapted = nn::apply_lora(*model_, lora, seed);
   config_.lora = lora;
+  return adapted;
+}
+
+std::vector<std::string> Policy::enable_language_lora(const nn::LoraConfig& lora,
+                                                      std::uint64_t seed) {
+  if (config_.language_lora.enabled()) {
+    throw_invalid_argument("policy already has language adapters");
+  }
+  if (!config_.lora.enabled()) {
+    throw_bad_config("language_lora goes beside an action adapter: the policy has no lora");
+  }
+  auto adapted = nn::add_language_lora(*model_, lora, mix_seed(seed, 0x6C616E67ULL));  // "lang"
+  config_.language_lora = lora;
   return adapted;
 }
 

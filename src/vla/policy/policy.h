@@ -130,6 +130,9 @@ class Policy {
   // Attaches LoRA adapters (freezing everything else) and records them in the config, so
   // save()/load() round-trip the adapter weights. Returns the adapted layer paths.
   std::vector<std::string> enable_lora(const nn::LoraConfig& lora, std::uint64_t seed = 0);
+  // InstructVLA stage 2: language adapters and gates beside the action adapters
+  // (nn::add_language_lora); everything else frozen; recorded in the config likewise.
+  std::vector<std::string> enable_language_lora(const nn::LoraConfig& lora, std::uint64_t seed = 0);
   // Fits the action (and state) normalizers to raw samples [N, H, D] / [N, D_s].
   void fit_normalizers(const torch::Tensor& actions, const torch::Tensor& states = {});
 

@@ -81,6 +81,7 @@ void check_size_limits(const PolicyConfig& c) {
 
   at_most(c.lora.rank, kMaxLoraRank, "lora.rank");
   at_most(c.lora.num_experts, kMaxLoraExperts, "lora.num_experts");
+  at_most(c.language_lora.rank, kMaxLoraRank, "language_lora.rank");
 }
 
 }  // namespace
@@ -145,6 +146,10 @@ void PolicyConfig::validate() const {
   token.validate();
   json.validate();
   lora.validate();
+  language_lora.validate();
+  if (language_lora.enabled() && (!lora.enabled() || lora.num_experts != 1)) {
+    throw_bad_config("language_lora goes beside a plain action adapter: set lora (one expert)");
+  }
 }
 
 std::string PolicyConfig::resolved_action_normalization() const {

@@ -76,6 +76,9 @@ struct PolicyConfig {
   // Adapters (seed 001 Table 4.2): rank 0 = none. Set by Policy::enable_lora (a training stage)
   // or here; load() re-creates them so adapter weights round-trip.
   nn::LoraConfig lora = nn::LoraConfig::disabled();
+  // InstructVLA stage 2 (nn::add_language_lora): a language adapter and a per-token gate beside
+  // each action adapter of `lora`; set by Policy::enable_language_lora, re-created by load().
+  nn::LoraConfig language_lora = nn::LoraConfig::disabled();
 
   template <class V>
   void visit(V& v) {
@@ -106,6 +109,7 @@ struct PolicyConfig {
     v("token", token);
     v("json", json);
     v("lora", lora);
+    v("language_lora", language_lora);
   }
 
   void validate() const;  // throws kBadConfig naming the field

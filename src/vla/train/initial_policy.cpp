@@ -104,6 +104,7 @@ std::shared_ptr<policy::Policy> load_init_policy(const std::string& dir,
   wanted.action_normalization = wanted.resolved_action_normalization();
   wanted.backbone.vocab_size = std::max(wanted.backbone.vocab_size, have.backbone.vocab_size);
   wanted.lora = have.lora;
+  wanted.language_lora = have.language_lora;
   // How the JSON head decodes (samples, temperature, vote) is not architecture: the recipe's
   // settings replace the checkpoint's, so a fine-tuning round can change them.
   const policy::JsonHeadConfig decoding = wanted.json;

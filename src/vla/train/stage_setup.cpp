@@ -39,10 +39,19 @@ std::vector<std::string> start_stage_parameters(policy::Policy& policy, const St
       if (p.requires_grad()) adapter.insert(n);
     }
   }
+  if (stage.language_lora.enabled()) {
+    const std::vector<std::string> layers = policy.enable_language_lora(
+        stage.language_lora, mix_seed(seed, kLoraStream + 0x100 + stage_index));
+    report.lora_layers.insert(report.lora_layers.end(), layers.begin(), layers.end());
+    for (const auto& [n, p] : named_params(policy)) {
+      if (p.requires_grad()) adapter.insert(n);
+    }
+  }
   std::vector<std::string> all;
   for (const auto& [n, p] : named_params(policy)) all.push_back(n);
   std::vector<std::string> selected;
-  if (!stage.lora.enabled() || !stage.trainable.empty()) {
+  const bool adapters = stage.lora.enabled() || stage.language_lora.enabled();
+  if (!adapters || !stage.trainable.empty()) {
     selected = select_names(all, stage.trainable, key + ".trainable");
   }
   std::set<std::string> chosen(selected.begin(), selected.end());

@@ -80,6 +80,7 @@ void TrainConfig::validate() const {
     require(s.grad_accum >= 0, key + ".grad_accum must be >= 0 (0 = grad_accum)");
     validate_schedule(s.schedule, key + ".schedule", true);
     if (s.lora.rank > 0) s.lora.validate();
+    if (s.language_lora.rank > 0) s.language_lora.validate();
     if (s.data.empty()) {
       require(!data.path.empty(), key + ".data is empty and data.path is not set");
     }

@@ -74,7 +74,10 @@ struct StageConfig {
   std::int64_t batch_size = 0;          // 0 = the top-level batch_size
   std::int64_t grad_accum = 0;          // 0 = the top-level grad_accum
   nn::LoraConfig lora =
-      nn::LoraConfig::disabled();      // rank > 0: adapters attached at the stage start
+      nn::LoraConfig::disabled();  // rank > 0: adapters attached at the stage start
+  // rank > 0: InstructVLA stage 2, a language adapter and gate beside every action adapter
+  // (nn::add_language_lora); with empty `trainable` only those train.
+  nn::LoraConfig language_lora = nn::LoraConfig::disabled();
   std::vector<DataSourceConfig> data;  // empty = [{data.kind, data.path, 1}]
   template <class V>
   void visit(V& v) {
@@ -86,6 +89,7 @@ struct StageConfig {
     v("batch_size", batch_size);
     v("grad_accum", grad_accum);
     v("lora", lora);
+    v("language_lora", language_lora);
     v("data", data);
   }
 };
