@@ -422,6 +422,13 @@ void add_eval_command(CLI::App& app) {
                   "--suite bell: episodes per adversarial class (each distractor sound alone)")
       ->check(CLI::Range(0, 10000))
       ->capture_default_str();
+  cmd->add_flag("--think", o->suite_config.think,
+                "--suite: think before acting (the policy answers the instruction, then acts on "
+                "instruction + response; docs/instruct.md)");
+  cmd->add_option("--think-every", o->suite_config.think_every,
+                  "--suite --think: reason every N policy calls, the response cached between")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
   cmd->add_option("--env-setting", o->env_settings,
                   "--suite: a world setting NAME=VALUE for every episode (tabletop: "
                   "bell_episode_s=8, graspables=1, speech_bank=DIR); repeatable");

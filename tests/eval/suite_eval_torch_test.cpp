@@ -115,5 +115,34 @@ TEST(SuiteEval, TinyTabletopCheckpointRunsAndItsFailuresGetGifs) {
   EXPECT_THROW(run_suite_expert(cfg), Error);
 }
 
+// --think: the episodes think before acting, and the report says what each first answered.
+TEST(SuiteEval, ThinkingEpisodesReportTheirFirstResponse) {
+  const auto policy = policy::Policy::create(bench::tiny_tabletop_config(),
+                                             testing::cached_command_tokenizer_json());
+  policy->model()->eval();
+  SuiteEvalConfig cfg = smoke_config();
+  cfg.categories = {"atomic", "context"};
+  cfg.max_steps = 2;
+  cfg.failure_gifs = 0;
+  cfg.think = true;
+  cfg.think_every = 3;
+  const SuiteResult r = run_suite_policy(*policy, cfg);
+  ASSERT_EQ(r.episodes.size(), 2u);
+  const nlohmann::json j = suite_results_json(r, "tiny");
+  EXPECT_TRUE(j["config"]["think"].get<bool>());
+  for (std::size_t i = 0; i < r.episodes.size(); ++i) {
+    ASSERT_TRUE(j["episodes"][i].contains("thought"));
+    // The untrained policy's greedy answer to the episode's instruction, whatever it says.
+    EXPECT_EQ(j["episodes"][i]["thought"], r.episodes[i].thought);
+  }
+  EXPECT_EQ(run_suite_policy(*policy, cfg).episodes[1].thought, r.episodes[1].thought);
+  cfg.think = false;
+  EXPECT_FALSE(suite_results_json(run_suite_policy(*policy, cfg), "tiny")["episodes"][0].contains(
+      "thought"));
+  cfg.think = true;
+  cfg.think_every = 0;
+  EXPECT_THROW(run_suite_policy(*policy, cfg), Error);
+}
+
 }  // namespace
 }  // namespace vla::eval

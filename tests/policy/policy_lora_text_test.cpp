@@ -138,5 +138,49 @@ TEST(PolicyText, AnObservationWithoutStateReadsTheTypicalState) {
   EXPECT_THROW(policy->act(no_state, episode), Error);
 }
 
+// Think-before-act: the policy's own answer to the instruction is appended to it before the
+// prefix its action head reads; the answer is re-written every `every` calls, cached between.
+TEST(PolicyThinking, ActsOnTheInstructionWithItsOwnResponseCachedBetweenReasoningCalls) {
+  auto policy = Policy::create(testing::tiny_policy_config("flow"),
+                               testing::cached_command_tokenizer_json(), 3);
+  const Observation obs = coloured(255, 0, 0, "go to the ball");
+  const PolicyBatch batch = policy->make_text_batch({obs}, {"red ball"});
+  policy->model()->train();
+  testing::train(
+      {policy->model().get()}, 150, 3e-3, [&](int) { return policy->text_loss(batch); }, true);
+  policy->model()->eval();
+  ASSERT_EQ(policy->answer(obs, 24), "red ball");
+
+  ThinkingOptions thinking;
+  thinking.enabled = true;
+  thinking.every = 2;
+  EpisodeState state = policy->new_episode(7, thinking);
+  std::vector<bool> fresh;
+  std::vector<torch::Tensor> chunks;
+  for (int call = 0; call < 3; ++call) {
+    const PolicyOutput out = policy->act(obs, state);
+    EXPECT_EQ(out.thought, "red ball");
+    fresh.push_back(out.thought_fresh);
+    chunks.push_back(out.chunk.actions);
+  }
+  EXPECT_EQ(fresh, (std::vector<bool>{true, false, true}));
+  // The same actions as a policy told "go to the ball red ball" without thinking.
+  Observation told = obs;
+  told.instruction = with_thought(obs.instruction, "red ball");
+  EpisodeState plain = policy->new_episode(7);
+  for (const torch::Tensor& c : chunks) {
+    EXPECT_TRUE(torch::equal(c, policy->act(told, plain).chunk.actions));
+  }
+  EpisodeState unthinking = policy->new_episode(7);
+  EXPECT_FALSE(torch::equal(chunks[0], policy->act(obs, unthinking).chunk.actions));
+
+  thinking.every = 0;
+  EXPECT_THROW(policy->new_episode(1, thinking), Error);
+  thinking.every = 1;
+  auto json = Policy::create(testing::tiny_policy_config("json"),
+                             testing::cached_command_tokenizer_json(), 3);
+  EXPECT_THROW(json->new_episode(1, thinking), Error);  // its text is its action
+}
+
 }  // namespace
 }  // namespace vla::policy

@@ -294,5 +294,45 @@ TEST(AnnotationSource, GivesTheFourVlaItTypesOnTheFirstFrame) {
   EXPECT_NE(none.find("holds no annotations"), std::string::npos) << none;
 }
 
+// Data kind `thought`: the episodes' action chunks, each instruction followed by a response the
+// episode's rewrite / context annotations give (what a policy that thinks first then reads).
+TEST(ThoughtSource, ActionChunksUnderTheInstructionAndAResponse) {
+  const fs::path dir = fresh_dir("thought_source");
+  const std::string episodes = testing::record_tabletop_episodes(dir / "episodes", 2).string();
+  SampleSpec spec;
+  spec.chunk_size = 4;
+  spec.action_dim = 7;
+  DataConfig data;
+  const SplitSources plain = open_source({"episodes", episodes, 1.0}, data, spec);
+  const SplitSources thought = open_source({"thought", episodes, 1.0}, data, spec);
+  ASSERT_EQ(thought.train->size(), plain.train->size());
+  std::set<std::string> instructions;
+  int rewrites = 0, contexts = 0;
+  for (std::size_t i = 0; i < thought.train->size(); ++i) {
+    const Example t = thought.train->get(i), p = plain.train->get(i);
+    EXPECT_EQ(t.actions, p.actions);
+    ASSERT_FALSE(t.actions.empty());
+    const std::string& text = t.observation.instruction;
+    instructions.insert(text);
+    if (text.rfind(p.observation.instruction + " Rewritten: ", 0) == 0) ++rewrites;
+    if (text.find(" Task: " + p.observation.instruction) != std::string::npos) ++contexts;
+  }
+  EXPECT_GT(rewrites, 0);
+  EXPECT_GT(contexts, 0);
+  EXPECT_EQ(rewrites + contexts, static_cast<int>(thought.train->size()));
+  EXPECT_GT(instructions.size(), 2u);  // several responses per episode
+  const std::vector<std::string> texts = thought.train->texts();
+  for (const std::string& i : instructions) {
+    EXPECT_NE(std::find(texts.begin(), texts.end(), i), texts.end()) << i;  // for the tokenizer
+  }
+
+  testing::record_twist_episodes(dir / "twist", 1);
+  spec.action_dim = 2;
+  const std::string none = error_of([&] {
+    open_source({"thought", (dir / "twist").string(), 1.0}, data, spec);
+  });
+  EXPECT_NE(none.find("no rewritten command or context annotation"), std::string::npos) << none;
+}
+
 }  // namespace
 }  // namespace vla::train

@@ -169,6 +169,7 @@ using StepObserver = std::function<void(const StepTrace&)>;
 // before it is called again).
 struct DriverStep {
   std::string command_text;               // json interface
+  std::string thought;                    // the policy's reasoning (think-before-act), if any
   bool stop_command = false;              // json: the command is the seed's stop
   std::vector<std::vector<double>> rows;  // continuous interface, one row per env step
 };

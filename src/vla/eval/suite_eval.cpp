@@ -30,6 +30,7 @@ void SuiteEvalConfig::validate() const {
                      "' (it has: " + (known.empty() ? "none" : known) + ")");
   }
   if (episodes_per_template < 1) throw_bad_config("suite.episodes_per_template must be >= 1");
+  if (think_every < 1) throw_bad_config("suite.think_every must be >= 1 policy call");
   if (episodes_per_class < 0) throw_bad_config("suite.episodes_per_class must be >= 0");
   if (templates_per_category < 0) {
     throw_bad_config("suite.templates_per_category must be >= 0 (0 = all)");
@@ -208,6 +209,7 @@ EpisodeRun run_episode(const sim::World& world, sim::Env& env, const sim::SuiteE
     if (next.rows.empty()) {
       throw Error(ErrorCategory::kInternal, "suite: the driver returned no action rows");
     }
+    if (e.thought.empty()) e.thought = next.thought;
     const std::size_t rows =
         config.replan_every > 0
             ? std::min(static_cast<std::size_t>(config.replan_every), next.rows.size())
@@ -358,14 +360,19 @@ SuiteResult run_suite_policy(const policy::Policy& policy, const SuiteEvalConfig
                            std::to_string(policy.config().action_dim));
   }
   const std::uint64_t sample_seed = config.seed;
-  DriverFactory make = [&policy, sample_seed](std::uint64_t episode_seed) -> Driver {
+  policy::ThinkingOptions thinking;
+  thinking.enabled = config.think;
+  thinking.every = config.think_every;
+  policy.new_episode(0, thinking);  // refused before any episode runs
+  DriverFactory make = [&policy, sample_seed, thinking](std::uint64_t episode_seed) -> Driver {
     auto state = std::make_shared<policy::EpisodeState>(
-        policy.new_episode(mix_seed(sample_seed ^ episode_seed, 1)));
+        policy.new_episode(mix_seed(sample_seed ^ episode_seed, 1), thinking));
     return [&policy, state](const sim::Env&, const Observation& obs) {
       const policy::PolicyOutput out = policy.act(obs, *state);
       const torch::Tensor a = out.chunk.actions.to(torch::kDouble).contiguous();
       const auto* p = a.data_ptr<double>();
       DriverStep step;
+      step.thought = out.thought;
       for (std::int64_t i = 0; i < a.size(0); ++i) {
         step.rows.emplace_back(p + i * a.size(1), p + (i + 1) * a.size(1));
       }

@@ -43,6 +43,10 @@ struct SuiteEvalConfig {
   std::uint64_t seed = 0;  // the suite's seed stream and the policy's sampling
   int max_steps = 0;       // 0 = the world's budget
   int replan_every = 0;    // chunk rows executed before re-planning; 0 = the whole chunk
+  // Think before acting (policy/thinking.h): the policy answers the instruction, then acts on
+  // instruction + response; reasoning every think_every policy calls, cached in between.
+  bool think = false;
+  int think_every = 1;
   int image_width = 128, image_height = 128;
   int failure_gifs = 20;     // GIFs of the first this many failed episodes (0 = none)
   int gif_frame_every = 2;   // control steps per GIF frame
@@ -61,6 +65,8 @@ struct SuiteEvalConfig {
     v("seed", seed);
     v("max_steps", max_steps);
     v("replan_every", replan_every);
+    v("think", think);
+    v("think_every", think_every);
     v("image_width", image_width);
     v("image_height", image_height);
     v("failure_gifs", failure_gifs);
@@ -78,7 +84,8 @@ struct SuiteEpisodeResult {
   bool held_out = false;  // a held-out paraphrase
   bool success = false, truncated = false;
   int steps = 0, rejected = 0;
-  std::string gif;  // file name under failures/ when a GIF was kept, else ""
+  std::string gif;      // file name under failures/ when a GIF was kept, else ""
+  std::string thought;  // think: the policy's first response in the episode (else "")
   // Cued suites (sim::BenchmarkSuite::cued): the cue's onset (< 0: none came), when the robot
   // first moved (< 0: never; see kMotionActionTolerance), and whether that was a false start
   // (before the cue, or at all without one).

@@ -112,6 +112,7 @@ nlohmann::json suite_results_json(const SuiteResult& r, const std::string& polic
                         {"steps", e.steps},
                         {"rejected", e.rejected},
                         {"gif", e.gif.empty() ? "" : "failures/" + e.gif}});
+    if (r.config.think) episodes.back()["thought"] = e.thought;
     if (r.cued) {
       episodes.back()["cue_s"] = e.cue_s;
       episodes.back()["first_motion_s"] = e.first_motion_s;
@@ -161,6 +162,7 @@ std::string suite_markdown(const SuiteResult& r, const std::string& policy) {
     for (const FailureClip& f : r.failures) {
       const SuiteEpisodeResult& e = r.episodes[f.episode];
       md << "- `" << e.template_id << "` seed " << e.seed << ": \"" << e.instruction << "\"";
+      if (r.config.think) md << ", thought \"" << e.thought << "\"";
       if (r.cued) {
         md << " (bell " << (e.positive() ? seconds(e.cue_s) : "none") << ", first motion "
            << (e.first_motion_s >= 0 ? seconds(e.first_motion_s) + " by " + e.first_motion_rule

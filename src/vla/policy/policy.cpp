@@ -103,8 +103,19 @@ std::shared_ptr<Policy> Policy::create(PolicyConfig config, const std::string& t
   return p;
 }
 
-EpisodeState Policy::new_episode(std::uint64_t seed) const {
-  return EpisodeState{at::detail::createCPUGenerator(seed), 0};
+EpisodeState Policy::new_episode(std::uint64_t seed, const ThinkingOptions& thinking) const {
+  if (thinking.enabled) {
+    thinking.validate();
+    if (!tokenizer_) throw_invalid_argument("thinking needs a policy with a tokenizer");
+    if (describe_head(config_.head).emits_commands) {
+      throw_invalid_argument("thinking: the " + config_.head +
+                             " head's text is its action; think-before-act needs an action "
+                             "expert (flow, diffusion) or another continuous head");
+    }
+  }
+  EpisodeState state{at::detail::createCPUGenerator(seed), 0};
+  state.thinking = thinking;
+  return state;
 }
 
 torch::Tensor Policy::audio_batch(const std::vector<Observation>& observations) const {
@@ -390,12 +401,27 @@ PolicyOutput Policy::act(const Observation& obs, EpisodeState& state) const {
     throw_invalid_argument("Policy::act needs the model in eval mode (call model()->eval())");
   PolicyOutput out;
   torch::Tensor actions;
+  // Think first (thinking.h): answer the instruction, at every `every`-th call, and act on the
+  // instruction with the response appended.
+  const Observation* acting = &obs;
+  Observation thought_obs;
+  if (state.thinking.enabled) {
+    if (state.thought_call < 0 || state.calls - state.thought_call >= state.thinking.every) {
+      state.thought = answer(obs, state.thinking.max_tokens);
+      state.thought_call = state.calls;
+      out.thought_fresh = true;
+    }
+    out.thought = state.thought;
+    thought_obs = obs;
+    thought_obs.instruction = with_thought(obs.instruction, state.thought);
+    acting = &thought_obs;
+  }
   {
     // InferenceMode, not just NoGradGuard: no version counters or autograd metadata on the
     // intermediate tensors. Its tensors may not be modified outside such a scope, so the one
     // result leaves as an ordinary tensor (cloned below).
     c10::InferenceMode inference;
-    PolicyBatch batch = make_batch({obs});
+    PolicyBatch batch = make_batch({*acting});
     HeadContext ctx = encode_prefix(batch);
     if (auto* json = dynamic_cast<JsonCommandHead*>(model_->head.get())) {
       auto [cmd, text] = json->decide(ctx, state.generator);

@@ -38,6 +38,7 @@
 #include "vla/policy/json_command.h"
 #include "vla/policy/normalizer.h"
 #include "vla/policy/policy_config.h"
+#include "vla/policy/thinking.h"
 #include "vla/text/tokenizer.h"
 
 namespace vla::policy {
@@ -55,16 +56,22 @@ struct PolicyBatch {
   torch::Tensor audio_frames;
 };
 
-// Per-episode mutable state: the sampling RNG (same seed, same actions).
+// Per-episode mutable state: the sampling RNG (same seed, same actions) and, when the episode
+// thinks before it acts (thinking.h), the cached response and the call that wrote it.
 struct EpisodeState {
   at::Generator generator;
   std::int64_t calls = 0;
+  ThinkingOptions thinking;
+  std::string thought;
+  std::int64_t thought_call = -1;
 };
 
 struct PolicyOutput {
   ActionChunk chunk;
   std::optional<JsonCommand> command;  // JSON head only
   std::string command_text;            // JSON head only
+  std::string thought;                 // the response the actions read (thinking only)
+  bool thought_fresh = false;          // written by this call, not the cache
 };
 
 class PolicyModelImpl : public torch::nn::Module {
@@ -97,7 +104,9 @@ class Policy {
   static std::shared_ptr<Policy> load_for_training(const std::filesystem::path& dir);
   void save(const std::filesystem::path& dir) const;
 
-  EpisodeState new_episode(std::uint64_t seed) const;
+  // `thinking`: think before acting in this episode (thinking.h); refused (invalid argument)
+  // for a policy without a tokenizer or with the JSON head, whose text is its action.
+  EpisodeState new_episode(std::uint64_t seed, const ThinkingOptions& thinking = {}) const;
   PolicyOutput act(const Observation& observation, EpisodeState& state) const;
 
   // Batches observations (+ optional raw action chunks [H, D] / command texts) for training.

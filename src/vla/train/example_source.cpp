@@ -12,6 +12,7 @@
 #include "vla/data/motion_description.h"
 #include "vla/data/qa_dataset.h"
 #include "vla/data/split.h"
+#include "vla/policy/thinking.h"
 #include "vla/sim/registry.h"
 #include "vla/train/annotation_source.h"
 #include "vla/train/episode_cameras.h"
@@ -120,7 +121,9 @@ struct EpisodeStep {
 };
 
 // kind "episodes": the action chunk (or JSON command) at each step; kind "motion": the motion
-// description of that chunk (data/motion_description.h) as text, for the language loss.
+// description of that chunk (data/motion_description.h) as text, for the language loss; kind
+// "thought": the action chunk, its instruction followed by a response the episode's annotations
+// give (policy/thinking.h: what a policy that thinks before it acts reads).
 class EpisodeSource : public ExampleSource {
  public:
   EpisodeSource(std::string kind, std::string path,
@@ -129,6 +132,7 @@ class EpisodeSource : public ExampleSource {
       : ExampleSource(std::move(kind), std::move(path)),
         episodes_(std::move(episodes)),
         spec_(std::move(spec)) {
+    if (this->kind() == "thought") thoughts_ = thought_instructions(episode_idx);
     for (std::size_t e : episode_idx) {
       for (std::size_t t = 0; t < (*episodes_)[e].num_samples(); ++t) {
         steps_.push_back({static_cast<std::uint32_t>(e), static_cast<std::uint32_t>(t)});
@@ -145,6 +149,10 @@ class EpisodeSource : public ExampleSource {
     }
     e.observation.state = ep.states[t];
     e.observation.instruction = ep.instruction;
+    if (!thoughts_.empty()) {
+      const std::vector<std::string>& options = thoughts_.at(ei);
+      e.observation.instruction = options[t % options.size()];
+    }
     if (spec_.audio_window_s > 0)
       e.observation.audio = data::audio_window(ep, t, spec_.audio_window_s);
     if (motion()) {
@@ -182,7 +190,12 @@ class EpisodeSource : public ExampleSource {
     std::vector<bool> seen(episodes_->size(), false);
     for (const auto& s : steps_) {
       const auto& ep = (*episodes_)[s.episode];
-      if (!seen[s.episode]) out.push_back(ep.instruction);
+      if (!seen[s.episode]) {
+        out.push_back(ep.instruction);
+        if (!thoughts_.empty()) {
+          for (const std::string& t : thoughts_.at(s.episode)) out.push_back(t);
+        }
+      }
       seen[s.episode] = true;
       if (motion()) {
         out.push_back(motion_text(ep, s.t));
@@ -195,6 +208,27 @@ class EpisodeSource : public ExampleSource {
 
  private:
   bool motion() const { return kind() == "motion"; }
+  // Per episode (by index into episodes_): "<prompt> <response>" of its rewrite and context
+  // annotations; an episode without them is refused, naming it.
+  std::map<std::size_t, std::vector<std::string>> thought_instructions(
+      const std::vector<std::size_t>& episode_idx) const {
+    std::map<std::size_t, std::vector<std::string>> out;
+    for (std::size_t e : episode_idx) {
+      const std::string where = "data: episode " + std::to_string(e) + " of '" + path() + "'";
+      std::vector<std::string>& options = out[e];
+      for (const AnnotationRow& r : annotation_rows((*episodes_)[e], e, where)) {
+        if (r.type == "rewrite" || r.type == "context") {
+          options.push_back(policy::with_thought(r.prompt, r.answer));
+        }
+      }
+      if (options.empty()) {
+        throw_bad_config(where +
+                         " has no rewritten command or context annotation (data kind "
+                         "'thought' reads the VLA-IT annotations the tabletop recorder writes)");
+      }
+    }
+    return out;
+  }
   std::string motion_text(const data::Episode& ep, std::size_t t) const {
     return data::describe_motion(ep.extra_actions.at(kMotionActions), t,
                                  static_cast<std::size_t>(spec_.chunk_size));
@@ -203,6 +237,7 @@ class EpisodeSource : public ExampleSource {
   std::shared_ptr<const std::vector<data::Episode>> episodes_;
   SampleSpec spec_;
   std::vector<EpisodeStep> steps_;
+  std::map<std::size_t, std::vector<std::string>> thoughts_;  // kind "thought" only
 };
 
 void require_dir(const fs::path& dir, const std::string& kind) {
@@ -294,7 +329,8 @@ SplitSources open_source(const DataSourceConfig& source, const DataConfig& data,
     }
     return image_rows("qa", source, data, spec, std::move(rows), csv);
   }
-  if (source.kind != "episodes" && source.kind != "motion" && source.kind != "annotations") {
+  if (source.kind != "episodes" && source.kind != "motion" && source.kind != "annotations" &&
+      source.kind != "thought") {
     throw_bad_config("data kind '" + source.kind + "' is unknown");
   }
   const bool motion = source.kind == "motion";

@@ -20,8 +20,9 @@ bool is_one_of(const std::string& value, std::initializer_list<const char*> name
 }
 
 void validate_source(const DataSourceConfig& s, const std::string& key) {
-  require(is_one_of(s.kind, {"frames", "episodes", "qa", "motion", "annotations"}),
-          key + ".kind must be frames, episodes, qa, motion or annotations (got '" + s.kind + "')");
+  require(is_one_of(s.kind, {"frames", "episodes", "qa", "motion", "annotations", "thought"}),
+          key + ".kind must be frames, episodes, qa, motion, annotations or thought (got '" +
+              s.kind + "')");
   require(!s.path.empty(), key + ".path is empty: give the dataset directory");
   require(s.weight > 0 && std::isfinite(s.weight), key + ".weight must be > 0");
 }
