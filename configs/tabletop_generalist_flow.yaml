@@ -12,12 +12,13 @@
 #               Expert) trains on a mix of manipulation episodes, scene QA and the four VLA-IT
 #               annotation types (caption, QA, command rewriting, context instruction).
 #
-# Data mix of stage 2 (weights): episodes 2 (flow loss), annotations 1, scene QA 1 (text loss).
+# Data mix of stage 2 (weights): episodes 1 and thought 1 (flow loss), annotations 1 and scene
+# QA 1 (text loss).
 # Data (once):
 #   vla record --task tabletop --family pick_place --episodes 200 --out data/tabletop_pick
 #   vla record --task tabletop --qa 2000 --seed 0 --out data/tabletop_qa
 # Train:  vla train --config configs/tabletop_generalist_flow.yaml
-# Eval:   vla eval --task tabletop --suite instruct --policy runs/tabletop_generalist_flow/checkpoints/final
+# Eval:   vla eval --task tabletop --suite instruct [--think] --policy runs/tabletop_generalist_flow/checkpoints/final
 base: tabletop_expert_flow.yaml
 policy:
   cameras: [overhead]  # straight down: the objects' table positions are image positions
@@ -41,7 +42,10 @@ stages:
   - name: generalist
     steps: 3000
     language_lora: {rank: 16, alpha: 32, target_modules: [backbone.*.q_proj, backbone.*.v_proj]}
+    # Actions under the bare instruction and under instruction + response (data kind `thought`,
+    # what the policy reads when it thinks before acting: vla eval --think).
     data:
-      - {kind: episodes, path: data/tabletop_pick, weight: 2}
+      - {kind: episodes, path: data/tabletop_pick, weight: 1}
+      - {kind: thought, path: data/tabletop_pick, weight: 1}
       - {kind: annotations, path: data/tabletop_pick, weight: 1}
       - {kind: qa, path: data/tabletop_qa, weight: 1}

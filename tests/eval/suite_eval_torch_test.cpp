@@ -130,6 +130,7 @@ TEST(SuiteEval, ThinkingEpisodesReportTheirFirstResponse) {
   ASSERT_EQ(r.episodes.size(), 2u);
   const nlohmann::json j = suite_results_json(r, "tiny");
   EXPECT_TRUE(j["config"]["think"].get<bool>());
+  EXPECT_NO_THROW(j.dump());  // an untrained answer's stray bytes arrive as valid UTF-8
   for (std::size_t i = 0; i < r.episodes.size(); ++i) {
     ASSERT_TRUE(j["episodes"][i].contains("thought"));
     // The untrained policy's greedy answer to the episode's instruction, whatever it says.

@@ -4,6 +4,7 @@
 
 #include "vla/core/error.h"
 #include "vla/nn/attention_mask.h"
+#include "vla/text/utf8.h"
 
 namespace vla::policy {
 
@@ -97,7 +98,9 @@ std::string greedy_text(const HeadContext& ctx, const torch::Tensor& begin,
     out.push_back(tok);
     x = ctx.backbone->embed(torch::tensor({static_cast<std::int64_t>(tok)}).view({1, 1}));
   }
-  return tokenizer.decode(out);
+  // Byte-level tokens can stop mid-character (an undertrained model does): the answer is text
+  // for people and JSON reports, so invalid bytes become U+FFFD.
+  return text::to_valid_utf8(tokenizer.decode(out));
 }
 
 }  // namespace vla::policy
