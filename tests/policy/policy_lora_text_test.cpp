@@ -1,6 +1,7 @@
 // Policy features beyond the action head: the config's one field list (YAML and config.json),
 // LoRA adapters that survive save/load, and free-text answers (captioning / VQA) trained
 // through the backbone's LM head.
+#include <ATen/CPUGeneratorImpl.h>
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
@@ -136,6 +137,47 @@ TEST(PolicyText, AnObservationWithoutStateReadsTheTypicalState) {
   EXPECT_NO_THROW(policy->answer(no_state));
   auto episode = policy->new_episode(1);
   EXPECT_THROW(policy->act(no_state, episode), Error);
+}
+
+// relative_action_dims: the model predicts those dims minus the state; act() adds it back, the
+// loss and the fitted normalizer read the relative values.
+TEST(PolicyRelativeActions, TheModelSeesActionsMinusTheStateAndActAddsItBack) {
+  PolicyConfig absolute = testing::tiny_policy_config("flow");
+  absolute.state_dim = 3;
+  PolicyConfig relative = absolute;
+  relative.relative_action_dims = {0};
+  auto a = Policy::create(absolute, testing::cached_command_tokenizer_json(), 4);
+  auto r = Policy::create(relative, testing::cached_command_tokenizer_json(), 4);  // same weights
+  a->model()->eval();
+  r->model()->eval();
+  Observation obs = coloured(10, 200, 10, "go to the red ball");
+  obs.state = {0.75, -2.0, 0.5};
+  EpisodeState sa = a->new_episode(3), sr = r->new_episode(3);
+  const torch::Tensor ca = a->act(obs, sa).chunk.actions, cr = r->act(obs, sr).chunk.actions;
+  EXPECT_TRUE(torch::allclose(cr.select(1, 0), ca.select(1, 0) + 0.75, 1e-5, 1e-6));
+  EXPECT_TRUE(torch::equal(cr.select(1, 1), ca.select(1, 1)));
+
+  // The loss of the relative policy on absolute targets is the absolute policy's on targets
+  // minus the state (the same noise).
+  const torch::Tensor chunk = torch::randn({4, 2});
+  torch::Tensor shifted = chunk.clone();
+  shifted.select(1, 0) -= 0.75;
+  const PolicyBatch br = r->make_batch({obs}, {chunk}), ba = a->make_batch({obs}, {shifted});
+  const double lr = r->loss(br, at::detail::createCPUGenerator(9)).item<double>();
+  const double la = a->loss(ba, at::detail::createCPUGenerator(9)).item<double>();
+  EXPECT_NEAR(lr, la, 1e-6);
+
+  // The normalizer is fitted to the relative values: dim 0 is the target minus the state.
+  const torch::Tensor actions = torch::tensor({{{2.0f, 1.0f}}, {{4.0f, 3.0f}}});  // [2, 1, 2]
+  const torch::Tensor states = torch::tensor({{1.0f, 0.0f, 0.0f}, {5.0f, 0.0f, 0.0f}});
+  r->fit_normalizers(actions, states);
+  const torch::Tensor mean = r->model()->action_normalizer->mean;
+  EXPECT_NEAR(mean[0].item<double>(), 0.0, 1e-6);  // (2 − 1 + 4 − 5) / 2
+  EXPECT_NEAR(mean[1].item<double>(), 2.0, 1e-6);
+
+  relative.relative_action_dims = {2};  // action_dim is 2
+  const std::string err = testing::validation_error(relative);
+  EXPECT_NE(err.find("relative_action_dims: 2"), std::string::npos) << err;
 }
 
 // Think-before-act: the policy's own answer to the instruction is appended to it before the

@@ -103,6 +103,24 @@ std::shared_ptr<Policy> Policy::create(PolicyConfig config, const std::string& t
   return p;
 }
 
+namespace {
+
+// actions [B, H, D] with `sign` × state[:, d] added on every relative dim d
+// (PolicyConfig::relative_action_dims): −1 turns absolute actions into the model's, +1 back.
+torch::Tensor shift_by_state(const torch::Tensor& actions, const torch::Tensor& state,
+                             const std::vector<std::int64_t>& dims, double sign) {
+  if (dims.empty()) return actions;
+  if (!state.defined()) {
+    throw_invalid_argument("relative_action_dims: actions are relative to a state, and none came");
+  }
+  const torch::Tensor idx = torch::tensor(dims, torch::kLong);
+  torch::Tensor shift = torch::zeros({state.size(0), actions.size(2)}, actions.options());
+  shift.index_copy_(1, idx, state.index_select(1, idx).to(actions.dtype()));
+  return actions + shift.unsqueeze(1) * sign;
+}
+
+}  // namespace
+
 EpisodeState Policy::new_episode(std::uint64_t seed, const ThinkingOptions& thinking) const {
   if (thinking.enabled) {
     thinking.validate();
@@ -331,7 +349,9 @@ torch::Tensor Policy::loss(const PolicyBatch& batch, c10::optional<at::Generator
     return model_->head->loss(ctx, batch.command_ids);
   }
   if (!batch.actions.defined()) throw_invalid_argument("loss needs actions in the batch");
-  return model_->head->loss(ctx, model_->action_normalizer->normalize(batch.actions));
+  const torch::Tensor actions =
+      shift_by_state(batch.actions, batch.state, config_.relative_action_dims, -1.0);
+  return model_->head->loss(ctx, model_->action_normalizer->normalize(actions));
 }
 
 std::vector<Observation> Policy::with_typical_state(std::vector<Observation> observations) const {
@@ -391,7 +411,8 @@ std::vector<std::string> Policy::enable_language_lora(const nn::LoraConfig& lora
 }
 
 void Policy::fit_normalizers(const torch::Tensor& actions, const torch::Tensor& states) {
-  model_->action_normalizer->fit(actions);
+  model_->action_normalizer->fit(
+      shift_by_state(actions, states, config_.relative_action_dims, -1.0));
   if (states.defined() && model_->state_normalizer) model_->state_normalizer->fit(states);
 }
 
@@ -431,7 +452,8 @@ PolicyOutput Policy::act(const Observation& obs, EpisodeState& state) const {
       actions = torch::tensor({static_cast<float>(d), static_cast<float>(a)}).view({1, 2});
     } else {
       torch::Tensor a = model_->head->sample(ctx, 1, state.generator);  // [1, H, D] normalized
-      actions = model_->action_normalizer->unnormalize(a[0]);
+      actions = shift_by_state(model_->action_normalizer->unnormalize(a), batch.state,
+                               config_.relative_action_dims, 1.0)[0];
     }
     // No caller (robot, server, evaluation) may receive a NaN or Inf as an action.
     if (!torch::isfinite(actions).all().item<bool>()) {

@@ -137,6 +137,17 @@ void PolicyConfig::validate() const {
         "expert_film modulates camera tokens by the latent actions: it needs "
         "latent_queries > 0 and at least one camera");
   }
+  for (const std::int64_t d : relative_action_dims) {
+    if (describe_head(head).emits_commands) {
+      throw_bad_config("relative_action_dims: the " + head + " head emits commands, not actions");
+    }
+    if (d < 0 || d >= action_dim || d >= state_dim) {
+      throw_bad_config("relative_action_dims: " + std::to_string(d) +
+                       " is not an index of both the actions (action_dim " +
+                       std::to_string(action_dim) + ") and the state (state_dim " +
+                       std::to_string(state_dim) + ")");
+    }
+  }
   if (latent_queries > 0 && head != "flow" && head != "diffusion") {
     throw_bad_config(
         "latent_queries feed the action expert: they need head flow or diffusion, not " + head);

@@ -55,6 +55,11 @@ struct PolicyConfig {
   double control_dt_s = 0.1;         // spacing of actions within a chunk
   std::string action_normalization;  // "" = the head's default (token: quantile,
                                      // diffusion: min_max, flow: mean_std)
+  // Action dims the model predicts relative to the observation's state at the same index (joint
+  // targets minus the measured joints, as π0 and LeRobot's delta joint actions do): the head
+  // learns where to go from here instead of copying the state, which an absolute target mostly
+  // is. act() adds the state back, so callers always get absolute actions. Empty = none.
+  std::vector<std::int64_t> relative_action_dims;
   ExpertConfig expert;
   // Latent action queries (InstructVLA, seed 002): K learned tokens appended to the prefix after
   // the instruction. The backbone reads them with everything else; the action expert (flow and
@@ -101,6 +106,7 @@ struct PolicyConfig {
     v("action_dim", action_dim);
     v("control_dt_s", control_dt_s);
     v("action_normalization", action_normalization);
+    v("relative_action_dims", relative_action_dims);
     v("expert", expert);
     v("latent_queries", latent_queries);
     v("expert_film", expert_film);
