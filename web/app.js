@@ -136,6 +136,9 @@ function fmt(x, digits = 2) {
 }
 
 function showAction(status) {
+  // A policy that thinks before it acts (vla serve --set executor.think=true): its answer.
+  $("thought-line").hidden = !status.thought;
+  $("thought").textContent = status.thought || "";
   if (status.command) {
     let text = status.command;
     try { text = JSON.stringify(JSON.parse(status.command), null, 2); } catch (e) { /* as is */ }

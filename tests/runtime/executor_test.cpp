@@ -248,3 +248,84 @@ TEST(Executor, JsonCommandsRunOnTheSimRobotAndStopOnEstop) {
 
 }  // namespace
 }  // namespace vla::runtime
+
+namespace vla::runtime {
+namespace {
+
+// A source that thinks: a new answer when the request carries none, else acts on the one sent.
+class ThinkingSource : public testing::ScriptedSource {
+ public:
+  ThinkingSource() : ScriptedSource(8, 3, 0.1) {}
+  ActionReply infer(const ActionRequest& request) override {
+    ActionReply reply = ScriptedSource::infer(request);
+    std::lock_guard lock(mutex_);
+    requests_.push_back({request.think, request.thought, request.observation.instruction});
+    if (request.think && request.thought.empty()) {
+      reply.thought = "answer " + std::to_string(++answers_);
+      reply.thought_fresh = true;
+    } else {
+      reply.thought = request.thought;
+    }
+    return reply;
+  }
+  struct Seen {
+    bool think;
+    std::string thought, instruction;
+  };
+  std::vector<Seen> requests() const {
+    std::lock_guard lock(mutex_);
+    return requests_;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::vector<Seen> requests_;
+  int answers_ = 0;
+};
+
+// executor.think: the answer is cached and sent back with each request; reasoning re-runs every
+// think_every_steps control ticks and at a new instruction; the status shows the answer.
+TEST(Executor, ThinkingReasonsAtTheLowerRateAndAfreshForANewInstruction) {
+  auto robot = std::make_shared<testing::RecordingRobot>(testing::test_limits(), kPeriod);
+  auto source = std::make_shared<ThinkingSource>();
+  ExecutorConfig config;
+  config.think = true;
+  config.think_every_steps = 40;  // 0.8 s at 50 Hz; chunks are asked for every 0.2 s
+  Executor ex(robot, source, config);
+  ex.set_instruction("go to the red ball");
+  ex.start();
+  ASSERT_TRUE(testing::wait_for([&] { return source->requests().size() >= 8; }, 10.0));
+  ex.set_instruction("find the medical kit");
+  const std::size_t switched = source->requests().size();
+  ASSERT_TRUE(testing::wait_for([&] { return source->requests().size() >= switched + 4; }, 10.0));
+  ex.stop();
+  const auto seen = source->requests();
+  int fresh = 0;
+  std::string last;
+  for (std::size_t i = 0; i < seen.size(); ++i) {
+    EXPECT_TRUE(seen[i].think);
+    if (seen[i].thought.empty()) {
+      ++fresh;
+    } else {
+      EXPECT_EQ(seen[i].thought, last) << "request " << i << " sent another answer than the newest";
+    }
+    if (seen[i].thought.empty()) last = "answer " + std::to_string(fresh);
+  }
+  EXPECT_TRUE(seen.front().thought.empty());
+  EXPECT_LT(fresh, static_cast<int>(seen.size()) / 2) << "reasoning ran at the action rate";
+  // The first request under the new instruction reasons again.
+  for (std::size_t i = 0; i < seen.size(); ++i) {
+    if (seen[i].instruction == "find the medical kit") {
+      EXPECT_TRUE(seen[i].thought.empty()) << i;
+      break;
+    }
+  }
+  EXPECT_EQ(ex.status().thought.rfind("answer ", 0), 0u) << ex.status().thought;
+
+  ExecutorConfig bad;
+  bad.think_every_steps = 0;
+  EXPECT_THROW(bad.validate(), Error);
+}
+
+}  // namespace
+}  // namespace vla::runtime

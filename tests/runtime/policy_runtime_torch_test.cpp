@@ -30,7 +30,7 @@ Observation good_observation() {
 
 std::string error_of(ActionSource& source, const Observation& o) {
   try {
-    source.infer(ActionRequest{o, 1, 0});
+    source.infer(ActionRequest{o, 1, 0, false, {}});
   } catch (const Error& e) {
     EXPECT_EQ(e.category(), ErrorCategory::kInvalidArgument);
     return e.what();
@@ -84,9 +84,9 @@ TEST(PolicySource, ReturnsChunksThatDependOnlyOnTheSeed) {
   EXPECT_EQ(info.action_dim, 2);
   EXPECT_FALSE(info.json_commands);
   ASSERT_EQ(info.cameras, std::vector<std::string>{"front"});
-  const ActionReply a = source->infer(ActionRequest{good_observation(), 7, 42});
-  const ActionReply b = source->infer(ActionRequest{good_observation(), 8, 42});
-  const ActionReply c = source->infer(ActionRequest{good_observation(), 9, 43});
+  const ActionReply a = source->infer(ActionRequest{good_observation(), 7, 42, false, {}});
+  const ActionReply b = source->infer(ActionRequest{good_observation(), 8, 42, false, {}});
+  const ActionReply c = source->infer(ActionRequest{good_observation(), 9, 43, false, {}});
   EXPECT_EQ(a.sequence, 7u);
   ASSERT_EQ(a.actions.size(), 4u);
   ASSERT_EQ(a.actions[0].size(), 2u);
@@ -95,7 +95,7 @@ TEST(PolicySource, ReturnsChunksThatDependOnlyOnTheSeed) {
   EXPECT_GT(a.latency_s, 0.0);
 
   auto json = make_policy_source(vla::testing::tiny_policy("json"));
-  const ActionReply j = json->infer(ActionRequest{good_observation(), 1, 0});
+  const ActionReply j = json->infer(ActionRequest{good_observation(), 1, 0, false, {}});
   EXPECT_TRUE(json->info().json_commands);
   EXPECT_FALSE(j.command_text.empty());
   EXPECT_EQ(j.actions.size(), 1u);
@@ -105,6 +105,29 @@ SimRobotConfig small_robot() {
   SimRobotConfig c;
   c.image_width = c.image_height = 32;
   return c;
+}
+
+// A think request: the policy's own answer (fresh) when none is sent, else acts on the sent one.
+TEST(PolicySource, ThinkRequestsAnswerFirstOrActOnTheCachedAnswer) {
+  const auto policy = vla::testing::tiny_policy("flow");
+  auto source = make_policy_source(policy);
+  ActionRequest request{good_observation(), 1, 4, false, {}};
+  request.think = true;
+  const ActionReply fresh = source->infer(request);
+  EXPECT_TRUE(fresh.thought_fresh);
+  EXPECT_EQ(fresh.thought, policy->answer(request.observation, 24));
+  request.thought = "Task: go to the medical kit";
+  const ActionReply cached = source->infer(request);
+  EXPECT_FALSE(cached.thought_fresh);
+  EXPECT_EQ(cached.thought, request.thought);
+  // The same actions as a plain request whose instruction already holds that answer.
+  ActionRequest told{good_observation(), 1, 4, false, {}};
+  told.observation.instruction = "go to the red ball Task: go to the medical kit";
+  EXPECT_EQ(source->infer(told).actions, cached.actions);
+  EXPECT_TRUE(source->infer(told).thought.empty());
+  // A JSON-command policy cannot think: the request is refused, naming why.
+  auto json = make_policy_source(vla::testing::tiny_policy("json"));
+  EXPECT_THROW(json->infer(request), Error);
 }
 
 TEST(PolicyExecutor, ATinyPolicyDrivesTheSimulatorForTwentyTicks) {

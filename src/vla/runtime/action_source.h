@@ -22,15 +22,23 @@ struct ActionRequest {
   std::uint64_t sequence = 0;  // echoed in the reply; the scheduler discards replies older
                                // than the newest one it executes
   std::uint64_t seed = 0;      // sampling seed of this call (same seed, same actions)
+  // Think before acting (policy/thinking.h): with `think` the source answers the instruction
+  // and acts on instruction + answer, or, when `thought` is not empty, on instruction + that
+  // cached answer (the caller decides how often reasoning re-runs). Sources that cannot think
+  // ignore both and reply with no thought.
+  bool think = false;
+  std::string thought;
 };
 
 struct ActionReply {
   std::uint64_t sequence = 0;
   std::vector<std::vector<double>> actions;  // [H][D] robot units (SI, radians), unnormalized
   double dt_s = 0.1;                         // spacing of consecutive rows, seconds
-  std::string command_text;  // JSON-command policies: the seed-001 command (actions then hold
-                             // the command's (distance m, signed angle rad) signature)
-  double latency_s = 0.0;    // wall time infer() took
+  std::string command_text;    // JSON-command policies: the seed-001 command (actions then hold
+                               // the command's (distance m, signed angle rad) signature)
+  double latency_s = 0.0;      // wall time infer() took
+  std::string thought;         // the answer the actions read (think requests; else "")
+  bool thought_fresh = false;  // written by this call rather than taken from the request
 };
 
 struct ActionSourceInfo {

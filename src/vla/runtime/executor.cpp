@@ -18,6 +18,9 @@ void ExecutorConfig::validate() const {
   if (!(refresh_interval_s > 0) || !std::isfinite(refresh_interval_s)) {
     throw_bad_config("executor.refresh_interval_s must be a positive number of seconds");
   }
+  if (think_every_steps < 1) {
+    throw_bad_config("executor.think_every_steps must be >= 1 control tick");
+  }
   if (!(error_backoff_s >= 0) || !std::isfinite(error_backoff_s)) {
     throw_bad_config("executor.error_backoff_s must be a finite number of seconds >= 0");
   }
@@ -152,6 +155,8 @@ void Executor::new_episode() {
   std::lock_guard lock(mutex_);
   if (running_.load()) throw_invalid_argument("executor: new_episode() needs the executor stopped");
   scheduler_.clear();
+  ++episode_;
+  status_.thought.clear();
   safety_.set_limits(robot_->limits());
   safety_.restart(robot_->hold_action(), now_s());
   control_stats_.reset();
@@ -232,8 +237,12 @@ void Executor::inference_loop() {
   // Polling at a fraction of a control period bounds how late a request starts; the condition
   // variable wakes it early on new instructions, consumed replies and stop().
   const auto poll = std::chrono::duration<double>(0.25 / config_.control_hz);
+  // Think: the cached answer, the instruction and episode it answered and when (executor time).
+  Thought cache;
+  const double think_period_s = static_cast<double>(config_.think_every_steps) / config_.control_hz;
   for (;;) {
     ActionRequest request;
+    std::uint64_t episode = 0;
     {
       std::unique_lock lock(mutex_);
       wake_.wait_for(lock, poll, [&] { return stop_requested_ || want_request(now_s()); });
@@ -243,6 +252,12 @@ void Executor::inference_loop() {
       request.sequence = ++next_sequence_;
       request.seed = mix_seed(config_.seed, request.sequence);
       request.observation.instruction = instruction_;
+      episode = episode_;
+      request.think = config_.think;
+      if (config_.think && cache.episode == episode && cache.instruction == instruction_ &&
+          now_s() - cache.at_s < think_period_s) {
+        request.thought = cache.text;
+      }
     }
     ActionReply reply;
     double observed = 0.0;
@@ -260,6 +275,10 @@ void Executor::inference_loop() {
       std::lock_guard lock(mutex_);
       request_in_flight_ = false;
       if (error.empty()) {
+        if (reply.thought_fresh) {
+          cache = {reply.thought, request.observation.instruction, episode, observed};
+        }
+        if (episode == episode_) status_.thought = reply.thought;
         ++status_.inference_calls;
         inbox_ = Pending{std::move(reply), observed};
         inference_stats_.record_latency(inbox_->reply.latency_s);

@@ -43,6 +43,11 @@ struct ExecutorConfig {
   double refresh_interval_s = 0.2;  // ... or when the newest chunk is older than this
   double error_backoff_s = 0.1;     // wait after a failed inference
   std::uint64_t seed = 0;           // request k samples with mix_seed(seed, k)
+  // Think before acting (ActionRequest::think): the source's answer is cached and sent back
+  // with every request, reasoning re-run once every think_every_steps control ticks (the
+  // dual-frequency inference of InstructVLA), and at a new instruction or episode.
+  bool think = false;
+  std::int64_t think_every_steps = 50;
 
   template <class V>
   void visit(V& v) {
@@ -51,6 +56,8 @@ struct ExecutorConfig {
     v("refresh_interval_s", refresh_interval_s);
     v("error_backoff_s", error_backoff_s);
     v("seed", seed);
+    v("think", think);
+    v("think_every_steps", think_every_steps);
   }
   void validate() const;  // throws kBadConfig naming the field
 };
@@ -79,6 +86,7 @@ struct ExecutorStatus {
   std::vector<std::vector<double>> current_chunk;  // newest chunk's rows
   double current_chunk_start_s = 0.0;
   std::string current_command;  // JSON path
+  std::string thought;          // think: the answer the newest reply's actions read
   std::vector<double> last_action;
   bool stopped = true;
   std::string stop_reason;
@@ -135,6 +143,11 @@ class Executor {
     ActionReply reply;
     double observed_s = 0.0;
   };
+  struct Thought {  // the inference thread's cache of the source's answer (config_.think)
+    std::string text, instruction;
+    std::uint64_t episode = 0;
+    double at_s = -1e300;
+  };
   void inference_loop();
   void control_loop();
   void continuous_tick(double now);
@@ -167,6 +180,7 @@ class Executor {
   bool request_in_flight_ = false;
   bool json_command_running_ = false;
   std::string instruction_;
+  std::uint64_t episode_ = 0;  // new_episode() count: a new episode reasons afresh
   std::optional<Pending> inbox_;
   std::uint64_t next_sequence_ = 0;
   double newest_observed_s_ = -1e300;  // observation time of the newest accepted chunk

@@ -55,10 +55,18 @@ class PolicySource : public ActionSource {
   ActionReply infer(const ActionRequest& request) override {
     validate(request.observation);
     const auto t0 = std::chrono::steady_clock::now();
-    policy::EpisodeState state = policy_->new_episode(request.seed);
+    policy::ThinkingOptions thinking;
+    thinking.enabled = request.think;
+    policy::EpisodeState state = policy_->new_episode(request.seed, thinking);
+    if (request.think && !request.thought.empty()) {
+      state.thought = request.thought;  // the caller's cache: act on it, no new reasoning
+      state.thought_call = 0;
+    }
     policy::PolicyOutput out = policy_->act(request.observation, state);
     ActionReply reply;
     reply.sequence = request.sequence;
+    reply.thought = out.thought;
+    reply.thought_fresh = out.thought_fresh;
     reply.dt_s = out.chunk.dt_s;
     reply.command_text = out.command_text;
     const torch::Tensor a = out.chunk.actions.to(torch::kDouble).contiguous();

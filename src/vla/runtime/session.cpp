@@ -145,6 +145,7 @@ nlohmann::json to_json(const SessionStatus& s) {
                 {"start_s", e.current_chunk_start_s},
                 {"actions", e.current_chunk}};
   j["command"] = e.current_command;
+  j["thought"] = e.thought;
   const LoopStatsSnapshot& c = e.control;
   j["loop"] = {{"target_period_s", c.target_period_s},
                {"ticks", c.ticks},
