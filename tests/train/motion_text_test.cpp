@@ -26,6 +26,14 @@ using testing::error_of;
 using testing::tiny_config;
 using vla::testing::fresh_dir;
 
+// What the tiny tabletop episodes give: chunks of 4 joint-position actions of 7 values.
+SampleSpec arm_spec() {
+  SampleSpec spec;
+  spec.chunk_size = 4;
+  spec.action_dim = 7;
+  return spec;
+}
+
 // rows [dx, dy, dz, 0, 0, drz, s].
 std::vector<double> ee(double dx, double dy, double dz, double s, double drz = 0) {
   return {dx, dy, dz, 0, 0, drz, s};
@@ -55,9 +63,7 @@ TEST(MotionSource, DescribesEachStepsChunkAndNeedsArmEpisodes) {
   const fs::path dir = fresh_dir("motion_source");
   const std::string episodes = testing::record_tabletop_episodes(dir / "episodes").string();
   DataConfig data;
-  SampleSpec spec;
-  spec.chunk_size = 4;
-  spec.action_dim = 7;
+  SampleSpec spec = arm_spec();
   const SplitSources s = open_source({"motion", episodes, 1.0}, data, spec);
   ASSERT_GT(s.train->size(), 0u);
   std::set<std::string> texts;
@@ -101,9 +107,7 @@ std::vector<std::string> expert_recipe(const std::string& episodes, const std::s
 
 // The first training example of a tiny tabletop episode set (chunks of 4, 7-D actions).
 Example first_example(const std::string& episodes) {
-  SampleSpec spec;
-  spec.chunk_size = 4;
-  spec.action_dim = 7;
+  const SampleSpec spec = arm_spec();
   return open_source({"episodes", episodes, 1.0}, DataConfig{}, spec).train->get(0);
 }
 
@@ -246,9 +250,7 @@ TEST(Generalist, StageTwoTrainsOnlyTheLanguageAdaptersAndGates) {
 TEST(AnnotationSource, GivesTheFourVlaItTypesOnTheFirstFrame) {
   const fs::path dir = fresh_dir("annotation_source");
   const std::string episodes = testing::record_tabletop_episodes(dir / "episodes", 3).string();
-  SampleSpec spec;
-  spec.chunk_size = 4;
-  spec.action_dim = 7;
+  SampleSpec spec = arm_spec();
   DataConfig data;
   data.test_fraction = 0.34;  // one of the three episodes
   const SplitSources s = open_source({"annotations", episodes, 1.0}, data, spec);
@@ -299,9 +301,7 @@ TEST(AnnotationSource, GivesTheFourVlaItTypesOnTheFirstFrame) {
 TEST(ThoughtSource, ActionChunksUnderTheInstructionAndAResponse) {
   const fs::path dir = fresh_dir("thought_source");
   const std::string episodes = testing::record_tabletop_episodes(dir / "episodes", 2).string();
-  SampleSpec spec;
-  spec.chunk_size = 4;
-  spec.action_dim = 7;
+  SampleSpec spec = arm_spec();
   DataConfig data;
   const SplitSources plain = open_source({"episodes", episodes, 1.0}, data, spec);
   const SplitSources thought = open_source({"thought", episodes, 1.0}, data, spec);
