@@ -96,6 +96,32 @@ TEST_F(ApiTest, ActReturnsAChunkForPngAndJpeg) {
   EXPECT_EQ(body_json(rj)["sequence"], 5);
 }
 
+// Think before acting through the API: the reply carries the answer; sent back, it is acted on.
+TEST_F(ApiTest, ActThinksWhenAskedAndActsOnASentAnswer) {
+  json body = json::parse(act_body());
+  body["think"] = true;
+  const HttpResult r = http_request(port(), "POST", "/v1/act", body.dump());
+  ASSERT_EQ(r.status, 200) << r.body;
+  const json fresh = body_json(r);
+  EXPECT_TRUE(fresh.value("thought_fresh", false)) << r.body;
+  body["thought"] = "Task: go to the medical kit";
+  const json cached = body_json(http_request(port(), "POST", "/v1/act", body.dump()));
+  EXPECT_EQ(cached["thought"], "Task: go to the medical kit");
+  EXPECT_FALSE(cached["thought_fresh"].get<bool>());
+  body["instruction"] = "find the medical kit Task: go to the medical kit";
+  body.erase("think");
+  body.erase("thought");
+  EXPECT_EQ(body_json(http_request(port(), "POST", "/v1/act", body.dump()))["actions"],
+            cached["actions"]);
+  body["think"] = "yes";
+  const HttpResult bad = http_request(port(), "POST", "/v1/act", body.dump());
+  EXPECT_EQ(bad.status, 400);
+  EXPECT_NE(bad.body.find("'think' must be true or false"), std::string::npos) << bad.body;
+  body["think"] = false;
+  body["thought"] = "Rewritten: go";
+  EXPECT_EQ(http_request(port(), "POST", "/v1/act", body.dump()).status, 400);
+}
+
 TEST_F(ApiTest, SessionEndpointsDriveTheEpisode) {
   EXPECT_EQ(body_json(http_request(port(), "GET", "/v1/status"))["state"], "idle");
   const json scene = body_json(http_request(port(), "GET", "/v1/scene"));

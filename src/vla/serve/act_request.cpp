@@ -13,8 +13,8 @@ namespace vla::serve {
 runtime::ActionRequest parse_act_request(const std::string& body,
                                          const runtime::ActionSourceInfo& info,
                                          const ImageLimits& limits) {
-  const nlohmann::json j =
-      parse_json_object(body, {"images", "instruction", "state", "seed", "sequence"});
+  const nlohmann::json j = parse_json_object(
+      body, {"images", "instruction", "state", "seed", "sequence", "think", "thought"});
   runtime::ActionRequest request;
   Observation& obs = request.observation;
 
@@ -58,6 +58,16 @@ runtime::ActionRequest parse_act_request(const std::string& body,
   check_state_size(obs.state, info, "state");
   request.seed = uint_field(j, "seed", 0);
   request.sequence = uint_field(j, "sequence", 0);
+  // Think before acting: the client keeps the answer and sends it back to skip reasoning.
+  if (const auto think = j.find("think"); think != j.end() && !think->is_null()) {
+    if (!think->is_boolean()) throw_invalid_argument("field 'think' must be true or false");
+    request.think = think->get<bool>();
+  }
+  request.thought = string_field(j, "thought");
+  if (!request.thought.empty()) {
+    if (!request.think) throw_invalid_argument("field 'thought' needs \"think\": true");
+    runtime::validate_instruction(request.thought);  // the same text rules
+  }
   return request;
 }
 
@@ -68,6 +78,10 @@ nlohmann::json act_reply_json(const runtime::ActionReply& reply) {
                         {"action_dim", reply.actions.empty() ? 0 : reply.actions.front().size()},
                         {"dt_s", reply.dt_s},
                         {"latency_ms", reply.latency_s * 1e3}};
+  if (reply.thought_fresh || !reply.thought.empty()) {  // a think request
+    out["thought"] = reply.thought;
+    out["thought_fresh"] = reply.thought_fresh;
+  }
   if (!reply.command_text.empty()) {
     out["command_text"] = reply.command_text;
     out["command"] = nlohmann::json::parse(reply.command_text, nullptr, /*allow_exceptions=*/false);
