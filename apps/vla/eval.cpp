@@ -429,6 +429,11 @@ void add_eval_command(CLI::App& app) {
                   "--suite --think: reason every N policy calls, the response cached between")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
+  cmd->add_option("--latent-every", o->suite_config.latent_every,
+                  "--suite: latent-action caching, the prefix re-encoded every N policy calls "
+                  "(the action expert runs at every call)")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
   cmd->add_option("--env-setting", o->env_settings,
                   "--suite: a world setting NAME=VALUE for every episode (tabletop: "
                   "bell_episode_s=8, graspables=1, speech_bank=DIR); repeatable");

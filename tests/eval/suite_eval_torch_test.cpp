@@ -143,6 +143,11 @@ TEST(SuiteEval, ThinkingEpisodesReportTheirFirstResponse) {
   cfg.think = true;
   cfg.think_every = 0;
   EXPECT_THROW(run_suite_policy(*policy, cfg), Error);
+  cfg.think_every = 1;
+  cfg.latent_every = 0;
+  EXPECT_THROW(run_suite_policy(*policy, cfg), Error);
+  cfg.latent_every = 4;  // caching runs: a suite with it
+  EXPECT_EQ(run_suite_policy(*policy, cfg).episodes.size(), 2u);
 }
 
 }  // namespace

@@ -180,6 +180,28 @@ TEST(PolicyRelativeActions, TheModelSeesActionsMinusTheStateAndActAddsItBack) {
   EXPECT_NE(err.find("relative_action_dims: 2"), std::string::npos) << err;
 }
 
+// Latent-action caching: with latent_every = 2 the second call acts on the first call's prefix,
+// so it gives what acting on the first observation again would (the same noise stream).
+TEST(PolicyThinking, LatentEveryReusesThePrefixBetweenEncodings) {
+  auto policy = vla::testing::tiny_policy("flow");
+  const Observation red = coloured(255, 0, 0, "go to the red ball");
+  const Observation blue = coloured(0, 0, 255, "go to the red ball");
+  const Observation green = coloured(0, 255, 0, "go to the red ball");
+  ThinkingOptions cached;
+  cached.latent_every = 2;
+  EpisodeState c = policy->new_episode(5, cached), plain = policy->new_episode(5);
+  EXPECT_TRUE(
+      torch::equal(policy->act(red, c).chunk.actions, policy->act(red, plain).chunk.actions));
+  EXPECT_TRUE(
+      torch::equal(policy->act(blue, c).chunk.actions, policy->act(red, plain).chunk.actions));
+  EXPECT_TRUE(
+      torch::equal(policy->act(green, c).chunk.actions, policy->act(green, plain).chunk.actions));
+  cached.latent_every = 0;
+  EXPECT_THROW(policy->new_episode(1, cached), Error);
+  cached.latent_every = 2;
+  EXPECT_THROW(vla::testing::tiny_policy("json")->new_episode(1, cached), Error);
+}
+
 // Think-before-act: the policy's own answer to the instruction is appended to it before the
 // prefix its action head reads; the answer is re-written every `every` calls, cached between.
 TEST(PolicyThinking, ActsOnTheInstructionWithItsOwnResponseCachedBetweenReasoningCalls) {

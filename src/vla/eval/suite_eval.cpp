@@ -31,6 +31,7 @@ void SuiteEvalConfig::validate() const {
   }
   if (episodes_per_template < 1) throw_bad_config("suite.episodes_per_template must be >= 1");
   if (think_every < 1) throw_bad_config("suite.think_every must be >= 1 policy call");
+  if (latent_every < 1) throw_bad_config("suite.latent_every must be >= 1 policy call");
   if (episodes_per_class < 0) throw_bad_config("suite.episodes_per_class must be >= 0");
   if (templates_per_category < 0) {
     throw_bad_config("suite.templates_per_category must be >= 0 (0 = all)");
@@ -363,6 +364,7 @@ SuiteResult run_suite_policy(const policy::Policy& policy, const SuiteEvalConfig
   policy::ThinkingOptions thinking;
   thinking.enabled = config.think;
   thinking.every = config.think_every;
+  thinking.latent_every = config.latent_every;
   policy.new_episode(0, thinking);  // refused before any episode runs
   DriverFactory make = [&policy, sample_seed, thinking](std::uint64_t episode_seed) -> Driver {
     auto state = std::make_shared<policy::EpisodeState>(

@@ -47,6 +47,7 @@ struct SuiteEvalConfig {
   // instruction + response; reasoning every think_every policy calls, cached in between.
   bool think = false;
   int think_every = 1;
+  int latent_every = 1;  // latent-action caching: re-encode the prefix every N policy calls
   int image_width = 128, image_height = 128;
   int failure_gifs = 20;     // GIFs of the first this many failed episodes (0 = none)
   int gif_frame_every = 2;   // control steps per GIF frame
@@ -67,6 +68,7 @@ struct SuiteEvalConfig {
     v("replan_every", replan_every);
     v("think", think);
     v("think_every", think_every);
+    v("latent_every", latent_every);
     v("image_width", image_width);
     v("image_height", image_height);
     v("failure_gifs", failure_gifs);

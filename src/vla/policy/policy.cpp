@@ -122,8 +122,13 @@ torch::Tensor shift_by_state(const torch::Tensor& actions, const torch::Tensor& 
 }  // namespace
 
 EpisodeState Policy::new_episode(std::uint64_t seed, const ThinkingOptions& thinking) const {
+  thinking.validate();
+  if (thinking.latent_every > 1 && describe_head(config_.head).emits_commands) {
+    throw_invalid_argument("latent_every: the " + config_.head +
+                           " head decodes its command from the prefix each call; caching it "
+                           "needs an action expert (flow, diffusion) or another continuous head");
+  }
   if (thinking.enabled) {
-    thinking.validate();
     if (!tokenizer_) throw_invalid_argument("thinking needs a policy with a tokenizer");
     if (describe_head(config_.head).emits_commands) {
       throw_invalid_argument("thinking: the " + config_.head +
@@ -431,6 +436,7 @@ PolicyOutput Policy::act(const Observation& obs, EpisodeState& state) const {
       state.thought = answer(obs, state.thinking.max_tokens);
       state.thought_call = state.calls;
       out.thought_fresh = true;
+      state.latent.reset();  // a new answer is a new prefix
     }
     out.thought = state.thought;
     thought_obs = obs;
@@ -443,7 +449,15 @@ PolicyOutput Policy::act(const Observation& obs, EpisodeState& state) const {
     // result leaves as an ordinary tensor (cloned below).
     c10::InferenceMode inference;
     PolicyBatch batch = make_batch({*acting});
-    HeadContext ctx = encode_prefix(batch);
+    // Latent-action caching (ThinkingOptions::latent_every): reuse the prefix encoded earlier.
+    const std::int64_t every = state.thinking.latent_every;
+    if (!state.latent || state.calls - state.latent_call >= every) {
+      state.latent = std::make_shared<const HeadContext>(encode_prefix(batch));
+      state.latent_call = state.calls;
+    }
+    const std::shared_ptr<const HeadContext> held = state.latent;
+    const HeadContext& ctx = *held;
+    if (every <= 1) state.latent.reset();  // nothing to keep
     if (auto* json = dynamic_cast<JsonCommandHead*>(model_->head.get())) {
       auto [cmd, text] = json->decide(ctx, state.generator);
       auto [d, a] = cmd.signature();

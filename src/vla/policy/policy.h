@@ -64,6 +64,8 @@ struct EpisodeState {
   ThinkingOptions thinking;
   std::string thought;
   std::int64_t thought_call = -1;
+  std::shared_ptr<const HeadContext> latent;  // thinking.latent_every > 1: the cached prefix
+  std::int64_t latent_call = -1;
 };
 
 struct PolicyOutput {

@@ -18,7 +18,13 @@ struct ThinkingOptions {
   bool enabled = false;
   std::int64_t every = 1;        // reason at act() calls 0, every, 2·every, …
   std::int64_t max_tokens = 24;  // of the response
-  void validate() const;         // throws vla::Error (invalid argument) naming the field
+  // Latent-action caching, with or without thinking: the prefix the action head reads (the
+  // latent actions, or the whole prefix without latent queries) is encoded at every
+  // latent_every-th act() call and reused in between, so only the action expert runs at the
+  // other calls. Within the window the actions do not see new images or states (open loop, new
+  // noise). 1 = encode at every call.
+  std::int64_t latent_every = 1;
+  void validate() const;  // throws vla::Error (invalid argument) naming the field
 };
 
 // The instruction an action is conditioned on after thinking: "<instruction> <response>". The
