@@ -451,13 +451,15 @@ PolicyOutput Policy::act(const Observation& obs, EpisodeState& state) const {
     PolicyBatch batch = make_batch({*acting});
     // Latent-action caching (ThinkingOptions::latent_every): reuse the prefix encoded earlier.
     const std::int64_t every = state.thinking.latent_every;
-    if (!state.latent || state.calls - state.latent_call >= every) {
-      state.latent = std::make_shared<const HeadContext>(encode_prefix(batch));
-      state.latent_call = state.calls;
+    std::shared_ptr<const HeadContext> held = state.latent;
+    if (!held || state.calls - state.latent_call >= every) {
+      held = std::make_shared<const HeadContext>(encode_prefix(batch));
+      if (every > 1) {  // kept for the next every − 1 calls
+        state.latent = held;
+        state.latent_call = state.calls;
+      }
     }
-    const std::shared_ptr<const HeadContext> held = state.latent;
     const HeadContext& ctx = *held;
-    if (every <= 1) state.latent.reset();  // nothing to keep
     if (auto* json = dynamic_cast<JsonCommandHead*>(model_->head.get())) {
       auto [cmd, text] = json->decide(ctx, state.generator);
       auto [d, a] = cmd.signature();
