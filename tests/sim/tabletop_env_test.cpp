@@ -105,6 +105,41 @@ TEST(TabletopEnv, GraspablesSettingRunsSparseScenes) {
   EXPECT_THROW(find_world("tabletop").make_env(options), vla::Error);
 }
 
+TEST(TabletopEnv, PrivilegedStateAppendsObjectAndTarget) {
+  EnvOptions options;
+  options.render = false;
+  const std::unique_ptr<Env> plain = find_world("tabletop").make_env(options);
+  options.settings = {{"privileged_state", 1}};
+  const std::unique_ptr<Env> env = find_world("tabletop").make_env(options);
+  auto& tabletop = dynamic_cast<TabletopEnv&>(*env);
+  const Observation base = plain->reset(3, family("pick_place"));
+  const Observation obs = env->reset(3, family("pick_place"));
+  ASSERT_EQ(obs.state.size(), base.state.size() + TabletopEnv::kPrivilegedStateDim);
+  for (std::size_t i = 0; i < base.state.size(); ++i) EXPECT_DOUBLE_EQ(obs.state[i], base.state[i]);
+  const TaskStep& step = tabletop.tabletop_task().steps.at(0);
+  const ObjectState object = tabletop.object_state(step.object);
+  const ObjectState target = tabletop.object_state(step.target);
+  const std::size_t o = base.state.size();
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(obs.state[o + k], object.pos[k], 1e-9);
+    EXPECT_NEAR(obs.state[o + 5 + k], target.pos[k], 1e-9);
+  }
+  EXPECT_NEAR(std::hypot(obs.state[o + 3], obs.state[o + 4]), 1.0, 1e-9);
+  // The values follow the object: after the expert's episode it sits in its target.
+  TabletopExpert expert;
+  expert.reset(tabletop);
+  StepResult r;
+  for (int t = 0; t < 400 && !r.done; ++t)
+    r = env->step(Action::vector(expert.act(tabletop).joint_position()));
+  ASSERT_TRUE(r.success);
+  const Observation end = r.observation;
+  EXPECT_NEAR(end.state[o], target.pos[0], 0.06);
+  EXPECT_NEAR(end.state[o + 1], target.pos[1], 0.06);
+  EXPECT_GT(std::hypot(end.state[o] - obs.state[o], end.state[o + 1] - obs.state[o + 1]), 0.05);
+  options.settings = {{"privileged_state", 2}};
+  EXPECT_THROW(find_world("tabletop").make_env(options), vla::Error);
+}
+
 TEST(TabletopIk, ReachesRandomReachableTargetsWithin5mm) {
   TabletopEnv env(small_config(false));
   env.reset(1, family("pick_place"));

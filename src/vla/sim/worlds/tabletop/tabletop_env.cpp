@@ -96,6 +96,7 @@ void TabletopConfig::validate() const {
   if (!(still_tolerance_rad > 0)) bad("still_tolerance_rad must be > 0");
   if (!(audio_noise_level >= 0)) bad("audio_noise_level must be >= 0");
   if (graspables < 0) bad("graspables must be >= 0 (0 = the full scene)");
+  if (privileged_state != 0 && privileged_state != 1) bad("privileged_state must be 0 or 1");
 }
 
 TabletopEnv::TabletopEnv(const TabletopConfig& config) : config_(config) {
@@ -425,6 +426,23 @@ ObjectState TabletopEnv::object_state(const std::string& name) const {
   return s;
 }
 
+std::vector<double> TabletopEnv::privileged_state_values() const {
+  std::vector<double> out(kPrivilegedStateDim, 0.0);
+  if (active_steps_.empty() || active_steps_.front().object.empty()) return out;
+  const TaskStep& step = active_steps_.front();
+  const ObjectState object = object_state(step.object);
+  std::copy(object.pos.begin(), object.pos.end(), out.begin());
+  // The yaw as the x axis's heading (mat is row-major: column 0 = the body's x axis).
+  const double yaw = std::atan2(object.mat[3], object.mat[0]);
+  out[3] = std::cos(yaw);
+  out[4] = std::sin(yaw);
+  if (!step.target.empty()) {
+    const ObjectState target = object_state(step.target);
+    std::copy(target.pos.begin(), target.pos.end(), out.begin() + 5);
+  }
+  return out;
+}
+
 bool TabletopEnv::step_holds(std::size_t k) const {
   const TaskStep& s = active_steps_.at(k);
   if (s.verb == "stay") return !moved_;
@@ -598,6 +616,10 @@ Observation TabletopEnv::observe() {
   const JointVector q = joint_positions();
   obs.state.assign(q.begin(), q.end());
   obs.state.push_back(gripper_opening());
+  if (config_.privileged_state) {
+    const std::vector<double> extra = privileged_state_values();
+    obs.state.insert(obs.state.end(), extra.begin(), extra.end());
+  }
   obs.instruction = task_.instruction;
   obs.time_s = time_s();
 #if VLA_SIM_HAS_AUDIO

@@ -54,6 +54,10 @@ struct TabletopConfig {
   std::string speech_bank;             // EnvOptions::speech_bank: speech sounds play its utterances
   bool held_out_instructions = false;  // the default for resets (TaskSpec can also ask)
   int graspables = 0;  // graspable objects per scene (keep_graspables); 0 = the full scene
+  // A diagnostic, not a deployable policy input: 1 appends where the first active step's
+  // object and target are (privileged_state_values) to Observation::state, so a policy trained
+  // on it tells whether failures come from seeing the objects or from acting on them.
+  int privileged_state = 0;
 
   void validate() const;  // throws vla::Error (bad config) naming the field
 };
@@ -90,6 +94,10 @@ class TabletopEnv : public Env {
   JointVector home() const { return home_; }
   Pose tcp_pose() const;
   ObjectState object_state(const std::string& name) const;
+  // The privileged_state setting's extra state: the first active step's object centre (x, y,
+  // z, m), its yaw as (cos, sin), and its target's centre (zeros without object or target).
+  static constexpr int kPrivilegedStateDim = 8;
+  std::vector<double> privileged_state_values() const;
   bool gripper_touches(const std::string& name) const;
   bool step_holds(std::size_t step) const;  // the step's detector, now
   // Per active step: completed (steps complete in order).

@@ -21,7 +21,8 @@ TabletopConfig tabletop_config(const EnvOptions& o) {
   apply_env_settings("tabletop", o.settings,
                      {{"bell_episode_s", &c.bell_episode_s, nullptr},
                       {"max_episode_s", &c.max_episode_s, nullptr},
-                      {"graspables", nullptr, &c.graspables}});
+                      {"graspables", nullptr, &c.graspables},
+                      {"privileged_state", nullptr, &c.privileged_state}});
   if (o.max_steps > 0) c.max_episode_s = o.max_steps / c.control_hz;
   return c;
 }
