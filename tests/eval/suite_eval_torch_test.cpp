@@ -51,7 +51,16 @@ TEST(SuiteEval, ExpertSucceedsInEveryCategoryAndTheReportSaysSo) {
     EXPECT_EQ(e.rejected, 0);
     EXPECT_FALSE(e.instruction.empty());
     EXPECT_EQ(e.held_out, e.category == "held_out_paraphrase");
+    // The expert's episodes pass every stage of the first step on the way to success.
+    if (!e.success) continue;
+    ASSERT_GE(e.subgoals.size(), 2u) << e.template_id;
+    EXPECT_EQ(e.subgoals.front().name, "reached");
+    EXPECT_LE(e.subgoals.front().value, 0.03);
+    for (const sim::Subgoal& g : e.subgoals) EXPECT_TRUE(g.done) << e.template_id << " " << g.name;
   }
+  ASSERT_FALSE(r.overall.subgoals.empty());
+  EXPECT_EQ(r.overall.subgoals.front().group, "reached");
+  EXPECT_EQ(r.overall.subgoals.front().episodes, 9);
 
   const std::filesystem::path dir = vla::testing::fresh_dir("suite_eval_expert");
   const auto files = write_suite_report(dir, r, "expert");
@@ -72,6 +81,10 @@ TEST(SuiteEval, ExpertSucceedsInEveryCategoryAndTheReportSaysSo) {
                           "| novel_combination |", "| held_out_paraphrase |", "| all |"}) {
     EXPECT_NE(md.find(row), std::string::npos) << row << "\n" << md;
   }
+  EXPECT_NE(md.find("## Subgoals"), std::string::npos) << md;
+  EXPECT_NE(md.find("| category | reached | grasped | placed |"), std::string::npos) << md;
+  EXPECT_EQ(j["episodes"][0]["subgoals"][0]["name"], "reached");
+  EXPECT_EQ(j["overall"]["subgoals"][0]["episodes"], 9);
 }
 
 TEST(SuiteEval, TinyTabletopCheckpointRunsAndItsFailuresGetGifs) {
@@ -98,6 +111,11 @@ TEST(SuiteEval, TinyTabletopCheckpointRunsAndItsFailuresGetGifs) {
   for (const SuiteEpisodeResult& e : r.episodes) {
     EXPECT_LE(e.steps, 3);
     failed += e.success ? 0 : 1;
+    // Three steps from home: nowhere near any object, nothing lifted.
+    ASSERT_GE(e.subgoals.size(), 2u) << e.template_id;
+    EXPECT_FALSE(e.subgoals[0].done) << e.template_id;
+    EXPECT_GT(e.subgoals[0].value, 0.03) << e.template_id;
+    EXPECT_FALSE(e.subgoals[1].done) << e.template_id;
   }
   ASSERT_EQ(r.failures.size(), std::min(failed, 2));
   for (const FailureClip& f : r.failures) {

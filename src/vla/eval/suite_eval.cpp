@@ -51,10 +51,21 @@ CategoryResult overall_result(const std::vector<SuiteEpisodeResult>& episodes, i
   c.category = "all";
   c.templates = templates;
   double steps = 0;
+  std::vector<std::string> names;
+  std::map<std::string, std::pair<int, int>> reached;  // name -> (done, episodes)
   for (const auto& e : episodes) {
     ++c.episodes;
     c.successes += e.success ? 1 : 0;
     steps += e.steps;
+    for (const sim::Subgoal& g : e.subgoals) {
+      if (!reached.count(g.name)) names.push_back(g.name);
+      auto& [done, of] = reached[g.name];
+      done += g.done ? 1 : 0;
+      ++of;
+    }
+  }
+  for (const std::string& n : names) {
+    c.subgoals.push_back(rate_result(n, reached[n].first, reached[n].second));
   }
   c.success_ci = wilson_interval(c.successes, c.episodes);
   c.mean_steps = c.episodes > 0 ? steps / c.episodes : 0.0;
@@ -235,7 +246,9 @@ EpisodeRun run_episode(const sim::World& world, sim::Env& env, const sim::SuiteE
     }
   }
   e.steps = env.steps();
-  e.success = world.judge(env, {}).success;
+  sim::Judgement judged = world.judge(env, {});
+  e.success = judged.success;
+  e.subgoals = std::move(judged.subgoals);
   e.false_start = e.first_motion_s >= 0 && (!e.positive() || e.first_motion_s < e.cue_s - 1e-9);
   return run;
 }

@@ -88,6 +88,7 @@ struct SuiteEpisodeResult {
   int steps = 0, rejected = 0;
   std::string gif;      // file name under failures/ when a GIF was kept, else ""
   std::string thought;  // think: the policy's first response in the episode (else "")
+  std::vector<sim::Subgoal> subgoals;  // World::judge's, at the episode's end
   // Cued suites (sim::BenchmarkSuite::cued): the cue's onset (< 0: none came), when the robot
   // first moved (< 0: never; see kMotionActionTolerance), and whether that was a false start
   // (before the cue, or at all without one).
@@ -141,6 +142,8 @@ struct CategoryResult {
   int templates = 0, episodes = 0, successes = 0;
   Interval success_ci;  // Wilson, 95 %
   double mean_steps = 0.0;
+  // Per subgoal name (first-seen order): how many of the episodes that have it reached it.
+  std::vector<RateResult> subgoals;
   double success_rate() const { return episodes > 0 ? double(successes) / episodes : 0.0; }
 };
 

@@ -1,5 +1,6 @@
 #include "vla/eval/suite_report.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <sstream>
 
@@ -10,11 +11,21 @@
 namespace vla::eval {
 namespace {
 
+nlohmann::json rate_json(const RateResult& r) {
+  return {{"group", r.group},
+          {"episodes", r.episodes},
+          {"count", r.count},
+          {"rate", r.rate()},
+          {"ci95", {r.ci.lo, r.ci.hi}}};
+}
+
 nlohmann::json category_json(const CategoryResult& c) {
+  nlohmann::json subgoals = nlohmann::json::array();
+  for (const RateResult& g : c.subgoals) subgoals.push_back(rate_json(g));
   return {{"category", c.category},           {"templates", c.templates},
           {"episodes", c.episodes},           {"successes", c.successes},
           {"success_rate", c.success_rate()}, {"success_ci95", {c.success_ci.lo, c.success_ci.hi}},
-          {"mean_steps", c.mean_steps}};
+          {"mean_steps", c.mean_steps},       {"subgoals", subgoals}};
 }
 
 std::string pct(double x) {
@@ -38,14 +49,6 @@ std::string seconds(double s) {
   return b;
 }
 
-nlohmann::json rate_json(const RateResult& r) {
-  return {{"group", r.group},
-          {"episodes", r.episodes},
-          {"count", r.count},
-          {"rate", r.rate()},
-          {"ci95", {r.ci.lo, r.ci.hi}}};
-}
-
 nlohmann::json cue_json(const CueResult& c) {
   nlohmann::json per = nlohmann::json::array();
   for (const RateResult& r : c.false_starts) per.push_back(rate_json(r));
@@ -64,6 +67,35 @@ nlohmann::json cue_json(const CueResult& c) {
 std::string rate_row(const std::string& label, const RateResult& r) {
   return "| " + label + " | " + std::to_string(r.count) + "/" + std::to_string(r.episodes) + " | " +
          pct(r.rate()) + " | " + pct(r.ci.lo) + " – " + pct(r.ci.hi) + " |\n";
+}
+
+// One row per category, one column per subgoal name (in the overall result's order): the
+// partial credit a 0 % success rate hides.
+void subgoal_markdown(std::ostringstream& md, const SuiteResult& r) {
+  if (r.overall.subgoals.empty()) return;
+  md << "\n## Subgoals\n\nEpisodes that reached each stage of their task's first step "
+        "(World::judge; the world's docs give the rule for each).\n\n| category |";
+  std::string rule = "|---|";
+  for (const RateResult& g : r.overall.subgoals) {
+    md << " " << g.group << " |";
+    rule += "---|";
+  }
+  md << "\n" << rule << "\n";
+  std::vector<CategoryResult> rows = r.categories;
+  rows.push_back(r.overall);
+  for (const CategoryResult& c : rows) {
+    md << "| " << c.category << " |";
+    for (const RateResult& g : r.overall.subgoals) {
+      auto it = std::find_if(c.subgoals.begin(), c.subgoals.end(),
+                             [&](const RateResult& x) { return x.group == g.group; });
+      if (it == c.subgoals.end()) {
+        md << " – |";
+      } else {
+        md << " " << it->count << "/" << it->episodes << " (" << pct(it->rate()) << ") |";
+      }
+    }
+    md << "\n";
+  }
 }
 
 void cue_markdown(std::ostringstream& md, const SuiteResult& r) {
@@ -112,6 +144,13 @@ nlohmann::json suite_results_json(const SuiteResult& r, const std::string& polic
                         {"steps", e.steps},
                         {"rejected", e.rejected},
                         {"gif", e.gif.empty() ? "" : "failures/" + e.gif}});
+    if (!e.subgoals.empty()) {
+      nlohmann::json goals = nlohmann::json::array();
+      for (const sim::Subgoal& g : e.subgoals) {
+        goals.push_back({{"name", g.name}, {"done", g.done}, {"value", g.value}});
+      }
+      episodes.back()["subgoals"] = goals;
+    }
     if (r.config.think) episodes.back()["thought"] = e.thought;
     if (r.cued) {
       episodes.back()["cue_s"] = e.cue_s;
@@ -156,6 +195,7 @@ std::string suite_markdown(const SuiteResult& r, const std::string& policy) {
      << "|---|---|---|---|---|---|\n";
   for (const CategoryResult& c : r.categories) md << category_row(c);
   md << category_row(r.overall);
+  subgoal_markdown(md, r);
   if (r.cued) cue_markdown(md, r);
   if (!r.failures.empty()) {
     md << "\n## Failures (first " << r.failures.size() << ")\n\n";
@@ -168,6 +208,12 @@ std::string suite_markdown(const SuiteResult& r, const std::string& policy) {
            << (e.first_motion_s >= 0 ? seconds(e.first_motion_s) + " by " + e.first_motion_rule
                                      : "never")
            << ")" << (e.false_start ? ", false start" : "");
+      }
+      for (const sim::Subgoal& g : e.subgoals) {
+        char value[32];
+        std::snprintf(value, sizeof value, "%.3g", g.value);
+        md << (&g == &e.subgoals.front() ? " (" : ", ") << g.name << " " << (g.done ? "yes" : "no")
+           << " at " << value << (&g == &e.subgoals.back() ? ")" : "");
       }
       md << " — [failures/" << e.gif << "](failures/" << e.gif << ")\n";
     }

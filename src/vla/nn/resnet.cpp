@@ -12,6 +12,7 @@ void ResNetConfig::validate() const {
     }
   }
   if (blocks_per_stage <= 0) throw_bad_config("resnet.blocks_per_stage must be positive");
+  if (keypoints < 0 || keypoints > 256) throw_bad_config("resnet.keypoints must be in 0..256");
   if (grid() <= 0 || (image_size % (1 << (1 + widths.size()))) != 0) {
     throw_bad_config("resnet: image_size " + std::to_string(image_size) +
                      " must be divisible by 2^" + std::to_string(1 + widths.size()));
@@ -57,6 +58,27 @@ ResNetEncoderImpl::ResNetEncoderImpl(const ResNetConfig& config) : config_(confi
       in = w;
     }
   }
+  if (config_.keypoints > 0) {
+    keypoint_logits_ = register_module(
+        "keypoint_logits", torch::nn::Conv2d(torch::nn::Conv2dOptions(in, config_.keypoints, 1)));
+    keypoint_log_temperature_ = register_parameter("keypoint_log_temperature", torch::zeros({1}));
+  }
+}
+
+torch::Tensor spatial_softmax_keypoints(const torch::Tensor& features,
+                                        const torch::Tensor& logits) {
+  const std::int64_t h = features.size(2), w = features.size(3);
+  const auto opts = features.options();
+  // Cell centres: (i + 0.5) / n · 2 − 1.
+  const torch::Tensor xs = (torch::arange(w, opts) + 0.5) / static_cast<double>(w) * 2.0 - 1.0;
+  const torch::Tensor ys = (torch::arange(h, opts) + 0.5) / static_cast<double>(h) * 2.0 - 1.0;
+  const torch::Tensor grid_x = xs.repeat({h});                    // [h·w], x varies fastest
+  const torch::Tensor grid_y = ys.repeat_interleave(w);           // [h·w]
+  const torch::Tensor p = torch::softmax(logits.flatten(2), -1);  // [B, K, h·w]
+  const torch::Tensor feat = torch::matmul(p, features.flatten(2).transpose(1, 2));  // [B, K, C]
+  const torch::Tensor x = torch::matmul(p, grid_x.unsqueeze(-1));                    // [B, K, 1]
+  const torch::Tensor y = torch::matmul(p, grid_y.unsqueeze(-1));
+  return torch::cat({feat, x, y}, -1);
 }
 
 torch::Tensor ResNetEncoderImpl::forward(const torch::Tensor& images) {
@@ -66,6 +88,10 @@ torch::Tensor ResNetEncoderImpl::forward(const torch::Tensor& images) {
   }
   torch::Tensor x = torch::relu(stem_norm_->forward(stem_->forward(images * 2.0 - 1.0)));
   x = stages_->forward(x);
+  if (keypoint_logits_) {
+    const torch::Tensor logits = keypoint_logits_->forward(x) * keypoint_log_temperature_.exp();
+    return spatial_softmax_keypoints(x, logits);
+  }
   return x.flatten(2).transpose(1, 2);  // [B, h·w, C]
 }
 

@@ -122,9 +122,19 @@ struct ArrivalTolerance {
 };
 
 // An episode's end judged by the world's success rule from privileged state.
+// A stage of a task the episode reached or not, for partial credit and diagnosis ("reached",
+// "grasped", "placed"): `value` is the measure it was judged on (world-defined, e.g. the closest
+// approach in m).
+struct Subgoal {
+  std::string name;
+  bool done = false;
+  double value = 0.0;
+};
+
 struct Judgement {
-  bool success = false;      // the task is done (nav: at the named target, facing it)
-  std::string other_target;  // it ended at another target instead, else ""
+  bool success = false;           // the task is done (nav: at the named target, facing it)
+  std::vector<Subgoal> subgoals;  // in task order; empty where a world defines none
+  std::string other_target;       // it ended at another target instead, else ""
   double goal_distance_m = 0.0, goal_bearing_deg = 0.0;  // worlds with a goal place; else 0
 };
 

@@ -272,6 +272,8 @@ Observation TabletopEnv::start_episode(std::uint64_t seed, TabletopTask task,
   moved_ = false;
   success_ = false;
   done_ = false;
+  progress_ = Progress{};
+  track_progress();
   return observe();
 }
 
@@ -426,6 +428,18 @@ ObjectState TabletopEnv::object_state(const std::string& name) const {
   return s;
 }
 
+void TabletopEnv::track_progress() {
+  if (active_steps_.empty() || active_steps_.front().object.empty()) return;
+  const ObjectState object = object_state(active_steps_.front().object);
+  const Pose tcp = tcp_pose();
+  const double d = std::hypot(tcp.pos[0] - object.pos[0], tcp.pos[1] - object.pos[1],
+                              tcp.pos[2] - object.pos[2]);
+  progress_.closest_m = progress_.closest_m < 0 ? d : std::min(progress_.closest_m, d);
+  if (object.touched_by_gripper) {
+    progress_.lift_m = std::max(progress_.lift_m, object.pos[2] - object.start[2]);
+  }
+}
+
 std::vector<double> TabletopEnv::privileged_state_values() const {
   std::vector<double> out(kPrivilegedStateDim, 0.0);
   if (active_steps_.empty() || active_steps_.front().object.empty()) return out;
@@ -578,6 +592,7 @@ StepResult TabletopEnv::finish_step(bool clamped) {
   for (int i = 0; i < kArmJoints; ++i) {
     moved_ = moved_ || std::abs(q[i] - start_q_[i]) > config_.still_tolerance_rad;
   }
+  track_progress();
   bool failed = false;
   const bool stay_only = std::all_of(active_steps_.begin(), active_steps_.end(),
                                      [](const TaskStep& s) { return s.verb == "stay"; });

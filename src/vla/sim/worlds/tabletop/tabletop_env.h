@@ -97,6 +97,14 @@ class TabletopEnv : public Env {
   // The privileged_state setting's extra state: the first active step's object centre (x, y,
   // z, m), its yaw as (cos, sin), and its target's centre (zeros without object or target).
   static constexpr int kPrivilegedStateDim = 8;
+  // The first active step's progress over the episode so far (its object; push and stay
+  // steps have no grasp): how close the grasp point came to the object's centre, and how far
+  // the object rose above its start while the gripper touched it.
+  struct Progress {
+    double closest_m = -1.0;  // < 0: no object to approach
+    double lift_m = 0.0;
+  };
+  const Progress& progress() const { return progress_; }
   std::vector<double> privileged_state_values() const;
   bool gripper_touches(const std::string& name) const;
   bool step_holds(std::size_t step) const;  // the step's detector, now
@@ -158,6 +166,8 @@ class TabletopEnv : public Env {
   int steps_ = 0;
   int max_steps_ = 0;
   bool moved_ = false;
+  Progress progress_;
+  void track_progress();
   bool success_ = false;
   bool done_ = false;
 };

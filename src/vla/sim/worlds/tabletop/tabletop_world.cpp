@@ -21,11 +21,32 @@ namespace vla::sim::tabletop {
 namespace {
 
 constexpr double kAtRestRadPerS = 1e-3;
+// Subgoal thresholds: the grasp point within this of the object's centre (a top-down grasp
+// closes with it a few mm from the centre), and the object this far above its start while held.
+constexpr double kReachedM = 0.03;
+constexpr double kLiftedM = 0.03;
 
 const TabletopEnv& as_tabletop(const Env& env) {
   const auto* t = dynamic_cast<const TabletopEnv*>(&env);
   if (!t) throw Error(ErrorCategory::kInternal, "tabletop world: the env was not made by tabletop");
   return *t;
+}
+
+// The first active step's stages (TabletopEnv::progress): reached, grasped (pick and stack),
+// then placed / pushed (the step's own detector has held). Stay steps have none.
+std::vector<Subgoal> first_step_subgoals(const TabletopEnv& t) {
+  if (t.active_steps().empty() || t.progress().closest_m < 0) return {};
+  const TaskStep& step = t.active_steps().front();
+  const TabletopEnv::Progress& p = t.progress();
+  std::vector<Subgoal> out{{"reached", p.closest_m <= kReachedM, p.closest_m}};
+  const bool done = !t.steps_done().empty() && t.steps_done().front();
+  if (step.verb == "push") {
+    out.push_back({"pushed", done, done ? 1.0 : 0.0});
+    return out;
+  }
+  out.push_back({"grasped", p.lift_m >= kLiftedM, p.lift_m});
+  out.push_back({step.verb == "stack" ? "stacked" : "placed", done, done ? 1.0 : 0.0});
+  return out;
 }
 
 // TabletopExpert in one of the arm interfaces; it plans at its first call (one per episode).
@@ -150,6 +171,7 @@ class TabletopWorld : public World {
   Judgement judge(const Env& env, const ArrivalTolerance&) const override {
     Judgement j;
     j.success = as_tabletop(env).success();
+    j.subgoals = first_step_subgoals(as_tabletop(env));
     return j;
   }
   Motion motion(const Env& env) const override {
