@@ -38,13 +38,16 @@ std::vector<Subgoal> first_step_subgoals(const TabletopEnv& t) {
   if (t.active_steps().empty() || t.progress().closest_m < 0) return {};
   const TaskStep& step = t.active_steps().front();
   const TabletopEnv::Progress& p = t.progress();
-  std::vector<Subgoal> out{{"reached", p.closest_m <= kReachedM, p.closest_m}};
   const bool done = !t.steps_done().empty() && t.steps_done().front();
-  if (step.verb == "push") {
+  const bool push = step.verb == "push";
+  const bool grasped = !push && p.lift_m >= kLiftedM;
+  // The stages are cumulative: an off-centre grasp that lifted the object has reached it.
+  std::vector<Subgoal> out{{"reached", p.closest_m <= kReachedM || grasped || done, p.closest_m}};
+  if (push) {
     out.push_back({"pushed", done, done ? 1.0 : 0.0});
     return out;
   }
-  out.push_back({"grasped", p.lift_m >= kLiftedM, p.lift_m});
+  out.push_back({"grasped", grasped || done, p.lift_m});
   out.push_back({step.verb == "stack" ? "stacked" : "placed", done, done ? 1.0 : 0.0});
   return out;
 }
