@@ -160,6 +160,7 @@ struct RecordOptions {
   double dagger_max_move_m = 0.0;
   std::vector<std::string> targets;   // --targets / --family; empty = the world's
   std::vector<std::string> settings;  // --setting NAME=VALUE
+  std::vector<std::string> cameras;   // --camera: optional cameras also recorded
 };
 
 // The DAgger round's flags (record_dagger_round).
@@ -243,8 +244,11 @@ void add_record_command(CLI::App& app) {
   cmd->add_option("--setting", o->settings,
                   "the world's own setting NAME=VALUE over its default, repeatable (nav: "
                   "max_command_steps, stop_radius_m; tabletop: bell_episode_s, max_episode_s, "
-                  "graspables); "
+                  "graspables, privileged_state); "
                   "kept with the dataset, so a resume with another value is refused");
+  cmd->add_option("--camera", o->cameras,
+                  "also record this optional camera, repeatable (tabletop: wrist); train on it "
+                  "with policy.cameras, and suite evaluation renders it for such a policy");
   cmd->add_flag("--held-out", o->held_out,
                 "frame instructions and QA questions from the held-out paraphrases (tabletop QA: "
                 "also held-out scenes, with one held-out object-colour pair each)");
@@ -254,6 +258,7 @@ void add_record_command(CLI::App& app) {
     env_options.image_width = o->width;
     env_options.image_height = o->height;
     env_options.settings = parse_settings(o->settings);
+    env_options.extra_cameras = o->cameras;
     collect::FrameRecorderOptions frames;
     frames.frames = o->frames;
     frames.seed = o->seed;
@@ -263,6 +268,7 @@ void add_record_command(CLI::App& app) {
     bool has_frames = false;
     try {  // what the world does not know is a usage error (exit 2)
       for (const auto& t : o->targets) world.check_target(t);
+      world.check_optional_cameras(o->cameras);
       if (o->interface.empty()) {
         o->interface = sim::to_string(world.recording().default_interface(world));
       }

@@ -168,5 +168,26 @@ TEST(SuiteEval, ThinkingEpisodesReportTheirFirstResponse) {
   EXPECT_EQ(run_suite_policy(*policy, cfg).episodes.size(), 2u);
 }
 
+// A policy that reads an optional camera (the tabletop's wrist) gets it rendered, and its
+// failure GIFs show it beside the other views; a camera the world lacks is a config error.
+TEST(SuiteEval, PolicyWithAWristCameraGetsItRendered) {
+  policy::PolicyConfig c = bench::tiny_tabletop_config();
+  c.cameras = {"overhead", "wrist"};
+  c.validate();
+  const auto policy = policy::Policy::create(c, testing::cached_command_tokenizer_json());
+  policy->model()->eval();
+  SuiteEvalConfig cfg = smoke_config();
+  cfg.categories = {"atomic"};
+  cfg.max_steps = 2;
+  cfg.failure_gifs = 1;
+  const SuiteResult r = run_suite_policy(*policy, cfg);
+  ASSERT_EQ(r.episodes.size(), 1u);
+  EXPECT_EQ(r.episodes[0].steps, 2);
+  ASSERT_EQ(r.failures.size(), 1u);
+  EXPECT_EQ(r.failures[0].frames.at(0).width, 3 * 16);  // overhead | front | wrist
+  cfg.extra_cameras = {"periscope"};
+  EXPECT_THROW(run_suite_policy(*policy, cfg), Error);
+}
+
 }  // namespace
 }  // namespace vla::eval

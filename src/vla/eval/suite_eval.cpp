@@ -30,6 +30,11 @@ void SuiteEvalConfig::validate() const {
                      "' (it has: " + (known.empty() ? "none" : known) + ")");
   }
   if (episodes_per_template < 1) throw_bad_config("suite.episodes_per_template must be >= 1");
+  try {
+    w.check_optional_cameras(extra_cameras);
+  } catch (const Error& e) {
+    throw_bad_config(std::string("suite.extra_cameras: ") + e.what());
+  }
   if (think_every < 1) throw_bad_config("suite.think_every must be >= 1 policy call");
   if (latent_every < 1) throw_bad_config("suite.latent_every must be >= 1 policy call");
   if (episodes_per_class < 0) throw_bad_config("suite.episodes_per_class must be >= 0");
@@ -315,6 +320,7 @@ SuiteResult run_suite_with(const DriverFactory& make_driver, const std::string& 
   options.render = render;
   options.settings = config.env_settings;
   options.speech_bank = config.speech_bank;
+  options.extra_cameras = config.extra_cameras;
   const std::unique_ptr<sim::Env> env = world.make_env(options);
   sim::EnvOptions with_images = options;
   with_images.render = true;
@@ -394,7 +400,17 @@ SuiteResult run_suite_policy(const policy::Policy& policy, const SuiteEvalConfig
       return step;
     };
   };
-  return run_suite_with(make, policy.config().head, /*render=*/true, config, on_episode);
+  // The optional cameras the policy reads (tabletop: a wrist view) are rendered for it.
+  SuiteEvalConfig with_cameras = config;
+  for (const sim::CameraFeature& c : world.features().cameras) {
+    const auto& wanted = policy.config().cameras;
+    auto& extra = with_cameras.extra_cameras;
+    if (c.optional && std::find(wanted.begin(), wanted.end(), c.name) != wanted.end() &&
+        std::find(extra.begin(), extra.end(), c.name) == extra.end()) {
+      extra.push_back(c.name);
+    }
+  }
+  return run_suite_with(make, policy.config().head, /*render=*/true, with_cameras, on_episode);
 }
 
 SuiteResult run_suite_expert(const SuiteEvalConfig& config, const SuiteProgress& on_episode) {

@@ -40,6 +40,9 @@ struct SuiteEvalConfig {
   // EnvOptions::speech_bank for every episode, also handed to the suite (tabletop "bell" then
   // adds adversarial_speech); "" = none.
   std::string speech_bank;
+  // Optional cameras rendered in every episode (EnvOptions::extra_cameras, tabletop: "wrist");
+  // run_suite_policy adds those the policy's cameras name.
+  std::vector<std::string> extra_cameras;
   std::uint64_t seed = 0;  // the suite's seed stream and the policy's sampling
   int max_steps = 0;       // 0 = the world's budget
   int replan_every = 0;    // chunk rows executed before re-planning; 0 = the whole chunk
@@ -63,6 +66,7 @@ struct SuiteEvalConfig {
     v("episodes_per_class", episodes_per_class);
     v("env_settings", env_settings);
     v("speech_bank", speech_bank);
+    v("extra_cameras", extra_cameras);
     v("seed", seed);
     v("max_steps", max_steps);
     v("replan_every", replan_every);
