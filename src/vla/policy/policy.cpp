@@ -68,6 +68,13 @@ PolicyModelImpl::PolicyModelImpl(const PolicyConfig& c,
         "latent_queries", torch::randn({c.latent_queries, w}, scoped_torch_generator()) * 0.02);
   }
   if (c.expert_film) expert_film = register_module("expert_film", nn::Film(w, w));
+  if (c.aux_state_dims > 0) {
+    aux_queries = register_parameter(
+        "aux_queries", torch::randn({kAuxQueries, w}, scoped_torch_generator()) * 0.02);
+    aux_head = register_module("aux_head", nn::Projector(kAuxQueries * w, c.aux_state_dims, w));
+    aux_normalizer =
+        register_module("aux_normalizer", Normalizer(c.aux_state_dims, NormMode::kMeanStd));
+  }
   action_normalizer =
       register_module("action_normalizer",
                       Normalizer(c.action_dim, parse_norm_mode(c.resolved_action_normalization())));
@@ -188,16 +195,26 @@ PolicyBatch Policy::make_batch(const std::vector<Observation>& observations,
     batch.images = torch::stack(per_obs);
   }
   if (config_.use_audio) batch.audio = audio_batch(observations);
-  if (config_.state_dim > 0) {
-    std::vector<torch::Tensor> states;
+  if (config_.state_dim > 0 || config_.aux_state_dims > 0) {
+    const std::int64_t n = config_.state_dim, a = config_.aux_state_dims;
+    std::vector<torch::Tensor> states, aux;
     for (const auto& obs : observations) {
-      if (static_cast<std::int64_t>(obs.state.size()) != config_.state_dim) {
+      const auto size = static_cast<std::int64_t>(obs.state.size());
+      const bool with_aux = a > 0 && size == n + a;  // training data with the targets
+      if (n > 0 && size != n && !with_aux) {
         throw_invalid_argument("observation state has " + std::to_string(obs.state.size()) +
-                               " values, the policy expects " + std::to_string(config_.state_dim));
+                               " values, the policy expects " + std::to_string(n) +
+                               (a > 0 ? " (or " + std::to_string(n + a) + " with its " +
+                                            std::to_string(a) + " auxiliary targets)"
+                                      : std::string()));
       }
-      states.push_back(torch::tensor(obs.state, torch::kDouble).to(torch::kFloat));
+      const torch::Tensor t = torch::tensor(obs.state, torch::kDouble).to(torch::kFloat);
+      if (n > 0) states.push_back(t.narrow(0, 0, n));
+      if (with_aux) aux.push_back(t.narrow(0, n, a));
     }
-    batch.state = torch::stack(states);
+    if (n > 0) batch.state = torch::stack(states);
+    // All or nothing: a batch mixing observations with and without targets has none.
+    if (!aux.empty() && aux.size() == observations.size()) batch.aux_targets = torch::stack(aux);
   }
   if (config_.use_instruction) {
     std::vector<std::vector<text::TokenId>> ids;
@@ -310,13 +327,32 @@ HeadContext Policy::encode_tokens(const PolicyBatch& batch, bool need_hidden,
   return ctx;
 }
 
-HeadContext Policy::encode_prefix(const PolicyBatch& batch, bool need_hidden) const {
+HeadContext Policy::encode_prefix(const PolicyBatch& batch, bool need_hidden,
+                                  torch::Tensor* camera_tokens) const {
   const std::int64_t k = config_.latent_queries;
-  if (k == 0) return encode_tokens(batch, need_hidden);
+  if (k == 0) return encode_tokens(batch, need_hidden, camera_tokens);
   torch::Tensor cameras;
-  HeadContext full =
-      encode_tokens(batch, /*need_hidden=*/true, config_.expert_film ? &cameras : nullptr);
-  return latent_action_context(full, cameras);
+  const bool want = config_.expert_film || camera_tokens != nullptr;
+  HeadContext full = encode_tokens(batch, /*need_hidden=*/true, want ? &cameras : nullptr);
+  if (camera_tokens != nullptr) *camera_tokens = cameras;
+  return latent_action_context(full, config_.expert_film ? cameras : torch::Tensor());
+}
+
+torch::Tensor Policy::predict_aux(const torch::Tensor& camera_tokens) const {
+  if (config_.aux_state_dims == 0) throw_invalid_argument("the policy has no aux_state_dims");
+  auto& m = *model_.ptr();  // forward() is not const; the weights stay unchanged
+  const double scale = 1.0 / std::sqrt(static_cast<double>(camera_tokens.size(-1)));
+  // Each learned query attends over every camera token: a soft "where" per query.
+  const torch::Tensor scores =
+      torch::matmul(m.aux_queries.unsqueeze(0), camera_tokens.transpose(1, 2)) * scale;
+  const torch::Tensor pooled = torch::matmul(torch::softmax(scores, -1), camera_tokens);
+  return m.aux_head->forward(pooled.flatten(1));  // [B, aux_state_dims]
+}
+
+torch::Tensor Policy::aux_loss(const torch::Tensor& camera_tokens,
+                               const torch::Tensor& targets) const {
+  return torch::mse_loss(predict_aux(camera_tokens),
+                         model_->aux_normalizer->normalize(targets.to(torch::kFloat)));
 }
 
 HeadContext Policy::latent_action_context(const HeadContext& full,
@@ -346,7 +382,9 @@ HeadContext Policy::latent_action_context(const HeadContext& full,
 torch::Tensor Policy::loss(const PolicyBatch& batch, c10::optional<at::Generator> generator) const {
   const TorchGeneratorScope scope(std::move(generator));  // head noise, LoRA dropout
   // Every head's loss reads the prefix through its cache only.
-  HeadContext ctx = encode_prefix(batch, /*need_hidden=*/false);
+  const bool aux = config_.aux_state_dims > 0 && batch.aux_targets.defined();
+  torch::Tensor cameras;
+  HeadContext ctx = encode_prefix(batch, /*need_hidden=*/false, aux ? &cameras : nullptr);
   if (describe_head(config_.head).emits_commands) {
     if (!batch.command_ids.defined()) {
       throw_invalid_argument(config_.head + " head loss needs command_ids");
@@ -356,7 +394,9 @@ torch::Tensor Policy::loss(const PolicyBatch& batch, c10::optional<at::Generator
   if (!batch.actions.defined()) throw_invalid_argument("loss needs actions in the batch");
   const torch::Tensor actions =
       shift_by_state(batch.actions, batch.state, config_.relative_action_dims, -1.0);
-  return model_->head->loss(ctx, model_->action_normalizer->normalize(actions));
+  torch::Tensor loss = model_->head->loss(ctx, model_->action_normalizer->normalize(actions));
+  if (aux) loss = loss + config_.aux_weight * aux_loss(cameras, batch.aux_targets);
+  return loss;
 }
 
 std::vector<Observation> Policy::with_typical_state(std::vector<Observation> observations) const {
@@ -415,7 +455,13 @@ std::vector<std::string> Policy::enable_language_lora(const nn::LoraConfig& lora
   return adapted;
 }
 
-void Policy::fit_normalizers(const torch::Tensor& actions, const torch::Tensor& states) {
+void Policy::fit_normalizers(const torch::Tensor& actions, const torch::Tensor& all_states) {
+  const std::int64_t n = config_.state_dim, a = config_.aux_state_dims;
+  torch::Tensor states = all_states;
+  if (all_states.defined() && a > 0 && all_states.size(-1) == n + a) {
+    model_->aux_normalizer->fit(all_states.narrow(-1, n, a));
+    states = n > 0 ? all_states.narrow(-1, 0, n) : torch::Tensor();
+  }
   model_->action_normalizer->fit(
       shift_by_state(actions, states, config_.relative_action_dims, -1.0));
   if (states.defined() && model_->state_normalizer) model_->state_normalizer->fit(states);

@@ -54,6 +54,7 @@ namespace vla::policy {
 struct PolicyBatch {
   torch::Tensor images, state, text_ids, text_valid, actions, command_ids, answer_ids, audio;
   torch::Tensor audio_frames;
+  torch::Tensor aux_targets;  // [B, aux_state_dims] when every observation carried them
 };
 
 // Per-episode mutable state: the sampling RNG (same seed, same actions) and, when the episode
@@ -76,6 +77,10 @@ struct PolicyOutput {
   bool thought_fresh = false;          // written by this call, not the cache
 };
 
+// Learned queries of the auxiliary-target readout (PolicyConfig::aux_state_dims): a few soft
+// "where" poolings of the camera tokens (the tabletop's targets name two places).
+inline constexpr std::int64_t kAuxQueries = 4;
+
 class PolicyModelImpl : public torch::nn::Module {
  public:
   PolicyModelImpl(const PolicyConfig& config, std::shared_ptr<const text::Tokenizer> tokenizer);
@@ -91,6 +96,10 @@ class PolicyModelImpl : public torch::nn::Module {
   torch::Tensor latent_queries;   // [K, W] (PolicyConfig::latent_queries); undefined for K = 0
   nn::Film expert_film{nullptr};  // PolicyConfig::expert_film only
   Normalizer action_normalizer{nullptr}, state_normalizer{nullptr};
+  // PolicyConfig::aux_state_dims > 0 only: the readout of the privileged auxiliary targets.
+  torch::Tensor aux_queries;  // [kAuxQueries, W]
+  nn::Projector aux_head{nullptr};
+  Normalizer aux_normalizer{nullptr};
 };
 TORCH_MODULE(PolicyModel);
 
@@ -121,7 +130,13 @@ class Policy {
   // C [B, K, W] (with expert_film followed by the camera tokens FiLM-modulated by mean(C)) as the
   // prefix, and per backbone layer the keys/values that layer's norm and k/v projections make of
   // it. Text (text_loss, answer) reads the whole prefix.
-  HeadContext encode_prefix(const PolicyBatch& batch, bool need_hidden = true) const;
+  // `camera_tokens`, when given, receives the camera tokens (encode_tokens).
+  HeadContext encode_prefix(const PolicyBatch& batch, bool need_hidden = true,
+                            torch::Tensor* camera_tokens = nullptr) const;
+  // PolicyConfig::aux_state_dims: the prediction of the auxiliary targets from camera tokens
+  // [B, P, W] (normalized units), and its MSE against batch.aux_targets.
+  torch::Tensor predict_aux(const torch::Tensor& camera_tokens) const;
+  torch::Tensor aux_loss(const torch::Tensor& camera_tokens, const torch::Tensor& targets) const;
   // Scalar, differentiable. `generator`: the noise of flow/diffusion heads and LoRA dropout
   // (nullopt: libtorch's default generator).
   torch::Tensor loss(const PolicyBatch& batch,
@@ -144,7 +159,8 @@ class Policy {
   // InstructVLA stage 2: language adapters and gates beside the action adapters
   // (nn::add_language_lora); everything else frozen; recorded in the config likewise.
   std::vector<std::string> enable_language_lora(const nn::LoraConfig& lora, std::uint64_t seed = 0);
-  // Fits the action (and state) normalizers to raw samples [N, H, D] / [N, D_s].
+  // Fits the action (and state) normalizers to raw samples [N, H, D] / [N, D_s]; states with
+  // D_s + aux_state_dims columns also fit the auxiliary targets' normalizer.
   void fit_normalizers(const torch::Tensor& actions, const torch::Tensor& states = {});
 
   const PolicyConfig& config() const { return config_; }

@@ -1,5 +1,7 @@
 #include "vla/policy/policy_config.h"
 
+#include <cmath>
+
 #include "vla/core/error.h"
 #include "vla/policy/heads/registry.h"
 #include "vla/policy/normalizer.h"
@@ -136,6 +138,16 @@ void PolicyConfig::validate() const {
     throw_bad_config(
         "expert_film modulates camera tokens by the latent actions: it needs "
         "latent_queries > 0 and at least one camera");
+  }
+  if (aux_state_dims < 0 || aux_state_dims > kMaxStateDim) {
+    throw_bad_config("aux_state_dims must be in [0, " + std::to_string(kMaxStateDim) + "], got " +
+                     std::to_string(aux_state_dims));
+  }
+  if (aux_state_dims > 0 && cameras.empty()) {
+    throw_bad_config("aux_state_dims are predicted from the camera tokens: it needs a camera");
+  }
+  if (!(aux_weight >= 0) || !std::isfinite(aux_weight)) {
+    throw_bad_config("aux_weight must be a finite number >= 0");
   }
   for (const std::int64_t d : relative_action_dims) {
     if (describe_head(head).emits_commands) {

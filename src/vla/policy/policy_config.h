@@ -73,6 +73,14 @@ struct PolicyConfig {
   // "visual features conditioned on latent actions" (nn/film.h, identity at init). Off: the
   // latent actions alone.
   bool expert_film = false;
+  // Privileged auxiliary targets (training only): an observation may carry this many more state
+  // values after its state_dim inputs. The policy never reads them; it predicts them from its
+  // camera tokens (aux_queries learned queries attention-pool the tokens, then an MLP), and
+  // aux_weight × the MSE of that prediction (normalized targets) joins the action loss. With the
+  // tabletop's privileged_state (object and target positions) this teaches the vision encoder
+  // to find the objects, which the action loss alone did not; act() needs no such values.
+  std::int64_t aux_state_dims = 0;
+  double aux_weight = 1.0;
   FlowConfig flow;
   DiffusionConfig diffusion;
   TokenConfig token;
@@ -110,6 +118,8 @@ struct PolicyConfig {
     v("expert", expert);
     v("latent_queries", latent_queries);
     v("expert_film", expert_film);
+    v("aux_state_dims", aux_state_dims);
+    v("aux_weight", aux_weight);
     v("flow", flow);
     v("diffusion", diffusion);
     v("token", token);

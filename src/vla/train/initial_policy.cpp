@@ -80,11 +80,16 @@ void fit_normalizers(policy::Policy& policy, const TrainConfig& config,
   }
   torch::Tensor a = torch::tensor(chunks).view({n, spec.chunk_size, spec.action_dim});
   torch::Tensor s;
-  if (config.policy.state_dim > 0) {
-    if (static_cast<std::int64_t>(states.size()) != n * config.policy.state_dim) {
-      throw_bad_config("policy.state_dim is " + std::to_string(config.policy.state_dim) +
-                       " but the episodes' states have " +
-                       std::to_string(states.size() / static_cast<std::size_t>(n)) + " values");
+  const std::int64_t dim = config.policy.state_dim, aux = config.policy.aux_state_dims;
+  if (dim > 0 || aux > 0) {
+    const auto per = static_cast<std::int64_t>(states.size()) / n;
+    // With aux_state_dims the episodes must carry the targets (training needs them).
+    if (per * n != static_cast<std::int64_t>(states.size()) || per != dim + aux) {
+      throw_bad_config("policy.state_dim is " + std::to_string(dim) +
+                       (aux > 0 ? " and policy.aux_state_dims " + std::to_string(aux) +
+                                      " (the targets come after the state)"
+                                : std::string()) +
+                       " but the episodes' states have " + std::to_string(per) + " values");
     }
     s = torch::tensor(states, torch::kDouble).to(torch::kFloat).view({n, -1});
   }
