@@ -1,7 +1,7 @@
 # The one-object probe with privileged auxiliary targets: the privileged-state data (object and
 # target positions after the joint state), but the policy reads only the 7 joint values and the
 # overhead image; it predicts the 8 privileged values from its camera tokens as an auxiliary
-# loss (policy.aux_state_dims), so the vision encoder is taught where the objects are. act()
+# loss (policy.aux_state_dims), meant to teach the vision encoder where the objects are. act()
 # needs no privileged values: eval with --env-setting graspables=1 only.
 base: tabletop_flow_one_object.yaml
 policy:

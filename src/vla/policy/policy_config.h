@@ -77,8 +77,8 @@ struct PolicyConfig {
   // values after its state_dim inputs. The policy never reads them; it predicts them from its
   // camera tokens (aux_queries learned queries attention-pool the tokens, then an MLP), and
   // aux_weight × the MSE of that prediction (normalized targets) joins the action loss. With the
-  // tabletop's privileged_state (object and target positions) this teaches the vision encoder
-  // to find the objects, which the action loss alone did not; act() needs no such values.
+  // tabletop's privileged_state (object and target positions) it is meant to teach the vision
+  // encoder to find the objects; act() needs no such values.
   std::int64_t aux_state_dims = 0;
   double aux_weight = 1.0;
   FlowConfig flow;
