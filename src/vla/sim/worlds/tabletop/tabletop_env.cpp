@@ -446,10 +446,11 @@ std::vector<double> TabletopEnv::privileged_state_values() const {
   const TaskStep& step = active_steps_.front();
   const ObjectState object = object_state(step.object);
   std::copy(object.pos.begin(), object.pos.end(), out.begin());
-  // The yaw as the x axis's heading (mat is row-major: column 0 = the body's x axis).
-  const double yaw = std::atan2(object.mat[3], object.mat[0]);
-  out[3] = std::cos(yaw);
-  out[4] = std::sin(yaw);
+  // The yaw as the body x axis's heading, (cos, sin): column 0 of the row-major mat, in the
+  // table plane, normalized.
+  const double h = std::max(std::hypot(object.mat[0], object.mat[3]), 1e-12);
+  out[3] = object.mat[0] / h;
+  out[4] = object.mat[3] / h;
   if (!step.target.empty()) {
     const ObjectState target = object_state(step.target);
     std::copy(target.pos.begin(), target.pos.end(), out.begin() + 5);
