@@ -59,7 +59,8 @@ void record_expert_episodes(const std::string& out, const sim::World& world,
   options.action_interface = sim::parse_action_interface(o.interface);
   options.noise = o.noise;
   options.targets = o.targets;
-  ProgressBar bar("episodes", o.episodes);
+  options.stills = o.stills;
+  ProgressBar bar(o.stills > 0 ? "still-frame episodes" : "episodes", o.episodes);
   int successes = 0;
   options.on_episode = [&](int, const data::Episode& e) {
     successes += e.success ? 1 : 0;
@@ -148,6 +149,7 @@ struct RecordOptions {
   int frames = 0;
   std::optional<double> rotate_from_m;  // frames: the world's "rotate_from_m" setting
   int episodes = 0;
+  int stills = 0;  // > 0: a still-frame set (collect::EpisodeRecorderOptions::stills)
   int qa = 0;
   int questions_per_image = 3;
   std::uint64_t seed = 0;
@@ -214,6 +216,11 @@ void add_record_command(CLI::App& app) {
   cmd->add_option("--episodes", o->episodes,
                   "number of expert episodes wanted in OUT/episodes.hdf5 (resumes)")
       ->check(CLI::Range(1, 1000000));
+  cmd->add_option("--stills", o->stills,
+                  "expert episodes: keep only this many random steps of each (rendered on "
+                  "demand; the expert runs without images), a still-frame set for the `stills` "
+                  "data kind (vision pretraining on many scenes)")
+      ->check(CLI::Range(1, 100000));
   cmd->add_option("--qa", o->qa,
                   "number of scene QA rows wanted in OUT/qa.csv (captions and visual QA from "
                   "simulator state; resumes)")
@@ -281,6 +288,9 @@ void add_record_command(CLI::App& app) {
       has_frames = world.recording().frame_set(frames) != nullptr;
     } catch (const Error& e) {
       throw CLI::ValidationError("vla record", e.what());
+    }
+    if (o->stills > 0 && (o->episodes == 0 || !o->dagger_policy.empty())) {
+      throw CLI::ValidationError("--stills", "needs --episodes N (expert episodes, no DAgger)");
     }
     // With no size flag: the world's frame set, or else 10 expert episodes.
     const bool no_size = o->frames == 0 && o->episodes == 0 && o->qa == 0;

@@ -53,15 +53,21 @@ void ExpertNoise::validate() const {
   if (!(v_std_mps >= 0.0) || !(omega_std_rps >= 0.0)) bad("v_std_mps, omega_std_rps must be >= 0");
 }
 
-data::Episode run_expert_episode(const sim::World& world, sim::Env& env, std::uint64_t seed,
-                                 const std::string& target, sim::ActionInterface interface,
-                                 const ExpertNoise& noise,
-                                 std::optional<std::uint64_t> noise_seed) {
+namespace {
+
+// Which steps of an episode are stored, and how their images are made: every step as the env
+// observed it (the default), or only `steps` (sorted) with `cameras` rendered on demand.
+struct KeptSteps {
+  bool all = true;
+  std::vector<int> steps;
+  std::vector<sim::CameraFeature> cameras;
+};
+
+// The expert's episode; `length` gets its number of steps.
+data::Episode expert_episode(const sim::World& world, sim::Env& env, std::uint64_t seed,
+                             const std::string& target, sim::ActionInterface interface,
+                             TwistNoise* perturb, const KeptSteps& kept, int& length) {
   const sim::Recording& recording = world.recording();
-  std::optional<TwistNoise> perturb;
-  if (noise_seed.has_value() && interface == sim::ActionInterface::kTwist) {
-    perturb.emplace(noise, world.features().action(sim::ActionInterface::kTwist), *noise_seed);
-  }
   sim::TaskSpec task;
   task.target = target;
   task.action_interface = interface;
@@ -78,11 +84,21 @@ data::Episode run_expert_episode(const sim::World& world, sim::Env& env, std::ui
     extra.push_back(&e.extra_actions["actions_" + name]);
   }
   const bool timestamps = recording.stores_timestamps();
-  while (true) {
+  std::size_t next_kept = 0;
+  for (length = 0;; ++length) {
+    const bool keep =
+        kept.all || (next_kept < kept.steps.size() && kept.steps[next_kept] == length);
+    if (keep && !kept.all) {
+      ++next_kept;
+      for (const auto& c : kept.cameras)
+        obs.images[c.name] = env.render_camera(c.name, c.width, c.height);
+    }
     // The observation the action was chosen from is stored with it (robomimic convention).
-    append_frame(e, obs, env, recording);
-    e.states.push_back(obs.state);
-    if (timestamps) e.timestamps.push_back(obs.time_s);
+    if (keep) {
+      append_frame(e, obs, env, recording);
+      e.states.push_back(obs.state);
+      if (timestamps) e.timestamps.push_back(obs.time_s);
+    }
     const sim::Action action = expert->next(env);
     sim::ActionLabel label = recording.label(env, interface, action);
     if (label.extra.size() != extra.size()) {
@@ -91,22 +107,81 @@ data::Episode run_expert_episode(const sim::World& world, sim::Env& env, std::ui
                                                 std::to_string(extra.size()) +
                                                 " extra action spaces");
     }
-    e.actions.push_back(std::move(label.values));  // the label: always the expert's own choice
-    if (!label.text.empty()) e.action_texts.push_back(std::move(label.text));
-    for (std::size_t i = 0; i < extra.size(); ++i) extra[i]->push_back(std::move(label.extra[i]));
     sim::StepResult r = env.step(perturb ? perturb->executed(action) : action);
-    e.rewards.push_back(r.reward);
-    e.dones.push_back(r.done ? 1 : 0);
+    if (keep) {
+      e.actions.push_back(std::move(label.values));  // the label: always the expert's own choice
+      if (!label.text.empty()) e.action_texts.push_back(std::move(label.text));
+      for (std::size_t i = 0; i < extra.size(); ++i) extra[i]->push_back(std::move(label.extra[i]));
+      e.rewards.push_back(r.reward);
+      e.dones.push_back(r.done ? 1 : 0);
+    }
     obs = std::move(r.observation);
     if (r.done) {
       e.success = r.success;
+      ++length;
       break;
     }
   }
-  const AudioClip track = recording.episode_audio(env);
+  return e;
+}
+
+}  // namespace
+
+data::Episode run_expert_episode(const sim::World& world, sim::Env& env, std::uint64_t seed,
+                                 const std::string& target, sim::ActionInterface interface,
+                                 const ExpertNoise& noise,
+                                 std::optional<std::uint64_t> noise_seed) {
+  std::optional<TwistNoise> perturb;
+  if (noise_seed.has_value() && interface == sim::ActionInterface::kTwist) {
+    perturb.emplace(noise, world.features().action(sim::ActionInterface::kTwist), *noise_seed);
+  }
+  int length = 0;
+  data::Episode e = expert_episode(world, env, seed, target, interface,
+                                   perturb ? &*perturb : nullptr, KeptSteps{}, length);
+  const AudioClip track = world.recording().episode_audio(env);
   e.audio = track.samples;
   e.audio_sample_rate_hz = track.sample_rate_hz;
   return e;
+}
+
+data::Episode run_still_frames(const sim::World& world, sim::Env& env, std::uint64_t seed,
+                               const std::string& target, sim::ActionInterface interface,
+                               int stills, std::uint64_t pick_seed,
+                               const std::vector<sim::CameraFeature>& cameras) {
+  if (stills < 1) throw_invalid_argument("stills must be >= 1");
+  KeptSteps kept;
+  kept.all = false;
+  int length = 0;
+  expert_episode(world, env, seed, target, interface, nullptr, kept, length);  // its length
+  // `stills` distinct steps of [0, length), uniformly (a partial Fisher-Yates shuffle).
+  std::vector<int> order(static_cast<std::size_t>(length));
+  for (int t = 0; t < length; ++t) order[static_cast<std::size_t>(t)] = t;
+  Rng rng(pick_seed);
+  const int n = std::min(stills, length);
+  for (int i = 0; i < n; ++i) {
+    std::swap(order[static_cast<std::size_t>(i)],
+              order[static_cast<std::size_t>(rng.uniform_int(i, length - 1))]);
+  }
+  kept.steps.assign(order.begin(), order.begin() + n);
+  std::sort(kept.steps.begin(), kept.steps.end());
+  kept.cameras = cameras;
+  // The expert and the physics are deterministic given the seed: the same episode again.
+  return expert_episode(world, env, seed, target, interface, nullptr, kept, length);
+}
+
+std::vector<sim::CameraFeature> rendered_cameras(const sim::World& world,
+                                                 const sim::EnvOptions& options) {
+  std::vector<sim::CameraFeature> out;
+  for (sim::CameraFeature c : world.features().cameras) {
+    if (c.optional && std::find(options.extra_cameras.begin(), options.extra_cameras.end(),
+                                c.name) == options.extra_cameras.end()) {
+      continue;
+    }
+    if (options.image_width > 0) c.width = options.image_width;
+    if (options.image_height > 0) c.height = options.image_height;
+    out.push_back(c);
+  }
+  return out;
 }
 
 void append_frame(data::Episode& e, const Observation& obs, const sim::Env& env,
@@ -140,7 +215,14 @@ int record_episodes(const std::filesystem::path& dir, const sim::World& world,
   const sim::ActionInterface interface =
       options.action_interface.value_or(recording.default_interface(world));
   world.features().action(interface);  // throws listing the interfaces the world takes
+  if (options.stills < 0) throw_bad_config("stills must be >= 0");
+  if (options.stills > 0 && options.noise.fraction > 0.0) {
+    throw_bad_config("a still-frame set is recorded from the clean expert: no expert noise");
+  }
   const sim::EnvOptions env_options = recording_env_options(world, options.env);
+  const std::vector<sim::CameraFeature> cameras = rendered_cameras(world, env_options);
+  sim::EnvOptions run_options = env_options;
+  if (options.stills > 0) run_options.render = false;  // only the kept steps are rendered
   nlohmann::json env_args = {{"env_name", world.name()},
                              {"action_interface", sim::to_string(interface)},
                              {"seed", options.seed},
@@ -148,6 +230,8 @@ int record_episodes(const std::filesystem::path& dir, const sim::World& world,
                              {"env_kwargs", recording.env_kwargs(env_options)}};
   const std::vector<std::string> extra = recording.extra_action_spaces();
   if (!extra.empty()) env_args["extra_action_spaces"] = extra;
+  // Only still-frame sets say so: a folder of whole episodes cannot be resumed as one.
+  if (options.stills > 0) env_args["stills_per_episode"] = options.stills;
   ResumableRecording resumable;
   // Worlds that take twists can be recorded perturbed; their datasets say with what noise.
   const bool perturbable = world.features().takes(sim::ActionInterface::kTwist);
@@ -165,7 +249,11 @@ int record_episodes(const std::filesystem::path& dir, const sim::World& world,
   resumable.names = targets;
   resumable.on_episode = options.on_episode;
   resumable.run = [&](const EpisodeSlot& slot) {
-    if (!env) env = world.make_env(env_options);
+    if (!env) env = world.make_env(run_options);
+    if (options.stills > 0) {
+      return run_still_frames(world, *env, slot.seed, slot.task, interface, options.stills,
+                              mix_seed(slot.seed, 0x5711), cameras);
+    }
     // The perturbation draw has its own stream, so a clean episode i is the same episode with
     // or without noise enabled for the dataset.
     const std::uint64_t noise_seed = mix_seed(slot.seed, 0xda27);

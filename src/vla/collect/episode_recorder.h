@@ -50,6 +50,11 @@ struct EpisodeRecorderOptions {
   std::optional<sim::ActionInterface> action_interface;
   sim::EnvOptions env;  // the recording's extra cameras are added to it
   ExpertNoise noise;    // twist episodes only
+  // > 0: a still-frame set (the policy's `stills` data, vision pretraining). Each episode keeps
+  // only this many of its steps, drawn uniformly without repeats (all of them when it is
+  // shorter), with their states and labels. The expert runs without rendering, so a scene costs
+  // its physics and these few renders, not a frame per step: many more scenes per hour.
+  int stills = 0;
   std::function<void(int index, const data::Episode&)> on_episode;  // optional
 };
 
@@ -60,6 +65,20 @@ data::Episode run_expert_episode(const sim::World& world, sim::Env& env, std::ui
                                  const std::string& target, sim::ActionInterface interface,
                                  const ExpertNoise& noise = {},
                                  std::optional<std::uint64_t> noise_seed = std::nullopt);
+
+// Runs one expert episode of `world` in `env`, which renders no observations
+// (EnvOptions::render false), twice with the same seed: once to learn its length T, once to
+// keep `stills` of its T steps (drawn from `pick_seed`) with every camera that `cameras` names
+// rendered on demand at its size. The kept frames are the ones run_expert_episode would have
+// stored at those steps.
+data::Episode run_still_frames(const sim::World& world, sim::Env& env, std::uint64_t seed,
+                               const std::string& target, sim::ActionInterface interface,
+                               int stills, std::uint64_t pick_seed,
+                               const std::vector<sim::CameraFeature>& cameras);
+
+// The cameras an env made with `options` renders into its observations, at their sizes.
+std::vector<sim::CameraFeature> rendered_cameras(const sim::World& world,
+                                                 const sim::EnvOptions& options);
 
 // Returns the number of episodes in DIR afterwards. Throws vla::Error before anything is
 // written for bad noise settings, an unknown target, an interface the world does not take or

@@ -270,6 +270,23 @@ bool Policy::audio_encoder_frozen() const {
   return true;
 }
 
+torch::Tensor Policy::camera_tokens(const PolicyBatch& batch) const {
+  if (config_.cameras.empty()) throw_invalid_argument("the policy reads no camera");
+  auto& m = *model_.ptr();  // the modules run non-const forward()s; the weights stay unchanged
+  const std::int64_t b = batch.images.size(0), n_cam = batch.images.size(1);
+  torch::Tensor flat = batch.images.flatten(0, 1);  // [B·N, 3, S, S]
+  torch::Tensor feats;
+  if (auto* vit = dynamic_cast<nn::VitEncoderImpl*>(m.vision.get())) {
+    feats = vit->forward(flat);
+  } else {
+    feats = dynamic_cast<nn::ResNetEncoderImpl*>(m.vision.get())->forward(flat);
+  }
+  torch::Tensor tokens = m.projector->forward(feats);  // [B·N, P, W]
+  tokens = tokens.view({b, n_cam, tokens.size(1), tokens.size(2)}) +
+           m.camera_embed.view({1, n_cam, 1, -1});
+  return tokens.flatten(1, 2);
+}
+
 HeadContext Policy::encode_tokens(const PolicyBatch& batch, bool need_hidden,
                                   torch::Tensor* camera_tokens) const {
   auto& m = *model_.ptr();  // the modules run non-const forward()s; the weights stay unchanged
@@ -277,18 +294,7 @@ HeadContext Policy::encode_tokens(const PolicyBatch& batch, bool need_hidden,
   std::int64_t b = 0;
   if (!config_.cameras.empty()) {
     b = batch.images.size(0);
-    const std::int64_t n_cam = batch.images.size(1);
-    torch::Tensor flat = batch.images.flatten(0, 1);  // [B·N, 3, S, S]
-    torch::Tensor feats;
-    if (auto* vit = dynamic_cast<nn::VitEncoderImpl*>(m.vision.get())) {
-      feats = vit->forward(flat);
-    } else {
-      feats = dynamic_cast<nn::ResNetEncoderImpl*>(m.vision.get())->forward(flat);
-    }
-    torch::Tensor tokens = m.projector->forward(feats);  // [B·N, P, W]
-    tokens = tokens.view({b, n_cam, tokens.size(1), tokens.size(2)}) +
-             m.camera_embed.view({1, n_cam, 1, -1});
-    parts.push_back(tokens.flatten(1, 2));
+    parts.push_back(this->camera_tokens(batch));
     valid.push_back(torch::ones({b, parts.back().size(1)}, torch::kBool));
     if (camera_tokens != nullptr) *camera_tokens = parts.back();
   }

@@ -133,6 +133,9 @@ class Policy {
   // `camera_tokens`, when given, receives the camera tokens (encode_tokens).
   HeadContext encode_prefix(const PolicyBatch& batch, bool need_hidden = true,
                             torch::Tensor* camera_tokens = nullptr) const;
+  // The camera tokens [B, N·P, W] of batch.images (the vision encoder, its projector and the
+  // camera embeddings): what encode_prefix puts first, and what the auxiliary readout reads.
+  torch::Tensor camera_tokens(const PolicyBatch& batch) const;
   // PolicyConfig::aux_state_dims: the prediction of the auxiliary targets from camera tokens
   // [B, P, W] (normalized units), and its MSE against batch.aux_targets.
   torch::Tensor predict_aux(const torch::Tensor& camera_tokens) const;

@@ -35,7 +35,9 @@ struct AugmentConfig {
 struct DataSourceConfig {
   // "frames" (labels.csv + PNG) | "episodes" (HDF5) | "qa" (QA CSV + PNG) | "motion" (HDF5
   // arm episodes: the motion description of each step's chunk, a language target) |
-  // "annotations" (HDF5 arm episodes: their VLA-IT caption / QA / rewrite / context texts)
+  // "annotations" (HDF5 arm episodes: their VLA-IT caption / QA / rewrite / context texts) |
+  // "stills" (HDF5 episodes with privileged targets, e.g. `vla record --stills`: only the
+  // auxiliary-target readout of the camera tokens trains on them, policy.aux_state_dims)
   std::string kind;
   std::string path;     // dataset directory
   double weight = 1.0;  // relative share of batches drawn from this source

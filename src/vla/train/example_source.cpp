@@ -330,7 +330,7 @@ SplitSources open_source(const DataSourceConfig& source, const DataConfig& data,
     return image_rows("qa", source, data, spec, std::move(rows), csv);
   }
   if (source.kind != "episodes" && source.kind != "motion" && source.kind != "annotations" &&
-      source.kind != "thought") {
+      source.kind != "thought" && source.kind != "stills") {
     throw_bad_config("data kind '" + source.kind + "' is unknown");
   }
   const bool motion = source.kind == "motion";

@@ -10,6 +10,9 @@
 //             stage-1 language labels
 //   annotations HDF5 arm episodes' VLA-IT annotations (annotation_source.h): first frame +
 //             prompt -> caption / answer / rewritten command / explicit task (text_loss)
+//   stills    HDF5 episodes whose states carry the privileged auxiliary targets (a still-frame
+//             set, `vla record --stills`): image -> those targets (Policy::aux_loss alone). Its
+//             chunks are never a loss target; they only join the action normalizer's statistics
 // The train/test split is made here (split.h): by image for frames and qa (a QA set asks several
 // questions per image; they all fall on one side), by episode for episodes. get() is const and
 // thread-safe.

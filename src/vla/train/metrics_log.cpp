@@ -23,6 +23,7 @@ nlohmann::json to_json(const MetricsRecord& r) {
   put("grad_norm", r.grad_norm);
   put("examples_per_s", r.examples_per_s);
   put("comm_share", r.comm_share);
+  if (!r.val_aux_error.empty()) j["val_aux_error"] = r.val_aux_error;
   return j;
 }
 
@@ -39,6 +40,8 @@ MetricsRecord from_json(const nlohmann::json& j) {
   r.grad_norm = get("grad_norm");
   r.examples_per_s = get("examples_per_s");
   r.comm_share = get("comm_share");
+  if (j.contains("val_aux_error"))
+    r.val_aux_error = j.at("val_aux_error").get<std::vector<double>>();
   return r;
 }
 

@@ -2,7 +2,7 @@
 // loses at most the line being written. Training lines carry step, stage, loss, lr, grad_norm
 // and examples_per_s (data-parallel runs also comm_share: of rank 0's time in the window's
 // optimizer steps, the share it spent blocked in collectives); validation lines step, stage and
-// val_loss. On resume the lines after the
+// val_loss (and val_aux_error, per auxiliary target). On resume the lines after the
 // checkpoint's step are dropped (that part of the run is redone), so the file always describes
 // one consistent run. Also renders loss.png (train + validation loss) and lr.png.
 #pragma once
@@ -22,6 +22,9 @@ struct MetricsRecord {
   std::string stage;
   double loss = kNone, val_loss = kNone, lr = kNone, grad_norm = kNone, examples_per_s = kNone;
   double comm_share = kNone;
+  // Validation lines of policies with auxiliary targets: the readout's mean absolute error per
+  // target, in the targets' units (TrainingRun::aux_validation_error); empty otherwise.
+  std::vector<double> val_aux_error;
 };
 
 class MetricsLog {

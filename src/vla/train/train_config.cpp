@@ -20,9 +20,10 @@ bool is_one_of(const std::string& value, std::initializer_list<const char*> name
 }
 
 void validate_source(const DataSourceConfig& s, const std::string& key) {
-  require(is_one_of(s.kind, {"frames", "episodes", "qa", "motion", "annotations", "thought"}),
-          key + ".kind must be frames, episodes, qa, motion, annotations or thought (got '" +
-              s.kind + "')");
+  require(
+      is_one_of(s.kind, {"frames", "episodes", "qa", "motion", "annotations", "thought", "stills"}),
+      key + ".kind must be frames, episodes, qa, motion, annotations, thought or stills (got '" +
+          s.kind + "')");
   require(!s.path.empty(), key + ".path is empty: give the dataset directory");
   require(s.weight > 0 && std::isfinite(s.weight), key + ".weight must be > 0");
 }
@@ -86,9 +87,17 @@ void TrainConfig::validate() const {
       require(!data.path.empty(), key + ".data is empty and data.path is not set");
     }
     for (std::size_t j = 0; j < s.data.size(); ++j) {
-      validate_source(s.data[j], key + ".data[" + std::to_string(j) + "]");
+      const std::string where = key + ".data[" + std::to_string(j) + "]";
+      validate_source(s.data[j], where);
+      require(s.data[j].kind != "stills" || policy.aux_state_dims > 0,
+              where +
+                  ": stills train the auxiliary-target readout alone; set "
+                  "policy.aux_state_dims to the number of targets they carry");
     }
   }
+  require(!stages.empty() || data.kind != "stills" || policy.aux_state_dims > 0,
+          "data.kind stills trains the auxiliary-target readout alone; set "
+          "policy.aux_state_dims to the number of targets the stills carry");
   policy.validate();
 }
 

@@ -26,6 +26,15 @@ torch::Tensor TrainingRun::batch_loss(const LoaderBatch& b, std::size_t source_i
   if (kind == "qa" || kind == "motion" || kind == "annotations") {  // text targets: the LM's loss
     return policy->text_loss(policy->make_text_batch(obs, texts), noise);
   }
+  if (kind == "stills") {  // the localisation readout alone (no action target)
+    const policy::PolicyBatch batch = policy->make_batch(obs);
+    if (!batch.aux_targets.defined()) {
+      throw_bad_config("data: the stills in '" + mix[source_index].train->path() +
+                       "' carry no auxiliary targets after the state (record them with the "
+                       "world's privileged state, e.g. --setting privileged_state=1)");
+    }
+    return policy->aux_loss(policy->camera_tokens(batch), batch.aux_targets);
+  }
   policy::PolicyBatch batch =
       spec.continuous ? policy->make_batch(obs, actions) : policy->make_batch(obs, {}, texts);
   audio_frames.fill(*policy, batch);  // a frozen audio encoder runs once per distinct clip

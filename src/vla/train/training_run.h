@@ -21,6 +21,7 @@
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -90,7 +91,13 @@ struct TrainingRun {
                            const std::vector<SplitSources>& mix, at::Generator& noise) const;
   // validation.cpp
   double validation_loss(std::int64_t stage_index);  // kNone when data.val_batches is 0
-  void validate_and_log();                           // for the current stage
+  // Per auxiliary target, the readout's mean absolute error in the targets' units over the
+  // validation batches that carry them; empty without aux_state_dims or such batches.
+  std::vector<double> aux_validation_error(std::int64_t stage_index);
+  // Calls fn(batch, source index) for every validation batch of the stage, in order.
+  void for_each_val_batch(std::int64_t stage_index,
+                          const std::function<void(const LoaderBatch&, std::size_t)>& fn) const;
+  void validate_and_log();  // for the current stage
 
   // run_distributed.cpp: the data-parallel parts (one process: rank 0 of 1, no collectives).
   void check_same_start();  // every rank resumes from the same step (or none does)

@@ -1,8 +1,12 @@
 // TrainingRun::validation_loss and validate_and_log (see training_run.h): the mean loss over the
 // first data.val_batches batches of each test half, in eval mode, with noise from a generator of
-// its own (a fixed seed): the run's generator is not touched. Data-parallel runs: every rank
-// computes the whole validation (see validate_and_log), rank 0 records it.
+// its own (a fixed seed): the run's generator is not touched. With policy.aux_state_dims also the
+// auxiliary readout's mean absolute error per target in the targets' own units (metres for the
+// tabletop's positions) over the same batches: does the encoder localise on held-out scenes?
+// Data-parallel runs: every rank computes the whole validation (see validate_and_log), rank 0
+// records it.
 #include <cmath>
+#include <functional>
 
 #include "vla/core/rng.h"
 #include "vla/core/rng_torch.h"
@@ -10,17 +14,13 @@
 
 namespace vla::train {
 
-double TrainingRun::validation_loss(std::int64_t stage_index) {
+void TrainingRun::for_each_val_batch(
+    std::int64_t stage_index,
+    const std::function<void(const LoaderBatch&, std::size_t source)>& fn) const {
   const auto& mix = sources[static_cast<std::size_t>(stage_index)];
   // The global micro-batch: N ranks of batch_size validate as one process of N · batch_size.
   const auto batch = static_cast<std::size_t>(
       stages[static_cast<std::size_t>(stage_index)].batch_size * world_size());
-  if (config.data.val_batches == 0) return MetricsRecord::kNone;
-  torch::NoGradGuard no_grad;
-  at::Generator noise = make_torch_generator(mix_seed(config.seed, kValStream));
-  policy->model()->eval();
-  double sum = 0;
-  int count = 0;
   for (std::size_t s = 0; s < mix.size(); ++s) {
     const auto& test = *mix[s].test;
     const std::size_t limit = std::min<std::size_t>(
@@ -30,12 +30,48 @@ double TrainingRun::validation_loss(std::int64_t stage_index) {
       for (std::size_t i = start; i < std::min(limit, start + batch); ++i) {
         b.examples.push_back(test.get(i));
       }
-      sum += batch_loss(b, s, mix, noise).item<double>();
-      ++count;
+      fn(b, s);
     }
   }
+}
+
+double TrainingRun::validation_loss(std::int64_t stage_index) {
+  if (config.data.val_batches == 0) return MetricsRecord::kNone;
+  const auto& mix = sources[static_cast<std::size_t>(stage_index)];
+  torch::NoGradGuard no_grad;
+  at::Generator noise = make_torch_generator(mix_seed(config.seed, kValStream));
+  policy->model()->eval();
+  double sum = 0;
+  int count = 0;
+  for_each_val_batch(stage_index, [&](const LoaderBatch& b, std::size_t s) {
+    sum += batch_loss(b, s, mix, noise).item<double>();
+    ++count;
+  });
   policy->model()->train();
   return count > 0 ? sum / count : MetricsRecord::kNone;
+}
+
+std::vector<double> TrainingRun::aux_validation_error(std::int64_t stage_index) {
+  const std::int64_t dims = config.policy.aux_state_dims;
+  if (config.data.val_batches == 0 || dims == 0 || config.policy.cameras.empty()) return {};
+  torch::NoGradGuard no_grad;
+  policy->model()->eval();
+  torch::Tensor sum = torch::zeros({dims}, torch::kDouble);
+  std::int64_t count = 0;
+  for_each_val_batch(stage_index, [&](const LoaderBatch& b, std::size_t) {
+    std::vector<Observation> obs;
+    for (const auto& e : b.examples) obs.push_back(e.observation);
+    const policy::PolicyBatch batch = policy->make_batch(obs);
+    if (!batch.aux_targets.defined()) return;  // a source without the targets (QA, motion, …)
+    const torch::Tensor predicted = policy->model()->aux_normalizer->unnormalize(
+        policy->predict_aux(policy->camera_tokens(batch)));
+    sum += (predicted.to(torch::kDouble) - batch.aux_targets.to(torch::kDouble)).abs().sum(0);
+    count += batch.aux_targets.size(0);
+  });
+  policy->model()->train();
+  if (count == 0) return {};
+  sum /= static_cast<double>(count);
+  return {sum.data_ptr<double>(), sum.data_ptr<double>() + dims};
 }
 
 void TrainingRun::validate_and_log() {
@@ -45,6 +81,7 @@ void TrainingRun::validate_and_log() {
   // Every rank computes the same loss (the same samples and noise), so none waits on rank 0 for
   // the length of a validation pass inside a collective; rank 0 alone records it.
   r.val_loss = validation_loss(state.stage);
+  r.val_aux_error = aux_validation_error(state.stage);
   if (!std::isfinite(r.val_loss) || !lead()) return;
   metrics->append(r);
   if (options.on_metrics) options.on_metrics(r);

@@ -1,0 +1,107 @@
+// Still-frame sets (EpisodeRecorderOptions::stills): the expert runs without rendering, and the
+// few kept steps must be exactly the frames, states and labels that a whole recording of the
+// same episode stores at those steps, drawn without repeats, and the set says it is one.
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "tests/support/temp_dir.h"
+#include "vla/collect/episode_recorder.h"
+#include "vla/core/error.h"
+#include "vla/data/episode_dataset.h"
+#include "vla/sim/registry.h"
+
+namespace vla::collect {
+namespace {
+
+using data::Episode;
+using data::EpisodeReader;
+using vla::testing::fresh_dir;
+
+EpisodeRecorderOptions one_object_options() {
+  EpisodeRecorderOptions o;
+  o.env.image_width = 32;
+  o.env.image_height = 32;
+  o.env.physics_hz = 250;
+  o.env.settings["graspables"] = 1;
+  o.env.settings["privileged_state"] = 1;
+  o.targets = {"pick_place"};
+  o.seed = 11;
+  return o;
+}
+
+TEST(TabletopStills, KeptStepsAreTheWholeRecordingsFramesAtThoseSteps) {
+  const sim::World& world = sim::find_world("tabletop");
+  const auto whole_dir = fresh_dir("tabletop_whole");
+  const auto stills_dir = fresh_dir("tabletop_stills");
+  EpisodeRecorderOptions whole = one_object_options();
+  whole.episodes = 2;
+  ASSERT_EQ(record_episodes(whole_dir, world, whole), 2);
+  EpisodeRecorderOptions stills = whole;
+  stills.stills = 5;
+  ASSERT_EQ(record_episodes(stills_dir, world, stills), 2);
+
+  EpisodeReader full_reader(whole_dir), still_reader(stills_dir);
+  EXPECT_EQ(still_reader.env_args().value("stills_per_episode", 0), 5);
+  EXPECT_FALSE(full_reader.env_args().contains("stills_per_episode"));
+  for (int i = 0; i < 2; ++i) {
+    const Episode full = full_reader.read(i);
+    const Episode kept = still_reader.read(i);
+    ASSERT_EQ(kept.num_samples(), 5u);
+    EXPECT_EQ(kept.instruction, full.instruction);
+    EXPECT_EQ(kept.success, full.success);
+    ASSERT_EQ(kept.front.size(), 5u);
+    ASSERT_EQ(kept.cameras.at("overhead").size(), 5u);
+    ASSERT_EQ(kept.states[0].size(), 15u);  // 7 arm values + the 8 privileged ones
+    std::set<double> times;
+    for (std::size_t k = 0; k < kept.num_samples(); ++k) {
+      // The timestamp names the step; it must be one of the whole episode's, and only once.
+      std::size_t t = 0;
+      while (t < full.timestamps.size() && full.timestamps[t] != kept.timestamps[k]) ++t;
+      ASSERT_LT(t, full.timestamps.size()) << "still " << k << " of episode " << i;
+      EXPECT_TRUE(times.insert(kept.timestamps[k]).second);
+      EXPECT_EQ(kept.states[k], full.states[t]);
+      EXPECT_EQ(kept.actions[k], full.actions[t]);
+      EXPECT_EQ(kept.extra_actions.at("actions_ee_delta")[k],
+                full.extra_actions.at("actions_ee_delta")[t]);
+      EXPECT_EQ(kept.front[k], full.front[t]) << "front camera, step " << t;
+      EXPECT_EQ(kept.cameras.at("overhead")[k], full.cameras.at("overhead")[t]);
+    }
+    // Drawn over the whole episode, not its first steps.
+    EXPECT_GT(*times.rbegin(), full.timestamps[full.timestamps.size() / 3]);
+  }
+}
+
+TEST(TabletopStills, ShortEpisodesKeepEveryStepAndNoiseIsRefused) {
+  const sim::World& world = sim::find_world("tabletop");
+  EpisodeRecorderOptions o = one_object_options();
+  o.episodes = 1;
+  o.stills = 100000;  // more than any episode has
+  const auto dir = fresh_dir("tabletop_stills_all");
+  ASSERT_EQ(record_episodes(dir, world, o), 1);
+  const auto whole_dir = fresh_dir("tabletop_stills_whole");
+  EpisodeRecorderOptions w = o;
+  w.stills = 0;
+  ASSERT_EQ(record_episodes(whole_dir, world, w), 1);
+  const Episode all = EpisodeReader(dir).read(0);
+  const Episode whole = EpisodeReader(whole_dir).read(0);
+  EXPECT_EQ(all.num_samples(), whole.num_samples());
+  EXPECT_EQ(all.front, whole.front);
+  // A folder of whole episodes is not resumed as a still-frame set.
+  EXPECT_THROW(record_episodes(whole_dir, world,
+                               [&] {
+                                 EpisodeRecorderOptions more = o;
+                                 more.episodes = 2;
+                                 return more;
+                               }()),
+               Error);
+  EpisodeRecorderOptions noisy = o;
+  noisy.noise.fraction = 0.5;
+  EXPECT_THROW(record_episodes(fresh_dir("tabletop_stills_noisy"), world, noisy), Error);
+  EpisodeRecorderOptions negative = o;
+  negative.stills = -1;
+  EXPECT_THROW(record_episodes(fresh_dir("tabletop_stills_negative"), world, negative), Error);
+}
+
+}  // namespace
+}  // namespace vla::collect
