@@ -88,7 +88,9 @@ torch::Tensor qwen_bench_decode(Qwen2VLForConditionalGenerationImpl& m, DecodeSt
 
 struct QwenBenchTimes {
   double vision = 0, prefill = 0, decode = 0, command = 0, vote_batch = 0;
+  double prefill_all_rows = 0;   // the same prefill with the LM head on every prompt row
   torch::Tensor prefill_logits;  // the prompt's logits [1, T, vocab] (accuracy vs fp32)
+  torch::Tensor last_logits;     // the final position's [1, 1, vocab], from the timed prefill
 };
 
 QwenBenchTimes qwen_bench_time(Qwen2VLForConditionalGenerationImpl& m, const QwenBenchCase& k,
@@ -101,11 +103,15 @@ QwenBenchTimes qwen_bench_time(Qwen2VLForConditionalGenerationImpl& m, const Qwe
   t.prefill = time_calls(
                   [&] {
                     state = DecodeState();
-                    t.prefill_logits = m.forward(k.ids, &k.images, &state);
+                    t.last_logits = m.forward(k.ids, &k.images, &state, /*last_only=*/true);
                   },
                   iters, 1)
                   .p50_ms;
-  const torch::Tensor last = t.prefill_logits.select(1, k.ids.size(1) - 1);
+  // The timed prefill is the policy's (the LM head on the last position, as the FLOP count
+  // has it); the accuracy check reads every position's logits, from a pass timed beside it.
+  t.prefill_all_rows =
+      time_calls([&] { t.prefill_logits = m.forward(k.ids, &k.images); }, iters, 1).p50_ms;
+  const torch::Tensor last = t.last_logits.select(1, 0);
   t.decode =
       time_calls([&] { qwen_bench_decode(m, state, last, 1, kQwenBenchNewTokens); }, iters, 1)
           .p50_ms;
@@ -139,6 +145,8 @@ json qwen_bench_run(Qwen2VLForConditionalGenerationImpl& m, const QwenBenchCase&
   run["command_p50_s"] = t.command / 1e3;
   run["extra"] = {
       {"decode ms/token", t.decode / (kQwenBenchNewTokens - 1)},
+      {"prefill with the LM head on every prompt row / on the last (before / after)",
+       t.prefill_all_rows / t.prefill},
       {"k=10 batch command s (prefill + batched decode)", (t.prefill + t.vote_batch) / 1e3},
       {"k=10 batch / one command", (t.prefill + t.vote_batch) / t.command},
       {"k=10 sequential s (10 x one command)", 10 * t.command / 1e3}};
@@ -154,11 +162,10 @@ json run_bench(const FamilyBenchOptions& o, const InstructionPeaks& peaks) {
   model->eval();
   const Config& c = model->config();
   const QwenBenchCase k = qwen_bench_case(c);
-  // The model's forward computes the LM head on every prompt row (the policy reads the last):
-  // counted as run, so the prefill's GFLOP/s is the work actually done.
-  FamilyFlops f = qwen2vl_command_flops(c, k.grid_h, k.grid_w, k.ids.size(1), kQwenBenchNewTokens);
-  f.prefill += 2.0 * static_cast<double>(k.ids.size(1) - 1) * static_cast<double>(c.hidden_size) *
-               static_cast<double>(c.vocab_size);
+  // The timed prefill computes the LM head on the last prompt row only, as the policy does and
+  // as the count has it.
+  const FamilyFlops f =
+      qwen2vl_command_flops(c, k.grid_h, k.grid_w, k.ids.size(1), kQwenBenchNewTokens);
   json out;
   out["config"] = "qwen2vl_2b_instruct";
   out["checkpoint"] = dir.string();

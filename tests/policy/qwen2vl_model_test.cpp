@@ -1,6 +1,7 @@
 // The Qwen2-VL forward at toy size on a synthetic bf16 checkpoint: image + text gives finite
 // logits of the right shape, later tokens never change earlier logits, KV-cache decoding equals
-// the full forward, and LoRA attaches to q_proj / v_proj by name and trains over a bf16 base.
+// the full forward (a last-position-only prefill gives its final row and the same cache), and LoRA
+// attaches to q_proj / v_proj by name and trains over a bf16 base.
 #include "vla/policy/families/qwen2vl/qwen2vl_model.h"
 
 #include <gtest/gtest.h>
@@ -94,6 +95,22 @@ TEST(Qwen2VLModel, KvCacheDecodeEqualsFullForward) {
     EXPECT_TRUE(torch::allclose(step.squeeze(1), full.select(1, i), 1e-5, 1e-5)) << "token " << i;
   }
   EXPECT_EQ(state.cache.length(), t);
+}
+
+TEST(Qwen2VLModel, LastOnlyPrefillGivesTheFinalPositionsLogitsAndTheSameCache) {
+  TinySetup s("qwen2vl_last_only");
+  torch::NoGradGuard no_grad;
+  const std::int64_t t = s.ids.size(1);
+  DecodeState full_state, last_state;
+  torch::Tensor full = s.model->forward(s.ids, &s.images, &full_state);
+  torch::Tensor last = s.model->forward(s.ids, &s.images, &last_state, /*last_only=*/true);
+  EXPECT_EQ(last.sizes(), (std::vector<std::int64_t>{1, 1, s.config.vocab_size}));
+  EXPECT_TRUE(torch::allclose(last.select(1, 0), full.select(1, t - 1), 1e-5, 1e-5));
+  EXPECT_EQ(last_state.cache.length(), t);
+  // Decoding goes on from either prefill identically.
+  const torch::Tensor next = torch::tensor({{std::int64_t{7}}}, torch::kLong);
+  EXPECT_TRUE(torch::allclose(s.model->forward(next, nullptr, &last_state),
+                              s.model->forward(next, nullptr, &full_state), 1e-5, 1e-5));
 }
 
 TEST(Qwen2VLModel, LoraAttachesToQAndVProjByNameAndTrainsOverBf16) {

@@ -64,7 +64,7 @@ torch::Tensor qwen2vl_causal_mask(std::int64_t past, std::int64_t t) {
 
 torch::Tensor Qwen2VLForConditionalGenerationImpl::forward(const torch::Tensor& input_ids,
                                                            const ImageBatch* images,
-                                                           DecodeState* state) {
+                                                           DecodeState* state, bool last_only) {
   if (input_ids.dim() != 2) throw_invalid_argument("qwen2_vl: input_ids must be [B, T]");
   const std::int64_t t = input_ids.size(1);
   const std::int64_t past = state != nullptr ? state->cache.length() : 0;
@@ -81,7 +81,7 @@ torch::Tensor Qwen2VLForConditionalGenerationImpl::forward(const torch::Tensor& 
   torch::Tensor mask = qwen2vl_causal_mask(past, t);
   nn::KVCache* cache = state != nullptr ? &state->cache : nullptr;
   torch::Tensor hidden = model->forward(embeds, positions, mask, cache, cache);
-  return logits(hidden);
+  return logits(last_only ? hidden.narrow(1, t - 1, 1) : hidden);
 }
 
 }  // namespace vla::policy::qwen2vl

@@ -41,9 +41,12 @@ class Qwen2VLForConditionalGenerationImpl : public torch::nn::Module {
   // input_ids [B, T] -> logits [B, T, vocab] fp32. `images` (may be null) replace the
   // <|image_pad|> tokens' embeddings, in order. Without `state` this is one causal pass over
   // the prompt. With `state`, the first call is the prefill and stores the cache and deltas; later
-  // calls take the next tokens only and extend the cache (no images then).
+  // calls take the next tokens only and extend the cache (no images then). `last_only`: the
+  // logits of the final position alone, [B, 1, vocab] — what generation reads; over a prompt of
+  // T tokens it saves (T − 1) of the LM head's rows (2·hidden·vocab FLOP each, about 0.47 GFLOP
+  // at the 2B size, some 13 % of a 100-token prefill).
   torch::Tensor forward(const torch::Tensor& input_ids, const ImageBatch* images = nullptr,
-                        DecodeState* state = nullptr);
+                        DecodeState* state = nullptr, bool last_only = false);
 
   // Text embeddings with the merged image features scattered into the image-token slots.
   torch::Tensor input_embeddings(const torch::Tensor& input_ids, const ImageBatch* images);

@@ -126,7 +126,8 @@ std::string Qwen2VlPolicy::decode(const torch::Tensor& ids, const ImageBatch& im
                                   c10::optional<at::Generator> generator) const {
   const auto n = allowed_.size(1);  // ids the tokenizer spells (<= the model's vocab)
   DecodeState state;
-  torch::Tensor logits = model_.ptr()->forward(ids, &images, &state).select(1, -1)[0];
+  torch::Tensor logits =
+      model_.ptr()->forward(ids, &images, &state, /*last_only=*/true).select(1, -1)[0];
   std::vector<text::TokenId> out;
   int st = grammar_.start();
   for (int step = 0; step < options_.max_new_tokens; ++step) {
