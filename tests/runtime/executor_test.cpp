@@ -246,6 +246,83 @@ TEST(Executor, JsonCommandsRunOnTheSimRobotAndStopOnEstop) {
   EXPECT_GT(st.control.ticks, 10);
 }
 
+// A source that caches its prefix: a fresh handle when the request carries none.
+class LatentSource : public testing::ScriptedSource {
+ public:
+  LatentSource() : ScriptedSource(8, 3, 0.1) {}
+  ActionReply infer(const ActionRequest& request) override {
+    ActionReply reply = ScriptedSource::infer(request);
+    std::lock_guard lock(mutex_);
+    seen_.push_back(
+        {request.cache_latent, request.latent != nullptr, request.observation.instruction});
+    if (request.latent) {
+      reply.latent = request.latent;
+    } else {
+      reply.latent = std::make_shared<const LatentHandle>();
+      reply.latent_fresh = true;
+    }
+    return reply;
+  }
+  struct Seen {
+    bool cache, held;
+    std::string instruction;
+  };
+  std::vector<Seen> seen() const {
+    std::lock_guard lock(mutex_);
+    return seen_;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::vector<Seen> seen_;
+};
+
+// executor.latent_every_steps: the source's prefix is sent back within the window and encoded
+// afresh after it and at a new instruction; the status counts the reuses.
+TEST(Executor, LatentCachingReusesThePrefixWithinTheWindowAndAfreshForANewInstruction) {
+  auto robot = std::make_shared<testing::RecordingRobot>(testing::test_limits(), kPeriod);
+  auto source = std::make_shared<LatentSource>();
+  ExecutorConfig config;
+  config.latent_every_steps = 40;  // 0.8 s at 50 Hz; chunks are asked for every 0.2 s
+  Executor ex(robot, source, config);
+  ex.set_instruction("go to the red ball");
+  ex.start();
+  ASSERT_TRUE(testing::wait_for([&] { return source->seen().size() >= 8; }, 10.0));
+  ex.set_instruction("find the medical kit");
+  const std::size_t switched = source->seen().size();
+  ASSERT_TRUE(testing::wait_for([&] { return source->seen().size() >= switched + 4; }, 10.0));
+  ex.stop();
+  const auto seen = source->seen();
+  int held = 0;
+  for (const auto& s : seen) {
+    EXPECT_TRUE(s.cache);
+    held += s.held ? 1 : 0;
+  }
+  EXPECT_FALSE(seen.front().held);
+  EXPECT_GT(held, static_cast<int>(seen.size()) / 2) << "the prefix was encoded at every request";
+  EXPECT_LT(held, static_cast<int>(seen.size())) << "the window never ran out";
+  for (const auto& s : seen) {
+    if (s.instruction == "find the medical kit") {
+      EXPECT_FALSE(s.held) << "a new instruction reused the old prefix";
+      break;
+    }
+  }
+  EXPECT_EQ(ex.status().latent_reuses, held);
+
+  // Off (the default): no request asks for a handle.
+  auto plain_source = std::make_shared<LatentSource>();
+  Executor plain(robot, plain_source);
+  plain.set_instruction("go to the red ball");
+  plain.start();
+  ASSERT_TRUE(testing::wait_for([&] { return plain_source->seen().size() >= 3; }, 10.0));
+  plain.stop();
+  for (const auto& s : plain_source->seen()) EXPECT_FALSE(s.cache || s.held);
+
+  ExecutorConfig bad;
+  bad.latent_every_steps = -1;
+  EXPECT_THROW(bad.validate(), Error);
+}
+
 }  // namespace
 }  // namespace vla::runtime
 

@@ -28,9 +28,17 @@ Observation good_observation() {
   return o;
 }
 
+ActionRequest request_of(Observation o, std::uint64_t sequence, std::uint64_t seed) {
+  ActionRequest r;
+  r.observation = std::move(o);
+  r.sequence = sequence;
+  r.seed = seed;
+  return r;
+}
+
 std::string error_of(ActionSource& source, const Observation& o) {
   try {
-    source.infer(ActionRequest{o, 1, 0, false, {}});
+    source.infer(request_of(o, 1, 0));
   } catch (const Error& e) {
     EXPECT_EQ(e.category(), ErrorCategory::kInvalidArgument);
     return e.what();
@@ -84,9 +92,9 @@ TEST(PolicySource, ReturnsChunksThatDependOnlyOnTheSeed) {
   EXPECT_EQ(info.action_dim, 2);
   EXPECT_FALSE(info.json_commands);
   ASSERT_EQ(info.cameras, std::vector<std::string>{"front"});
-  const ActionReply a = source->infer(ActionRequest{good_observation(), 7, 42, false, {}});
-  const ActionReply b = source->infer(ActionRequest{good_observation(), 8, 42, false, {}});
-  const ActionReply c = source->infer(ActionRequest{good_observation(), 9, 43, false, {}});
+  const ActionReply a = source->infer(request_of(good_observation(), 7, 42));
+  const ActionReply b = source->infer(request_of(good_observation(), 8, 42));
+  const ActionReply c = source->infer(request_of(good_observation(), 9, 43));
   EXPECT_EQ(a.sequence, 7u);
   ASSERT_EQ(a.actions.size(), 4u);
   ASSERT_EQ(a.actions[0].size(), 2u);
@@ -95,7 +103,7 @@ TEST(PolicySource, ReturnsChunksThatDependOnlyOnTheSeed) {
   EXPECT_GT(a.latency_s, 0.0);
 
   auto json = make_policy_source(vla::testing::tiny_policy("json"));
-  const ActionReply j = json->infer(ActionRequest{good_observation(), 1, 0, false, {}});
+  const ActionReply j = json->infer(request_of(good_observation(), 1, 0));
   EXPECT_TRUE(json->info().json_commands);
   EXPECT_FALSE(j.command_text.empty());
   EXPECT_EQ(j.actions.size(), 1u);
@@ -111,7 +119,7 @@ SimRobotConfig small_robot() {
 TEST(PolicySource, ThinkRequestsAnswerFirstOrActOnTheCachedAnswer) {
   const auto policy = vla::testing::tiny_policy("flow");
   auto source = make_policy_source(policy);
-  ActionRequest request{good_observation(), 1, 4, false, {}};
+  ActionRequest request = request_of(good_observation(), 1, 4);
   request.think = true;
   const ActionReply fresh = source->infer(request);
   EXPECT_TRUE(fresh.thought_fresh);
@@ -121,13 +129,49 @@ TEST(PolicySource, ThinkRequestsAnswerFirstOrActOnTheCachedAnswer) {
   EXPECT_FALSE(cached.thought_fresh);
   EXPECT_EQ(cached.thought, request.thought);
   // The same actions as a plain request whose instruction already holds that answer.
-  ActionRequest told{good_observation(), 1, 4, false, {}};
+  ActionRequest told = request_of(good_observation(), 1, 4);
   told.observation.instruction = "go to the red ball Task: go to the medical kit";
   EXPECT_EQ(source->infer(told).actions, cached.actions);
   EXPECT_TRUE(source->infer(told).thought.empty());
   // A JSON-command policy cannot think: the request is refused, naming why.
   auto json = make_policy_source(vla::testing::tiny_policy("json"));
   EXPECT_THROW(json->infer(request), Error);
+}
+
+// cache_latent: the reply hands back the prefix it encoded; a request carrying it acts on that
+// prefix (the same actions for the same seed whatever the new image), one without re-encodes.
+TEST(PolicySource, CachedLatentActsOnThePrefixItWasEncodedFrom) {
+  const auto policy = vla::testing::tiny_policy("flow");
+  auto source = make_policy_source(policy);
+  ActionRequest request = request_of(good_observation(), 1, 4);
+  request.cache_latent = true;
+  const ActionReply first = source->infer(request);
+  ASSERT_TRUE(first.latent);
+  EXPECT_TRUE(first.latent_fresh);
+  // Without caching the reply is the same and carries no handle.
+  ActionRequest plain = request_of(good_observation(), 1, 4);
+  const ActionReply uncached = source->infer(plain);
+  EXPECT_EQ(uncached.actions, first.actions);
+  EXPECT_FALSE(uncached.latent);
+
+  ActionRequest later = request;
+  Image& image = later.observation.images["front"];
+  for (std::size_t i = 0; i < image.pixels.size(); ++i) {
+    image.pixels[i] = static_cast<std::uint8_t>((i * 37) % 251);
+  }
+  const ActionReply reencoded = source->infer(later);
+  EXPECT_NE(reencoded.actions, first.actions) << "the image does not reach the actions";
+  later.latent = first.latent;
+  const ActionReply reused = source->infer(later);
+  EXPECT_FALSE(reused.latent_fresh);
+  EXPECT_EQ(reused.latent, first.latent);
+  EXPECT_EQ(reused.actions, first.actions);  // the held prefix, the same noise
+  // A new answer is a new prefix: a think request without a cached answer re-encodes.
+  later.think = true;
+  EXPECT_TRUE(source->infer(later).latent_fresh);
+  // A JSON-command policy's text is its action: nothing is cached.
+  auto json = make_policy_source(vla::testing::tiny_policy("json"));
+  EXPECT_FALSE(json->infer(request).latent);
 }
 
 TEST(PolicyExecutor, ATinyPolicyDrivesTheSimulatorForTwentyTicks) {

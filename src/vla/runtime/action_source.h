@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -16,6 +17,12 @@
 #include "vla/core/observation.h"
 
 namespace vla::runtime {
+
+// An encoded prefix a source may hand back for reuse (latent-action caching): opaque to the
+// caller, read only by the source that made it (policy_source.cpp's holds the latent actions).
+struct LatentHandle {
+  virtual ~LatentHandle() = default;
+};
 
 struct ActionRequest {
   Observation observation;
@@ -28,6 +35,13 @@ struct ActionRequest {
   // ignore both and reply with no thought.
   bool think = false;
   std::string thought;
+  // Latent-action caching (InstructVLA's dual-frequency inference, policy/thinking.h): with
+  // `cache_latent` a source that can returns the prefix it encoded (ActionReply::latent); a
+  // request carrying that `latent` back acts on it, so only the action expert runs (the
+  // actions then see no new image or state). The caller decides how long a handle is reused.
+  // Sources that cannot cache ignore both and reply with no handle.
+  bool cache_latent = false;
+  std::shared_ptr<const LatentHandle> latent;
 };
 
 struct ActionReply {
@@ -39,6 +53,8 @@ struct ActionReply {
   double latency_s = 0.0;      // wall time infer() took
   std::string thought;         // the answer the actions read (think requests; else "")
   bool thought_fresh = false;  // written by this call rather than taken from the request
+  std::shared_ptr<const LatentHandle> latent;  // cache_latent requests: the prefix acted on
+  bool latent_fresh = false;  // encoded by this call rather than taken from the request
 };
 
 struct ActionSourceInfo {

@@ -18,6 +18,9 @@ void ExecutorConfig::validate() const {
   if (!(refresh_interval_s > 0) || !std::isfinite(refresh_interval_s)) {
     throw_bad_config("executor.refresh_interval_s must be a positive number of seconds");
   }
+  if (latent_every_steps < 0) {
+    throw_bad_config("executor.latent_every_steps must be >= 0 control ticks (0 = off)");
+  }
   if (think_every_steps < 1) {
     throw_bad_config("executor.think_every_steps must be >= 1 control tick");
   }
@@ -239,7 +242,10 @@ void Executor::inference_loop() {
   const auto poll = std::chrono::duration<double>(0.25 / config_.control_hz);
   // Think: the cached answer, the instruction and episode it answered and when (executor time).
   Thought cache;
+  Latent latent;
   const double think_period_s = static_cast<double>(config_.think_every_steps) / config_.control_hz;
+  const double latent_period_s =
+      static_cast<double>(config_.latent_every_steps) / config_.control_hz;
   for (;;) {
     ActionRequest request;
     std::uint64_t episode = 0;
@@ -257,6 +263,12 @@ void Executor::inference_loop() {
       if (config_.think && cache.episode == episode && cache.instruction == instruction_ &&
           now_s() - cache.at_s < think_period_s) {
         request.thought = cache.text;
+      }
+      request.cache_latent = config_.latent_every_steps > 0;
+      // Reused only with the thought it was encoded with (a new answer is a new prefix).
+      if (request.cache_latent && latent.episode == episode && latent.instruction == instruction_ &&
+          latent.thought == request.thought && now_s() - latent.at_s < latent_period_s) {
+        request.latent = latent.handle;
       }
     }
     ActionReply reply;
@@ -278,6 +290,11 @@ void Executor::inference_loop() {
         if (reply.thought_fresh) {
           cache = {reply.thought, request.observation.instruction, episode, observed};
         }
+        if (reply.latent && reply.latent_fresh) {
+          latent = {reply.latent, request.observation.instruction,
+                    config_.think ? reply.thought : std::string(), episode, observed};
+        }
+        if (reply.latent && !reply.latent_fresh) ++status_.latent_reuses;
         if (episode == episode_) status_.thought = reply.thought;
         ++status_.inference_calls;
         inbox_ = Pending{std::move(reply), observed};

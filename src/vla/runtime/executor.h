@@ -48,6 +48,11 @@ struct ExecutorConfig {
   // dual-frequency inference of InstructVLA), and at a new instruction or episode.
   bool think = false;
   std::int64_t think_every_steps = 50;
+  // Latent-action caching (ActionRequest::cache_latent), the other half of dual-frequency
+  // inference: the prefix the source encoded is reused for requests within this many control
+  // ticks of when it was encoded (same episode, instruction and thought), so between those
+  // only the action expert runs. 0 = encode at every request.
+  std::int64_t latent_every_steps = 0;
 
   template <class V>
   void visit(V& v) {
@@ -58,6 +63,7 @@ struct ExecutorConfig {
     v("seed", seed);
     v("think", think);
     v("think_every_steps", think_every_steps);
+    v("latent_every_steps", latent_every_steps);
   }
   void validate() const;  // throws kBadConfig naming the field
 };
@@ -80,7 +86,8 @@ struct ExecutorStatus {
   bool inference_paused = false;
   std::int64_t control_ticks = 0;
   std::int64_t inference_calls = 0, inference_errors = 0;
-  std::string last_error;  // of the last failed inference
+  std::int64_t latent_reuses = 0;  // replies that acted on a cached prefix (latent_every_steps)
+  std::string last_error;          // of the last failed inference
   std::uint64_t current_sequence = 0;
   std::int64_t chunks_accepted = 0, replies_discarded = 0, chunks_rejected = 0;
   std::vector<std::vector<double>> current_chunk;  // newest chunk's rows
@@ -145,6 +152,12 @@ class Executor {
   };
   struct Thought {  // the inference thread's cache of the source's answer (config_.think)
     std::string text, instruction;
+    std::uint64_t episode = 0;
+    double at_s = -1e300;
+  };
+  struct Latent {  // ... and of its encoded prefix (config_.latent_every_steps)
+    std::shared_ptr<const LatentHandle> handle;
+    std::string instruction, thought;
     std::uint64_t episode = 0;
     double at_s = -1e300;
   };

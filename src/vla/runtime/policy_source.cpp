@@ -29,6 +29,12 @@ std::string card_text(const std::filesystem::path& path) {
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
+// Latent-action caching (ActionRequest::cache_latent): the encoded prefix behind the handle.
+struct PolicyLatent : LatentHandle {
+  explicit PolicyLatent(std::shared_ptr<const policy::HeadContext> c) : context(std::move(c)) {}
+  std::shared_ptr<const policy::HeadContext> context;
+};
+
 class PolicySource : public ActionSource {
  public:
   PolicySource(std::shared_ptr<const policy::Policy> policy, const std::filesystem::path& dir)
@@ -57,13 +63,27 @@ class PolicySource : public ActionSource {
     const auto t0 = std::chrono::steady_clock::now();
     policy::ThinkingOptions thinking;
     thinking.enabled = request.think;
+    // The JSON head's text is its action: nothing to cache between commands.
+    const bool cache = request.cache_latent && !info_.json_commands;
+    if (cache) thinking.latent_every = 2;  // act() then keeps the prefix it encodes in `state`
     policy::EpisodeState state = policy_->new_episode(request.seed, thinking);
     if (request.think && !request.thought.empty()) {
       state.thought = request.thought;  // the caller's cache: act on it, no new reasoning
       state.thought_call = 0;
     }
+    const auto* held = cache ? dynamic_cast<const PolicyLatent*>(request.latent.get()) : nullptr;
+    if (held != nullptr) {
+      state.latent = held->context;  // the caller's cache: only the action expert runs
+      state.latent_call = 0;
+    }
     policy::PolicyOutput out = policy_->act(request.observation, state);
     ActionReply reply;
+    if (cache && state.latent) {
+      // A fresh answer (think) drops the held prefix, and act() encodes a new one.
+      reply.latent_fresh = held == nullptr || state.latent != held->context;
+      reply.latent =
+          reply.latent_fresh ? std::make_shared<const PolicyLatent>(state.latent) : request.latent;
+    }
     reply.sequence = request.sequence;
     reply.thought = out.thought;
     reply.thought_fresh = out.thought_fresh;

@@ -3,9 +3,10 @@
 // module's only torch translation unit.
 //
 // Each infer() makes a fresh EpisodeState from the request's seed, so replies depend only on
-// (observation, seed) and calls from several threads never share state. The observation is
-// validated before any tensor is built: every camera the policy reads present and RGB with
-// sides in [8, 4096], state of the policy's length with finite values, instruction per
+// (observation, seed, and the cached thought / latent handle the request carries) and calls
+// from several threads never share state: a latent handle is immutable once made. The observation
+// is validated before any tensor is built: every camera the policy reads present and RGB with sides
+// in [8, 4096], state of the policy's length with finite values, instruction per
 // validate_instruction(). Violations throw vla::Error (kInvalidArgument) naming the field.
 #pragma once
 

@@ -129,6 +129,7 @@ nlohmann::json to_json(const SessionStatus& s) {
                    {"inference_paused", e.inference_paused},
                    {"control_ticks", e.control_ticks},
                    {"inference_calls", e.inference_calls},
+                   {"latent_reuses", e.latent_reuses},
                    {"inference_errors", e.inference_errors},
                    {"last_error", e.last_error},
                    {"current_sequence", e.current_sequence},
