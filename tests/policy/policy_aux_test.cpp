@@ -135,5 +135,43 @@ TEST(PolicyAux, TrainingOnTheTargetsLearnsWhereTheSquareIs) {
   EXPECT_LT(after, 0.3) << "before training " << before;
 }
 
+// aux_token: the readout's prediction enters the prefix as one more token, which the action loss
+// trains (aux_proj) without reaching back into the readout (its gradient is stopped there).
+TEST(PolicyAux, AuxTokenFeedsThePredictionToTheActionsButNotTheirGradient) {
+  PolicyConfig c = aux_config();
+  c.aux_token = true;
+  c.aux_weight = 0.0;  // the action loss alone
+  c.validate();
+  auto p = Policy::create(c, testing::cached_command_tokenizer_json(), 2);
+  auto plain = Policy::create(aux_config(), testing::cached_command_tokenizer_json(), 2);
+  Observation a = square_at(2, 3), b = square_at(9, 5);
+  a.state = {0.1, 0.2, 7.0, 8.0};
+  b.state = {0.3, 0.4, 9.0, 10.0};
+  const std::vector<torch::Tensor> chunks(2, torch::zeros({c.chunk_size, c.action_dim}));
+  const PolicyBatch batch = p->make_batch({a, b}, chunks);
+  EXPECT_EQ(p->encode_prefix(batch).length(), plain->encode_prefix(batch).length() + 1);
+  p->loss(batch).backward();
+  const auto named = p->model()->named_parameters();
+  ASSERT_TRUE(named["aux_proj.weight"].grad().defined());
+  EXPECT_GT(named["aux_proj.weight"].grad().abs().sum().item<double>(), 0.0);
+  for (const auto& [name, t] : named.pairs()) {
+    if (name.rfind("aux_head.", 0) == 0 || name == "aux_queries") {
+      EXPECT_TRUE(!t.grad().defined() || t.grad().abs().sum().item<double>() == 0.0)
+          << name << " was trained by the action loss";
+    }
+  }
+  // act() needs no targets, and the token follows the image: another square, another chunk.
+  p->model()->eval();
+  a.state = {0.1, 0.2};
+  b.state = {0.1, 0.2};
+  EpisodeState s1 = p->new_episode(5), s2 = p->new_episode(5);
+  EXPECT_FALSE(torch::equal(p->act(a, s1).chunk.actions, p->act(b, s2).chunk.actions));
+
+  PolicyConfig bad = aux_config();
+  bad.aux_state_dims = 0;
+  bad.aux_token = true;
+  EXPECT_NE(testing::validation_error(bad).find("aux_token"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace vla::policy

@@ -74,6 +74,7 @@ PolicyModelImpl::PolicyModelImpl(const PolicyConfig& c,
     aux_head = register_module("aux_head", nn::Projector(kAuxQueries * w, c.aux_state_dims, w));
     aux_normalizer =
         register_module("aux_normalizer", Normalizer(c.aux_state_dims, NormMode::kMeanStd));
+    if (c.aux_token) aux_proj = register_module("aux_proj", torch::nn::Linear(c.aux_state_dims, w));
   }
   action_normalizer =
       register_module("action_normalizer",
@@ -297,6 +298,10 @@ HeadContext Policy::encode_tokens(const PolicyBatch& batch, bool need_hidden,
     parts.push_back(this->camera_tokens(batch));
     valid.push_back(torch::ones({b, parts.back().size(1)}, torch::kBool));
     if (camera_tokens != nullptr) *camera_tokens = parts.back();
+    if (config_.aux_token) {  // the estimated positions, read as they are estimated
+      parts.push_back(m.aux_proj->forward(predict_aux(parts.front()).detach()).unsqueeze(1));
+      valid.push_back(torch::ones({b, 1}, torch::kBool));
+    }
   }
   if (config_.use_audio) {
     if (!batch.audio.defined()) throw_invalid_argument("the policy hears: the batch needs audio");

@@ -4,7 +4,8 @@
 // command).
 //
 // Prefix layout (all one bidirectional block, padding masked):
-// [camera tokens…][audio tokens (use_audio)][state][text][latent action queries (K > 0)].
+// [camera tokens…][aux token (aux_token)][audio tokens (use_audio)][state][text]
+// [latent action queries (K > 0)].
 // The prefix is encoded once per act() call into a KV cache; the head reads only that cache.
 //
 // A loaded Policy is immutable and may be shared by threads: act() takes the per-episode state
@@ -100,6 +101,7 @@ class PolicyModelImpl : public torch::nn::Module {
   torch::Tensor aux_queries;  // [kAuxQueries, W]
   nn::Projector aux_head{nullptr};
   Normalizer aux_normalizer{nullptr};
+  torch::nn::Linear aux_proj{nullptr};  // PolicyConfig::aux_token: the prediction as a token
 };
 TORCH_MODULE(PolicyModel);
 

@@ -143,6 +143,11 @@ void PolicyConfig::validate() const {
     throw_bad_config("aux_state_dims must be in [0, " + std::to_string(kMaxStateDim) + "], got " +
                      std::to_string(aux_state_dims));
   }
+  if (aux_token && aux_state_dims == 0) {
+    throw_bad_config(
+        "aux_token feeds the auxiliary readout's prediction to the policy: it needs "
+        "aux_state_dims > 0");
+  }
   if (aux_state_dims > 0 && cameras.empty()) {
     throw_bad_config("aux_state_dims are predicted from the camera tokens: it needs a camera");
   }

@@ -81,6 +81,11 @@ struct PolicyConfig {
   // encoder to find the objects; act() needs no such values.
   std::int64_t aux_state_dims = 0;
   double aux_weight = 1.0;
+  // With aux_state_dims: the readout's prediction (normalized units, gradient stopped, so only
+  // the auxiliary loss trains the readout) also enters the prefix as one token after the camera
+  // tokens (aux_proj), so the action pathway reads the estimated positions directly instead of
+  // having to find them in the camera tokens again.
+  bool aux_token = false;
   FlowConfig flow;
   DiffusionConfig diffusion;
   TokenConfig token;
@@ -120,6 +125,7 @@ struct PolicyConfig {
     v("expert_film", expert_film);
     v("aux_state_dims", aux_state_dims);
     v("aux_weight", aux_weight);
+    v("aux_token", aux_token);
     v("flow", flow);
     v("diffusion", diffusion);
     v("token", token);
