@@ -124,6 +124,31 @@ TEST(EpisodeRecorder, PerturbedTwistEpisodeKeepsExpertLabelsOffItsPath) {
                                         noise, 11));
 }
 
+// A nav still-frame set: the RGB camera's frames, no depth (a depth camera is not rendered on
+// demand), each still one of the whole episode's steps.
+TEST(EpisodeRecorder, NavStillsKeepTheRgbFramesAndNoDepth) {
+  EpisodeRecorderOptions options;
+  options.episodes = 1;
+  options.seed = 5;
+  options.env.image_width = 32;
+  options.env.image_height = 32;
+  options.action_interface = sim::ActionInterface::kTwist;
+  const fs::path whole_dir = fresh_dir("nav_whole"), stills_dir = fresh_dir("nav_stills");
+  ASSERT_EQ(record_episodes(whole_dir, nav(), options), 1);
+  options.stills = 3;
+  ASSERT_EQ(record_episodes(stills_dir, nav(), options), 1);
+  const Episode whole = EpisodeReader(whole_dir).read(0);
+  const Episode kept = EpisodeReader(stills_dir).read(0);
+  ASSERT_EQ(kept.num_samples(), 3u);
+  ASSERT_EQ(kept.front.size(), 3u);
+  EXPECT_TRUE(kept.depth_mm.empty());
+  for (std::size_t k = 0; k < 3; ++k) {
+    const auto at = std::find(whole.states.begin(), whole.states.end(), kept.states[k]);
+    ASSERT_NE(at, whole.states.end()) << "still " << k;
+    EXPECT_EQ(kept.front[k], whole.front[static_cast<std::size_t>(at - whole.states.begin())]);
+  }
+}
+
 TEST(EpisodeRecorder, RejectsBadNoiseSettings) {
   EpisodeRecorderOptions options;
   options.noise.fraction = 1.5;

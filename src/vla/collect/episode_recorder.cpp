@@ -173,6 +173,8 @@ std::vector<sim::CameraFeature> rendered_cameras(const sim::World& world,
                                                  const sim::EnvOptions& options) {
   std::vector<sim::CameraFeature> out;
   for (sim::CameraFeature c : world.features().cameras) {
+    // Depth cameras (nav's front_depth) are stored through Recording::depth_mm, not as images.
+    if (c.channels != 3) continue;
     if (c.optional && std::find(options.extra_cameras.begin(), options.extra_cameras.end(),
                                 c.name) == options.extra_cameras.end()) {
       continue;

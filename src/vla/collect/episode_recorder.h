@@ -76,7 +76,8 @@ data::Episode run_still_frames(const sim::World& world, sim::Env& env, std::uint
                                int stills, std::uint64_t pick_seed,
                                const std::vector<sim::CameraFeature>& cameras);
 
-// The cameras an env made with `options` renders into its observations, at their sizes.
+// The RGB cameras an env made with `options` renders into its observations, at their sizes
+// (depth cameras are left out: a still-frame set stores no depth).
 std::vector<sim::CameraFeature> rendered_cameras(const sim::World& world,
                                                  const sim::EnvOptions& options);
 
