@@ -293,8 +293,9 @@ void Executor::inference_loop() {
         if (reply.latent && reply.latent_fresh) {
           latent = {reply.latent, request.observation.instruction,
                     config_.think ? reply.thought : std::string(), episode, observed};
+        } else if (reply.latent) {
+          ++status_.latent_reuses;
         }
-        if (reply.latent && !reply.latent_fresh) ++status_.latent_reuses;
         if (episode == episode_) status_.thought = reply.thought;
         ++status_.inference_calls;
         inbox_ = Pending{std::move(reply), observed};

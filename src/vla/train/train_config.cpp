@@ -87,17 +87,17 @@ void TrainConfig::validate() const {
       require(!data.path.empty(), key + ".data is empty and data.path is not set");
     }
     for (std::size_t j = 0; j < s.data.size(); ++j) {
-      const std::string where = key + ".data[" + std::to_string(j) + "]";
-      validate_source(s.data[j], where);
-      require(s.data[j].kind != "stills" || policy.aux_state_dims > 0,
-              where +
-                  ": stills train the auxiliary-target readout alone; set "
+      validate_source(s.data[j], key + ".data[" + std::to_string(j) + "]");
+    }
+  }
+  for (const StageConfig& s : resolved_stages()) {  // the implicit stage's data.kind included
+    for (const DataSourceConfig& d : s.data) {
+      require(d.kind != "stills" || policy.aux_state_dims > 0,
+              "stage '" + s.name + "' trains on stills (" + d.path +
+                  "), which train the auxiliary-target readout alone; set "
                   "policy.aux_state_dims to the number of targets they carry");
     }
   }
-  require(!stages.empty() || data.kind != "stills" || policy.aux_state_dims > 0,
-          "data.kind stills trains the auxiliary-target readout alone; set "
-          "policy.aux_state_dims to the number of targets the stills carry");
   policy.validate();
 }
 

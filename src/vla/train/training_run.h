@@ -21,7 +21,6 @@
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
-#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -60,6 +59,12 @@ struct StepResult {
   double grad_norm = 0;
 };
 
+// One validation pass's figures (TrainingRun::validate).
+struct ValidationResult {
+  double loss = MetricsRecord::kNone;
+  std::vector<double> aux_error;  // per auxiliary target, in its units; empty = none
+};
+
 // Training losses averaged over the steps since the last metrics line; with a process group also
 // rank 0's time in train_step and, of it, blocked in collectives (the comm share).
 struct LossWindow {
@@ -90,13 +95,10 @@ struct TrainingRun {
   torch::Tensor batch_loss(const LoaderBatch& batch, std::size_t source_index,
                            const std::vector<SplitSources>& mix, at::Generator& noise) const;
   // validation.cpp
-  double validation_loss(std::int64_t stage_index);  // kNone when data.val_batches is 0
-  // Per auxiliary target, the readout's mean absolute error in the targets' units over the
-  // validation batches that carry them; empty without aux_state_dims or such batches.
-  std::vector<double> aux_validation_error(std::int64_t stage_index);
-  // Calls fn(batch, source index) for every validation batch of the stage, in order.
-  void for_each_val_batch(std::int64_t stage_index,
-                          const std::function<void(const LoaderBatch&, std::size_t)>& fn) const;
+  // One pass over the stage's validation batches: the mean loss (kNone when data.val_batches is
+  // 0) and, per auxiliary target, the readout's mean absolute error in the targets' units over
+  // the batches that carry them (empty without aux_state_dims or such batches).
+  ValidationResult validate(std::int64_t stage_index);
   void validate_and_log();  // for the current stage
 
   // run_distributed.cpp: the data-parallel parts (one process: rank 0 of 1, no collectives).

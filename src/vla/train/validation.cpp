@@ -6,7 +6,6 @@
 // Data-parallel runs: every rank computes the whole validation (see validate_and_log), rank 0
 // records it.
 #include <cmath>
-#include <functional>
 
 #include "vla/core/rng.h"
 #include "vla/core/rng_torch.h"
@@ -14,13 +13,40 @@
 
 namespace vla::train {
 
-void TrainingRun::for_each_val_batch(
-    std::int64_t stage_index,
-    const std::function<void(const LoaderBatch&, std::size_t source)>& fn) const {
+namespace {
+
+// The auxiliary readout's summed absolute error per target over one validation batch, in the
+// targets' units; undefined when the batch carries no targets (QA, motion, … sources).
+torch::Tensor aux_abs_error(const policy::Policy& policy, const LoaderBatch& b,
+                            std::int64_t& count) {
+  std::vector<Observation> obs;
+  for (const auto& e : b.examples) obs.push_back(e.observation);
+  const policy::PolicyBatch batch = policy.make_batch(obs);
+  if (!batch.aux_targets.defined()) return {};
+  const torch::Tensor predicted =
+      policy.model()->aux_normalizer->unnormalize(policy.predict_aux(policy.camera_tokens(batch)));
+  count += batch.aux_targets.size(0);
+  return (predicted.to(torch::kDouble) - batch.aux_targets.to(torch::kDouble)).abs().sum(0);
+}
+
+}  // namespace
+
+ValidationResult TrainingRun::validate(std::int64_t stage_index) {
+  ValidationResult out;
+  if (config.data.val_batches == 0) return out;
   const auto& mix = sources[static_cast<std::size_t>(stage_index)];
   // The global micro-batch: N ranks of batch_size validate as one process of N · batch_size.
   const auto batch = static_cast<std::size_t>(
       stages[static_cast<std::size_t>(stage_index)].batch_size * world_size());
+  const std::int64_t dims = config.policy.aux_state_dims;
+  const bool aux = dims > 0 && !config.policy.cameras.empty();
+  torch::NoGradGuard no_grad;
+  at::Generator noise = make_torch_generator(mix_seed(config.seed, kValStream));
+  policy->model()->eval();
+  double sum = 0;
+  int count = 0;
+  torch::Tensor aux_sum = torch::zeros({dims}, torch::kDouble);
+  std::int64_t aux_count = 0;
   for (std::size_t s = 0; s < mix.size(); ++s) {
     const auto& test = *mix[s].test;
     const std::size_t limit = std::min<std::size_t>(
@@ -30,48 +56,20 @@ void TrainingRun::for_each_val_batch(
       for (std::size_t i = start; i < std::min(limit, start + batch); ++i) {
         b.examples.push_back(test.get(i));
       }
-      fn(b, s);
+      sum += batch_loss(b, s, mix, noise).item<double>();
+      ++count;
+      if (!aux) continue;
+      const torch::Tensor e = aux_abs_error(*policy, b, aux_count);
+      if (e.defined()) aux_sum += e;
     }
   }
-}
-
-double TrainingRun::validation_loss(std::int64_t stage_index) {
-  if (config.data.val_batches == 0) return MetricsRecord::kNone;
-  const auto& mix = sources[static_cast<std::size_t>(stage_index)];
-  torch::NoGradGuard no_grad;
-  at::Generator noise = make_torch_generator(mix_seed(config.seed, kValStream));
-  policy->model()->eval();
-  double sum = 0;
-  int count = 0;
-  for_each_val_batch(stage_index, [&](const LoaderBatch& b, std::size_t s) {
-    sum += batch_loss(b, s, mix, noise).item<double>();
-    ++count;
-  });
   policy->model()->train();
-  return count > 0 ? sum / count : MetricsRecord::kNone;
-}
-
-std::vector<double> TrainingRun::aux_validation_error(std::int64_t stage_index) {
-  const std::int64_t dims = config.policy.aux_state_dims;
-  if (config.data.val_batches == 0 || dims == 0 || config.policy.cameras.empty()) return {};
-  torch::NoGradGuard no_grad;
-  policy->model()->eval();
-  torch::Tensor sum = torch::zeros({dims}, torch::kDouble);
-  std::int64_t count = 0;
-  for_each_val_batch(stage_index, [&](const LoaderBatch& b, std::size_t) {
-    std::vector<Observation> obs;
-    for (const auto& e : b.examples) obs.push_back(e.observation);
-    const policy::PolicyBatch batch = policy->make_batch(obs);
-    if (!batch.aux_targets.defined()) return;  // a source without the targets (QA, motion, …)
-    const torch::Tensor predicted = policy->model()->aux_normalizer->unnormalize(
-        policy->predict_aux(policy->camera_tokens(batch)));
-    sum += (predicted.to(torch::kDouble) - batch.aux_targets.to(torch::kDouble)).abs().sum(0);
-    count += batch.aux_targets.size(0);
-  });
-  policy->model()->train();
-  if (count == 0) return {};
-  sum /= static_cast<double>(count);
-  return {sum.data_ptr<double>(), sum.data_ptr<double>() + dims};
+  if (count > 0) out.loss = sum / count;
+  if (aux_count > 0) {
+    aux_sum /= static_cast<double>(aux_count);
+    out.aux_error.assign(aux_sum.data_ptr<double>(), aux_sum.data_ptr<double>() + dims);
+  }
+  return out;
 }
 
 void TrainingRun::validate_and_log() {
@@ -80,8 +78,9 @@ void TrainingRun::validate_and_log() {
   r.stage = stage().name;
   // Every rank computes the same loss (the same samples and noise), so none waits on rank 0 for
   // the length of a validation pass inside a collective; rank 0 alone records it.
-  r.val_loss = validation_loss(state.stage);
-  r.val_aux_error = aux_validation_error(state.stage);
+  ValidationResult v = validate(state.stage);
+  r.val_loss = v.loss;
+  r.val_aux_error = std::move(v.aux_error);
   if (!std::isfinite(r.val_loss) || !lead()) return;
   metrics->append(r);
   if (options.on_metrics) options.on_metrics(r);

@@ -43,8 +43,8 @@ class Qwen2VLForConditionalGenerationImpl : public torch::nn::Module {
   // the prompt. With `state`, the first call is the prefill and stores the cache and deltas; later
   // calls take the next tokens only and extend the cache (no images then). `last_only`: the
   // logits of the final position alone, [B, 1, vocab] — what generation reads; over a prompt of
-  // T tokens it saves (T − 1) of the LM head's rows (2·hidden·vocab FLOP each, about 0.47 GFLOP
-  // at the 2B size, some 13 % of a 100-token prefill).
+  // T tokens it saves (T − 1) of the LM head's rows, 2·hidden·vocab FLOP each (about 0.47 GFLOP
+  // at the 2B size: 49 of a 106-token prefill's 329 GFLOP, measured ~1 % of its int8 time).
   torch::Tensor forward(const torch::Tensor& input_ids, const ImageBatch* images = nullptr,
                         DecodeState* state = nullptr, bool last_only = false);
 
