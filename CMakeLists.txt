@@ -41,7 +41,6 @@ include(cmake/torch_pch.cmake)
 
 enable_testing()
 find_package(GTest REQUIRED)
-include(GoogleTest)
 include(cmake/vla_test.cmake)
 
 # Modules in dependency order (see DESIGN.md): each one only links the ones above it.

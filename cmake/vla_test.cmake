@@ -1,5 +1,8 @@
+include(${CMAKE_CURRENT_LIST_DIR}/gtest_suites.cmake)
+
 # vla_add_test(NAME module SOURCES ... [LIBS ...] [TORCH]): one GoogleTest binary for a module,
-# its cases registered with CTest and labelled by module so `ctest -L core` runs one module.
+# each of its suites registered with CTest as `<binary>/<Suite>` (cmake/gtest_suites.cmake) and
+# labelled by module so `ctest -L core` runs one module.
 # Every test links vla_test_support (tests/support: torch-free shared helpers).
 function(vla_add_test name)
   cmake_parse_arguments(ARG "TORCH" "MODULE" "SOURCES;LIBS" ${ARGN})
@@ -13,5 +16,5 @@ function(vla_add_test name)
   target_compile_definitions(${name} PRIVATE
     VLA_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
     VLA_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
-  gtest_discover_tests(${name} PROPERTIES LABELS ${ARG_MODULE} DISCOVERY_TIMEOUT 60)
+  vla_register_gtest_suites(${name} ${ARG_MODULE})
 endfunction()
