@@ -37,6 +37,7 @@ if(VLA_CLANG_TIDY)
 endif()
 
 include(cmake/dependencies.cmake)
+include(cmake/unity.cmake)
 include(cmake/torch_pch.cmake)
 
 enable_testing()

@@ -8,10 +8,10 @@ FUZZ_SECONDS ?= 60
 # compiled in 18.0 s into a 10 MB object, with -g0 in 11.2 s into 97 KB, which keeps `make test`
 # inside its time budget. For a debuggable build: make CMAKE_FLAGS=-DCMAKE_BUILD_TYPE=RelWithDebInfo
 # (plain cmake keeps RelWithDebInfo as its default).
-# Unity groups of torch sources (cmake/torch_pch.cmake): one PCH load and one set of torch
-# template instantiations per three files.
+# Unity groups (cmake/unity.cmake): every target's sources a few files per translation unit, so
+# the shared headers (and the torch PCH with its template instantiations) are paid once a group.
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_FLAGS_RELEASE=-O2 -DNDEBUG" \
-  "-DCMAKE_C_FLAGS_RELEASE=-O2 -DNDEBUG" -DVLA_UNITY_TORCH=ON
+  "-DCMAKE_C_FLAGS_RELEASE=-O2 -DNDEBUG" -DVLA_UNITY=ON
 # ccache must ignore the precompiled header's timestamps or it never hits.
 export CCACHE_SLOPPINESS = pch_defines,time_macros,include_file_mtime,include_file_ctime
 export CCACHE_DIR ?= $(CURDIR)/.cache/ccache

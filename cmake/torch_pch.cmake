@@ -29,7 +29,9 @@ function(_vla_reaches_torch file out)
       continue()
     endif()
     set(name ${CMAKE_MATCH_1})
-    foreach(base IN ITEMS ${dir} ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR})
+        # The include roots targets use: src/, the project root, bench/ ("harness/…"), tests/.
+    foreach(base IN ITEMS ${dir} ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}
+                          ${PROJECT_SOURCE_DIR}/bench ${PROJECT_SOURCE_DIR}/tests)
       if(EXISTS ${base}/${name})
         get_filename_component(header ${base}/${name} ABSOLUTE)
         _vla_reaches_torch(${header} child)
@@ -51,19 +53,16 @@ endfunction()
 # that do not are compiled without it: force-including the 780 MB header costs a torch-free
 # file ~12 s instead of ~1 s and puts megabytes of torch debug info into its object.
 #
-# With VLA_UNITY_TORCH (the Makefile turns it on), the target's torch sources are also compiled
-# in unity groups of VLA_UNITY_TORCH_BATCH files: most of a torch file's compile time is loading
-# the PCH and instantiating the same torch templates, which a group pays once (measured: two
-# policy test files 108 s + 131 s alone, 136 s as one unity file). Off by default for
-# development, where an edit would recompile the whole group.
-option(VLA_UNITY_TORCH "compile each target's torch sources in unity groups" OFF)
-set(VLA_UNITY_TORCH_BATCH 3 CACHE STRING "torch sources per unity group (VLA_UNITY_TORCH)")
-
+# With VLA_UNITY (cmake/unity.cmake) the target's torch sources are compiled in unity groups of
+# VLA_UNITY_TORCH_BATCH files and its torch-free ones in groups of VLA_UNITY_BATCH: most of a
+# torch file's compile time is loading the PCH (5.5 s for an empty file here) and instantiating
+# the same torch templates, which a group pays once.
 function(vla_use_torch_pch target)
   target_precompile_headers(${target} REUSE_FROM vla_torch_pch)
   get_target_property(sources ${target} SOURCES)
   get_target_property(source_dir ${target} SOURCE_DIR)
   set(torch_sources)
+  set(plain_sources)
   foreach(source IN LISTS sources)
     if(NOT source MATCHES "\\.(cpp|cc|cxx)$")
       continue()
@@ -73,21 +72,16 @@ function(vla_use_torch_pch target)
     if(uses_torch)
       list(APPEND torch_sources ${path})
     else()
+      list(APPEND plain_sources ${path})
       set_source_files_properties(${path} TARGET_DIRECTORY ${target}
                                   PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
     endif()
   endforeach()
-  list(LENGTH torch_sources count)
-  if(NOT VLA_UNITY_TORCH OR count LESS 2)
+  if(NOT VLA_UNITY)
     return()
   endif()
-  # Sources without a UNITY_GROUP (the torch-free ones) are compiled on their own.
+  # A group may not mix PCH and non-PCH sources, so the target switches to explicit groups.
   set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
-  set(index 0)
-  foreach(path IN LISTS torch_sources)
-    math(EXPR group "${index} / ${VLA_UNITY_TORCH_BATCH}")
-    set_source_files_properties(${path} TARGET_DIRECTORY ${target}
-                                PROPERTIES UNITY_GROUP "torch_${group}")
-    math(EXPR index "${index} + 1")
-  endforeach()
+  _vla_unity_groups(${target} torch ${VLA_UNITY_TORCH_BATCH} ${torch_sources})
+  _vla_unity_groups(${target} plain ${VLA_UNITY_BATCH} ${plain_sources})
 endfunction()

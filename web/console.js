@@ -248,6 +248,7 @@ function drawOverlay(cursorTick) {
   const pose = poseOf(tick);
   const path = predictedPath(trace.chunks[chunkAt(cursorTick === null ? null : tick.t)], pose, tick.t);
   overlay.dataset.trajectory = JSON.stringify(path);
+  overlay.dataset.trajectoryTick = String(tick.i);  // the pose it starts from (tests read it)
   ctx.lineWidth = 2.5;
   ctx.strokeStyle = "#ea580c";
   ctx.setLineDash([6, 4]);

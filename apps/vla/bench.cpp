@@ -36,7 +36,7 @@ namespace {
 using bench::Stopwatch;
 using nlohmann::json;
 
-struct Options {
+struct BenchOptions {
   bool quick = false;
   std::string json_path;
   int threads = 1;
@@ -51,7 +51,7 @@ struct Options {
   int family_torch_threads = 0;
 };
 
-int run_family(const Options& o) {
+int run_family(const BenchOptions& o) {
   bench::FamilyBenchOptions fo;
   fo.family = o.family;
   fo.dir = o.family_dir;
@@ -179,7 +179,7 @@ void print_table(const json& j) {
                 j["python"]["skipped"].get<std::string>().c_str());
 }
 
-int run_bench(const Options& o) {
+int run_bench(const BenchOptions& o) {
   if (!o.family.empty()) return run_family(o);
   torch::set_num_threads(o.threads);
   bench::SuiteOptions so;
@@ -210,7 +210,7 @@ int run_bench(const Options& o) {
 }  // namespace
 
 void add_bench_command(CLI::App& app) {
-  auto o = std::make_shared<Options>();
+  auto o = std::make_shared<BenchOptions>();
   CLI::App* cmd = app.add_subcommand(
       "bench", "Measure act latency, decoding, training, sim speed vs a PyTorch reference");
   cmd->add_flag("--quick", o->quick, "tiny configs, few iterations (CI; well under a minute)");

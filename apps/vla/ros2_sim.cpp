@@ -30,7 +30,7 @@ struct Ros2SimOptions {
   }
 };
 
-struct Options {
+struct SimCommandOptions {
   std::string task = sim::world_names().front();
   int domain = 0;
   double rate_hz = 0.0;
@@ -55,7 +55,7 @@ double default_rate(const sim::World& world) {
   return world.make_env(o)->control_hz();
 }
 
-ros2::SimBridgeConfig bridge_config(const Options& o, const sim::World& world) {
+ros2::SimBridgeConfig bridge_config(const SimCommandOptions& o, const sim::World& world) {
   ros2::SimBridgeConfig c = o.topics;
   c.domain_id = o.domain;
   c.camera_hz = o.camera_hz;
@@ -82,7 +82,7 @@ ros2::SimBridgeConfig bridge_config(const Options& o, const sim::World& world) {
   return c;
 }
 
-void run(const Options& o) {
+void run(const SimCommandOptions& o) {
   const sim::World& world = sim::find_world(o.task);
   if (!o.target.empty()) world.check_target(o.target);
   StopSignals stop_signals;  // before any thread starts
@@ -127,7 +127,7 @@ void run(const Options& o) {
 }  // namespace
 
 void add_ros2_sim_command(CLI::App& app) {
-  auto o = std::make_shared<Options>();
+  auto o = std::make_shared<SimCommandOptions>();
   CLI::App* cmd = app.add_subcommand(
       "ros2-sim",
       "Run a simulated world as a ROS 2 robot (cameras and /clock out; a base: odometry out, "

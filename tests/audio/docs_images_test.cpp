@@ -17,13 +17,13 @@
 namespace vla::audio {
 namespace {
 
-const SoundKind kAll[] = {SoundKind::kBell, SoundKind::kPiano, SoundKind::kBark, SoundKind::kClap,
-                          SoundKind::kBabble};
+const SoundKind kDocKinds[] = {SoundKind::kBell, SoundKind::kPiano, SoundKind::kBark,
+                               SoundKind::kClap, SoundKind::kBabble};
 const SoundKind kDistractorKinds[] = {SoundKind::kPiano, SoundKind::kBark, SoundKind::kClap,
                                       SoundKind::kBabble};
 
 TEST(AudioDocs, DISABLED_WriteSpectrograms) {
-  for (SoundKind k : kAll) {
+  for (SoundKind k : kDocKinds) {
     // 1.75 s of room: 0.25 s of noise, then the sound (seed 1, gain 0.5).
     Microphone mic(1, {{k, 0.25, 1, 0.5f}}, 0.01f, 1.75);
     const AudioClip clip = mic.window(1.75);

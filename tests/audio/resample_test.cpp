@@ -14,7 +14,7 @@
 namespace vla::audio {
 namespace {
 
-AudioClip sine(double hz, int rate, double seconds, double amp = 0.5) {
+AudioClip sine_clip(double hz, int rate, double seconds, double amp = 0.5) {
   AudioClip c;
   c.sample_rate_hz = rate;
   c.samples.resize(static_cast<std::size_t>(seconds * rate));
@@ -43,7 +43,7 @@ double peak_hz(const AudioClip& c) {
 
 TEST(Resample, KeepsAToneFrequencyAndAmplitude) {
   for (int rate : {44100, 32000, 22050, 8000, 48000}) {
-    const AudioClip in = sine(1000.0, rate, 1.0);
+    const AudioClip in = sine_clip(1000.0, rate, 1.0);
     const AudioClip out = resample(in, 16000);
     EXPECT_EQ(out.sample_rate_hz, 16000);
     EXPECT_EQ(out.samples.size(),
@@ -65,12 +65,12 @@ TEST(Resample, KeepsAToneFrequencyAndAmplitude) {
 TEST(Resample, RemovesWhatWouldAlias) {
   // 10 kHz is above 16 kHz's Nyquist frequency: naive decimation folds it to 6 kHz.
   for (int rate : {44100, 32000, 22050}) {
-    const AudioClip out = resample(sine(10000.0, rate, 1.0), 16000);
+    const AudioClip out = resample(sine_clip(10000.0, rate, 1.0), 16000);
     EXPECT_LT(rms(out.samples, 2000, 14000), 0.5 / std::sqrt(2.0) * 1e-4) << rate;  // < -80 dB
   }
   // 7.5 kHz is below 16 kHz's Nyquist frequency (not an alias) but in the transition band
   // (cut-off 0.9 × 8 kHz = 7.2 kHz): attenuated, and never folded to another frequency.
-  const AudioClip edge = resample(sine(7500.0, 44100, 1.0), 16000);
+  const AudioClip edge = resample(sine_clip(7500.0, 44100, 1.0), 16000);
   EXPECT_LT(rms(edge.samples, 2000, 14000), 0.5 / std::sqrt(2.0) * 0.178);  // < -15 dB
   if (rms(edge.samples, 2000, 14000) > 1e-3) {
     EXPECT_NEAR(peak_hz(edge), 7500.0, 8.0);
@@ -78,7 +78,7 @@ TEST(Resample, RemovesWhatWouldAlias) {
 }
 
 TEST(Resample, IdentityAtTheSameRateAndErrors) {
-  const AudioClip in = sine(440.0, 16000, 0.1);
+  const AudioClip in = sine_clip(440.0, 16000, 0.1);
   EXPECT_EQ(resample(in, 16000).samples, in.samples);
   EXPECT_THROW(resample(in, 0), Error);
   AudioClip bad = in;
@@ -92,7 +92,7 @@ TEST(Resample, IdentityAtTheSameRateAndErrors) {
 TEST(Resample, ReadWavAtATargetRate) {
   const auto dir = vla::testing::fresh_dir("resample_read_wav");
   const std::string path = (dir / "tone.wav").string();
-  write_wav(path, sine(1000.0, 22050, 0.5));
+  write_wav(path, sine_clip(1000.0, 22050, 0.5));
   const AudioClip clip = read_wav(path, 16000);
   EXPECT_EQ(clip.sample_rate_hz, 16000);
   EXPECT_EQ(clip.samples.size(), 8000u);

@@ -29,10 +29,6 @@ using data::kFrameImageDir;
 using data::read_frame_csv;
 using vla::testing::fresh_dir;
 
-const sim::World& nav() {
-  return sim::find_world("nav");
-}
-
 // A small recording: every frame exists, decodes, and its name, label and geometry agree.
 TEST(FrameRecorder, SmallDatasetIsConsistent) {
   const fs::path dir = fresh_dir("frames");
@@ -40,7 +36,7 @@ TEST(FrameRecorder, SmallDatasetIsConsistent) {
   options.counts = {
       {"no_target", 2}, {"stop", 1}, {"move_forward", 2}, {"rotate_left", 1}, {"rotate_right", 1}};
   options.seed = 11;
-  const auto frames = record_frame_dataset(dir, nav(), options);
+  const auto frames = record_frame_dataset(dir, sim::find_world("nav"), options);
   ASSERT_EQ(frames.size(), 21u);
   const auto records = read_frame_csv(dir / kFrameCsvName);
   ASSERT_EQ(records.size(), frames.size());
@@ -85,7 +81,7 @@ TEST(FrameRecorder, RotateFramesCanStartNearTheTarget) {
   options.counts = {{"rotate_left", 12}, {"rotate_right", 12}};
   auto nearest = [&](const std::string& name) {
     double d = 1e9;
-    for (const auto& f : record_frame_dataset(fresh_dir(name), nav(), options)) {
+    for (const auto& f : record_frame_dataset(fresh_dir(name), sim::find_world("nav"), options)) {
       EXPECT_TRUE(f.facts.at("visible").get<bool>());
       EXPECT_EQ(f.facts.at("bearing_rad").get<double>() < 0,
                 f.facts.at("category") == "rotate_right");
@@ -105,7 +101,7 @@ TEST(FrameRecorder, RotateFramesCanStartNearTheTarget) {
   EXPECT_GE(near, 0.25 - 0.15);
   options.settings["rotate_from_m"] = 0.1;
   const fs::path bad = fresh_dir("rotate_bad");
-  EXPECT_THROW(record_frame_dataset(bad / "set", nav(), options), vla::Error);
+  EXPECT_THROW(record_frame_dataset(bad / "set", sim::find_world("nav"), options), vla::Error);
   EXPECT_FALSE(fs::exists(bad / "set"));  // refused before anything is written
 }
 
@@ -115,8 +111,8 @@ TEST(FrameRecorder, SameSeedGivesIdenticalFiles) {
   options.counts = {
       {"no_target", 1}, {"stop", 1}, {"move_forward", 1}, {"rotate_left", 1}, {"rotate_right", 1}};
   const fs::path a = fresh_dir("frames_a"), b = fresh_dir("frames_b");
-  record_frame_dataset(a, nav(), options);
-  record_frame_dataset(b, nav(), options);
+  record_frame_dataset(a, sim::find_world("nav"), options);
+  record_frame_dataset(b, sim::find_world("nav"), options);
   EXPECT_EQ(read_file(a / kFrameCsvName), read_file(b / kFrameCsvName));
   for (const auto& r : read_frame_csv(a / kFrameCsvName)) {
     EXPECT_EQ(read_file(a / kFrameImageDir / r.image_file_name),

@@ -19,8 +19,7 @@
 namespace vla::eval {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-constexpr double kTenDeg = 10.0 * kPi / 180.0;
+constexpr double kTenDeg = 10.0 * std::numbers::pi / 180.0;
 
 JsonCommand move(double d) {
   return {JsonCommand::Kind::kMove, d, 0, false};
@@ -52,10 +51,10 @@ TEST(PoseSimulation, SeedUpdateRule) {
   EXPECT_DOUBLE_EQ(p.x, 0.0);
   EXPECT_DOUBLE_EQ(p.theta, kTenDeg);
   // Turn left 90° then drive 2 m: (0, 2, pi/2).
-  p = simulate_pose({{0, kPi / 2}, {2, 0}});
+  p = simulate_pose({{0, std::numbers::pi / 2}, {2, 0}});
   EXPECT_NEAR(p.x, 0.0, 1e-12);
   EXPECT_NEAR(p.y, 2.0, 1e-12);
-  EXPECT_NEAR(p.theta, kPi / 2, 1e-12);
+  EXPECT_NEAR(p.theta, std::numbers::pi / 2, 1e-12);
   // The seed's "error" case (both components set) and [0, 0] leave the pose unchanged.
   p = update_pose({1, 1, 0.3}, {1.0, 0.2});
   EXPECT_DOUBLE_EQ(p.x, 1.0);

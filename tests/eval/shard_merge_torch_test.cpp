@@ -11,7 +11,7 @@
 namespace vla::eval {
 namespace {
 
-ClosedLoopConfig small_config() {
+ClosedLoopConfig small_shard_config() {
   ClosedLoopConfig c;
   c.world = "nav";
   c.episodes_per_target = 2;
@@ -29,7 +29,7 @@ ClosedLoopResult sharded(const ClosedLoopConfig& c, int k, int n) {
 }
 
 TEST(ShardMerge, ThreeShardsThroughDiskEqualTheSerialRun) {
-  const ClosedLoopConfig c = small_config();
+  const ClosedLoopConfig c = small_shard_config();
   const ClosedLoopResult serial = run_closed_loop_expert("json", c);
   ASSERT_EQ(serial.episodes.size(), 12u);  // 3 targets x 2 x 2 paraphrase sets
 
@@ -56,7 +56,7 @@ TEST(ShardMerge, ThreeShardsThroughDiskEqualTheSerialRun) {
 }
 
 TEST(ShardMerge, ShardsThatDoNotCoverThePlanAreRefused) {
-  const ClosedLoopConfig c = small_config();
+  const ClosedLoopConfig c = small_shard_config();
   std::vector<ClosedLoopResult> missing{sharded(c, 0, 2)};  // shard 1 of 2 absent
   EXPECT_THROW(merge_shards(c, missing), Error);
   const ClosedLoopResult zero = sharded(c, 0, 2);
@@ -68,7 +68,7 @@ TEST(ShardMerge, ShardsThatDoNotCoverThePlanAreRefused) {
 }
 
 TEST(ShardMerge, AShardFileMissingAFieldIsABadConfigNamingIt) {
-  nlohmann::json j = shard_json(sharded(small_config(), 1, 3));
+  nlohmann::json j = shard_json(sharded(small_shard_config(), 1, 3));
   j.erase("episode_index");
   try {
     shard_from_json(j);

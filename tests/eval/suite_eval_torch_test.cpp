@@ -18,7 +18,7 @@
 namespace vla::eval {
 namespace {
 
-std::string read(const std::filesystem::path& p) {
+std::string read_text(const std::filesystem::path& p) {
   std::ifstream in(p);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
@@ -66,7 +66,7 @@ TEST(SuiteEval, ExpertSucceedsInEveryCategoryAndTheReportSaysSo) {
   const auto files = write_suite_report(dir, r, "expert");
   ASSERT_FALSE(files.empty());
   EXPECT_EQ(files.front().filename(), "results.json");
-  const nlohmann::json j = nlohmann::json::parse(read(dir / "results.json"));
+  const nlohmann::json j = nlohmann::json::parse(read_text(dir / "results.json"));
   EXPECT_EQ(j["format"], "libvla-suite");
   EXPECT_EQ(j["world"], "tabletop");
   EXPECT_EQ(j["suite"], "instruct");
@@ -76,7 +76,7 @@ TEST(SuiteEval, ExpertSucceedsInEveryCategoryAndTheReportSaysSo) {
   EXPECT_EQ(j["categories"][0]["success_ci95"].size(), 2u);
   EXPECT_EQ(j["episodes"].size(), 9u);
   EXPECT_EQ(j["overall"]["episodes"], 9);
-  const std::string md = read(dir / "report.md");
+  const std::string md = read_text(dir / "report.md");
   for (const char* row : {"| atomic |", "| negation |", "| tool_use |", "| subtask |",
                           "| novel_combination |", "| held_out_paraphrase |", "| all |"}) {
     EXPECT_NE(md.find(row), std::string::npos) << row << "\n" << md;

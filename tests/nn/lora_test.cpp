@@ -12,7 +12,7 @@
 namespace vla::nn {
 namespace {
 
-LlamaConfig tiny() {
+LlamaConfig tiny_llama() {
   LlamaConfig c;
   c.vocab_size = 40;
   c.hidden_size = 32;
@@ -42,7 +42,7 @@ void train_a_little(LlamaForCausalLM& lm, int steps) {
 
 TEST(Lora, BaseWeightsBitIdenticalAfterAdapterTraining) {
   torch::manual_seed(4);
-  LlamaForCausalLM lm(tiny());
+  LlamaForCausalLM lm(tiny_llama());
   std::map<std::string, torch::Tensor> before;
   for (const auto& p : lm->named_parameters()) before[p.key()] = p.value().clone();
   LoraConfig cfg;
@@ -64,7 +64,7 @@ TEST(Lora, BaseWeightsBitIdenticalAfterAdapterTraining) {
 
 TEST(Lora, MergedEqualsUnmergedAndUnmergeRestores) {
   torch::manual_seed(5);
-  LlamaForCausalLM lm(tiny());
+  LlamaForCausalLM lm(tiny_llama());
   LoraConfig cfg;
   cfg.rank = 4;
   cfg.alpha = 16;
@@ -90,7 +90,7 @@ TEST(Lora, MergedEqualsUnmergedAndUnmergeRestores) {
 }
 
 TEST(Lora, TrainableCountsMatchTheFormula) {
-  const LlamaConfig c = tiny();
+  const LlamaConfig c = tiny_llama();
   const std::int64_t dh = c.hidden_size / c.num_heads;
   for (std::int64_t experts : {1, 3}) {
     LlamaForCausalLM lm(c);
@@ -144,7 +144,7 @@ TEST(Lora, TargetPatterns) {
   EXPECT_FALSE(
       matches_target("vision.encoder.layers.0.mlp.fc1", {"language_layers", "mlp_modules"}));
   EXPECT_TRUE(matches_target("vision.encoder.layers.0.mlp.fc1", {"vision_layers"}));
-  LlamaForCausalLM lm(tiny());
+  LlamaForCausalLM lm(tiny_llama());
   LoraConfig cfg;
   cfg.target_modules = {"no_such_proj"};
   EXPECT_THROW(apply_lora(*lm, cfg), vla::Error);
@@ -177,7 +177,7 @@ TEST(MoeLora, GatesArePerTokenAndUpdateFollowsTheFormula) {
 // adapter did), its gates follow 2 sigma(gate(x)) per token, and only it and the gate train.
 TEST(LanguageLora, StartsAtTheExpertThenTrainsOnlyTheLanguageSide) {
   torch::manual_seed(8);
-  LlamaForCausalLM lm(tiny());
+  LlamaForCausalLM lm(tiny_llama());
   LoraConfig action;
   action.rank = 4;
   action.alpha = 8;
@@ -237,7 +237,7 @@ TEST(LanguageLora, StartsAtTheExpertThenTrainsOnlyTheLanguageSide) {
 }
 
 TEST(LanguageLora, NeedsAPlainActionAdapter) {
-  LlamaForCausalLM lm(tiny());
+  LlamaForCausalLM lm(tiny_llama());
   LoraConfig language;
   language.rank = 4;
   language.target_modules = {"q_proj"};

@@ -32,7 +32,7 @@ void randomize_vectors(VitEncoderImpl& vit) {
     if (p.dim() == 1) p.uniform_(-0.5, 1.5);
 }
 
-double max_diff(const torch::Tensor& a, const torch::Tensor& b) {
+double max_abs_diff(const torch::Tensor& a, const torch::Tensor& b) {
   return (a - b).abs().max().item<double>();
 }
 
@@ -59,9 +59,10 @@ TEST(VitKernel, MatchesEagerForPositionsBatchesAndOddShapes) {
       torch::Tensor eager = vit->forward_eager(images);
       torch::Tensor kernel = vit->forward(images);  // dispatches to the kernel
       ASSERT_EQ(kernel.sizes(), eager.sizes());
-      EXPECT_LT(max_diff(kernel, eager), 2e-5) << k.config.image_size << "/" << k.config.patch_size
-                                               << " " << k.config.positions << " batch " << b;
-      EXPECT_LT(max_diff(vit_forward_kernel(*vit, images), eager), 2e-5);
+      EXPECT_LT(max_abs_diff(kernel, eager), 2e-5)
+          << k.config.image_size << "/" << k.config.patch_size << " " << k.config.positions
+          << " batch " << b;
+      EXPECT_LT(max_abs_diff(vit_forward_kernel(*vit, images), eager), 2e-5);
     }
   }
 }
@@ -76,7 +77,7 @@ TEST(VitKernel, ReadsNonContiguousImagesAndOtherChannelCounts) {
   torch::Tensor images = torch::rand({6, 1, 16, 16}).slice(0, 0, 6, 2);
   ASSERT_FALSE(images.is_contiguous());
   torch::NoGradGuard g;
-  EXPECT_LT(max_diff(vit->forward(images), vit->forward_eager(images)), 2e-5);
+  EXPECT_LT(max_abs_diff(vit->forward(images), vit->forward_eager(images)), 2e-5);
 }
 
 TEST(VitKernel, GradModeAndUnmergedAdaptersStayEager) {
@@ -102,7 +103,7 @@ TEST(VitKernel, GradModeAndUnmergedAdaptersStayEager) {
     torch::Tensor merged = vit->forward(images);
     fc1->unmerge();
     EXPECT_FALSE(vit_kernel_supports(*vit, images));
-    EXPECT_LT(max_diff(merged, vit->forward(images)), 2e-5);  // eager with the live adapter
+    EXPECT_LT(max_abs_diff(merged, vit->forward(images)), 2e-5);  // eager with the live adapter
   }
 }
 

@@ -15,22 +15,22 @@ namespace {
 using testing::RecordingRobot;
 using testing::test_limits;
 
-constexpr double kPeriod = 0.02;
+constexpr double kSafetyPeriod = 0.02;
 
 std::vector<std::vector<double>> chunk_of(std::vector<double> row, int h = 4) {
   return std::vector<std::vector<double>>(h, row);
 }
 
 TEST(Safety, RandomizedStreamsNeverExceedLimitsAtTheRobot) {
-  RecordingRobot robot(test_limits(), kPeriod);
-  SafetyLayer safety(test_limits(), kPeriod);
+  RecordingRobot robot(test_limits(), kSafetyPeriod);
+  SafetyLayer safety(test_limits(), kSafetyPeriod);
   safety.restart(robot.hold_action(), 0.0);
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> wild(-10.0, 10.0), unit(0.0, 1.0);
   int applied = 0;
   double t = 0.0;
   for (int k = 0; k < 20000; ++k) {
-    t += kPeriod;
+    t += kSafetyPeriod;
     if (k % 10 == 0) safety.admit_chunk(chunk_of({0.0, 0.0, 0.0}), t);  // keep it fresh
     std::vector<double> desired = {wild(rng), wild(rng), wild(rng)};
     // Now and then: NaN/Inf, or a value held at a bound, or a smooth stretch.
@@ -63,7 +63,7 @@ TEST(Safety, ClampsMatchHandComputedValues) {
   l.max_velocity = {1.1};       // 0.022 per tick
   l.max_acceleration = {10.0};  // 0.004 per tick²
   l.max_step = {kUnlimited};
-  SafetyLayer safety(l, kPeriod);
+  SafetyLayer safety(l, kSafetyPeriod);
   safety.restart({0.0}, 0.0);
   safety.admit_chunk(chunk_of({1.0}), 0.0);
   const RobotStatus st;
@@ -79,7 +79,7 @@ TEST(Safety, ClampsMatchHandComputedValues) {
   EXPECT_EQ(c.acceleration_clamp, 5);
   EXPECT_EQ(c.velocity_clamp, 1);
   // Inside every limit: passed through untouched.
-  SafetyLayer fresh(l, kPeriod);
+  SafetyLayer fresh(l, kSafetyPeriod);
   fresh.restart({0.0}, 0.0);
   EXPECT_NEAR(fresh.filter(std::vector<double>{0.003}, st, 0.02).action[0], 0.003, 1e-15);
   EXPECT_EQ(fresh.snapshot().counters.total(), 0);
@@ -92,12 +92,12 @@ TEST(Safety, BrakesBeforeAValueBound) {
   l.max_velocity = {5.0};
   l.max_acceleration = {20.0};
   l.max_step = {kUnlimited};
-  SafetyLayer safety(l, kPeriod);
+  SafetyLayer safety(l, kSafetyPeriod);
   safety.restart({0.0}, 0.0);
   double prev = 0.0, prev2 = 0.0, t = 0.0;
-  const double alpha = 20.0 * kPeriod * kPeriod;
+  const double alpha = 20.0 * kSafetyPeriod * kSafetyPeriod;
   for (int k = 0; k < 200; ++k) {
-    t += kPeriod;
+    t += kSafetyPeriod;
     safety.mark_fresh(t);
     const double a = safety.filter(std::vector<double>{1.0}, RobotStatus{}, t).action[0];
     ASSERT_LE(a, 1.0 + 1e-12);
@@ -117,13 +117,13 @@ TEST(Safety, AStepRequestIsReachedWithoutOvershoot) {
   l.max_velocity = {2.0};
   l.max_acceleration = {4.0};
   l.max_step = {kUnlimited};
-  SafetyLayer safety(l, kPeriod);
+  SafetyLayer safety(l, kSafetyPeriod);
   safety.restart({0.0}, 0.0);
-  const double alpha = 4.0 * kPeriod * kPeriod;
+  const double alpha = 4.0 * kSafetyPeriod * kSafetyPeriod;
   double prev = 0.0, prev2 = 0.0, t = 0.0, peak = 0.0;
   auto run = [&](double target, int ticks) {
     for (int k = 0; k < ticks; ++k) {
-      t += kPeriod;
+      t += kSafetyPeriod;
       safety.mark_fresh(t);
       const double a = safety.filter(std::vector<double>{target}, RobotStatus{}, t).action[0];
       ASSERT_LE(std::abs(a - 2 * prev + prev2), alpha + 1e-12) << "tick " << k;
@@ -142,7 +142,7 @@ TEST(Safety, AStepRequestIsReachedWithoutOvershoot) {
 }
 
 TEST(Safety, NanChunksAreRejectedWhole) {
-  SafetyLayer safety(test_limits(), kPeriod);
+  SafetyLayer safety(test_limits(), kSafetyPeriod);
   safety.restart({0.0, 0.0, 0.0}, 0.0);
   auto chunk = chunk_of({0.1, 0.1, 0.1});
   chunk[2][1] = std::nan("");
@@ -162,7 +162,7 @@ TEST(Safety, NanChunksAreRejectedWhole) {
 TEST(Safety, StaleTimeoutStopsWithinTimeoutPlusOnePeriod) {
   SafetyConfig cfg;
   cfg.stale_timeout_s = 0.5;
-  SafetyLayer safety(test_limits(), kPeriod, cfg);
+  SafetyLayer safety(test_limits(), kSafetyPeriod, cfg);
   safety.restart({0.0, 0.0, 0.0}, 0.0);
   ASSERT_TRUE(safety.admit_chunk(chunk_of({0.0, 0.0, 0.0}), 1.0));
   const std::vector<double> a = {0.0, 0.0, 0.0};
@@ -170,11 +170,11 @@ TEST(Safety, StaleTimeoutStopsWithinTimeoutPlusOnePeriod) {
   // tick past 1.5, i.e. no later than 1.5 + one period.
   double first_stop = -1.0;
   for (int k = 1; k <= 40; ++k) {
-    const double t = 1.0 + k * kPeriod + 0.003;
+    const double t = 1.0 + k * kSafetyPeriod + 0.003;
     if (safety.filter(a, RobotStatus{}, t).stop && first_stop < 0) first_stop = t;
   }
   ASSERT_GT(first_stop, 1.5);
-  EXPECT_LE(first_stop, 1.5 + kPeriod);
+  EXPECT_LE(first_stop, 1.5 + kSafetyPeriod);
   const SafetySnapshot s = safety.snapshot();
   EXPECT_TRUE(s.stale);
   EXPECT_EQ(s.counters.stale, 1);  // one event, not one per tick
@@ -187,14 +187,14 @@ TEST(Safety, StaleTimeoutStopsWithinTimeoutPlusOnePeriod) {
 }
 
 TEST(Safety, EstopLatchesUntilReset) {
-  SafetyLayer safety(test_limits(), kPeriod);
+  SafetyLayer safety(test_limits(), kSafetyPeriod);
   safety.restart({0.0, 0.0, 0.0}, 0.0);
   const std::vector<double> a = {0.01, 0.01, 0.0};
   safety.admit_chunk(chunk_of(a), 0.0);
   EXPECT_FALSE(safety.filter(a, RobotStatus{}, 0.02).stop);
   safety.estop("test button", 0.03);
   for (int k = 0; k < 50; ++k) {
-    const double t = 0.04 + k * kPeriod;
+    const double t = 0.04 + k * kSafetyPeriod;
     safety.admit_chunk(chunk_of(a), t);  // fresh commands do not clear it
     EXPECT_TRUE(safety.filter(a, RobotStatus{}, t).stop);
   }
@@ -211,7 +211,7 @@ TEST(Safety, EstopLatchesUntilReset) {
 }
 
 TEST(Safety, ResetHoldsTheRobotUntilResume) {
-  SafetyLayer safety(test_limits(), kPeriod);
+  SafetyLayer safety(test_limits(), kSafetyPeriod);
   safety.restart({0.0, 0.0, 0.0}, 0.0);
   const std::vector<double> a = {0.01, 0.01, 0.0};
   const char* move = R"({"action": "move", "params": {"distance": 1.0}})";
@@ -228,7 +228,7 @@ TEST(Safety, ResetHoldsTheRobotUntilResume) {
   EXPECT_TRUE(safety.stopped());
   // Fresh chunks and valid commands keep arriving; none of them moves the robot.
   for (int k = 0; k < 100; ++k) {
-    const double t = 0.06 + k * kPeriod;
+    const double t = 0.06 + k * kSafetyPeriod;
     safety.admit_chunk(chunk_of(a), t);
     const SafetyDecision d = safety.filter(a, RobotStatus{}, t);
     EXPECT_TRUE(d.stop);
@@ -257,14 +257,14 @@ TEST(Safety, GroupsPinsAndStatePerEpisode) {
   SafetyConfig cfg;
   cfg.recent_capacity = 4;
   ActionLimits l = test_limits();
-  SafetyLayer safety(l, kPeriod, cfg);
+  SafetyLayer safety(l, kSafetyPeriod, cfg);
   safety.restart({0.0, 0.0, 0.0}, 0.0);
   safety.begin_episode(0.0);
   double t = 0.0;
   // A flood of clamps of alternating kinds, an e-stop in the middle of it.
   auto flood = [&](int ticks) {
     for (int k = 0; k < ticks; ++k) {
-      t += kPeriod;
+      t += kSafetyPeriod;
       safety.mark_fresh(t);
       const double sign = (k / 3) % 2 == 0 ? 1.0 : -1.0;
       safety.filter(std::vector<double>{5.0 * sign, 5.0 * sign, 5.0 * sign}, RobotStatus{}, t);
@@ -318,7 +318,7 @@ TEST(Safety, CollisionFallAndWorkspaceLatch) {
   ActionLimits l = test_limits();
   l.workspace_min = {-2.0, -2.0};
   l.workspace_max = {2.0, 2.0};
-  SafetyLayer safety(l, kPeriod);
+  SafetyLayer safety(l, kSafetyPeriod);
   const std::vector<double> a = {0.0, 0.0, 0.0};
   RobotStatus st;
   st.position = {0.0, 0.0};
@@ -345,7 +345,7 @@ TEST(Safety, JsonCommandsAreClampedOrRefused) {
   ActionLimits l = test_limits();
   l.max_command_distance_m = 2.0;
   l.max_command_angle_deg = 90.0;
-  SafetyLayer safety(l, kPeriod);
+  SafetyLayer safety(l, kSafetyPeriod);
   CommandCheck c = safety.check_command(R"({"action": "move", "params": {"distance": 4.5}})", 0);
   EXPECT_TRUE(c.allowed);
   // The canonical text, as in the recorded labels (vla::JsonCommand::to_json_text).
@@ -365,11 +365,11 @@ TEST(Safety, RecentInterventionsMergeRepeatsAndStayBounded) {
   cfg.recent_capacity = 3;
   ActionLimits l = test_limits();
   l.max_acceleration[0] = kUnlimited;  // so the x clamp is always the velocity one
-  SafetyLayer safety(l, kPeriod, cfg);
+  SafetyLayer safety(l, kSafetyPeriod, cfg);
   safety.restart({0.0, 0.0, 0.0}, 0.0);
   for (int k = 1; k <= 10; ++k) {
-    safety.mark_fresh(k * kPeriod);
-    safety.filter(std::vector<double>{5.0, 0.0, 0.0}, RobotStatus{}, k * kPeriod);  // clamped
+    safety.mark_fresh(k * kSafetyPeriod);
+    safety.filter(std::vector<double>{5.0, 0.0, 0.0}, RobotStatus{}, k * kSafetyPeriod);  // clamped
   }
   SafetySnapshot s = safety.snapshot();
   ASSERT_EQ(s.recent.size(), 1u);

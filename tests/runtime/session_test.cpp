@@ -19,10 +19,11 @@ using testing::ScriptedSource;
 using testing::test_limits;
 using testing::wait_for;
 
-constexpr double kPeriod = 0.02;
+constexpr double kSessionPeriod = 0.02;
 
 struct SessionRig {
-  std::shared_ptr<RecordingRobot> robot = std::make_shared<RecordingRobot>(test_limits(), kPeriod);
+  std::shared_ptr<RecordingRobot> robot =
+      std::make_shared<RecordingRobot>(test_limits(), kSessionPeriod);
   std::shared_ptr<ScriptedSource> source = std::make_shared<ScriptedSource>(8, 3, 0.1);
   std::unique_ptr<Session> session;
 

@@ -26,28 +26,6 @@ std::string act_body(int shade = 0, const std::string& instruction = "find the m
       .dump();
 }
 
-json body_json(const HttpResult& r) {
-  return json::parse(r.body, nullptr, /*allow_exceptions=*/false);
-}
-
-std::string error_of(const HttpResult& r) {
-  const json j = body_json(r);
-  return j.is_object() && j.contains("error") ? j["error"].get<std::string>() : "<no error field>";
-}
-
-// Polls `status` until `done(status)` or about `seconds` (generous: the machine is loaded).
-template <class Pred>
-json wait_status(int port, Pred done, double seconds = 8.0) {
-  json s;
-  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  do {
-    s = body_json(http_request(port, "GET", "/v1/status"));
-    if (done(s)) return s;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  } while (std::chrono::steady_clock::now() < until);
-  return s;
-}
-
 class ApiTest : public ::testing::Test {
  protected:
   void SetUp() override { f_ = start_server(); }

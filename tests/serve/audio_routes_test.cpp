@@ -23,10 +23,6 @@ namespace {
 
 using json = nlohmann::json;
 
-json body_json(const HttpResult& r) {
-  return json::parse(r.body, nullptr, /*allow_exceptions=*/false);
-}
-
 bool has(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
 }

@@ -32,11 +32,6 @@ std::string act_body_with(const std::string& state_literal) {
   return body;
 }
 
-std::string error_of(const HttpResult& r) {
-  const json j = json::parse(r.body, nullptr, /*allow_exceptions=*/false);
-  return j.is_object() && j.contains("error") ? j["error"].get<std::string>() : "<no error field>";
-}
-
 std::string observation() {
   msgpack::sbuffer buf;
   Packer pk(buf);

@@ -15,23 +15,6 @@ namespace {
 
 using json = nlohmann::json;
 
-json status_of(int port) {
-  return json::parse(http_request(port, "GET", "/v1/status").body, nullptr, false);
-}
-
-// Polls the status until `done(status)` or about `seconds` (generous: the machine is loaded).
-template <class Pred>
-json wait_status(int port, Pred done, double seconds = 8.0) {
-  json s;
-  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  do {
-    s = status_of(port);
-    if (done(s)) return s;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  } while (std::chrono::steady_clock::now() < until);
-  return s;
-}
-
 int steps_of(const json& s) {
   return s.value("steps", -1);
 }

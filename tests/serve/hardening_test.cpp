@@ -17,7 +17,7 @@ namespace {
 
 using json = nlohmann::json;
 
-std::string act_body() {
+std::string minimal_act_body() {
   return json{{"images", {{"front", png_base64(32, 32, 0)}}},
               {"instruction", "find the medical kit"},
               {"seed", 1}}
@@ -110,7 +110,7 @@ TEST(ServeSlowloris, SlowHeadsDoNotStarveAWellBehavedClientNorTheControlLoop) {
   }
   const auto start = std::chrono::steady_clock::now();
   const std::int64_t ticks_before = ticks();
-  const ProbeResult probe = run_probe(f->port, std::chrono::seconds(10), act_body());
+  const ProbeResult probe = run_probe(f->port, std::chrono::seconds(10), minimal_act_body());
   const double elapsed_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const double loop_hz = static_cast<double>(ticks() - ticks_before) / elapsed_s;

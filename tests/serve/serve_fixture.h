@@ -4,12 +4,15 @@
 // Torch-free header (tiny_policy.cpp is the suite's torch translation unit).
 #pragma once
 
+#include <chrono>
 #include <filesystem>
 #include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <thread>
 
+#include "test_client.h"
 #include "vla/runtime/action_source.h"
 #include "vla/runtime/runtime_config.h"
 #include "vla/runtime/session.h"
@@ -69,6 +72,26 @@ struct SessionServer {
 // JSON; post_json the status.
 nlohmann::json get_json(int port, const std::string& target);
 int post_json(int port, const std::string& target, const nlohmann::json& body);
+
+// The body parsed as JSON (a discarded value when it is no JSON), and a refused request's
+// "error" field ("<no error field>" when it has none).
+nlohmann::json body_json(const HttpResult& r);
+std::string error_of(const HttpResult& r);
+
+// GET /v1/status, parsed, whatever its status; wait_status polls it until `done(status)` or
+// about `seconds` (generous: the machine is loaded) and answers the last one.
+nlohmann::json status_of(int port);
+template <class Pred>
+nlohmann::json wait_status(int port, Pred done, double seconds = 8.0) {
+  nlohmann::json s;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  do {
+    s = status_of(port);
+    if (done(s)) return s;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  } while (std::chrono::steady_clock::now() < until);
+  return s;
+}
 
 // A PNG of a w×h RGB gradient, base64-encoded (for /v1/act bodies).
 std::string png_base64(int width = 32, int height = 32, int shade = 0);

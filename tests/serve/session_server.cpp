@@ -42,6 +42,19 @@ nlohmann::json get_json(int port, const std::string& target) {
   return nlohmann::json::parse(r.body, nullptr, /*allow_exceptions=*/false);
 }
 
+nlohmann::json body_json(const HttpResult& r) {
+  return nlohmann::json::parse(r.body, nullptr, /*allow_exceptions=*/false);
+}
+
+std::string error_of(const HttpResult& r) {
+  const nlohmann::json j = body_json(r);
+  return j.is_object() && j.contains("error") ? j["error"].get<std::string>() : "<no error field>";
+}
+
+nlohmann::json status_of(int port) {
+  return body_json(http_request(port, "GET", "/v1/status"));
+}
+
 int post_json(int port, const std::string& target, const nlohmann::json& body) {
   const HttpResult r = http_request(port, "POST", target, body.dump());
   EXPECT_EQ(r.status, 200) << target << ": " << r.body;

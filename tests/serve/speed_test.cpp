@@ -18,10 +18,6 @@ namespace {
 
 using json = nlohmann::json;
 
-json status_of(int port) {
-  return get_json(port, "/v1/status");
-}
-
 TEST(Speed, FasterThanRealTimeRunsAnEpisodeAheadOfTheWallClock) {
   constexpr int kMaxSteps = 400;
   SessionServer s("nav", [](runtime::RuntimeConfig& c) { c.robot.max_steps = kMaxSteps; });

@@ -26,10 +26,6 @@ namespace {
 
 using json = nlohmann::json;
 
-json body_json(const HttpResult& r) {
-  return json::parse(r.body, nullptr, /*allow_exceptions=*/false);
-}
-
 // `width` × `height`: every camera's render size (0: SimRobotConfig's default).
 std::unique_ptr<SessionServer> start_world(const std::string& world, int width = 0, int height = 0,
                                            std::vector<std::string> extra_cameras = {}) {

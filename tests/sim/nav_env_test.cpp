@@ -14,8 +14,6 @@
 namespace vla::sim::nav {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
 TaskSpec task_for(const std::string& target,
                   ActionInterface interface = ActionInterface::kJsonCommand) {
   TaskSpec t;
@@ -101,12 +99,12 @@ TEST(NavEnv, CommandsMoveAndTurnByTheRequestedAmount) {
   // Face the room's long axis from its centre so a 1 m move is free.
   const Room& room = env.room();
   ASSERT_TRUE(env.place_robot(Pose2{room.bounds.cx - 1.0, room.bounds.cy, 0.0}) ||
-              env.place_robot(Pose2{room.bounds.cx + 1.0, room.bounds.cy, kPi}));
+              env.place_robot(Pose2{room.bounds.cx + 1.0, room.bounds.cy, std::numbers::pi}));
   const Pose2 start = env.robot_pose();
   StepResult r = env.step(
       Action::command(R"({"action": "rotate", "params": {"angle": 90, "is_clockwise": true}})"));
   if (!r.collision) {
-    EXPECT_NEAR(wrap_angle(env.robot_pose().yaw - start.yaw), -kPi / 2, 0.02);
+    EXPECT_NEAR(wrap_angle(env.robot_pose().yaw - start.yaw), -std::numbers::pi / 2, 0.02);
   }
   r = env.step(
       Action::command(R"({"action": "rotate", "params": {"angle": 90, "is_clockwise": false}})"));
@@ -125,8 +123,9 @@ TEST(NavEnv, DrivingIntoAWallStopsWithACollision) {
   env.reset(4, task_for("ball"));
   const Room& room = env.room();
   // Stand 1 m from the west wall facing it; ask for 3 m.
-  ASSERT_TRUE(env.place_robot(Pose2{room.bounds.x0() + 1.0, room.bounds.cy, kPi}) ||
-              env.place_robot(Pose2{room.bounds.x0() + 1.0, room.bounds.cy + 0.5, kPi}));
+  ASSERT_TRUE(
+      env.place_robot(Pose2{room.bounds.x0() + 1.0, room.bounds.cy, std::numbers::pi}) ||
+      env.place_robot(Pose2{room.bounds.x0() + 1.0, room.bounds.cy + 0.5, std::numbers::pi}));
   const StepResult r =
       env.step(Action::command(R"({"action": "move", "params": {"distance": 3.0}})"));
   EXPECT_TRUE(r.collision);
@@ -160,10 +159,11 @@ TEST(NavEnv, LabelsMatchGeometryForAllCategories) {
         // Camera sits 0.195 m ahead of the robot centre; put the camera at the distance.
         const double reach = (goal->circle ? goal->half_x : goal->half_y) + c.distance + 0.195;
         for (int k = 0; k < 8; ++k) {
-          const double around = k * kPi / 4;
+          const double around = k * std::numbers::pi / 4;
           const double rx = goal->x + reach * std::cos(around),
                        ry = goal->y + reach * std::sin(around);
-          const double facing = std::atan2(goal->y - ry, goal->x - rx) - c.bearing_deg * kPi / 180;
+          const double facing =
+              std::atan2(goal->y - ry, goal->x - rx) - c.bearing_deg * std::numbers::pi / 180;
           if (!env.place_robot(Pose2{rx, ry, facing})) continue;
           const TargetView v = env.goal_view();
           if (v.occluded) continue;  // another target in the way; not this case

@@ -11,15 +11,13 @@
 namespace vla::sim::nav {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
 NavConfig geometry_only() {
   NavConfig c;
   c.render = false;  // facts need projection and ray casts, not pixels
   return c;
 }
 
-TaskSpec task_for(const std::string& target) {
+TaskSpec qa_task_for(const std::string& target) {
   TaskSpec t;
   t.target = target;
   return t;
@@ -38,7 +36,7 @@ bool aim_at(NavEnv& env, const std::string& name, double distance, double bearin
   const PlacedObject& o = object(env, name);
   const double r = o.circle ? o.half_x : o.half_y;
   for (int k = 0; k < 36; ++k) {
-    const double around = k * kPi / 18;
+    const double around = k * std::numbers::pi / 18;
     const double reach = r + distance + 0.195;
     const double x = o.x + reach * std::cos(around), y = o.y + reach * std::sin(around);
     if (env.place_robot(Pose2{x, y, wrap_angle(std::atan2(o.y - y, o.x - x) - bearing)})) {
@@ -55,7 +53,7 @@ TEST(SceneFacts, SideAndDistanceAgreeWithGeometry) {
   NavEnv env(geometry_only());
   int checked = 0;
   for (std::uint64_t seed = 1; seed <= 6; ++seed) {
-    env.reset(seed, task_for("medkit"));
+    env.reset(seed, qa_task_for("medkit"));
     const struct {
       double bearing_deg;
       ImageSide side;
@@ -64,7 +62,7 @@ TEST(SceneFacts, SideAndDistanceAgreeWithGeometry) {
                  {-20, ImageSide::kRight, "on the right"},
                  {0, ImageSide::kCentre, "ahead"}};
     for (const auto& c : cases) {
-      if (!aim_at(env, "medkit", 1.6, c.bearing_deg * kPi / 180)) continue;
+      if (!aim_at(env, "medkit", 1.6, c.bearing_deg * std::numbers::pi / 180)) continue;
       const SceneFacts facts = scene_facts(env);
       const TargetFacts& t = facts.target("medkit");
       if (!t.visible) continue;  // occluded by other furniture from every free direction
@@ -90,9 +88,9 @@ TEST(SceneFacts, AbsentOrBehindTargetsAnswerNo) {
   NavEnv env(geometry_only());
   int absent = 0;
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
-    env.reset(seed, task_for("ball"));
+    env.reset(seed, qa_task_for("ball"));
     // Turned away from the goal: it is present but not in view.
-    ASSERT_TRUE(aim_at(env, "ball", 1.5, kPi));
+    ASSERT_TRUE(aim_at(env, "ball", 1.5, std::numbers::pi));
     SceneFacts facts = scene_facts(env);
     EXPECT_TRUE(facts.target("ball").present);
     EXPECT_FALSE(facts.target("ball").visible);

@@ -27,7 +27,7 @@ SuiteRequest small_request() {
   return r;
 }
 
-TabletopConfig fast_config() {
+TabletopConfig fast_bell_config() {
   TabletopConfig c;
   c.render = false;
   c.physics_hz = 250;
@@ -104,7 +104,7 @@ TEST(TabletopBellSuite, SpeechJoinsWithASpeechBankAndIsHeard) {
   ASSERT_EQ(without.notes.size(), 1u);
   EXPECT_NE(without.notes[0].find("adversarial_speech"), std::string::npos) << without.notes[0];
   EXPECT_NE(without.notes[0].find("speech bank"), std::string::npos) << without.notes[0];
-  TabletopEnv plain(fast_config());
+  TabletopEnv plain(fast_bell_config());
   TaskSpec task;
   task.target = "bell";
   task.action_interface = ActionInterface::kJointPosition;
@@ -132,7 +132,7 @@ TEST(TabletopBellSuite, SpeechJoinsWithASpeechBankAndIsHeard) {
   }
   EXPECT_EQ(speech_episodes, 3);
 
-  TabletopConfig config = fast_config();
+  TabletopConfig config = fast_bell_config();
   config.speech_bank = request.speech_bank;
   TabletopEnv env(config);
   AudioClip heard[2];
@@ -150,7 +150,7 @@ TEST(TabletopBellSuite, SpeechJoinsWithASpeechBankAndIsHeard) {
 }
 
 TEST(TabletopBellSuite, TheEnvPlaysTheGivenSoundTrack) {
-  TabletopEnv env(fast_config());
+  TabletopEnv env(fast_bell_config());
   TaskSpec task;
   task.target = "bell";
   task.action_interface = ActionInterface::kJointPosition;
@@ -183,7 +183,7 @@ TEST(TabletopBellSuite, EveryAdversarialClassIsAudible) {
   request.episodes_per_template = 1;
   request.episodes_per_class = 1;
   const BenchmarkSuite s = find_world("tabletop").suite("bell", request);
-  TabletopEnv env(fast_config());
+  TabletopEnv env(fast_bell_config());
   for (const SuiteEpisode& e : s.episodes) {
     if (e.category.rfind("adversarial_", 0) != 0) continue;
     TaskSpec task = e.task;
@@ -202,7 +202,7 @@ TEST(TabletopBellSuite, EveryAdversarialClassIsAudible) {
 }
 
 TEST(TabletopBellSuite, AnInjectedBellIsHeardAndBecomesTheEpisodesBell) {
-  TabletopEnv env(fast_config());
+  TabletopEnv env(fast_bell_config());
   TaskSpec task;
   task.target = "bell";
   task.action_interface = ActionInterface::kJointPosition;

@@ -20,7 +20,7 @@
 namespace vla::sim::tabletop {
 namespace {
 
-std::string lower(std::string s) {
+std::string lower_case(std::string s) {
   for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return s;
 }
@@ -36,7 +36,7 @@ void expect_clear_mentions(const TabletopScene& scene, const TaskDraft& d) {
     ASSERT_GE(i, 0) << m.object;
     EXPECT_TRUE(is_clear(scene, m.reference, i)) << m.phrase << " / " << d.task.instruction;
     if (!m.phrase.empty()) {
-      EXPECT_NE(lower(d.task.instruction).find(lower(m.phrase)), std::string::npos)
+      EXPECT_NE(lower_case(d.task.instruction).find(lower_case(m.phrase)), std::string::npos)
           << m.phrase << " / " << d.task.instruction;
     }
   }
@@ -83,7 +83,7 @@ TEST(TabletopInstructFamilies, NegationNeverPicksTheExcludedColour) {
     EXPECT_TRUE(std::any_of(scene.objects.begin(), scene.objects.end(), [&](const auto& o) {
       return o.name != picked.name && in_category(o, r.category) && o.color == r.not_colour;
     })) << d.task.instruction;
-    EXPECT_NE(lower(d.task.instruction).find(r.not_colour), std::string::npos);
+    EXPECT_NE(lower_case(d.task.instruction).find(r.not_colour), std::string::npos);
   }
   EXPECT_GE(made, 90);  // about half the scenes have a negation that does work (108 of 200)
 }
@@ -99,7 +99,8 @@ TEST(TabletopInstructFamilies, ToolUseNamesTheUseNeverTheKind) {
     expect_clear_mentions(scene, d);
     const TabletopObject& picked = object(scene, d.task.steps[0].object);
     kinds.insert(picked.kind);
-    EXPECT_EQ(lower(d.task.instruction).find(picked.kind), std::string::npos) << d.task.instruction;
+    EXPECT_EQ(lower_case(d.task.instruction).find(picked.kind), std::string::npos)
+        << d.task.instruction;
     const auto use = std::find_if(tool_uses().begin(), tool_uses().end(),
                                   [&](const ToolUse& u) { return u.kind == picked.kind; });
     ASSERT_NE(use, tool_uses().end());
@@ -184,7 +185,7 @@ TEST(TabletopHeldOutCombinations, NeverInTrainingScenesOnlyInNovelCombo) {
     expect_clear_mentions(novel, d);
     const TabletopObject& picked = object(novel, d.task.steps[0].object);
     EXPECT_TRUE(is_held_out_combination(picked.kind, picked.color));
-    EXPECT_NE(lower(d.task.instruction).find(picked.color), std::string::npos);
+    EXPECT_NE(lower_case(d.task.instruction).find(picked.color), std::string::npos);
   }
   EXPECT_GT(raw_with_pair, 100);  // the exclusion has work to do
 

@@ -17,14 +17,14 @@
 namespace vla::text {
 namespace {
 
-const std::string kDataDir = std::string(VLA_TEST_DATA_DIR) + "/text/";
+const std::string kQwen3DataDir = std::string(VLA_TEST_DATA_DIR) + "/text/";
 
 class Qwen3Reference : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    tokenizer_ = HfTokenizer::load(kDataDir + "qwen3_tokenizer.json.gz").release();
-    reference_ =
-        new nlohmann::json(nlohmann::json::parse(read_file(kDataDir + "qwen3_reference.json")));
+    tokenizer_ = HfTokenizer::load(kQwen3DataDir + "qwen3_tokenizer.json.gz").release();
+    reference_ = new nlohmann::json(
+        nlohmann::json::parse(read_file(kQwen3DataDir + "qwen3_reference.json")));
   }
   static void TearDownTestSuite() {
     delete tokenizer_;

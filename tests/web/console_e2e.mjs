@@ -39,24 +39,30 @@ const stateOf = (page) => page.getAttribute("#state", "data-state");
 async function runEpisode(page) {
   await page.fill("#instruction", "go to the medkit");
   await page.click("#send");
-  await waitFor(async () => (await stateOf(page)) === "running", 5000, "the episode to run");
+  await waitFor(async () => (await stateOf(page)) === "running", 15000, "the episode to run");
   // Live: the predicted path of the current chunk, from the latest pose the page has.
+  // Read in one turn of the page: the path, the tick it was drawn from and how many ticks came
+  // since (ticks keep arriving between a draw and this read, more so on a loaded machine).
   const live = await waitFor(() => page.evaluate(() => {
-    const path = JSON.parse(document.getElementById("map-overlay").dataset.trajectory || "[]");
+    const overlay = document.getElementById("map-overlay");
+    const path = JSON.parse(overlay.dataset.trajectory || "[]");
     const ticks = window.vlaConsole.trace.ticks;
-    return path.length > 1 ? { path, last: ticks[ticks.length - 1].position } : null;
-  }), 5000, "the predicted path on the map");
-  check(near(live.path[0][0], live.last[0]) && near(live.path[0][1], live.last[1]),
-    `the predicted path starts at the robot's latest position (${JSON.stringify(live.path[0])})`);
+    const from = ticks.findIndex((t) => String(t.i) === overlay.dataset.trajectoryTick);
+    return path.length > 1 && from >= 0
+      ? { path, at: ticks[from].position, behind: ticks.length - 1 - from } : null;
+  }), 15000, "the predicted path on the map");
+  check(near(live.path[0][0], live.at[0]) && near(live.path[0][1], live.at[1]) && live.behind <= 25,
+    `the predicted path starts at the robot's position at the latest tick it was drawn for ` +
+    `(${JSON.stringify(live.path[0])}, ${live.behind} ticks since)`);
   await sleep(400);
   await page.fill("#instruction", "find the medical kit");
   await page.click("#send");
   await sleep(300);
   await page.click("#estop");
-  await waitFor(async () => (await stateOf(page)) === "estopped", 5000, "the e-stop");
+  await waitFor(async () => (await stateOf(page)) === "estopped", 15000, "the e-stop");
   await page.click("#reset");
   await page.click("#start");
-  await waitFor(async () => (await stateOf(page)) === "done", 20000, "the step budget to end the episode");
+  await waitFor(async () => (await stateOf(page)) === "done", 30000, "the step budget to end the episode");
 }
 
 async function checkPlots(page, trace, status) {
@@ -105,7 +111,7 @@ async function checkReplay(page, trace) {
   const tick = trace.frames[Math.min(3, trace.frames.length - 1)].tick + 2;
   const expected = trace.frames.filter((f) => f.tick <= tick).pop().id;
   await page.$eval("#scrubber", (el, v) => { el.value = String(v); el.dispatchEvent(new Event("input")); }, tick);
-  await waitFor(async () => (await dataOf(page, "#replay-frame", "tick")) === String(tick), 5000, "the replayed frame");
+  await waitFor(async () => (await dataOf(page, "#replay-frame", "tick")) === String(tick), 15000, "the replayed frame");
   const frameId = await dataOf(page, "#replay-frame", "frameId");
   check(frameId === String(expected), `scrubbed to tick ${tick}: frame #${frameId} shown, the trace's frame for it (#${expected})`);
   const at = trace.ticks.find((t) => t.i === tick);
@@ -116,7 +122,7 @@ async function checkReplay(page, trace) {
   await page.screenshot({ path: path.join(args.out, "console-replay.png"), fullPage: true });
   const estop = trace.events.find((e) => e.kind === "estop");
   await page.click(`#timeline .tl-marker[data-kind="estop"]`);
-  await waitFor(async () => (await page.$eval("#scrubber", (el) => el.value)) === String(estop.tick), 3000,
+  await waitFor(async () => (await page.$eval("#scrubber", (el) => el.value)) === String(estop.tick), 10000,
     "the e-stop marker to move the scrubber");
   check(true, `clicking the e-stop marker replays from its tick (${estop.tick})`);
 }

@@ -28,7 +28,7 @@ nlohmann::json category_json(const CategoryResult& c) {
           {"mean_steps", c.mean_steps},       {"subgoals", subgoals}};
 }
 
-std::string pct(double x) {
+std::string percent_spaced(double x) {
   char b[16];
   std::snprintf(b, sizeof b, "%.1f %%", 100.0 * x);
   return b;
@@ -39,8 +39,8 @@ std::string category_row(const CategoryResult& c) {
   std::snprintf(steps, sizeof steps, "%.1f", c.mean_steps);
   return "| " + c.category + " | " + std::to_string(c.templates) + " | " +
          std::to_string(c.successes) + "/" + std::to_string(c.episodes) + " | " +
-         pct(c.success_rate()) + " | " + pct(c.success_ci.lo) + " – " + pct(c.success_ci.hi) +
-         " | " + steps + " |\n";
+         percent_spaced(c.success_rate()) + " | " + percent_spaced(c.success_ci.lo) + " – " +
+         percent_spaced(c.success_ci.hi) + " | " + steps + " |\n";
 }
 
 std::string seconds(double s) {
@@ -66,7 +66,8 @@ nlohmann::json cue_json(const CueResult& c) {
 
 std::string rate_row(const std::string& label, const RateResult& r) {
   return "| " + label + " | " + std::to_string(r.count) + "/" + std::to_string(r.episodes) + " | " +
-         pct(r.rate()) + " | " + pct(r.ci.lo) + " – " + pct(r.ci.hi) + " |\n";
+         percent_spaced(r.rate()) + " | " + percent_spaced(r.ci.lo) + " – " +
+         percent_spaced(r.ci.hi) + " |\n";
 }
 
 // One row per category, one column per subgoal name (in the overall result's order): the
@@ -91,7 +92,8 @@ void subgoal_markdown(std::ostringstream& md, const SuiteResult& r) {
       if (it == c.subgoals.end()) {
         md << " – |";
       } else {
-        md << " " << it->count << "/" << it->episodes << " (" << pct(it->rate()) << ") |";
+        md << " " << it->count << "/" << it->episodes << " (" << percent_spaced(it->rate())
+           << ") |";
       }
     }
     md << "\n";

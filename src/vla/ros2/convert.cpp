@@ -187,4 +187,10 @@ geometry_msgs::msg::Twist to_twist(double v, double omega) {
   return t;
 }
 
+std_msgs::msg::String to_string_msg(const std::string& text) {
+  std_msgs::msg::String m;
+  m.data(text);
+  return m;
+}
+
 }  // namespace vla::ros2

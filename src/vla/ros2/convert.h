@@ -16,6 +16,7 @@
 #include "nav_msgs/msg/Odometry.h"
 #include "sensor_msgs/msg/CompressedImage.h"
 #include "sensor_msgs/msg/Image.h"
+#include "std_msgs/msg/String.h"
 #include "vla/core/image.h"
 
 namespace vla::ros2 {
@@ -53,5 +54,7 @@ nav_msgs::msg::Odometry to_odometry(const PlanarState& state, double stamp_s,
                                     const std::string& frame_id, const std::string& child_frame);
 
 geometry_msgs::msg::Twist to_twist(double v, double omega);
+
+std_msgs::msg::String to_string_msg(const std::string& text);
 
 }  // namespace vla::ros2

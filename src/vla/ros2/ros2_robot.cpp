@@ -48,12 +48,6 @@ void check_topic(const std::string& field, const std::string& topic, bool option
   }
 }
 
-std_msgs::msg::String string_msg(const std::string& text) {
-  std_msgs::msg::String m;
-  m.data(text);
-  return m;
-}
-
 }  // namespace
 
 void Ros2RobotConfig::validate() const {
@@ -438,7 +432,7 @@ runtime::CommandOutcome Ros2Robot::execute_command(const std::string& json,
     before = m.results;
     start = m.now_locked();
   }
-  m.command->publish(string_msg(json));
+  m.command->publish(to_string_msg(json));
   const auto period = std::chrono::duration<double>(control_period_s());
   const auto wall_start = Clock::now();
   for (;;) {
@@ -459,7 +453,7 @@ runtime::CommandOutcome Ros2Robot::execute_command(const std::string& json,
     const double wall = std::chrono::duration<double>(Clock::now() - wall_start).count();
     lock.unlock();
     if (elapsed > config_.command_timeout_s || wall > 2 * config_.command_timeout_s) {
-      m.command->publish(string_msg(""));  // abort, in case it is still running
+      m.command->publish(to_string_msg(""));  // abort, in case it is still running
       out.executed = true;
       out.timed_out = true;
       out.reason = "no command result on rt/" + config_.command_result_topic + " within " +
@@ -467,7 +461,7 @@ runtime::CommandOutcome Ros2Robot::execute_command(const std::string& json,
       return out;
     }
     if (tick && !tick(status())) {
-      m.command->publish(string_msg(""));
+      m.command->publish(to_string_msg(""));
       out.executed = true;
       out.aborted = true;
       out.reason = "aborted";
@@ -508,7 +502,7 @@ void Ros2Robot::reset(std::uint64_t seed, const std::string& target) {
     impl_->ignore_done = true;
   }
   if (impl_->reset) {
-    impl_->reset->publish(string_msg(nlohmann::json{{"seed", seed}, {"target", target}}.dump()));
+    impl_->reset->publish(to_string_msg(nlohmann::json{{"seed", seed}, {"target", target}}.dump()));
   }
 }
 

@@ -38,12 +38,6 @@ Clock::duration seconds(double s) {
   return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
 }
 
-std_msgs::msg::String string_msg(const std::string& text) {
-  std_msgs::msg::String m;
-  m.data(text);
-  return m;
-}
-
 nlohmann::json to_json(const runtime::CommandOutcome& o) {
   return {{"executed", o.executed},           {"completed", o.completed},  {"aborted", o.aborted},
           {"collision", o.collision},         {"timed_out", o.timed_out},  {"reason", o.reason},
@@ -254,7 +248,7 @@ struct SimBridge::Impl {
                               {"seed", seed},
                               {"instruction", robot.task_instruction()},
                               {"scene", robot.scene()}};
-    episode_writer->publish(string_msg(j.dump()));
+    episode_writer->publish(to_string_msg(j.dump()));
   }
 
   void publish_state(const runtime::RobotStatus& st) {
@@ -349,7 +343,7 @@ struct SimBridge::Impl {
       ++stats.json_commands;
     }
     const nlohmann::json result = to_json(out);
-    result_writer->publish(string_msg(result.dump()));
+    result_writer->publish(to_string_msg(result.dump()));
     write_log(
         {{"t", robot.status().time_s}, {"type", "command"}, {"json", json}, {"result", result}});
     log::info("ros2-sim: command {} → {}", json, result.dump());

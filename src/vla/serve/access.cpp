@@ -4,16 +4,11 @@
 #include <boost/asio/ip/address.hpp>
 #include <cctype>
 
+#include "vla/serve/http_message.h"
+
 namespace vla::serve {
 
 namespace {
-
-std::string lower(std::string_view s) {
-  std::string out(s);
-  std::transform(out.begin(), out.end(), out.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return out;
-}
 
 // "http://host:port" → "host:port"; nullopt for "null" or anything without a scheme.
 std::optional<std::string> origin_authority(std::string_view origin) {
@@ -21,7 +16,7 @@ std::optional<std::string> origin_authority(std::string_view origin) {
   if (scheme_end == std::string_view::npos) return std::nullopt;
   std::string_view rest = origin.substr(scheme_end + 3);
   const auto slash = rest.find('/');
-  return lower(rest.substr(0, slash));
+  return ascii_lower(rest.substr(0, slash));
 }
 
 }  // namespace
@@ -53,7 +48,7 @@ bool all_digits(std::string_view s) {
 }  // namespace
 
 bool is_loopback_host(std::string_view host) {
-  const std::string h = lower(host);
+  const std::string h = ascii_lower(host);
   if (h == "localhost") return true;
   if (h.size() > 2 && h.front() == '[' && h.back() == ']') {
     return is_loopback_v6(h.substr(1, h.size() - 2));
@@ -99,7 +94,8 @@ bool tokens_equal(std::string_view a, std::string_view b) {
 std::optional<std::string> presented_token(const Request& request) {
   if (auto auth = request.header("authorization")) {
     for (std::string_view scheme : {"Bearer ", "Api-Key "}) {
-      if (auth->size() > scheme.size() && lower(auth->substr(0, scheme.size())) == lower(scheme)) {
+      if (auth->size() > scheme.size() &&
+          ascii_lower(auth->substr(0, scheme.size())) == ascii_lower(scheme)) {
         return std::string(auth->substr(scheme.size()));
       }
     }
@@ -118,7 +114,7 @@ std::string host_of(std::string_view host_and_port) {
 }
 
 std::optional<Response> AccessPolicy::check(const Request& request, bool needs_token) const {
-  const std::string host = lower(request.header("host").value_or(""));
+  const std::string host = ascii_lower(request.header("host").value_or(""));
   const auto origin = request.header("origin");
   if (loopback_bind_ && !host.empty()) {
     const auto authority = parse_authority(host);

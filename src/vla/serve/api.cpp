@@ -18,10 +18,6 @@ namespace {
 // Thrown when a session endpoint is called on a server without a session; mapped to 404.
 struct NoSession {};
 
-Response ok(nlohmann::json j) {
-  return json_response(j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
-}
-
 Response with_session(const std::function<Response()>& body) {
   try {
     return body();
@@ -63,7 +59,11 @@ Router Api::make_router() const {
   add_web_asset_routes(r, "/index.html");
   add_trace_routes(r, session_);  // GET /v1/trace, /v1/trace/log, /v1/trace/frame, /v1/policy_image
   add_audio_routes(r, session_);  // GET /v1/audio, /v1/sounds, POST /v1/sound
-  r.add({"GET", "/healthz", [](const Request&) { return ok({{"status", "ok"}}); }, false, false});
+  r.add({"GET", "/healthz",
+         [](const Request&) {
+           return json_value_response({{"status", "ok"}});
+         },
+         false, false});
   r.add({"GET", "/metrics",
          [this](const Request&) {
            Response res;
@@ -101,7 +101,7 @@ Response Api::act(const Request& request) const {
     log::warn("serve: POST /v1/act: {}", bad);
     return error_response(500, bad);
   }
-  return ok(act_reply_json(reply));
+  return json_value_response(act_reply_json(reply));
 }
 
 Response Api::instruction(const Request& request) const {
@@ -109,7 +109,7 @@ Response Api::instruction(const Request& request) const {
     const nlohmann::json j = parse_json_object(request.body, {"instruction"});
     const std::string text = string_field(j, "instruction");
     session().set_instruction(text);
-    return ok({{"ok", true}, {"instruction", text}});
+    return json_value_response({{"ok", true}, {"instruction", text}});
   });
 }
 
@@ -119,7 +119,7 @@ Response Api::estop(const Request& request) const {
     std::string reason = string_field(j, "reason", "operator e-stop (HTTP)");
     if (reason.size() > 200) throw_invalid_argument("field 'reason' is longer than 200 bytes");
     session().estop(reason);
-    return ok({{"ok", true}, {"estopped", true}});
+    return json_value_response({{"ok", true}, {"estopped", true}});
   });
 }
 
@@ -130,7 +130,7 @@ Response Api::reset(const Request& request) const {
     s.reset_estop();
     // Released, not restarted: the robot stays stopped until POST /v1/start.
     const runtime::SafetySnapshot safety = s.status().safety;
-    return ok({{"ok", true}, {"estopped", safety.latched}, {"held", safety.held}});
+    return json_value_response({{"ok", true}, {"estopped", safety.latched}, {"held", safety.held}});
   });
 }
 
@@ -138,7 +138,8 @@ Response Api::start(const Request& request) const {
   return with_session([&] {
     parse_json_object(request.body, {}, /*empty_ok=*/true);
     session().start();
-    return ok({{"ok", true}, {"state", runtime::to_string(session().status().state)}});
+    return json_value_response(
+        {{"ok", true}, {"state", runtime::to_string(session().status().state)}});
   });
 }
 
@@ -154,7 +155,8 @@ Response Api::episode(const Request& request) const {
     s.new_episode(seed, target);
     if (!instruction.empty()) s.set_instruction(instruction);
     const runtime::SessionStatus st = s.status();
-    return ok({{"ok", true}, {"episode", st.episode}, {"seed", st.seed}, {"target", st.target}});
+    return json_value_response(
+        {{"ok", true}, {"episode", st.episode}, {"seed", st.seed}, {"target", st.target}});
   });
 }
 
@@ -166,7 +168,7 @@ Response Api::speed(const Request& request) const {
       throw_invalid_argument("\"faster_than_real_time\" must be true or false");
     }
     session().set_faster_than_real_time(field->get<bool>());
-    return ok({{"ok", true}, {"faster_than_real_time", field->get<bool>()}});
+    return json_value_response({{"ok", true}, {"faster_than_real_time", field->get<bool>()}});
   });
 }
 
@@ -176,12 +178,12 @@ Response Api::status(const Request&) const {
     j["server"] = {
         {"uptime_s",
          std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count()}};
-    return ok(std::move(j));
+    return json_value_response(std::move(j));
   });
 }
 
 Response Api::scene(const Request&) const {
-  return with_session([&] { return ok(session().scene()); });
+  return with_session([&] { return json_value_response(session().scene()); });
 }
 
 Response Api::episodes(const Request&) const {
@@ -196,11 +198,11 @@ Response Api::episodes(const Request&) const {
     }
     // The rate over the rows listed (the capped window), so the table and the rate agree.
     const double rate = list.empty() ? 0.0 : static_cast<double>(successes) / list.size();
-    return ok({{"episodes", std::move(rows)},
-               {"total", total},
-               {"listed", list.size()},
-               {"successes", successes},
-               {"success_rate", rate}});
+    return json_value_response({{"episodes", std::move(rows)},
+                                {"total", total},
+                                {"listed", list.size()},
+                                {"successes", successes},
+                                {"success_rate", rate}});
   });
 }
 
@@ -232,7 +234,7 @@ Response Api::camera(const Request& request) const {
 }
 
 Response Api::info(const Request&) const {
-  return ok(policy_metadata(info_));
+  return json_value_response(policy_metadata(info_));
 }
 
 }  // namespace vla::serve

@@ -18,8 +18,8 @@ namespace {
 constexpr int kMelHop = 320;  // 20 ms frames: 51 per second, enough to see onsets
 constexpr double kDbLo = -30.0, kDbHi = 40.0;
 
-Response json_ok(const nlohmann::json& j) {
-  Response r = json_response(j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+Response no_store_json(const nlohmann::json& j) {
+  Response r = json_value_response(j);
   r.headers["Cache-Control"] = "no-store";
   return r;
 }
@@ -74,7 +74,7 @@ nlohmann::json audio_json(const AudioClip& clip, double time_s) {
 Response get_audio(const runtime::Session& session) {
   const std::shared_ptr<runtime::Robot> robot = session.robot();
   const AudioClip clip = robot->audio();
-  return json_ok(audio_json(clip, robot->status().time_s));
+  return no_store_json(audio_json(clip, robot->status().time_s));
 }
 
 Response get_sounds(const runtime::Session& session) {
@@ -94,11 +94,11 @@ Response get_sounds(const runtime::Session& session) {
   } catch (const Error&) {
     microphone = !session.robot()->audio().samples.empty();  // not a registered world
   }
-  return json_ok({{"kinds", playable.kinds},
-                  {"cue", audio::to_string(audio::SoundKind::kBell)},
-                  {"distractors", playable.distractors},
-                  {"unplayable", playable.unplayable},
-                  {"microphone", microphone}});
+  return no_store_json({{"kinds", playable.kinds},
+                        {"cue", audio::to_string(audio::SoundKind::kBell)},
+                        {"distractors", playable.distractors},
+                        {"unplayable", playable.unplayable},
+                        {"microphone", microphone}});
 }
 
 Response post_sound(const runtime::Session& session, const Request& request) {
@@ -128,7 +128,7 @@ Response post_sound(const runtime::Session& session, const Request& request) {
   if (!(gain > 0.0 && gain <= 1.0)) throw_invalid_argument("\"gain\" must be in (0, 1]");
   const std::shared_ptr<runtime::Robot> robot = session.robot();
   robot->play_sound(name, gain);
-  return json_ok(
+  return no_store_json(
       {{"ok", true}, {"kind", name}, {"gain", gain}, {"time_s", robot->status().time_s}});
 }
 

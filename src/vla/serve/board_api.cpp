@@ -19,10 +19,6 @@ constexpr const char* kNumericKeys[] = {"loss",      "val_loss",       "lr",
                                         "grad_norm", "examples_per_s", "comm_share"};
 constexpr int kMaxScanDepth = 2;  // runs at RUNS_DIR/a, RUNS_DIR/a/b, RUNS_DIR/a/b/c
 
-Response ok(const nlohmann::json& j) {
-  return json_response(j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
-}
-
 // One metrics.jsonl line as the board's record, or null when it is malformed.
 nlohmann::json parse_record(const std::string& line) {
   nlohmann::json j = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
@@ -202,15 +198,20 @@ nlohmann::json BoardApi::metrics(const std::string& run, std::int64_t since) con
 Router BoardApi::make_router() const {
   Router r;
   add_web_asset_routes(r, "/board.html");
-  r.add({"GET", "/healthz", [](const Request&) { return ok({{"status", "ok"}}); }, false, false});
-  r.add({"GET", "/v1/runs", [this](const Request&) { return ok(runs()); }, false, true});
+  r.add({"GET", "/healthz",
+         [](const Request&) {
+           return json_value_response({{"status", "ok"}});
+         },
+         false, false});
+  r.add({"GET", "/v1/runs", [this](const Request&) { return json_value_response(runs()); }, false,
+         true});
   r.add({"GET", "/v1/runs/metrics",
          [this](const Request& req) {
            const auto run = req.query.find("run");
            if (run == req.query.end()) return error_response(400, "missing ?run=NAME");
            const std::int64_t since = parse_since(req);
            try {
-             return ok(metrics(run->second, since));
+             return json_value_response(metrics(run->second, since));
            } catch (const NotFound& e) {
              return error_response(404, e.message);
            }

@@ -3,14 +3,10 @@
 #include <algorithm>
 #include <cctype>
 
+#include "vla/serve/http_message.h"
+
 namespace vla::serve {
 namespace {
-
-std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return s;
-}
 
 nlohmann::json parse_output(const data::FrameRecord& record) {
   return nlohmann::json::parse(record.output, nullptr, /*allow_exceptions=*/false);
@@ -49,7 +45,7 @@ nlohmann::json filter_frames(const std::vector<data::FrameRecord>& records,
                              const FrameFilter& filter) {
   std::map<std::string, std::size_t> categories, actions;
   nlohmann::json items = nlohmann::json::array();
-  const std::string text = lower(filter.text);
+  const std::string text = ascii_lower(filter.text);
   std::size_t count = 0;
   for (const data::FrameRecord& r : records) {
     const std::string category = frame_category(r);
@@ -58,7 +54,7 @@ nlohmann::json filter_frames(const std::vector<data::FrameRecord>& records,
     ++actions[action];
     if (!filter.category.empty() && category != filter.category) continue;
     if (!filter.action.empty() && action != filter.action) continue;
-    if (!text.empty() && lower(r.instruction).find(text) == std::string::npos) continue;
+    if (!text.empty() && ascii_lower(r.instruction).find(text) == std::string::npos) continue;
     if (count >= filter.offset && items.size() < filter.limit) {
       items.push_back({{"name", r.image_file_name},
                        {"instruction", r.instruction},

@@ -1,5 +1,7 @@
 #include "vla/serve/http_message.h"
 
+#include <algorithm>
+#include <cctype>
 #include <nlohmann/json.hpp>
 
 namespace vla::serve {
@@ -24,6 +26,17 @@ Response json_response(std::string json_text, int status) {
   r.status = status;
   r.body = std::move(json_text);
   return r;
+}
+
+std::string ascii_lower(std::string_view text) {
+  std::string out(text);
+  std::transform(out.begin(), out.end(), out.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return out;
+}
+
+Response json_value_response(const nlohmann::json& value) {
+  return json_response(value.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
 }
 
 namespace {

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <map>
+#include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -37,6 +38,12 @@ struct Response {
 Response error_response(int status, std::string_view message);
 // A JSON text body (already serialized) with status 200 unless told.
 Response json_response(std::string json_text, int status = 200);
+// A JSON value as a 200 body. Invalid UTF-8 in its strings (client bytes quoted back) is
+// replaced, never thrown on.
+Response json_value_response(const nlohmann::json& value);
+
+// ASCII lower case (header names, file extensions, query words); other bytes unchanged.
+std::string ascii_lower(std::string_view text);
 
 // Splits "/a/b?x=1&y=%20" into the path and the decoded query parameters. Malformed percent
 // escapes are kept literally (the router then fails to match rather than crash).

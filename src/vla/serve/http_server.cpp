@@ -20,6 +20,7 @@
 #include "vla/core/error.h"
 #include "vla/core/log.h"
 #include "vla/serve/access.h"
+#include "vla/serve/http_message.h"
 #include "vla/serve/websocket_session.h"
 #include "vla/serve/work_queue.h"
 
@@ -41,20 +42,13 @@ std::string_view sv(beast::string_view s) {
   return {s.data(), s.size()};
 }
 
-std::string lower(std::string_view s) {
-  std::string out(s);
-  std::transform(out.begin(), out.end(), out.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return out;
-}
-
 // Beast's message → the plain Request the router sees.
 Request to_plain(const http::request<http::string_body>& req, const std::string& peer) {
   Request out;
   out.method = std::string(sv(req.method_string()));
   split_target(sv(req.target()), out.target, out.query);
   for (const auto& field : req)
-    out.headers[lower(sv(field.name_string()))] = std::string(sv(field.value()));
+    out.headers[ascii_lower(sv(field.name_string()))] = std::string(sv(field.value()));
   out.body = req.body();
   out.peer = peer;
   return out;
@@ -281,7 +275,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     auto& req = parser_->get();
     if (beast::websocket::is_upgrade(req)) return upgrade();
     // curl and others wait for this before sending a large body.
-    if (lower(sv(req[http::field::expect])) == "100-continue") {
+    if (ascii_lower(sv(req[http::field::expect])) == "100-continue") {
       auto cont = std::make_shared<http::response<http::empty_body>>(http::status::continue_, 11);
       return http::async_write(
           stream_, *cont, [self = shared_from_this(), cont](beast::error_code ec, std::size_t) {

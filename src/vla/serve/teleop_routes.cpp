@@ -9,10 +9,6 @@
 namespace vla::serve {
 namespace {
 
-Response ok(const nlohmann::json& j) {
-  return json_response(j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
-}
-
 struct Teleop {
   std::shared_ptr<runtime::TeleopSource> source;
   std::shared_ptr<runtime::Session> session;
@@ -39,7 +35,7 @@ struct Teleop {
 
   Response status(const Request&) const {
     if (auto r = missing(false)) return *r;
-    return ok(runtime::to_json(source->status()));
+    return json_value_response(runtime::to_json(source->status()));
   }
 
   Response command(const Request& request) const {
@@ -49,7 +45,7 @@ struct Teleop {
       if (!j["release"].is_boolean()) throw_invalid_argument("field 'release' must be a boolean");
       if (j.size() > 1) throw_invalid_argument("send either 'values' or 'release', not both");
       if (j["release"].get<bool>()) source->release();
-      return ok({{"ok", true}, {"released", j["release"].get<bool>()}});
+      return json_value_response({{"ok", true}, {"released", j["release"].get<bool>()}});
     }
     if (!j.contains("values") || !j["values"].is_array()) {
       throw_invalid_argument("field 'values' must be an array of numbers");
@@ -70,7 +66,8 @@ struct Teleop {
                              "); start a new episode to drive again");
     }
     ensure_running(recording.empty() ? std::string(kTeleopInstruction) : recording);
-    return ok({{"ok", true}, {"state", runtime::to_string(session->status().state)}});
+    return json_value_response(
+        {{"ok", true}, {"state", runtime::to_string(session->status().state)}});
   }
 
   Response record_status(const Request&) const {
@@ -80,7 +77,7 @@ struct Teleop {
     j["control_rate_hz"] = st.executor.control.rate_hz;
     j["control_hz"] = session->config().executor.control_hz;
     j["session_state"] = runtime::to_string(st.state);
-    return ok(j);
+    return json_value_response(j);
   }
 
   // Reads a kept episode back from the dataset on disk: what `vla train` will see.
@@ -103,16 +100,16 @@ struct Teleop {
                                      " (it holds " + std::to_string(reader.size()) + ")");
     }
     const data::Episode e = reader.read(index);
-    return ok({{"index", index},
-               {"instruction", e.instruction},
-               {"seed", e.seed},
-               {"target", e.target},
-               {"success", e.success},
-               {"action_interface", e.action_interface},
-               {"samples", e.num_samples()},
-               {"frames", e.front.size()},
-               {"actions", e.actions},
-               {"timestamps", e.timestamps}});
+    return json_value_response({{"index", index},
+                                {"instruction", e.instruction},
+                                {"seed", e.seed},
+                                {"target", e.target},
+                                {"success", e.success},
+                                {"action_interface", e.action_interface},
+                                {"samples", e.num_samples()},
+                                {"frames", e.front.size()},
+                                {"actions", e.actions},
+                                {"timestamps", e.timestamps}});
   }
 
   Response record(const Request& request) const {
@@ -155,7 +152,7 @@ struct Teleop {
                              "'");
     }
     out["record"] = runtime::to_json(rec.status());
-    return ok(out);
+    return json_value_response(out);
   }
 };
 

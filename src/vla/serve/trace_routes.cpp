@@ -22,16 +22,13 @@ std::int64_t int_query(const Request& request, const std::string& name, std::int
   return value;
 }
 
-Response json_ok(const nlohmann::json& j) {
-  return json_response(j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
-}
-
 Response trace(const runtime::Session& session, const Request& request) {
   const std::int64_t since = int_query(request, "since", 0);
   const std::int64_t chunks_since = int_query(request, "chunks_since", 0);
   const auto max = static_cast<std::size_t>(
       std::max<std::int64_t>(1, int_query(request, "max", static_cast<std::int64_t>(kTracePage))));
-  return json_ok(session.trace().to_json(since, chunks_since, std::min(max, kTracePage)));
+  return json_value_response(
+      session.trace().to_json(since, chunks_since, std::min(max, kTracePage)));
 }
 
 Response trace_log(const runtime::Session& session) {
@@ -43,7 +40,7 @@ Response trace_log(const runtime::Session& session) {
   j["source"] = {{"head", session.source()->info().head},
                  {"dt_s", session.source()->info().dt_s},
                  {"world", session.config().world}};
-  Response res = json_ok(j);
+  Response res = json_value_response(j);
   res.headers["Content-Disposition"] = "attachment; filename=\"episode-" +
                                        std::to_string(j["episode"].get<std::int64_t>()) + ".json\"";
   res.headers["Cache-Control"] = "no-store";

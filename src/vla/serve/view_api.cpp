@@ -10,6 +10,7 @@
 #include "vla/core/image.h"
 #include "vla/serve/depth_colour.h"
 #include "vla/serve/episode_view_json.h"
+#include "vla/serve/http_message.h"
 #include "vla/serve/web_routes.h"
 
 namespace vla::serve {
@@ -19,10 +20,6 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr const char* kDepthCamera = "front_depth";
-
-Response ok(const nlohmann::json& j) {
-  return json_response(j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
-}
 
 [[noreturn]] void fail(int status, const std::string& message) {
   throw ViewApi::Failure{status, message};
@@ -92,11 +89,6 @@ std::string image_type(const std::string& name) {
   if (ext == ".png") return "image/png";
   if (ext == ".jpg" || ext == ".jpeg") return "image/jpeg";
   return "";
-}
-
-std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
-  return s;
 }
 
 nlohmann::json summary_json(const data::EpisodeSummary& s) {
@@ -289,12 +281,12 @@ nlohmann::json ViewApi::frames(const FrameFilter& filter) const {
 nlohmann::json ViewApi::qa(const std::string& text, std::size_t offset, std::size_t limit) const {
   require("qa");
   std::lock_guard lock(mutex_);
-  const std::string needle = lower(text);
+  const std::string needle = ascii_lower(text);
   nlohmann::json items = nlohmann::json::array();
   std::size_t count = 0;
   for (const data::QaRecord& r : qa_records()) {
-    if (!needle.empty() && lower(r.question).find(needle) == std::string::npos &&
-        lower(r.answer).find(needle) == std::string::npos) {
+    if (!needle.empty() && ascii_lower(r.question).find(needle) == std::string::npos &&
+        ascii_lower(r.answer).find(needle) == std::string::npos) {
       continue;
     }
     if (count >= offset && items.size() < limit) {
@@ -342,13 +334,17 @@ nlohmann::json ViewApi::dataset() const {
 Router ViewApi::make_router() const {
   Router r;
   add_web_asset_routes(r, "/view.html");
-  r.add({"GET", "/healthz", [](const Request&) { return ok({{"status", "ok"}}); }, false, false});
-  r.add({"GET", "/v1/dataset", guarded([this](const Request&) { return ok(dataset()); }), true,
-         true});
-  r.add({"GET", "/v1/episodes", guarded([this](const Request&) { return ok(episodes()); }), true,
-         true});
+  r.add({"GET", "/healthz",
+         [](const Request&) {
+           return json_value_response({{"status", "ok"}});
+         },
+         false, false});
+  r.add({"GET", "/v1/dataset",
+         guarded([this](const Request&) { return json_value_response(dataset()); }), true, true});
+  r.add({"GET", "/v1/episodes",
+         guarded([this](const Request&) { return json_value_response(episodes()); }), true, true});
   r.add({"GET", "/v1/episode", guarded([this](const Request& q) {
-           return ok(episode(static_cast<int>(int_param(q, "index", -1))));
+           return json_value_response(episode(static_cast<int>(int_param(q, "index", -1))));
          }),
          true, true});
   r.add({"GET", "/v1/episode/frame", guarded([this](const Request& q) {
@@ -373,7 +369,7 @@ Router ViewApi::make_router() const {
            f.offset = static_cast<std::size_t>(int_param(q, "offset", 0));
            f.limit = std::min<std::size_t>(kMaxItemsPerPage,
                                            static_cast<std::size_t>(int_param(q, "limit", 200)));
-           return ok(frames(f));
+           return json_value_response(frames(f));
          }),
          true, true});
   r.add({"GET", "/v1/frames/image",
@@ -381,7 +377,7 @@ Router ViewApi::make_router() const {
   r.add({"GET", "/v1/qa", guarded([this](const Request& q) {
            const auto limit = std::min<std::size_t>(
                kMaxItemsPerPage, static_cast<std::size_t>(int_param(q, "limit", 200)));
-           return ok(
+           return json_value_response(
                qa(text_param(q, "q"), static_cast<std::size_t>(int_param(q, "offset", 0)), limit));
          }),
          true, true});

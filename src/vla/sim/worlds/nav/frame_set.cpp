@@ -9,14 +9,13 @@
 #include "vla/core/rng.h"
 #include "vla/sim/env_settings.h"
 #include "vla/sim/worlds/nav/instructions.h"
+#include "vla/sim/worlds/nav/nav_env.h"
 #include "vla/sim/worlds/nav/nav_expert.h"
 #include "vla/sim/worlds/nav/nav_options.h"
 
 namespace vla::sim::nav {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-constexpr double kCameraAhead = 0.195;  // front camera, metres ahead of the robot centre
 constexpr NavCategory kPlanOrder[] = {NavCategory::kNoTarget, NavCategory::kStop,
                                       NavCategory::kMoveForward, NavCategory::kRotateLeft,
                                       NavCategory::kRotateRight};
@@ -28,8 +27,11 @@ struct Aim {
 
 Aim aim_for(NavCategory category, const NavConfig& c, double rotate_from_m) {
   const double half_fov =
-      std::atan(std::tan(c.fovy_deg * kPi / 360.0) * c.image_width / c.image_height) * 180.0 / kPi;
-  const double half_band = std::atan(c.centre_band * std::tan(half_fov * kPi / 180.0)) * 180 / kPi;
+      std::atan(std::tan(c.fovy_deg * std::numbers::pi / 360.0) * c.image_width / c.image_height) *
+      180.0 / std::numbers::pi;
+  const double half_band =
+      std::atan(c.centre_band * std::tan(half_fov * std::numbers::pi / 180.0)) * 180 /
+      std::numbers::pi;
   switch (category) {
     case NavCategory::kStop:
       return {-0.6 * half_band, 0.6 * half_band, 0.2, c.stop_radius_m};
@@ -148,9 +150,9 @@ class NavFrameSet : public FrameSet {
           if (o.name == target) goal = &o;
         }
         const double distance = rng.uniform(aim.distance_lo, aim.distance_hi);
-        double bearing = rng.uniform(aim.bearing_lo, aim.bearing_hi) * kPi / 180.0;
+        double bearing = rng.uniform(aim.bearing_lo, aim.bearing_hi) * std::numbers::pi / 180.0;
         if (category == NavCategory::kNoTarget && rng.bernoulli(0.5)) bearing = -bearing;
-        const double around = rng.uniform(-kPi, kPi);
+        const double around = rng.uniform(-std::numbers::pi, std::numbers::pi);
         const double reach = (goal->circle ? goal->half_x : goal->half_y) + distance + kCameraAhead;
         const double x = goal->x + reach * std::cos(around), y = goal->y + reach * std::sin(around);
         const double yaw = std::atan2(goal->y - y, goal->x - x) - bearing;

@@ -13,7 +13,6 @@
 namespace vla::sim::nav {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 constexpr double kRobotRadius = 0.2;
 
 double round2(double x) {
@@ -196,14 +195,14 @@ void NavEnv::place_objects(Rng& rng) {
               rng.uniform(b.x0() + f.half_length + 0.05, b.x1() - f.half_length - 0.05);
           const double y =
               far_is_north ? b.y1() - f.half_depth - against : b.y0() + f.half_depth + against;
-          yaw = far_is_north ? kPi : 0.0;  // local +y (the front) faces into the room
+          yaw = far_is_north ? std::numbers::pi : 0.0;  // local +y (the front) faces into the room
           fp = Rect{x, y, f.half_length, f.half_depth};
         } else {
           const bool west = wall == 1;
           const double y =
               rng.uniform(b.y0() + f.half_length + 0.05, b.y1() - f.half_length - 0.05);
           const double x = west ? b.x0() + f.half_depth + against : b.x1() - f.half_depth - against;
-          yaw = west ? -kPi / 2 : kPi / 2;
+          yaw = west ? -std::numbers::pi / 2 : std::numbers::pi / 2;
           fp = Rect{x, y, f.half_depth, f.half_length};
         }
         // Keep the door and the strip in front of it free.
@@ -234,7 +233,7 @@ void NavEnv::place_objects(Rng& rng) {
 
   Pose2 robot;
   sample_in(kRobotRadius, robot.x, robot.y);
-  robot.yaw = rng.uniform(-kPi, kPi);
+  robot.yaw = rng.uniform(-std::numbers::pi, std::numbers::pi);
 
   const TargetSpec& goal_spec = target_spec(task_.target);
   const double goal_r =
@@ -251,7 +250,7 @@ void NavEnv::place_objects(Rng& rng) {
     placed.circle = t.shape == TargetShape::kCircle;
     placed.half_x = placed.circle ? t.radius : t.half_x;
     placed.half_y = placed.circle ? t.radius : t.half_y;
-    placed.yaw = rng.uniform(-kPi, kPi);
+    placed.yaw = rng.uniform(-std::numbers::pi, std::numbers::pi);
     if (t.name == task_.target) {
       placed.present = true;
       placed.x = gx;
@@ -376,7 +375,8 @@ TargetView NavEnv::view(const std::string& target) const {
   const double ly = rel[0] * R[1] + rel[1] * R[4] + rel[2] * R[7];
   const double lz = rel[0] * R[2] + rel[1] * R[5] + rel[2] * R[8];
   const double depth = -lz;
-  const double focal = 0.5 / std::tan(m->cam_fovy[cam] * kPi / 360.0);  // in image heights
+  const double focal =
+      0.5 / std::tan(m->cam_fovy[cam] * std::numbers::pi / 360.0);  // in image heights
   const double aspect = static_cast<double>(config_.image_width) / config_.image_height;
   out.in_front = depth > 0.01;
   if (out.in_front) {
@@ -534,6 +534,12 @@ StepResult NavEnv::step(const Action& action) {
   }
   path_.push_back(robot_pose());
   return finish_step(1, clamped, collided);
+}
+
+const NavEnv& as_nav(const Env& env) {
+  const auto* nav = dynamic_cast<const NavEnv*>(&env);
+  if (!nav) throw Error(ErrorCategory::kInternal, "nav world: the env was not made by nav");
+  return *nav;
 }
 
 }  // namespace vla::sim::nav

@@ -142,4 +142,10 @@ class NavEnv : public Env {
   bool done_ = false;
 };
 
+// The front camera sits this far ahead of the robot centre (metres).
+inline constexpr double kCameraAhead = 0.195;
+
+// The NavEnv behind an Env that the nav world made (an internal error for any other Env).
+const NavEnv& as_nav(const Env& env);
+
 }  // namespace vla::sim::nav

@@ -15,12 +15,6 @@
 namespace vla::sim::nav {
 namespace {
 
-const NavEnv& as_nav(const Env& env) {
-  const auto* nav = dynamic_cast<const NavEnv*>(&env);
-  if (!nav) throw Error(ErrorCategory::kInternal, "nav recording: the env was not made by nav");
-  return *nav;
-}
-
 // Scene QA (scene_qa.h) from the colour image: a scene drawn from its seed, its facts, and
 // questions with templates rotating from a seed of their own.
 class NavQaSource : public QaSource {

@@ -24,12 +24,6 @@ namespace {
 constexpr double kAtRest = 1e-6;  // |v|, |omega| under this: the base stands still
 constexpr std::size_t kMaxScenePath = 400;
 
-const NavEnv& as_nav(const Env& env) {
-  const auto* nav = dynamic_cast<const NavEnv*>(&env);
-  if (!nav) throw Error(ErrorCategory::kInternal, "nav world: the env was not made by nav");
-  return *nav;
-}
-
 nlohmann::json rect_json(const Rect& r) {
   return {{"x0", r.x0()}, {"y0", r.y0()}, {"x1", r.x1()}, {"y1", r.y1()}};
 }

@@ -9,12 +9,11 @@
 
 #include "vla/core/error.h"
 #include "vla/core/rng.h"
+#include "vla/sim/worlds/nav/nav_env.h"
 
 namespace vla::sim::nav {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-constexpr double kCameraAhead = 0.195;  // front camera, metres ahead of the robot centre
 constexpr double kIsThereVisibleOdds = 0.65;
 
 // Named after the materials in nav_model.cpp (ball_white/black, medkit_white/red, bin); the
@@ -106,7 +105,8 @@ const std::vector<std::string>& all_paraphrases(QaTemplate kind) {
 }
 
 double half_fov_h(const NavConfig& c) {
-  return std::atan(std::tan(c.fovy_deg * kPi / 360.0) * c.image_width / c.image_height);
+  return std::atan(std::tan(c.fovy_deg * std::numbers::pi / 360.0) * c.image_width /
+                   c.image_height);
 }
 
 // Angle subtended by half the target's footprint, seen from the camera.
@@ -452,13 +452,13 @@ QaPose sample_qa_scene(NavEnv& env, std::uint64_t seed) {
         }
         case QaPose::kAway:
           distance = rng.uniform(0.5, 4.5);
-          bearing = rng.uniform(half_fov + 0.15, kPi);
+          bearing = rng.uniform(half_fov + 0.15, std::numbers::pi);
           break;
         case QaPose::kStart:
           break;
       }
       if (rng.bernoulli(0.5)) bearing = -bearing;
-      const double around = rng.uniform(-kPi, kPi);
+      const double around = rng.uniform(-std::numbers::pi, std::numbers::pi);
       const double reach = r + distance + kCameraAhead;
       const double x = focus.x + reach * std::cos(around), y = focus.y + reach * std::sin(around);
       const double yaw = std::atan2(focus.y - y, focus.x - x) - bearing;

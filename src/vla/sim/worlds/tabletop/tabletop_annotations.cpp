@@ -18,10 +18,6 @@ namespace {
 constexpr std::array<const char*, 4> kGraspableKinds = {kCube, kCylinder, kTape, kSponge};
 constexpr int kRewriteAttempts = 60;
 
-const TabletopObject& at(const TabletopScene& scene, int i) {
-  return object_at(scene, i);
-}
-
 std::string join_and(const std::vector<std::string>& parts, const std::string& sep = ", ") {
   std::string out;
   for (std::size_t i = 0; i < parts.size(); ++i) {
@@ -45,7 +41,7 @@ std::string name_of(const TabletopScene& scene, int i) {
   if (r && (r->form() == ReferenceForm::kKind || r->form() == ReferenceForm::kColourKind)) {
     return describe(*r, 0);
   }
-  return indefinite(at(scene, i));
+  return indefinite(object_at(scene, i));
 }
 
 std::optional<Reference> plain_reference(const TabletopScene& scene, int i) {
@@ -106,7 +102,7 @@ std::vector<std::string> train_templates_with(const std::string& family, const s
 // "Stack the cube behind the red cube on the red cube", "put the thing nearest the bowl in the
 // bowl": a reference anchored on the step's own target reads badly, so rewrites avoid it.
 void drop_anchored_on(const TabletopScene& scene, int target, std::vector<Reference>& refs) {
-  const TabletopObject& t = at(scene, target);
+  const TabletopObject& t = object_at(scene, target);
   std::erase_if(refs, [&](const Reference& r) {
     return r.relation != Relation::kNone && r.anchor_category == t.kind &&
            (r.anchor_colour.empty() || r.anchor_colour == t.color);
@@ -138,7 +134,7 @@ std::string step_clause(const TabletopScene& scene, const TaskStep& s, bool any_
 }
 
 std::string context_want(const TabletopScene& scene, int o, Rng& rng) {
-  const TabletopObject& obj = at(scene, o);
+  const TabletopObject& obj = object_at(scene, o);
   const ContextNeed& need = context_need_for(obj.kind);
   const bool unique_kind = is_clear(scene, make_reference(obj.kind), o);
   return fill_template(choose(need.wants, rng), {{"c", unique_kind ? "" : " " + obj.color}}, false);
@@ -155,7 +151,7 @@ bool has_context(const std::string& kind) {
 // the bowl, the hand-over container).
 std::string context_sentence(const TabletopScene& scene, const TaskStep& s, Rng& rng) {
   const int o = find_object(scene, s.object);
-  const ContextNeed& need = context_need_for(at(scene, o).kind);
+  const ContextNeed& need = context_need_for(object_at(scene, o).kind);
   const std::string want = context_want(scene, o, rng);
   const std::string situation = choose(need.situations, rng);
   const std::string target = s.target.empty() ? "" : name_of(scene, find_object(scene, s.target));
@@ -163,7 +159,7 @@ std::string context_sentence(const TabletopScene& scene, const TaskStep& s, Rng&
   if (s.verb == "push") {
     return situation + " Push " + want + " " + direction_phrase(s.push_dir[0], s.push_dir[1]) + ".";
   }
-  const bool hand_over = at(scene, find_object(scene, s.target)).kind == kBowl;
+  const bool hand_over = object_at(scene, find_object(scene, s.target)).kind == kBowl;
   const std::vector<std::string> pool =
       hand_over ? paraphrase_templates("context", InstructionSplit::kTrain)
                 : train_templates_with("context", "place");
@@ -176,7 +172,7 @@ std::string one_rewrite(const TabletopScene& scene, const TabletopTask& task,
   if (steps.size() == 1 && steps[0].verb == "pick_place") {
     const TaskStep& s = steps[0];
     const int o = find_object(scene, s.object);
-    if (task.family == "context" && has_context(at(scene, o).kind) && rng.bernoulli(0.5)) {
+    if (task.family == "context" && has_context(object_at(scene, o).kind) && rng.bernoulli(0.5)) {
       return context_sentence(scene, s, rng);
     }
     std::vector<Reference> refs = unique_references(scene, o);
@@ -220,13 +216,13 @@ void add_size_questions(const TabletopScene& scene, std::vector<QaPair>& out) {
 
 std::string layout_phrase(const TabletopScene& scene, int index, const Workspace& ws) {
   const int c = container_of(scene, index);
-  if (c >= 0) return "in the " + noun(at(scene, c).kind);
+  if (c >= 0) return "in the " + noun(object_at(scene, c).kind);
   if (!(ws.x_max > ws.x_min && ws.y_max > ws.y_min)) {
     throw_invalid_argument(
         "tabletop layout_phrase: the workspace is empty (x_min < x_max and "
         "y_min < y_max expected)");
   }
-  const TabletopObject& o = at(scene, index);
+  const TabletopObject& o = object_at(scene, index);
   const double fy = (o.position[1] - ws.y_min) / (ws.y_max - ws.y_min);
   const double fx = (o.position[0] - ws.x_min) / (ws.x_max - ws.x_min);
   const std::string side = fy > 2.0 / 3 ? "on the left" : fy < 1.0 / 3 ? "on the right" : "";
@@ -281,8 +277,8 @@ std::vector<QaPair> scene_questions(const TabletopScene& scene, const Workspace&
     }
   }
   auto count_if = [&](auto pred) {
-    return static_cast<std::size_t>(
-        std::count_if(grasp.begin(), grasp.end(), [&](int i) { return pred(at(scene, i)); }));
+    return static_cast<std::size_t>(std::count_if(
+        grasp.begin(), grasp.end(), [&](int i) { return pred(object_at(scene, i)); }));
   };
   for (const char* kind : kGraspableKinds) {
     const std::size_t n = count_if([&](const TabletopObject& o) { return o.kind == kind; });
@@ -303,13 +299,14 @@ std::vector<QaPair> scene_questions(const TabletopScene& scene, const Workspace&
     for (const Reference& r : unique_references(scene, i)) {
       if (!r.colour.empty() || !r.not_colour.empty() || !r.anchor_colour.empty()) continue;
       if (r.category == "block") continue;
-      out.push_back({"What colour is " + describe(r, 0) + "?", at(scene, i).color, "colour"});
+      out.push_back(
+          {"What colour is " + describe(r, 0) + "?", object_at(scene, i).color, "colour"});
       break;
     }
   }
   // What lies on each side of a container, asked only when nobody sits on the borderline.
   for (int c : containers) {
-    const TabletopObject& anchor = at(scene, c);
+    const TabletopObject& anchor = object_at(scene, c);
     const std::size_t same =
         std::count_if(scene.objects.begin(), scene.objects.end(),
                       [&](const TabletopObject& x) { return x.kind == anchor.kind; });
@@ -324,7 +321,7 @@ std::vector<QaPair> scene_questions(const TabletopScene& scene, const Workspace&
       const std::vector<int> found = resolve(scene, r);
       for (int i : grasp) {
         if (container_of(scene, i) >= 0) continue;
-        const TabletopObject& o = at(scene, i);
+        const TabletopObject& o = object_at(scene, i);
         const double off = rel == Relation::kLeftOf      ? o.position[1] - anchor.position[1]
                            : rel == Relation::kRightOf   ? anchor.position[1] - o.position[1]
                            : rel == Relation::kInFrontOf ? anchor.position[0] - o.position[0]
@@ -343,17 +340,17 @@ std::vector<QaPair> scene_questions(const TabletopScene& scene, const Workspace&
     const std::string words = describe(*r, 0);
     out.push_back({"Where is " + words + "?", layout_phrase(scene, i, ws), "where"});
     for (int c : containers) {
-      out.push_back({"Is " + words + " in the " + noun(at(scene, c).kind) + "?",
+      out.push_back({"Is " + words + " in the " + noun(object_at(scene, c).kind) + "?",
                      container_of(scene, i) == c ? "yes" : "no", "in_container"});
     }
   }
   for (int c : containers) {
     Reference r = make_reference("object");
     r.relation = Relation::kClosestTo;
-    r.anchor_category = at(scene, c).kind;
+    r.anchor_category = object_at(scene, c).kind;
     const std::vector<int> found = resolve(scene, r);
     if (found.size() != 1 || !is_clear(scene, r, found[0])) continue;
-    out.push_back({"Which object is closest to the " + noun(at(scene, c).kind) + "?",
+    out.push_back({"Which object is closest to the " + noun(object_at(scene, c).kind) + "?",
                    name_of(scene, found[0]), "closest"});
   }
   add_size_questions(scene, out);
@@ -379,7 +376,7 @@ std::string context_instruction(const TabletopScene& scene, const TabletopTask& 
   const std::vector<TaskStep> steps = acting_steps(scene, task);
   if (steps.empty()) return "";
   const TaskStep& s = steps.front();
-  if (!has_context(at(scene, find_object(scene, s.object)).kind)) return "";
+  if (!has_context(object_at(scene, find_object(scene, s.object)).kind)) return "";
   Rng rng(mix_seed(seed, 0xC07E47));
   std::string out;
   for (int k = 0; k < 8 && (out.empty() || out == task.instruction); ++k) {

@@ -5,6 +5,7 @@
 #include "vla/core/error.h"
 #include "vla/core/rng.h"
 #include "vla/sim/sound_kinds.h"
+#include "vla/sim/worlds/tabletop/name_stream.h"
 #include "vla/sim/worlds/tabletop/tabletop_held_out_combinations.h"
 #include "vla/sim/worlds/tabletop/tabletop_options.h"
 #include "vla/sim/worlds/tabletop/tabletop_task_source.h"
@@ -22,13 +23,7 @@ namespace {
 constexpr const char* kFamily = "bell";
 // About 1/9 of the seeds' plans are of the rarest plain category (silence), so this bound is
 // never reached in practice.
-constexpr std::uint64_t kMaxSeedTries = 100000;
-
-std::uint64_t fnv1a(const std::string& text) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (unsigned char c : text) h = (h ^ c) * 0x100000001b3ULL;
-  return h;
-}
+constexpr std::uint64_t kMaxBellSeedTries = 100000;
 
 std::size_t distractor_count(const audio::BellEpisodePlan& plan) {
   return static_cast<std::size_t>(
@@ -85,7 +80,7 @@ void add_plain(BenchmarkSuite& suite, const PlainCategory& c, std::uint64_t stre
                double episode_s, int graspables) {
   int found = 0;
   for (std::uint64_t i = 0; found < count; ++i) {
-    if (i >= kMaxSeedTries) {
+    if (i >= kMaxBellSeedTries) {
       throw Error(ErrorCategory::kInternal, std::string("bell suite: no seeds for ") + c.name);
     }
     const std::uint64_t seed = mix_seed(stream, i);
@@ -147,7 +142,7 @@ BenchmarkSuite bell_suite(const SuiteRequest& request) {
     t.family = kFamily;
     t.text = text;
     suite.templates.push_back(t);
-    return mix_seed(base, fnv1a(category));
+    return mix_seed(base, name_stream(category));
   };
   for (const PlainCategory& c : plain_categories()) {
     add_plain(suite, c, add_template(c.name, c.text), request.episodes_per_template, episode_s,

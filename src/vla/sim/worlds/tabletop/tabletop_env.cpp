@@ -21,8 +21,6 @@
 namespace vla::sim::tabletop {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
 #if VLA_SIM_HAS_AUDIO
 // The microphone's room-noise seed of an episode (the same after a sound is injected).
 std::uint64_t microphone_seed(std::uint64_t seed) {
@@ -172,7 +170,7 @@ void TabletopEnv::build_world(std::uint64_t seed) {
   if (home_ == JointVector{}) {
     Pose p;
     p.pos = {0.25, 0.0, 0.25};
-    p.mat = top_down(kPi / 2);
+    p.mat = top_down(std::numbers::pi / 2);
     JointVector guess;
     std::copy(arm_spec().home.begin(), arm_spec().home.end(), guess.begin());
     home_ = ik_->solve(p, guess).q;
@@ -662,6 +660,12 @@ AudioClip TabletopEnv::episode_audio() const {
   if (sound_->microphone) return sound_->microphone->render(time_s());
 #endif
   return AudioClip{};
+}
+
+const TabletopEnv& as_tabletop(const Env& env) {
+  const auto* t = dynamic_cast<const TabletopEnv*>(&env);
+  if (!t) throw Error(ErrorCategory::kInternal, "tabletop world: the env was not made by tabletop");
+  return *t;
 }
 
 }  // namespace vla::sim::tabletop

@@ -172,4 +172,7 @@ class TabletopEnv : public Env {
   bool done_ = false;
 };
 
+// The TabletopEnv behind an Env that the tabletop world made (an internal error for any other).
+const TabletopEnv& as_tabletop(const Env& env);
+
 }  // namespace vla::sim::tabletop

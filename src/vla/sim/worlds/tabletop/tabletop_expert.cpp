@@ -9,7 +9,6 @@
 namespace vla::sim::tabletop {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 constexpr double kMinGraspZ = 0.019;  // fingertips 4 mm above the table
 constexpr double kApproachClearance = 0.07;
 
@@ -24,18 +23,18 @@ double object_yaw(const ObjectState& o) {
 // The closing direction for a top-down grasp: across a pair of faces, nearest the direction the
 // fingers close with no tool roll (bearing + π/2), modulo π (the gripper is symmetric).
 double grasp_yaw(const ObjectState& o) {
-  const double natural = std::atan2(o.pos[1], o.pos[0]) + kPi / 2;
+  const double natural = std::atan2(o.pos[1], o.pos[0]) + std::numbers::pi / 2;
   const std::string& kind = o.spec->kind;
   if (kind != kCube && kind != kSponge) return natural;
-  const double base = object_yaw(o) + (kind == kSponge ? kPi / 2 : 0.0);
-  const double period = kind == kCube ? kPi / 2 : kPi;
+  const double base = object_yaw(o) + (kind == kSponge ? std::numbers::pi / 2 : 0.0);
+  const double period = kind == kCube ? std::numbers::pi / 2 : std::numbers::pi;
   double best = natural, best_gap = 1e9;
   for (int k = -4; k <= 4; ++k) {
     const double c = base + k * period;
-    const double gap = std::abs(std::remainder(c - natural, kPi));
+    const double gap = std::abs(std::remainder(c - natural, std::numbers::pi));
     if (gap < best_gap) {
       best_gap = gap;
-      best = natural + std::remainder(c - natural, kPi);
+      best = natural + std::remainder(c - natural, std::numbers::pi);
     }
   }
   return best;
@@ -141,8 +140,8 @@ void TabletopExpert::plan_drop(std::size_t step_index, const TabletopEnv& env) {
   drop_xy_ = {t.pos[0] + slot * ux, t.pos[1] + slot * uy};
   // Faces parallel to the split (a cube modulo 90°, a sponge modulo 180°) pack side by side.
   const double along = std::atan2(uy, ux);
-  if (held.kind == kCube) drop_yaw_ += std::remainder(along - grasp_yaw_, kPi / 2);
-  if (held.kind == kSponge) drop_yaw_ += std::remainder(along - grasp_yaw_, kPi);
+  if (held.kind == kCube) drop_yaw_ += std::remainder(along - grasp_yaw_, std::numbers::pi / 2);
+  if (held.kind == kSponge) drop_yaw_ += std::remainder(along - grasp_yaw_, std::numbers::pi);
 }
 
 Pose TabletopExpert::goal_for(const Phase& phase, const TabletopEnv& env) {
@@ -216,7 +215,7 @@ Pose TabletopExpert::goal_for(const Phase& phase, const TabletopEnv& env) {
         const double x = o.pos[0] - dx * (r + 0.025), y = o.pos[1] - dy * (r + 0.025);
         // Over the start point at carry height first, so the way down misses what was stacked.
         goal.pos = {x, y, options_.carry_height_m};
-        goal.mat = top_down(std::atan2(y, x) + kPi / 2);
+        goal.mat = top_down(std::atan2(y, x) + std::numbers::pi / 2);
       } else if (phase.move == Move::kShoveDown) {
         const double bottom = o.pos[2] - o.spec->height_m / 2;
         goal.pos[2] = std::max(kMinGraspZ, bottom + std::min(0.025, o.spec->height_m / 2));

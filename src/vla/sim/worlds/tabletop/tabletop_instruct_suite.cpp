@@ -4,6 +4,7 @@
 
 #include "vla/core/error.h"
 #include "vla/core/rng.h"
+#include "vla/sim/worlds/tabletop/name_stream.h"
 #include "vla/sim/worlds/tabletop/tabletop_held_out_combinations.h"
 #include "vla/sim/worlds/tabletop/tabletop_instructions.h"
 #include "vla/sim/worlds/tabletop/tabletop_options.h"
@@ -16,7 +17,7 @@ constexpr std::size_t kTrainTemplatesPerCategory = 6;
 constexpr std::size_t kHeldOutTemplatesPerFamily = 2;
 // A template is chosen with probability 1/36 (training) or 1/12 (held out) per scene that
 // supports its family, so this bound is only reached by a family the scenes cannot support.
-constexpr std::uint64_t kMaxSeedTries = 20000;
+constexpr std::uint64_t kMaxInstructSeedTries = 20000;
 constexpr std::uint64_t kMaxSparseSeedTries = 2000;
 
 struct CategorySource {
@@ -41,12 +42,6 @@ const std::vector<CategorySource>& sources() {
       {"held_out_paraphrase", {"pick_place", "attribute", "relational", "context"}, true, true},
   };
   return s;
-}
-
-std::uint64_t fnv1a(const std::string& text) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (unsigned char c : text) h = (h ^ c) * 0x100000001b3ULL;
-  return h;
 }
 
 // Indices (into the kAll list) of the split's templates, spread evenly: `count` of them.
@@ -90,10 +85,10 @@ bool has_negation(const TaskDraft& d) {
 
 std::vector<SuiteEpisode> episodes_of(const SuiteTemplate& t, bool no_negation, int count,
                                       std::uint64_t seed, int graspables) {
-  const std::uint64_t base = mix_seed(mix_seed(seed, 0x696E737472756374ULL), fnv1a(t.id));
+  const std::uint64_t base = mix_seed(mix_seed(seed, 0x696E737472756374ULL), name_stream(t.id));
   std::vector<SuiteEpisode> out;
   // Sparse scenes cannot support some templates at all: give up on those sooner.
-  const std::uint64_t tries = graspables > 0 ? kMaxSparseSeedTries : kMaxSeedTries;
+  const std::uint64_t tries = graspables > 0 ? kMaxSparseSeedTries : kMaxInstructSeedTries;
   for (std::uint64_t k = 0; k < tries && static_cast<int>(out.size()) < count; ++k) {
     const std::uint64_t s = mix_seed(base, k);
     const TabletopScene scene = episode_scene(s, t.family, graspables);

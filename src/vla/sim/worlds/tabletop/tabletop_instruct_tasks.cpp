@@ -11,19 +11,13 @@
 namespace vla::sim::tabletop {
 namespace {
 
-constexpr int kStyles = 3;  // describe() synonym styles, as the recorded families draw them
-
 struct Pick {
   int object = -1;
   Reference ref;
 };
 
-const TabletopObject& at(const TabletopScene& scene, int i) {
-  return object_at(scene, i);
-}
-
 bool free_graspable(const TabletopScene& scene, int i) {
-  return at(scene, i).graspable() && container_of(scene, i) < 0;
+  return object_at(scene, i).graspable() && container_of(scene, i) < 0;
 }
 
 // Containers `object` fits in (size ≤ 0.75 × opening, as tabletop_tasks.h), with their
@@ -32,7 +26,7 @@ std::vector<Pick> places_for(const TabletopScene& scene, int object) {
   std::vector<Pick> out;
   for (std::size_t j = 0; j < scene.objects.size(); ++j) {
     const TabletopObject& c = scene.objects[j];
-    if (!is_container(c) || at(scene, object).size_m > 0.75 * c.size_m) continue;
+    if (!is_container(c) || object_at(scene, object).size_m > 0.75 * c.size_m) continue;
     if (auto r = simplest_reference(scene, static_cast<int>(j))) {
       out.push_back({static_cast<int>(j), *r});
     }
@@ -44,7 +38,7 @@ std::vector<Pick> places_for(const TabletopScene& scene, int object) {
   throw_invalid_argument("tabletop: scene cannot support task family '" + family + "': " + why);
 }
 
-std::size_t choose_template(const std::string& family, InstructionSplit split, Rng& rng) {
+std::size_t choose_instruct_template(const std::string& family, InstructionSplit split, Rng& rng) {
   const std::size_t n = instruct_templates(family, InstructionSplit::kAll)->size();
   std::vector<std::size_t> idx;
   for (std::size_t i = 0; i < n; ++i) {
@@ -75,16 +69,18 @@ TaskDraft transfer(const TabletopScene& scene, const std::string& family,
   const Pick& c = choose(candidates, rng);
   const std::vector<Pick> places = places_for(scene, c.object);
   const Pick& place = choose(places, rng);
-  const std::string words = describe(c.ref, static_cast<int>(rng.uniform_int(0, kStyles - 1)));
+  const std::string words =
+      describe(c.ref, static_cast<int>(rng.uniform_int(0, kDescribeStyles - 1)));
   const std::string place_words = describe(place.ref, 0);
   TaskDraft d;
   d.task.family = family;
-  d.task.steps = {step_of("pick_place", at(scene, c.object), at(scene, place.object))};
-  d.template_index = choose_template(family, split, rng);
+  d.task.steps = {
+      step_of("pick_place", object_at(scene, c.object), object_at(scene, place.object))};
+  d.template_index = choose_instruct_template(family, split, rng);
   d.task.instruction = fill_template(template_at(family, d.template_index),
                                      {{"object", words}, {"place", place_words}});
-  d.mentions = {{at(scene, c.object).name, c.ref, words},
-                {at(scene, place.object).name, place.ref, place_words}};
+  d.mentions = {{object_at(scene, c.object).name, c.ref, words},
+                {object_at(scene, place.object).name, place.ref, place_words}};
   return d;
 }
 
@@ -130,12 +126,14 @@ TaskDraft tool_use(const TabletopScene& scene, InstructionSplit split, Rng& rng)
   const std::string place_words = describe(place.ref, 0);
   TaskDraft d;
   d.task.family = "tool_use";
-  d.task.steps = {step_of("pick_place", at(scene, o.object), at(scene, place.object))};
-  d.template_index = choose_template("tool_use", split, rng);
+  d.task.steps = {
+      step_of("pick_place", object_at(scene, o.object), object_at(scene, place.object))};
+  d.template_index = choose_instruct_template("tool_use", split, rng);
   d.task.instruction = fill_template(template_at("tool_use", d.template_index),
                                      {{"use", choose(o.use->uses, rng)}, {"place", place_words}});
-  d.mentions = {{at(scene, o.object).name, make_reference(at(scene, o.object).kind), ""},
-                {at(scene, place.object).name, place.ref, place_words}};
+  d.mentions = {
+      {object_at(scene, o.object).name, make_reference(object_at(scene, o.object).kind), ""},
+      {object_at(scene, place.object).name, place.ref, place_words}};
   return d;
 }
 
@@ -154,12 +152,14 @@ TaskDraft subtask(const TabletopScene& scene, InstructionSplit split, Rng& rng) 
   std::vector<Tower> towers;
   const int n = static_cast<int>(scene.objects.size());
   auto block = [&](int i, bool cube_only) {
-    const std::string& k = at(scene, i).kind;
+    const std::string& k = object_at(scene, i).kind;
     return free_graspable(scene, i) && (k == kCube || (!cube_only && k == kCylinder)) &&
            plain_words(scene, i).has_value();
   };
   // Stacks put a block on a cube at most 1.1× its size (tabletop_tasks.h).
-  auto fits_on = [&](int a, int b) { return at(scene, a).size_m <= 1.1 * at(scene, b).size_m; };
+  auto fits_on = [&](int a, int b) {
+    return object_at(scene, a).size_m <= 1.1 * object_at(scene, b).size_m;
+  };
   for (int b = 0; b < n; ++b) {
     if (!block(b, true)) continue;
     for (int m = 0; m < n; ++m) {
@@ -178,12 +178,12 @@ TaskDraft subtask(const TabletopScene& scene, InstructionSplit split, Rng& rng) 
       top + " on top of " + middle + ", and " + middle + " on top of " + bottom;
   TaskDraft d;
   d.task.family = "subtask";
-  d.task.steps = {step_of("stack", at(scene, w.middle), at(scene, w.bottom))};
-  d.template_index = choose_template("subtask", split, rng);
+  d.task.steps = {step_of("stack", object_at(scene, w.middle), object_at(scene, w.bottom))};
+  d.template_index = choose_instruct_template("subtask", split, rng);
   d.task.instruction = fill_template(template_at("subtask", d.template_index), {{"goal", goal}});
-  d.mentions = {{at(scene, w.top).name, rt, top},
-                {at(scene, w.middle).name, rm, middle},
-                {at(scene, w.bottom).name, rb, bottom}};
+  d.mentions = {{object_at(scene, w.top).name, rt, top},
+                {object_at(scene, w.middle).name, rm, middle},
+                {object_at(scene, w.bottom).name, rb, bottom}};
   return d;
 }
 
@@ -191,7 +191,7 @@ TaskDraft subtask(const TabletopScene& scene, InstructionSplit split, Rng& rng) 
 TaskDraft novel_combo(const TabletopScene& scene, InstructionSplit split, Rng& rng) {
   std::vector<Pick> picks;
   for (int i : held_out_objects(scene)) {
-    const Reference r = make_reference(at(scene, i).kind, at(scene, i).color);
+    const Reference r = make_reference(object_at(scene, i).kind, object_at(scene, i).color);
     if (free_graspable(scene, i) && is_clear(scene, r, i) && !places_for(scene, i).empty()) {
       picks.push_back({i, r});
     }

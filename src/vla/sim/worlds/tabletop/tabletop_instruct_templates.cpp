@@ -111,16 +111,17 @@ const std::vector<std::string> kSubtask = {
     "Your task starts a tower: {goal}. Do the first move only.",
 };
 
-const std::vector<std::string> kFamilies = {"negation", "tool_use", "subtask", kNovelComboFamily};
+const std::vector<std::string> kReasoningFamilies = {"negation", "tool_use", "subtask",
+                                                     kNovelComboFamily};
 
 }  // namespace
 
 const std::vector<std::string>& instruct_families() {
-  return kFamilies;
+  return kReasoningFamilies;
 }
 
 bool is_instruct_family(const std::string& family) {
-  for (const std::string& f : kFamilies) {
+  for (const std::string& f : kReasoningFamilies) {
     if (f == family) return true;
   }
   return false;

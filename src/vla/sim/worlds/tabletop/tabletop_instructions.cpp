@@ -323,8 +323,8 @@ const std::vector<std::string> kBell = {
     "If the bell rings, please put {object} in {place}.",
 };
 
-const std::vector<std::string> kFamilies = {"pick_place", "attribute", "relational",
-                                            "two_step",   "context",   "bell"};
+const std::vector<std::string> kInstructionFamilies = {"pick_place", "attribute", "relational",
+                                                       "two_step",   "context",   "bell"};
 
 const ParaphraseSplits& splits_for(const std::string& family) {
   static const std::map<std::string, ParaphraseSplits> table = {
@@ -342,11 +342,11 @@ const ParaphraseSplits& splits_for(const std::string& family) {
 }  // namespace
 
 const std::vector<std::string>& task_families() {
-  return kFamilies;
+  return kInstructionFamilies;
 }
 
 void check_family(const std::string& family) {
-  for (const std::string& f : kFamilies) {
+  for (const std::string& f : kInstructionFamilies) {
     if (f == family) return;
   }
   if (is_instruct_family(family)) return;

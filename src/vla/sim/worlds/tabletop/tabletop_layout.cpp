@@ -10,8 +10,6 @@
 namespace vla::sim::tabletop {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
 // Sponge footprint: size_m is its length, the width is this fraction of it.
 constexpr double kSpongeWidthRatio = 0.62;
 
@@ -193,7 +191,7 @@ static bool place_all(TabletopScene& scene, const ReachRegion& ws, Rng& rng) {
       }
       if (clash) continue;
       o.position = {x, y, o.height_m / 2};
-      o.yaw_rad = rng.uniform(-kPi, kPi);
+      o.yaw_rad = rng.uniform(-std::numbers::pi, std::numbers::pi);
       placed = true;
     }
     if (!placed) return false;

@@ -10,8 +10,6 @@
 namespace vla::sim::tabletop {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
 std::string num(double v) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.6g", v);
@@ -60,8 +58,8 @@ void round_body(std::ostringstream& out, const std::string& g, const TabletopObj
   const double a = 0.98 * r / std::numbers::sqrt2;  // just inside the round face
   for (int k = 0; k < 2; ++k) {
     out << g << "foot" << k << "\" type=\"box\" size=\"" << vec(a, a, foot) << "\" pos=\"0 0 "
-        << num(-h + foot) << "\" euler=\"0 0 " << num(k * kPi / 4) << "\" rgba=\"" << colour
-        << "\" density=\"0\"/>\n";
+        << num(-h + foot) << "\" euler=\"0 0 " << num(k * std::numbers::pi / 4) << "\" rgba=\""
+        << colour << "\" density=\"0\"/>\n";
   }
 }
 
@@ -113,9 +111,9 @@ void object_body(std::ostringstream& out, const TabletopObject& o) {
     out << g << "bottom\" type=\"cylinder\" size=\"" << num(r - 0.01) << " 0.003\" pos=\"0 0 "
         << num(-h + 0.003) << "\" rgba=\"" << rgba(shade(o.rgb, 0.8)) << "\" density=\"800\"/>\n";
     const int segments = 16;
-    const double half_len = (r - t) * std::tan(kPi / segments) + 0.001;
+    const double half_len = (r - t) * std::tan(std::numbers::pi / segments) + 0.001;
     for (int i = 0; i < segments; ++i) {
-      const double a = 2 * kPi * i / segments;
+      const double a = 2 * std::numbers::pi * i / segments;
       out << g << "wall" << i << "\" type=\"box\" size=\"" << vec(t, half_len, h - 0.002)
           << "\" pos=\"" << vec((r - t) * std::cos(a), (r - t) * std::sin(a), 0.002)
           << "\" euler=\"0 0 " << num(a) << "\" rgba=\"" << colour << "\" density=\"800\"/>\n";

@@ -9,14 +9,6 @@
 namespace vla::sim::tabletop {
 namespace {
 
-const TabletopEnv& as_tabletop(const Env& env) {
-  const auto* t = dynamic_cast<const TabletopEnv*>(&env);
-  if (!t) {
-    throw Error(ErrorCategory::kInternal, "tabletop recording: the env was not made by tabletop");
-  }
-  return *t;
-}
-
 class TabletopRecording : public Recording {
  public:
   nlohmann::json env_kwargs(const EnvOptions& options) const override {

@@ -88,6 +88,8 @@ bool is_clear(const TabletopScene& scene, const Reference& reference, int index)
 // English for a reference, e.g. "the red cube left of the bowl". `style` picks among synonyms
 // ("largest"/"biggest", "to the left of"/"left of", …); style 0 is the canonical wording.
 std::string describe(const Reference& reference, int style = 0);
+// How many synonym styles the task families draw describe() wordings from.
+inline constexpr int kDescribeStyles = 3;
 // The noun for a category ("tape" → "tape", style 1 → "roll of tape") and its plural.
 std::string noun(const std::string& category, int style = 0);
 std::string plural(const std::string& category);

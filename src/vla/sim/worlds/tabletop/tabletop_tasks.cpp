@@ -14,7 +14,6 @@
 namespace vla::sim::tabletop {
 namespace {
 
-constexpr int kStyles = 3;              // describe() synonym styles drawn for instructions
 constexpr double kGripperReach = 0.05;  // room behind a pushed object for the fingers, metres
 
 struct Choice {
@@ -22,12 +21,8 @@ struct Choice {
   Reference ref;
 };
 
-const TabletopObject& at(const TabletopScene& scene, int i) {
-  return object_at(scene, i);
-}
-
 bool eligible(const TabletopScene& scene, int i) {
-  return at(scene, i).graspable() && container_of(scene, i) < 0;
+  return object_at(scene, i).graspable() && container_of(scene, i) < 0;
 }
 
 bool fits(const TabletopObject& object, const TabletopObject& container) {
@@ -39,7 +34,7 @@ std::vector<Choice> containers_for(const TabletopScene& scene, int object) {
   std::vector<Choice> out;
   for (std::size_t j = 0; j < scene.objects.size(); ++j) {
     const TabletopObject& c = scene.objects[j];
-    if (!is_container(c) || !fits(at(scene, object), c)) continue;
+    if (!is_container(c) || !fits(object_at(scene, object), c)) continue;
     if (auto r = simplest_reference(scene, static_cast<int>(j))) {
       out.push_back({static_cast<int>(j), *r});
     }
@@ -79,7 +74,8 @@ std::size_t count_kind(const TabletopScene& scene, const std::string& kind) {
 }
 
 // Picks a template of the split; returns its index in the kAll list.
-std::size_t choose_template(const std::string& family, InstructionSplit split, Rng& rng) {
+std::size_t choose_paraphrase_template(const std::string& family, InstructionSplit split,
+                                       Rng& rng) {
   const std::size_t n = paraphrase_templates(family, InstructionSplit::kAll).size();
   std::vector<std::size_t> idx;
   for (std::size_t i = 0; i < n; ++i) {
@@ -92,7 +88,7 @@ std::size_t choose_template(const std::string& family, InstructionSplit split, R
 }
 
 std::string phrase(const Reference& r, Rng& rng) {
-  return describe(r, static_cast<int>(rng.uniform_int(0, kStyles - 1)));
+  return describe(r, static_cast<int>(rng.uniform_int(0, kDescribeStyles - 1)));
 }
 
 TaskStep make_step(const std::string& verb, const std::string& object, const std::string& target) {
@@ -104,7 +100,7 @@ TaskStep make_step(const std::string& verb, const std::string& object, const std
 }
 
 TaskStep pick_place_step(const TabletopScene& scene, int object, int container) {
-  return make_step("pick_place", at(scene, object).name, at(scene, container).name);
+  return make_step("pick_place", object_at(scene, object).name, object_at(scene, container).name);
 }
 
 [[noreturn]] void impossible(const std::string& family, const std::string& why) {
@@ -120,7 +116,8 @@ TaskDraft single_transfer(const TabletopScene& scene, const std::string& family,
   // "Put the cube left of the bowl in the bowl" reads badly: another container if there is one.
   std::vector<Choice> others = places;
   std::erase_if(others, [&](const Choice& p) {
-    return c.ref.relation != Relation::kNone && at(scene, p.index).kind == c.ref.anchor_category;
+    return c.ref.relation != Relation::kNone &&
+           object_at(scene, p.index).kind == c.ref.anchor_category;
   });
   if (!others.empty()) places = std::move(others);
   const Choice& place = choose(places, rng);
@@ -129,12 +126,12 @@ TaskDraft single_transfer(const TabletopScene& scene, const std::string& family,
   d.task.steps = {pick_place_step(scene, c.index, place.index)};
   const std::string object_words = phrase(c.ref, rng);
   const std::string place_words = describe(place.ref, 0);
-  d.template_index = choose_template(family, split, rng);
+  d.template_index = choose_paraphrase_template(family, split, rng);
   d.task.instruction =
       fill_template(paraphrase_templates(family, InstructionSplit::kAll)[d.template_index],
                     {{"object", object_words}, {"place", place_words}});
-  d.mentions = {{at(scene, c.index).name, c.ref, object_words},
-                {at(scene, place.index).name, place.ref, place_words}};
+  d.mentions = {{object_at(scene, c.index).name, c.ref, object_words},
+                {object_at(scene, place.index).name, place.ref, place_words}};
   return d;
 }
 
@@ -162,7 +159,7 @@ double segment_distance(std::array<double, 2> p, std::array<double, 2> a, std::a
 // it) clear of every other object except `ignore` (the object the first step moves away).
 std::vector<std::array<double, 2>> push_directions(const TabletopScene& scene, int object,
                                                    int ignore, const TaskOptions& opt) {
-  const TabletopObject& o = at(scene, object);
+  const TabletopObject& o = object_at(scene, object);
   const double r = o.size_m / 2;
   std::vector<std::array<double, 2>> out;
   for (const std::array<double, 2> dir : {std::array<double, 2>{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
@@ -250,7 +247,7 @@ std::vector<Clause> transfer_clauses(const TabletopScene& scene, const std::vect
       c.step = pick_place_step(scene, idx, place.index);
       c.text = clause_text("pick_place", rng, {{"object", words}, {"target", place_words}});
       c.mentions = {{scene.objects[i].name, *ref, words},
-                    {at(scene, place.index).name, place.ref, place_words}};
+                    {object_at(scene, place.index).name, place.ref, place_words}};
       out.push_back(std::move(c));
     }
   }
@@ -320,7 +317,7 @@ TaskDraft two_step(const TabletopScene& scene, InstructionSplit split, const Tas
     TaskDraft d;
     d.task.family = "two_step";
     d.task.steps = {first.step, second.step};
-    d.template_index = choose_template("two_step", split, rng);
+    d.template_index = choose_paraphrase_template("two_step", split, rng);
     d.task.instruction =
         fill_template(paraphrase_templates("two_step", InstructionSplit::kAll)[d.template_index],
                       {{"first", first.text}, {"second", second.text}});
@@ -351,12 +348,12 @@ TaskDraft context(const TabletopScene& scene, InstructionSplit split, Rng& rng) 
   const std::vector<Choice>& pool = unique_kind.empty() ? with_colour : unique_kind;
   if (pool.empty()) impossible("context", "no sponge, tape, cylinder or cube is nameable");
   const Choice& c = choose(pool, rng);
-  const ContextNeed& need = context_need_for(at(scene, c.index).kind);
+  const ContextNeed& need = context_need_for(object_at(scene, c.index).kind);
   // "Hand me" means the bowl; the bin only when the bowl is missing or too small.
   const std::vector<Choice> places = containers_for(scene, c.index);
   const Choice* place = &places.front();
   for (const Choice& p : places) {
-    if (at(scene, p.index).kind == kBowl) place = &p;
+    if (object_at(scene, p.index).kind == kBowl) place = &p;
   }
   const std::string colour = c.ref.colour.empty() ? "" : " " + c.ref.colour;
   const std::string want = fill_template(choose(need.wants, rng), {{"c", colour}}, false);
@@ -364,15 +361,15 @@ TaskDraft context(const TabletopScene& scene, InstructionSplit split, Rng& rng) 
   TaskDraft d;
   d.task.family = "context";
   d.task.steps = {pick_place_step(scene, c.index, place->index)};
-  d.template_index = choose_template("context", split, rng);
+  d.template_index = choose_paraphrase_template("context", split, rng);
   d.task.instruction = fill_template(
       paraphrase_templates("context", InstructionSplit::kAll)[d.template_index],
       {{"situation", choose(need.situations, rng)}, {"want", want}, {"place", place_words}});
   // A hand-over template ("Hand me …") implies the bowl without naming it.
   const bool named = paraphrase_templates("context", InstructionSplit::kAll)[d.template_index].find(
                          "{place}") != std::string::npos;
-  d.mentions = {{at(scene, c.index).name, c.ref, want},
-                {at(scene, place->index).name, place->ref, named ? place_words : ""}};
+  d.mentions = {{object_at(scene, c.index).name, c.ref, want},
+                {object_at(scene, place->index).name, place->ref, named ? place_words : ""}};
   return d;
 }
 
@@ -386,13 +383,15 @@ TaskDraft bell(const TabletopScene& scene, InstructionSplit split, Rng& rng) {
   if (bin < 0 || count_kind(scene, kBin) != 1) impossible("bell", "needs exactly one bin");
   const auto tiers = std::vector<std::function<bool(int, const Reference&)>>{
       [&](int i, const Reference& r) {
-        return at(scene, i).kind == kTape && fits(at(scene, i), at(scene, bin)) &&
+        return object_at(scene, i).kind == kTape &&
+               fits(object_at(scene, i), object_at(scene, bin)) &&
                is_form(r, {ReferenceForm::kKind, ReferenceForm::kColourKind}) &&
                r.category == kTape;
       },
       // Two tapes of one colour: any clear wording ("the biggest tape", "the tape left of …").
       [&](int i, const Reference&) {
-        return at(scene, i).kind == kTape && fits(at(scene, i), at(scene, bin));
+        return object_at(scene, i).kind == kTape &&
+               fits(object_at(scene, i), object_at(scene, bin));
       },
   };
   std::vector<Choice> tapes = first_tier(scene, tiers);
@@ -413,11 +412,12 @@ TaskDraft bell(const TabletopScene& scene, InstructionSplit split, Rng& rng) {
   d.task.family = "bell";
   d.task.requires_bell = true;
   d.task.steps = {pick_place_step(scene, c.index, bin)};
-  d.template_index = choose_template("bell", split, rng);
+  d.template_index = choose_paraphrase_template("bell", split, rng);
   d.task.instruction =
       fill_template(paraphrase_templates("bell", InstructionSplit::kAll)[d.template_index],
                     {{"object", words}, {"place", bin_words}});
-  d.mentions = {{at(scene, c.index).name, c.ref, words}, {at(scene, bin).name, bin_ref, bin_words}};
+  d.mentions = {{object_at(scene, c.index).name, c.ref, words},
+                {object_at(scene, bin).name, bin_ref, bin_words}};
   return d;
 }
 
@@ -432,7 +432,7 @@ std::uint64_t family_stream(const std::string& family) {
 int fitting_container(const TabletopScene& scene, int object, const std::string& prefer) {
   const std::vector<Choice> places = containers_for(scene, object);
   for (const Choice& p : places) {
-    if (at(scene, p.index).kind == prefer) return p.index;
+    if (object_at(scene, p.index).kind == prefer) return p.index;
   }
   return places.empty() ? -1 : places.front().index;
 }
@@ -452,10 +452,10 @@ TaskDraft draft_task(const TabletopScene& scene, const std::string& family, std:
   const Keep any = [](int, const Reference&) { return true; };
   if (family == "pick_place") {
     const Keep colour_kind = [&](int i, const Reference& r) {
-      return r.form() == ReferenceForm::kColourKind && r.category == at(scene, i).kind;
+      return r.form() == ReferenceForm::kColourKind && r.category == object_at(scene, i).kind;
     };
     const Keep kind = [&](int i, const Reference& r) {
-      return r.form() == ReferenceForm::kKind && r.category == at(scene, i).kind;
+      return r.form() == ReferenceForm::kKind && r.category == object_at(scene, i).kind;
     };
     return single_transfer(scene, family, first_tier(scene, {colour_kind, kind, any}), split, rng);
   }

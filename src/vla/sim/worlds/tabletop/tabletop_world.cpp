@@ -26,12 +26,6 @@ constexpr double kAtRestRadPerS = 1e-3;
 constexpr double kReachedM = 0.03;
 constexpr double kLiftedM = 0.03;
 
-const TabletopEnv& as_tabletop(const Env& env) {
-  const auto* t = dynamic_cast<const TabletopEnv*>(&env);
-  if (!t) throw Error(ErrorCategory::kInternal, "tabletop world: the env was not made by tabletop");
-  return *t;
-}
-
 // The first active step's stages (TabletopEnv::progress): reached, grasped (pick and stack),
 // then placed / pushed (the step's own detector has held). Stay steps have none.
 std::vector<Subgoal> first_step_subgoals(const TabletopEnv& t) {
