@@ -3,6 +3,7 @@
 // shape, and the report they write.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -187,6 +188,44 @@ TEST(SuiteEval, PolicyWithAWristCameraGetsItRendered) {
   EXPECT_EQ(r.failures[0].frames.at(0).width, 3 * 16);  // overhead | front | wrist
   cfg.extra_cameras = {"periscope"};
   EXPECT_THROW(run_suite_policy(*policy, cfg), Error);
+}
+
+// A policy with an auxiliary readout, on observations that carry the privileged targets, has
+// its readout measured on the frames it brings about: one error per target per episode (the
+// mean of the calls'), the same seeds giving the same figures, in the JSON and the markdown;
+// without the targets in the observation there is nothing to measure.
+TEST(SuiteEval, AuxiliaryReadoutErrorIsMeasuredOnThePolicysOwnFrames) {
+  policy::PolicyConfig c = bench::tiny_tabletop_config();
+  c.aux_state_dims = 8;  // TabletopEnv::kPrivilegedStateDim
+  c.validate();
+  const auto policy = policy::Policy::create(c, testing::cached_command_tokenizer_json());
+  policy->model()->eval();
+  SuiteEvalConfig cfg = smoke_config();
+  cfg.categories = {"atomic", "attribute"};
+  cfg.max_steps = 3;
+  cfg.failure_gifs = 0;
+  EXPECT_TRUE(run_suite_policy(*policy, cfg).episodes.at(0).readout_error.empty());
+  cfg.env_settings["privileged_state"] = 1;
+  const SuiteResult r = run_suite_policy(*policy, cfg);
+  ASSERT_EQ(r.episodes.size(), 2u);
+  for (const SuiteEpisodeResult& e : r.episodes) {
+    ASSERT_EQ(e.readout_error.size(), 8u);
+    for (double v : e.readout_error) {
+      EXPECT_TRUE(std::isfinite(v));
+      EXPECT_GE(v, 0.0);
+    }
+    // An untrained readout is not exact: its object x/y estimate misses somewhere.
+    EXPECT_GT(e.readout_error[0] + e.readout_error[1], 1e-6);
+  }
+  EXPECT_EQ(run_suite_policy(*policy, cfg).episodes[1].readout_error, r.episodes[1].readout_error);
+  const nlohmann::json j = suite_results_json(r, "tiny");
+  ASSERT_EQ(j["readout_error"].size(), 8u);
+  EXPECT_NEAR(j["readout_error"][3].get<double>(),
+              (r.episodes[0].readout_error[3] + r.episodes[1].readout_error[3]) / 2, 1e-12);
+  EXPECT_EQ(j["episodes"][0]["readout_error"].get<std::vector<double>>(),
+            r.episodes[0].readout_error);
+  EXPECT_NE(suite_markdown(r, "tiny").find("Auxiliary readout on the policy's own frames"),
+            std::string::npos);
 }
 
 }  // namespace

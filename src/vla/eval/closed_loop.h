@@ -172,6 +172,10 @@ struct DriverStep {
   std::string thought;                    // the policy's reasoning (think-before-act), if any
   bool stop_command = false;              // json: the command is the seed's stop
   std::vector<std::vector<double>> rows;  // continuous interface, one row per env step
+  // |auxiliary readout − privileged target| per target for this call's observation, in the
+  // targets' units (a policy with PolicyConfig::aux_state_dims on observations that carry the
+  // targets, e.g. the tabletop's privileged_state=1); empty otherwise.
+  std::vector<double> readout_error;
 };
 using Driver = std::function<DriverStep(const sim::Env&, const Observation&)>;
 // Makes the driver of one episode (fresh per-episode state) from the episode's reset seed.

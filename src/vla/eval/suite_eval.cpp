@@ -197,6 +197,24 @@ struct EpisodeRun {
   std::vector<Image> frames;
 };
 
+// DriverStep::readout_error: the auxiliary readout of the observation's cameras against the
+// targets it carries after the policy's state (an extra pass of the vision encoder per call,
+// paid only when both are there).
+std::vector<double> readout_error(const policy::Policy& policy, const Observation& obs) {
+  const policy::PolicyConfig& c = policy.config();
+  if (c.aux_state_dims == 0 ||
+      obs.state.size() != static_cast<std::size_t>(c.state_dim + c.aux_state_dims)) {
+    return {};
+  }
+  torch::NoGradGuard no_grad;
+  const policy::PolicyBatch batch = policy.make_batch({obs});
+  const torch::Tensor estimate =
+      policy.model()->aux_normalizer->unnormalize(policy.predict_aux(policy.camera_tokens(batch)));
+  const torch::Tensor error =
+      (estimate.to(torch::kDouble) - batch.aux_targets.to(torch::kDouble)).abs().flatten();
+  return {error.data_ptr<double>(), error.data_ptr<double>() + error.numel()};
+}
+
 EpisodeRun run_episode(const sim::World& world, sim::Env& env, const sim::SuiteEpisode& plan,
                        const sim::SuiteTemplate& t, const DriverFactory& make_driver,
                        const SuiteEvalConfig& config, bool keep_frames, bool cued) {
@@ -220,6 +238,7 @@ EpisodeRun run_episode(const sim::World& world, sim::Env& env, const sim::SuiteE
   };
   frame(obs);
   const Driver drive = make_driver(plan.seed);
+  int readout_calls = 0;
   bool done = false;
   while (!done) {
     const DriverStep next = drive(env, obs);
@@ -227,6 +246,13 @@ EpisodeRun run_episode(const sim::World& world, sim::Env& env, const sim::SuiteE
       throw Error(ErrorCategory::kInternal, "suite: the driver returned no action rows");
     }
     if (e.thought.empty()) e.thought = next.thought;
+    if (!next.readout_error.empty()) {
+      e.readout_error.resize(next.readout_error.size(), 0.0);
+      for (std::size_t d = 0; d < next.readout_error.size(); ++d) {
+        e.readout_error[d] += next.readout_error[d];
+      }
+      ++readout_calls;
+    }
     const std::size_t rows =
         config.replan_every > 0
             ? std::min(static_cast<std::size_t>(config.replan_every), next.rows.size())
@@ -250,6 +276,7 @@ EpisodeRun run_episode(const sim::World& world, sim::Env& env, const sim::SuiteE
       if (done || env.steps() % config.gif_frame_every == 0) frame(obs);
     }
   }
+  for (double& v : e.readout_error) v /= readout_calls;
   e.steps = env.steps();
   sim::Judgement judged = world.judge(env, {});
   e.success = judged.success;
@@ -394,6 +421,7 @@ SuiteResult run_suite_policy(const policy::Policy& policy, const SuiteEvalConfig
       const auto* p = a.data_ptr<double>();
       DriverStep step;
       step.thought = out.thought;
+      step.readout_error = readout_error(policy, obs);
       for (std::int64_t i = 0; i < a.size(0); ++i) {
         step.rows.emplace_back(p + i * a.size(1), p + (i + 1) * a.size(1));
       }

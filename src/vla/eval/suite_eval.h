@@ -92,6 +92,9 @@ struct SuiteEpisodeResult {
   int steps = 0, rejected = 0;
   std::string gif;      // file name under failures/ when a GIF was kept, else ""
   std::string thought;  // think: the policy's first response in the episode (else "")
+  // DriverStep::readout_error averaged over the episode's policy calls (empty when none had
+  // one): how well the encoder localises on the frames the policy itself brings about.
+  std::vector<double> readout_error;
   std::vector<sim::Subgoal> subgoals;  // World::judge's, at the episode's end
   // Cued suites (sim::BenchmarkSuite::cued): the cue's onset (< 0: none came), when the robot
   // first moved (< 0: never; see kMotionActionTolerance), and whether that was a false start

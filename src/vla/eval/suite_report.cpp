@@ -120,6 +120,45 @@ void cue_markdown(std::ostringstream& md, const SuiteResult& r) {
   md << "\n- " << reaction << "\n";
 }
 
+// The episodes' readout errors (SuiteEpisodeResult::readout_error) averaged per target over the
+// episodes that have them and whose success is `success` (either when null); empty when none.
+std::vector<double> mean_readout_error(const SuiteResult& r, const bool* success = nullptr) {
+  std::vector<double> sum;
+  int n = 0;
+  for (const SuiteEpisodeResult& e : r.episodes) {
+    if (e.readout_error.empty() || (success && e.success != *success)) continue;
+    sum.resize(e.readout_error.size(), 0.0);
+    for (std::size_t d = 0; d < sum.size(); ++d) sum[d] += e.readout_error[d];
+    ++n;
+  }
+  for (double& v : sum) v /= n;
+  return sum;
+}
+
+void readout_markdown(std::ostringstream& md, const SuiteResult& r) {
+  const std::vector<double> all = mean_readout_error(r);
+  if (all.empty()) return;
+  auto row = [&md](const std::string& label, const std::vector<double>& v) {
+    if (v.empty()) return;
+    md << "| " << label << " |";
+    for (double x : v) {
+      char cell[32];
+      std::snprintf(cell, sizeof cell, " %.4f |", x);
+      md << cell;
+    }
+    md << "\n";
+  };
+  md << "\n## Auxiliary readout on the policy's own frames\n\n"
+     << "Mean |readout − target| per auxiliary target (the targets' units) over each episode's "
+        "policy calls, then over episodes.\n\n| episodes |";
+  for (std::size_t d = 0; d < all.size(); ++d) md << " target " << d << " |";
+  md << "\n|---|" << std::string(all.size() * 4, '-') << "\n";
+  const bool yes = true, no = false;
+  row("all", all);
+  row("successes", mean_readout_error(r, &yes));
+  row("failures", mean_readout_error(r, &no));
+}
+
 }  // namespace
 
 nlohmann::json suite_results_json(const SuiteResult& r, const std::string& policy) {
@@ -154,6 +193,7 @@ nlohmann::json suite_results_json(const SuiteResult& r, const std::string& polic
       episodes.back()["subgoals"] = goals;
     }
     if (r.config.think) episodes.back()["thought"] = e.thought;
+    if (!e.readout_error.empty()) episodes.back()["readout_error"] = e.readout_error;
     if (r.cued) {
       episodes.back()["cue_s"] = e.cue_s;
       episodes.back()["first_motion_s"] = e.first_motion_s;
@@ -178,6 +218,9 @@ nlohmann::json suite_results_json(const SuiteResult& r, const std::string& polic
                       {"templates", templates},
                       {"episodes", episodes}};
   if (r.cued) j["cue"] = cue_json(r.cue);
+  if (const std::vector<double> readout = mean_readout_error(r); !readout.empty()) {
+    j["readout_error"] = readout;
+  }
   if (!r.notes.empty()) j["notes"] = r.notes;
   return j;
 }
@@ -198,6 +241,7 @@ std::string suite_markdown(const SuiteResult& r, const std::string& policy) {
   for (const CategoryResult& c : r.categories) md << category_row(c);
   md << category_row(r.overall);
   subgoal_markdown(md, r);
+  readout_markdown(md, r);
   if (r.cued) cue_markdown(md, r);
   if (!r.failures.empty()) {
     md << "\n## Failures (first " << r.failures.size() << ")\n\n";
