@@ -60,6 +60,7 @@ void record_expert_episodes(const std::string& out, const sim::World& world,
   options.noise = o.noise;
   options.targets = o.targets;
   options.stills = o.stills;
+  options.stills_at_reset = o.stills_at_reset;
   ProgressBar bar(o.stills > 0 ? "still-frame episodes" : "episodes", o.episodes);
   int successes = 0;
   options.on_episode = [&](int, const data::Episode& e) {
@@ -150,6 +151,7 @@ struct RecordOptions {
   std::optional<double> rotate_from_m;  // frames: the world's "rotate_from_m" setting
   int episodes = 0;
   int stills = 0;  // > 0: a still-frame set (collect::EpisodeRecorderOptions::stills)
+  bool stills_at_reset = false;
   int qa = 0;
   int questions_per_image = 3;
   std::uint64_t seed = 0;
@@ -221,6 +223,9 @@ void add_record_command(CLI::App& app) {
                   "demand; the expert runs without images), a still-frame set for the `stills` "
                   "data kind (vision pretraining on many scenes)")
       ->check(CLI::Range(1, 100000));
+  cmd->add_flag("--stills-at-reset", o->stills_at_reset,
+                "with --stills 1: keep each episode's reset frame (the arm at home) instead of a "
+                "random step");
   cmd->add_option("--qa", o->qa,
                   "number of scene QA rows wanted in OUT/qa.csv (captions and visual QA from "
                   "simulator state; resumes)")

@@ -103,5 +103,39 @@ TEST(TabletopStills, ShortEpisodesKeepEveryStepAndNoiseIsRefused) {
   EXPECT_THROW(record_episodes(fresh_dir("tabletop_stills_negative"), world, negative), Error);
 }
 
+// stills_at_reset: each episode keeps its reset frame (step 0, before the expert moved), the
+// whole recording's first frame, state and label; the set says so, is not resumed as a set of
+// random stills, and asks for exactly one still per episode.
+TEST(TabletopStills, AtResetKeepsEachEpisodesFirstStep) {
+  const sim::World& world = sim::find_world("tabletop");
+  const auto whole_dir = fresh_dir("tabletop_reset_whole");
+  const auto reset_dir = fresh_dir("tabletop_reset_stills");
+  EpisodeRecorderOptions whole = one_object_options();
+  whole.episodes = 2;
+  ASSERT_EQ(record_episodes(whole_dir, world, whole), 2);
+  EpisodeRecorderOptions reset = whole;
+  reset.stills = 1;
+  reset.stills_at_reset = true;
+  ASSERT_EQ(record_episodes(reset_dir, world, reset), 2);
+  EpisodeReader full_reader(whole_dir), reset_reader(reset_dir);
+  EXPECT_TRUE(reset_reader.env_args().value("stills_at_reset", false));
+  for (int i = 0; i < 2; ++i) {
+    const Episode full = full_reader.read(i);
+    const Episode kept = reset_reader.read(i);
+    ASSERT_EQ(kept.num_samples(), 1u);
+    EXPECT_EQ(kept.timestamps.at(0), full.timestamps.at(0));
+    EXPECT_EQ(kept.states[0], full.states[0]);
+    EXPECT_EQ(kept.actions[0], full.actions[0]);
+    EXPECT_EQ(kept.cameras.at("overhead")[0], full.cameras.at("overhead")[0]);
+  }
+  EpisodeRecorderOptions random_stills = reset;
+  random_stills.stills_at_reset = false;
+  random_stills.episodes = 3;
+  EXPECT_THROW(record_episodes(reset_dir, world, random_stills), Error);
+  EpisodeRecorderOptions two = reset;
+  two.stills = 2;
+  EXPECT_THROW(record_episodes(fresh_dir("tabletop_reset_two"), world, two), Error);
+}
+
 }  // namespace
 }  // namespace vla::collect

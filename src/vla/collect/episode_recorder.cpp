@@ -147,11 +147,17 @@ data::Episode run_expert_episode(const sim::World& world, sim::Env& env, std::ui
 data::Episode run_still_frames(const sim::World& world, sim::Env& env, std::uint64_t seed,
                                const std::string& target, sim::ActionInterface interface,
                                int stills, std::uint64_t pick_seed,
-                               const std::vector<sim::CameraFeature>& cameras) {
+                               const std::vector<sim::CameraFeature>& cameras, bool at_reset) {
   if (stills < 1) throw_invalid_argument("stills must be >= 1");
+  if (at_reset && stills != 1) throw_invalid_argument("stills at reset keep one frame (stills 1)");
   KeptSteps kept;
   kept.all = false;
+  kept.cameras = cameras;
   int length = 0;
+  if (at_reset) {
+    kept.steps = {0};
+    return expert_episode(world, env, seed, target, interface, nullptr, kept, length);
+  }
   expert_episode(world, env, seed, target, interface, nullptr, kept, length);  // its length
   // `stills` distinct steps of [0, length), uniformly (a partial Fisher-Yates shuffle).
   std::vector<int> order(static_cast<std::size_t>(length));
@@ -164,7 +170,6 @@ data::Episode run_still_frames(const sim::World& world, sim::Env& env, std::uint
   }
   kept.steps.assign(order.begin(), order.begin() + n);
   std::sort(kept.steps.begin(), kept.steps.end());
-  kept.cameras = cameras;
   // The expert and the physics are deterministic given the seed: the same episode again.
   return expert_episode(world, env, seed, target, interface, nullptr, kept, length);
 }
@@ -218,6 +223,9 @@ int record_episodes(const std::filesystem::path& dir, const sim::World& world,
       options.action_interface.value_or(recording.default_interface(world));
   world.features().action(interface);  // throws listing the interfaces the world takes
   if (options.stills < 0) throw_bad_config("stills must be >= 0");
+  if (options.stills_at_reset && options.stills != 1) {
+    throw_bad_config("stills at reset keep each episode's reset frame: stills must be 1");
+  }
   if (options.stills > 0 && options.noise.fraction > 0.0) {
     throw_bad_config("a still-frame set is recorded from the clean expert: no expert noise");
   }
@@ -234,6 +242,7 @@ int record_episodes(const std::filesystem::path& dir, const sim::World& world,
   if (!extra.empty()) env_args["extra_action_spaces"] = extra;
   // Only still-frame sets say so: a folder of whole episodes cannot be resumed as one.
   if (options.stills > 0) env_args["stills_per_episode"] = options.stills;
+  if (options.stills_at_reset) env_args["stills_at_reset"] = true;
   ResumableRecording resumable;
   // Worlds that take twists can be recorded perturbed; their datasets say with what noise.
   const bool perturbable = world.features().takes(sim::ActionInterface::kTwist);
@@ -254,7 +263,7 @@ int record_episodes(const std::filesystem::path& dir, const sim::World& world,
     if (!env) env = world.make_env(run_options);
     if (options.stills > 0) {
       return run_still_frames(world, *env, slot.seed, slot.task, interface, options.stills,
-                              mix_seed(slot.seed, 0x5711), cameras);
+                              mix_seed(slot.seed, 0x5711), cameras, options.stills_at_reset);
     }
     // The perturbation draw has its own stream, so a clean episode i is the same episode with
     // or without noise enabled for the dataset.

@@ -55,6 +55,10 @@ struct EpisodeRecorderOptions {
   // shorter), with their states and labels. The expert runs without rendering, so a scene costs
   // its physics and these few renders, not a frame per step: many more scenes per hour.
   int stills = 0;
+  // With stills == 1: keep each episode's reset frame (step 0: the arm at home, before the
+  // expert has moved) instead of a random step. Such frames say nothing about where the object
+  // is through the arm's pose, which the expert's later frames do (docs/experiments/instruct.md).
+  bool stills_at_reset = false;
   std::function<void(int index, const data::Episode&)> on_episode;  // optional
 };
 
@@ -70,11 +74,12 @@ data::Episode run_expert_episode(const sim::World& world, sim::Env& env, std::ui
 // (EnvOptions::render false), twice with the same seed: once to learn its length T, once to
 // keep `stills` of its T steps (drawn from `pick_seed`) with every camera that `cameras` names
 // rendered on demand at its size. The kept frames are the ones run_expert_episode would have
-// stored at those steps.
+// stored at those steps. `at_reset` (stills == 1): step 0, in one run.
 data::Episode run_still_frames(const sim::World& world, sim::Env& env, std::uint64_t seed,
                                const std::string& target, sim::ActionInterface interface,
                                int stills, std::uint64_t pick_seed,
-                               const std::vector<sim::CameraFeature>& cameras);
+                               const std::vector<sim::CameraFeature>& cameras,
+                               bool at_reset = false);
 
 // The RGB cameras an env made with `options` renders into its observations, at their sizes
 // (depth cameras are left out: a still-frame set stores no depth).
