@@ -224,8 +224,10 @@ TEST(SuiteEval, AuxiliaryReadoutErrorIsMeasuredOnThePolicysOwnFrames) {
               (r.episodes[0].readout_error[3] + r.episodes[1].readout_error[3]) / 2, 1e-12);
   EXPECT_EQ(j["episodes"][0]["readout_error"].get<std::vector<double>>(),
             r.episodes[0].readout_error);
-  EXPECT_NE(suite_markdown(r, "tiny").find("Auxiliary readout on the policy's own frames"),
-            std::string::npos);
+  const std::string md = suite_markdown(r, "tiny");
+  EXPECT_NE(md.find("Auxiliary readout on the policy's own frames"), std::string::npos);
+  EXPECT_NE(md.find("| episodes | target 0 |"), std::string::npos);
+  EXPECT_NE(md.find("\n|---|---|---|---|---|---|---|---|---|\n| all |"), std::string::npos);
 }
 
 }  // namespace

@@ -152,7 +152,9 @@ void readout_markdown(std::ostringstream& md, const SuiteResult& r) {
      << "Mean |readout − target| per auxiliary target (the targets' units) over each episode's "
         "policy calls, then over episodes.\n\n| episodes |";
   for (std::size_t d = 0; d < all.size(); ++d) md << " target " << d << " |";
-  md << "\n|---|" << std::string(all.size() * 4, '-') << "\n";
+  md << "\n|---|";
+  for (std::size_t d = 0; d < all.size(); ++d) md << "---|";
+  md << "\n";
   const bool yes = true, no = false;
   row("all", all);
   row("successes", mean_readout_error(r, &yes));
