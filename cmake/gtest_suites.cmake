@@ -4,8 +4,9 @@
 #
 # Why suites and not single cases (gtest_discover_tests): a binary that links libtorch spends
 # about 0.55 s starting (torch's operator registration), measured on every torch test binary
-# here, and a process per case paid it ~600 times per `make test`, about 40 % of the suite's CPU
-# time. A failing case is still named: ctest --output-on-failure prints the GoogleTest report.
+# here, and a process per case paid it ~600 times per `make test` (measured: the whole ctest
+# run took 439 s instead of 578 s). A failing case is still named: ctest --output-on-failure
+# prints the GoogleTest report.
 #
 # The list is read from the built binary after each link (cmake/gtest_suites_write.cmake), as
 # gtest_discover_tests does; until the binary exists, CTest shows one failing placeholder.

@@ -29,7 +29,7 @@ function(_vla_reaches_torch file out)
       continue()
     endif()
     set(name ${CMAKE_MATCH_1})
-        # The include roots targets use: src/, the project root, bench/ ("harness/…"), tests/.
+    # The include roots targets use: src/, the project root, bench/ ("harness/…"), tests/.
     foreach(base IN ITEMS ${dir} ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}
                           ${PROJECT_SOURCE_DIR}/bench ${PROJECT_SOURCE_DIR}/tests)
       if(EXISTS ${base}/${name})

@@ -7,7 +7,8 @@
 # unity file (torch groups); see docs/architecture.md for the whole-build figures.
 #
 # A group is one translation unit, so file-local names (`namespace { … }`, `static`) must not
-# collide within a target. Generated sources (Fast-DDS types, embedded web assets) stay out.
+# collide within a target. Generated sources (Fast-DDS types, embedded web assets) are grouped
+# too; they compile together as they are.
 option(VLA_UNITY "compile every target's sources in unity groups" OFF)
 set(VLA_UNITY_BATCH 8 CACHE STRING "torch-free sources per unity group (VLA_UNITY)")
 set(VLA_UNITY_TORCH_BATCH 6 CACHE STRING "torch sources per unity group (VLA_UNITY)")

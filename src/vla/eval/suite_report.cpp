@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <optional>
 #include <sstream>
 
 #include "vla/core/config_json.h"
@@ -121,8 +122,9 @@ void cue_markdown(std::ostringstream& md, const SuiteResult& r) {
 }
 
 // The episodes' readout errors (SuiteEpisodeResult::readout_error) averaged per target over the
-// episodes that have them and whose success is `success` (either when null); empty when none.
-std::vector<double> mean_readout_error(const SuiteResult& r, const bool* success = nullptr) {
+// episodes that have them and whose success is `success` (any when unset); empty when none.
+std::vector<double> mean_readout_error(const SuiteResult& r,
+                                       std::optional<bool> success = std::nullopt) {
   std::vector<double> sum;
   int n = 0;
   for (const SuiteEpisodeResult& e : r.episodes) {
@@ -155,10 +157,9 @@ void readout_markdown(std::ostringstream& md, const SuiteResult& r) {
   md << "\n|---|";
   for (std::size_t d = 0; d < all.size(); ++d) md << "---|";
   md << "\n";
-  const bool yes = true, no = false;
   row("all", all);
-  row("successes", mean_readout_error(r, &yes));
-  row("failures", mean_readout_error(r, &no));
+  row("successes", mean_readout_error(r, true));
+  row("failures", mean_readout_error(r, false));
 }
 
 }  // namespace
