@@ -40,6 +40,17 @@ async function runEpisode(page) {
   await page.fill("#instruction", "go to the medkit");
   await page.click("#send");
   await waitFor(async () => (await stateOf(page)) === "running", 15000, "the episode to run");
+  // The changed instruction and the e-stop come first, within a second of the start: the step
+  // budget is 3.2 s of simulated time, and on a loaded machine a slow check before them let the
+  // budget end the episode first (the e-stop was then refused with 400).
+  await sleep(400);
+  await page.fill("#instruction", "find the medical kit");
+  await page.click("#send");
+  await sleep(300);
+  await page.click("#estop");
+  await waitFor(async () => (await stateOf(page)) === "estopped", 15000, "the e-stop");
+  await page.click("#reset");
+  await page.click("#start");
   // Live: the predicted path of the current chunk, from the latest pose the page has.
   // Read in one turn of the page: the path, the tick it was drawn from and how many ticks came
   // since (ticks keep arriving between a draw and this read, more so on a loaded machine).
@@ -54,14 +65,6 @@ async function runEpisode(page) {
   check(near(live.path[0][0], live.at[0]) && near(live.path[0][1], live.at[1]) && live.behind <= 25,
     `the predicted path starts at the robot's position at the latest tick it was drawn for ` +
     `(${JSON.stringify(live.path[0])}, ${live.behind} ticks since)`);
-  await sleep(400);
-  await page.fill("#instruction", "find the medical kit");
-  await page.click("#send");
-  await sleep(300);
-  await page.click("#estop");
-  await waitFor(async () => (await stateOf(page)) === "estopped", 15000, "the e-stop");
-  await page.click("#reset");
-  await page.click("#start");
   await waitFor(async () => (await stateOf(page)) === "done", 30000, "the step budget to end the episode");
 }
 
