@@ -4,6 +4,10 @@ BUILD ?= build
 FUZZ_BUILD ?= build-fuzz
 JOBS ?= $(shell nproc)
 FUZZ_SECONDS ?= 60
+# CTest runs one test more than there are cores: the suites spend part of their time waiting on
+# sockets, browsers and child processes (measured here on 2 cores, one build: ctest -j2 took
+# 491 s wall with 1.5 cores busy on average, -j3 410 s, every test passing in both).
+TEST_JOBS ?= $(shell echo $$(( $(JOBS) + 1 )))
 # No debug info in Makefile builds (same -O2 code as RelWithDebInfo): with -g a torch source
 # compiled in 18.0 s into a 10 MB object, with -g0 in 11.2 s into 97 KB, which keeps `make test`
 # inside its time budget. For a debuggable build: make CMAKE_FLAGS=-DCMAKE_BUILD_TYPE=RelWithDebInfo
@@ -30,7 +34,7 @@ build: setup $(BUILD)/build.ninja
 	cmake --build $(BUILD) -j $(JOBS)
 
 unit-test: build
-	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
+	ctest --test-dir $(BUILD) --output-on-failure -j $(TEST_JOBS)
 
 # libFuzzer + ASan/UBSan over the safetensors reader, for FUZZ_SECONDS seconds.
 fuzz-test: setup
