@@ -133,6 +133,16 @@ TEST(PolicyAux, TrainingOnTheTargetsLearnsWhereTheSquareIs) {
   // Normalized targets: predicting their mean scores about 1.
   const double after = held_out_error();
   EXPECT_LT(after, 0.3) << "before training " << before;
+
+  // estimate_aux reads out in the targets' own units (pixels): nearer the held-out squares'
+  // corners than their mean is (normalized values, about 0 ± 1, would be several pixels off).
+  torch::NoGradGuard g;
+  const PolicyBatch b = p->make_batch(held_out);
+  const torch::Tensor estimate = p->estimate_aux(b);
+  ASSERT_EQ(estimate.sizes(), b.aux_targets.sizes());
+  const double error = (estimate - b.aux_targets).abs().mean().item<double>();
+  const double spread = (b.aux_targets - b.aux_targets.mean(0)).abs().mean().item<double>();
+  EXPECT_LT(error, 0.8 * spread) << "spread " << spread << " px";
 }
 
 // aux_token: the readout's prediction enters the prefix as one more token, which the action loss

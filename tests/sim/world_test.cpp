@@ -39,6 +39,36 @@ TEST(World, RegistryFindsEveryListedWorldAndNamesTheKnownOnesOnError) {
   EXPECT_NO_THROW(find_world("nav").check_target("medkit"));
 }
 
+// An env renders every camera that is not optional and the optional ones it is asked for, in the
+// world's order; what the recorder, the robot and the session each list comes from here.
+TEST(World, RenderedCamerasAreTheFixedOnesAndTheOptionalOnesAskedFor) {
+  auto names_of = [](const std::vector<CameraFeature>& cameras) {
+    std::vector<std::string> out;
+    for (const auto& c : cameras) out.push_back(c.name);
+    return out;
+  };
+  for (const auto& n : world_names()) {
+    const World& w = find_world(n);
+    std::vector<std::string> fixed, optional, all;
+    for (const auto& c : w.features().cameras) {
+      (c.optional ? optional : fixed).push_back(c.name);
+      all.push_back(c.name);
+    }
+    EXPECT_EQ(names_of(w.rendered_cameras({})), fixed) << n;
+    EXPECT_EQ(names_of(w.rendered_cameras(optional)), all) << n;
+    // Asked for in another order, with a fixed camera's name among them: still the world's order.
+    std::vector<std::string> asked(optional.rbegin(), optional.rend());
+    if (!fixed.empty()) asked.push_back(fixed.front());
+    EXPECT_EQ(names_of(w.rendered_cameras(asked)), all) << n;
+  }
+  const World& tabletop = find_world("tabletop");
+  const std::vector<std::string> wrist = names_of(tabletop.rendered_cameras({"wrist"}));
+  EXPECT_NE(std::find(wrist.begin(), wrist.end(), "wrist"), wrist.end());
+  const std::vector<std::string> plain = names_of(tabletop.rendered_cameras({}));
+  EXPECT_EQ(std::find(plain.begin(), plain.end(), "wrist"), plain.end());
+  EXPECT_EQ(wrist.size(), plain.size() + 1);
+}
+
 TEST(World, NavExpertArrivesUnderTheWorldsRuleWithTypedStepResults) {
   const World& w = find_world("nav");
   EnvOptions o;

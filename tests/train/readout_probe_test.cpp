@@ -44,8 +44,7 @@ TEST(ReadoutProbe, DISABLED_ErrorByStep) {
       o.instruction = ep.instruction;
       const policy::PolicyBatch b = policy->make_batch({o});
       ASSERT_TRUE(b.aux_targets.defined()) << "episode " << i << " carries no targets";
-      const torch::Tensor estimate = policy->model()->aux_normalizer->unnormalize(
-          policy->predict_aux(policy->camera_tokens(b)));
+      const torch::Tensor estimate = policy->estimate_aux(b);
       const torch::Tensor error = (estimate - b.aux_targets).abs().flatten().to(torch::kDouble);
       std::size_t k = 0;
       while (static_cast<int>(t) >= kEdges[k + 1]) ++k;

@@ -177,13 +177,9 @@ data::Episode run_still_frames(const sim::World& world, sim::Env& env, std::uint
 std::vector<sim::CameraFeature> rendered_cameras(const sim::World& world,
                                                  const sim::EnvOptions& options) {
   std::vector<sim::CameraFeature> out;
-  for (sim::CameraFeature c : world.features().cameras) {
+  for (sim::CameraFeature c : world.rendered_cameras(options.extra_cameras)) {
     // Depth cameras (nav's front_depth) are stored through Recording::depth_mm, not as images.
     if (c.channels != 3) continue;
-    if (c.optional && std::find(options.extra_cameras.begin(), options.extra_cameras.end(),
-                                c.name) == options.extra_cameras.end()) {
-      continue;
-    }
     if (options.image_width > 0) c.width = options.image_width;
     if (options.image_height > 0) c.height = options.image_height;
     out.push_back(c);

@@ -208,8 +208,7 @@ std::vector<double> readout_error(const policy::Policy& policy, const Observatio
   }
   torch::NoGradGuard no_grad;
   const policy::PolicyBatch batch = policy.make_batch({obs});
-  const torch::Tensor estimate =
-      policy.model()->aux_normalizer->unnormalize(policy.predict_aux(policy.camera_tokens(batch)));
+  const torch::Tensor estimate = policy.estimate_aux(batch);
   const torch::Tensor error =
       (estimate.to(torch::kDouble) - batch.aux_targets.to(torch::kDouble)).abs().flatten();
   return {error.data_ptr<double>(), error.data_ptr<double>() + error.numel()};

@@ -360,6 +360,10 @@ torch::Tensor Policy::predict_aux(const torch::Tensor& camera_tokens) const {
   return m.aux_head->forward(pooled.flatten(1));  // [B, aux_state_dims]
 }
 
+torch::Tensor Policy::estimate_aux(const PolicyBatch& batch) const {
+  return model_->aux_normalizer->unnormalize(predict_aux(camera_tokens(batch)));
+}
+
 torch::Tensor Policy::aux_loss(const torch::Tensor& camera_tokens,
                                const torch::Tensor& targets) const {
   return torch::mse_loss(predict_aux(camera_tokens),

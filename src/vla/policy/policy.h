@@ -141,6 +141,9 @@ class Policy {
   // PolicyConfig::aux_state_dims: the prediction of the auxiliary targets from camera tokens
   // [B, P, W] (normalized units), and its MSE against batch.aux_targets.
   torch::Tensor predict_aux(const torch::Tensor& camera_tokens) const;
+  // The auxiliary readout of batch.images in the targets' own units [B, aux_state_dims] (what
+  // validation and the suite compare with the targets the observations carry).
+  torch::Tensor estimate_aux(const PolicyBatch& batch) const;
   torch::Tensor aux_loss(const torch::Tensor& camera_tokens, const torch::Tensor& targets) const;
   // Scalar, differentiable. `generator`: the noise of flow/diffusion heads and LoRA dropout
   // (nullopt: libtorch's default generator).

@@ -505,10 +505,9 @@ std::vector<EpisodeRecord> Session::episodes(std::size_t* total) const {
 
 std::vector<SessionCamera> Session::cameras() const {
   std::vector<SessionCamera> out;
-  for (const sim::CameraFeature& c : config_.sim_world().features().cameras) {
-    // Optional cameras only where robot.extra_cameras asks for them (SimRobot renders those).
-    const auto& extra = config_.robot.extra_cameras;
-    if (c.optional && std::find(extra.begin(), extra.end(), c.name) == extra.end()) continue;
+  // The cameras SimRobot renders: optional ones only where robot.extra_cameras asks for them.
+  for (const sim::CameraFeature& c :
+       config_.sim_world().rendered_cameras(config_.robot.extra_cameras)) {
     SessionCamera cam;
     cam.name = c.name;
     cam.width = config_.robot.image_width;  // SimRobot renders every camera at this size

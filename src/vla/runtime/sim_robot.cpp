@@ -68,9 +68,7 @@ void SimRobot::reset(std::uint64_t seed, const std::string& target) {
 Observation SimRobot::observe() {
   std::lock_guard lock(mutex_);
   Observation obs = env_->observe();  // state and time; the env itself does not render
-  for (const auto& cam : world_.features().cameras) {
-    const auto& extra = config_.extra_cameras;
-    if (cam.optional && std::find(extra.begin(), extra.end(), cam.name) == extra.end()) continue;
+  for (const auto& cam : world_.rendered_cameras(config_.extra_cameras)) {
     obs.images[cam.name] = env_->render_camera(cam.name, config_.image_width, config_.image_height);
   }
   return obs;

@@ -52,4 +52,15 @@ void World::check_optional_cameras(const std::vector<std::string>& cameras) cons
   }
 }
 
+std::vector<CameraFeature> World::rendered_cameras(
+    const std::vector<std::string>& extra_cameras) const {
+  std::vector<CameraFeature> out;
+  for (const CameraFeature& c : features().cameras) {
+    const bool asked =
+        std::find(extra_cameras.begin(), extra_cameras.end(), c.name) != extra_cameras.end();
+    if (!c.optional || asked) out.push_back(c);
+  }
+  return out;
+}
+
 }  // namespace vla::sim

@@ -182,6 +182,11 @@ class World {
   // Throws vla::Error (invalid argument) naming a camera that is not one of the world's
   // optional cameras and listing those there are.
   void check_optional_cameras(const std::vector<std::string>& cameras) const;
+  // The cameras an env renders with these optional cameras asked for (EnvOptions::extra_cameras):
+  // every camera that is not optional and the optional ones named, in features() order, at the
+  // sizes features() gives. Names that are not optional cameras are ignored here (check them
+  // with check_optional_cameras).
+  std::vector<CameraFeature> rendered_cameras(const std::vector<std::string>& extra_cameras) const;
   virtual std::vector<std::string> instructions(const std::string& target,
                                                 InstructionSplit split) const = 0;
   virtual const Features& features() const = 0;

@@ -23,8 +23,7 @@ torch::Tensor aux_abs_error(const policy::Policy& policy, const LoaderBatch& b,
   for (const auto& e : b.examples) obs.push_back(e.observation);
   const policy::PolicyBatch batch = policy.make_batch(obs);
   if (!batch.aux_targets.defined()) return {};
-  const torch::Tensor predicted =
-      policy.model()->aux_normalizer->unnormalize(policy.predict_aux(policy.camera_tokens(batch)));
+  const torch::Tensor predicted = policy.estimate_aux(batch);
   count += batch.aux_targets.size(0);
   return (predicted.to(torch::kDouble) - batch.aux_targets.to(torch::kDouble)).abs().sum(0);
 }
