@@ -4,10 +4,10 @@ BUILD ?= build
 FUZZ_BUILD ?= build-fuzz
 JOBS ?= $(shell nproc)
 FUZZ_SECONDS ?= 60
-# CTest runs one test more than there are cores: the suites spend part of their time waiting on
-# sockets, browsers and child processes (measured here on 2 cores, one build: ctest -j2 took
-# 491 s wall with 1.5 cores busy on average, -j3 410 s, every test passing in both).
-TEST_JOBS ?= $(shell echo $$(( $(JOBS) + 1 )))
+# CTest jobs: one per core. One more (-j3 on 2 cores) was 410 s against 491 s here, but under it
+# ServeSlowloris's control loop fell to 43.9 Hz (at least 45 required) in a clean clone: the
+# real-time tests need the cores they were written for.
+TEST_JOBS ?= $(JOBS)
 # No debug info in Makefile builds (same -O2 code as RelWithDebInfo): with -g a torch source
 # compiled in 18.0 s into a 10 MB object, with -g0 in 11.2 s into 97 KB, which keeps `make test`
 # inside its time budget. For a debuggable build: make CMAKE_FLAGS=-DCMAKE_BUILD_TYPE=RelWithDebInfo
