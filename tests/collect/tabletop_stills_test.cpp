@@ -3,6 +3,7 @@
 // same episode stores at those steps, drawn without repeats, and the set says it is one.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <set>
 
 #include "tests/support/temp_dir.h"
@@ -30,16 +31,25 @@ EpisodeRecorderOptions one_object_options() {
   return o;
 }
 
-TEST(TabletopStills, KeptStepsAreTheWholeRecordingsFramesAtThoseSteps) {
+// Two one-object episodes recorded whole into `whole_dir`, then the same two as a still-frame set
+// (`stills` per episode; `at_reset`: the reset frame) into `stills_dir`, with the options in `out`.
+void record_whole_and_stills(const std::filesystem::path& whole_dir,
+                             const std::filesystem::path& stills_dir, int stills, bool at_reset,
+                             EpisodeRecorderOptions& out) {
   const sim::World& world = sim::find_world("tabletop");
+  out = one_object_options();
+  out.episodes = 2;
+  ASSERT_EQ(record_episodes(whole_dir, world, out), 2);
+  out.stills = stills;
+  out.stills_at_reset = at_reset;
+  ASSERT_EQ(record_episodes(stills_dir, world, out), 2);
+}
+
+TEST(TabletopStills, KeptStepsAreTheWholeRecordingsFramesAtThoseSteps) {
   const auto whole_dir = fresh_dir("tabletop_whole");
   const auto stills_dir = fresh_dir("tabletop_stills");
-  EpisodeRecorderOptions whole = one_object_options();
-  whole.episodes = 2;
-  ASSERT_EQ(record_episodes(whole_dir, world, whole), 2);
-  EpisodeRecorderOptions stills = whole;
-  stills.stills = 5;
-  ASSERT_EQ(record_episodes(stills_dir, world, stills), 2);
+  EpisodeRecorderOptions stills;
+  ASSERT_NO_FATAL_FAILURE(record_whole_and_stills(whole_dir, stills_dir, 5, false, stills));
 
   EpisodeReader full_reader(whole_dir), still_reader(stills_dir);
   EXPECT_EQ(still_reader.env_args().value("stills_per_episode", 0), 5);
@@ -110,13 +120,8 @@ TEST(TabletopStills, AtResetKeepsEachEpisodesFirstStep) {
   const sim::World& world = sim::find_world("tabletop");
   const auto whole_dir = fresh_dir("tabletop_reset_whole");
   const auto reset_dir = fresh_dir("tabletop_reset_stills");
-  EpisodeRecorderOptions whole = one_object_options();
-  whole.episodes = 2;
-  ASSERT_EQ(record_episodes(whole_dir, world, whole), 2);
-  EpisodeRecorderOptions reset = whole;
-  reset.stills = 1;
-  reset.stills_at_reset = true;
-  ASSERT_EQ(record_episodes(reset_dir, world, reset), 2);
+  EpisodeRecorderOptions reset;
+  ASSERT_NO_FATAL_FAILURE(record_whole_and_stills(whole_dir, reset_dir, 1, true, reset));
   EpisodeReader full_reader(whole_dir), reset_reader(reset_dir);
   EXPECT_TRUE(reset_reader.env_args().value("stills_at_reset", false));
   for (int i = 0; i < 2; ++i) {
