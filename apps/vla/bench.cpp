@@ -28,6 +28,7 @@
 #include "vla/core/error.h"
 #include "vla/core/file_io.h"
 #include "vla/sim/registry.h"
+#include "vla/sim/rl_task.h"
 #include "vla/sim/world.h"
 
 namespace vla::app {
@@ -83,12 +84,22 @@ SimCase sim_case(const std::string& name) {
   SimCase c;
   c.task.max_steps = 1 << 30;
   c.task.target = world.default_target();
-  c.task.action_interface = world.features().actions.front().interface;
   sim::EnvOptions plain;
   plain.render = false;
   c.plain = world.make_env(plain);
   c.rendered = world.make_env(sim::EnvOptions{});
-  c.plain->reset(1, c.task);
+  // The first interface this env can run without more input (loco's first needs a trained
+  // controller file; its joint interface runs as is).
+  const auto& spaces = world.features().actions;
+  for (std::size_t k = 0; k < spaces.size(); ++k) {
+    c.task.action_interface = spaces[k].interface;
+    try {
+      c.plain->reset(1, c.task);
+      break;
+    } catch (const Error& e) {
+      if (e.category() != ErrorCategory::kUnsupported || k + 1 == spaces.size()) throw;
+    }
+  }
   c.hold = sim::Action::vector(world.hold_action(*c.plain));
   return c;
 }
@@ -122,6 +133,38 @@ json bench_sim(bool quick) {
       // A world that cannot run here is reported, not fatal.
       out[world] = {
           {"error", e.what()}, {"render_steps_per_s", nullptr}, {"no_render_steps_per_s", nullptr}};
+    }
+  }
+  return out;
+}
+
+// Reinforcement-learning tasks (loco's controller training): control steps per second over a
+// batch of environments, on one thread and on two, side by side.
+json bench_rl(bool quick) {
+  json out = json::object();
+  const int envs = quick ? 8 : 64, steps = quick ? 5 : 50;
+  for (const auto& name : sim::world_names()) {
+    const sim::World& world = sim::find_world(name);
+    for (const auto& task_name : world.rl_tasks()) {
+      json t;
+      for (int threads : {1, 2}) {
+        sim::RlOptions options;
+        options.num_envs = envs;
+        options.threads = threads;
+        auto task = world.make_rl_task(task_name, options);
+        task->reset(1);
+        const std::vector<float> zero(static_cast<std::size_t>(envs) * task->spec().action_dim,
+                                      0.0f);
+        sim::RlStepResult r;
+        task->step(zero, r);  // first-touch allocations out of the timing
+        Stopwatch w;
+        for (int i = 0; i < steps; ++i) task->step(zero, r);
+        t["env_steps_per_s_threads_" + std::to_string(threads)] = envs * steps * 1e3 / w.ms();
+      }
+      t["envs"] = envs;
+      t["ratio"] = safe_ratio(t["env_steps_per_s_threads_2"].get<double>(),
+                              t["env_steps_per_s_threads_1"].get<double>());
+      out[name + "/" + task_name] = t;
     }
   }
   return out;
@@ -166,6 +209,9 @@ void print_table(const json& j) {
   for (auto it = j["sim"].begin(); it != j["sim"].end(); ++it)
     row(it.key() + " sim steps/s render", it.value()["render_steps_per_s"],
         it.value()["no_render_steps_per_s"], it.value().value("ratio", json()));
+  for (auto it = j["rl"].begin(); it != j["rl"].end(); ++it)
+    row(it.key() + " RL env steps/s, 2 thr", it.value()["env_steps_per_s_threads_2"],
+        it.value()["env_steps_per_s_threads_1"], it.value()["ratio"]);
   if (j.contains("audio_cost")) {
     row("audio: act p50 with / without", j["audio_cost"]["act_p50_ratio"], nullptr, nullptr);
     row("audio: train samples/s with / w/o", j["audio_cost"]["train_samples_per_s_ratio"], nullptr,
@@ -198,6 +244,7 @@ int run_bench(const BenchOptions& o) {
     policies.emplace(head, bench::load_suite_policy(head, o.quick, o.configs, o.demo));
   bench::run_policy_suite(policies, so, j);
   j["sim"] = bench_sim(o.quick);
+  j["rl"] = bench_rl(o.quick);
   print_table(j);
   if (!o.json_path.empty()) write_file_atomic(o.json_path, j.dump(2) + "\n");
   if (!j["parity_ok"].get<bool>()) {

@@ -333,7 +333,8 @@ void add_eval_command(CLI::App& app) {
                   "closed loop only: drive with the world's scripted expert instead of a policy, "
                   "in the named action interface (nav: twist or json; tabletop: joint_position), "
                   "under the same plan and success rule")
-      ->check(CLI::IsMember({"twist", "json", "joint_position", "joint_delta", "ee_delta"}));
+      ->check(CLI::IsMember(
+          {"twist", "json", "joint_position", "joint_delta", "ee_delta", "loco_command"}));
   cmd->add_option("--offline", o->offline,
                   "frame dataset directory (labels.csv + images/): run the seed-001 protocol on "
                   "its test split (JSON policies)");

@@ -84,6 +84,11 @@ TEST(BenchCli, QuickWritesValidJson) {
     if (it.key() != "nav" && it.value().contains("error")) continue;  // reported, not hidden
     EXPECT_GT(number(it.value(), "render_steps_per_s"), 0.0) << it.key();
   }
+  // The RL tasks (loco's controller training) are timed on one and two threads.
+  ASSERT_TRUE(j["rl"].contains("loco/lmo")) << j["rl"].dump();
+  EXPECT_GT(number(j["rl"]["loco/lmo"], "env_steps_per_s_threads_1"), 0.0);
+  EXPECT_GT(number(j["rl"]["loco/lmo"], "env_steps_per_s_threads_2"), 0.0);
+  EXPECT_GT(number(j["sim"]["loco"], "no_render_steps_per_s"), 0.0);  // joint interface
   ASSERT_TRUE(j["sim"].contains("nav"));
   EXPECT_GT(number(j["sim"]["nav"], "no_render_steps_per_s"), 0.0);
   EXPECT_GT(number(j["inference_mode"], "ratio"), 0.0);

@@ -16,18 +16,21 @@ std::string to_string(ActionInterface interface) {
       return "joint_delta";
     case ActionInterface::kEndEffectorDelta:
       return "ee_delta";
+    case ActionInterface::kLocoCommand:
+      return "loco_command";
   }
   return "?";
 }
 
 ActionInterface parse_action_interface(const std::string& name) {
-  for (ActionInterface i :
-       {ActionInterface::kJsonCommand, ActionInterface::kTwist, ActionInterface::kJointPosition,
-        ActionInterface::kJointDelta, ActionInterface::kEndEffectorDelta}) {
+  for (ActionInterface i : {ActionInterface::kJsonCommand, ActionInterface::kTwist,
+                            ActionInterface::kJointPosition, ActionInterface::kJointDelta,
+                            ActionInterface::kEndEffectorDelta, ActionInterface::kLocoCommand}) {
     if (to_string(i) == name) return i;
   }
   throw_invalid_argument("unknown action interface '" + name +
-                         "'; known: json, twist, joint_position, joint_delta, ee_delta");
+                         "'; known: json, twist, joint_position, joint_delta, ee_delta, "
+                         "loco_command");
 }
 
 }  // namespace vla::sim

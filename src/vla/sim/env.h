@@ -24,6 +24,10 @@ enum class ActionInterface {
   kJointDelta,     // seed 000's q̇ = [Δq_1 .. Δq_n, s]: targets relative to the measured joints
   kEndEffectorDelta,  // [Δx, Δy, Δz (m), Δrx, Δry, Δrz (rad, rotation vector), s], world frame,
                       // relative to the measured grasp-point pose; the world solves the IK
+  // Legged loco-manipulation (seed 004), per control step: [forward, lateral, yaw] flags in
+  // {-1, 0, 1}, a stance height (m), then the upper body's joint targets (rad) and grippers;
+  // the world's low-level controller (EnvOptions::controller) turns the flags into leg motion.
+  kLocoCommand,
 };
 
 // "json", "twist", "joint_position", "joint_delta", "ee_delta".

@@ -1,6 +1,7 @@
 #include "vla/sim/registry.h"
 
 #include "vla/core/error.h"
+#include "vla/sim/worlds/loco/loco_world.h"
 #include "vla/sim/worlds/nav/nav_world.h"
 #include "vla/sim/worlds/tabletop/tabletop_world.h"
 #if VLA_TEST_WORLDS
@@ -17,6 +18,7 @@ const std::vector<WorldGetter>& worlds() {
   static const std::vector<WorldGetter> list = {
     &nav::nav_world,
     &tabletop::tabletop_world,
+    &loco::loco_world,
 #if VLA_TEST_WORLDS
     &probe::probe_world,  // test-only (CMake option VLA_TEST_WORLDS)
 #endif

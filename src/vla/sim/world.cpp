@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "vla/core/error.h"
+#include "vla/sim/rl_task.h"
 
 namespace vla::sim {
 
@@ -34,6 +35,13 @@ BenchmarkSuite World::suite(const std::string& suite_name, const SuiteRequest&) 
   for (const auto& s : suites()) known += (known.empty() ? "" : ", ") + s;
   throw_invalid_argument("the " + name() + " world has no benchmark suite '" + suite_name +
                          "' (it has: " + (known.empty() ? "none" : known) + ")");
+}
+
+std::unique_ptr<RlTask> World::make_rl_task(const std::string& task_name, const RlOptions&) const {
+  std::string known;
+  for (const auto& t : rl_tasks()) known += (known.empty() ? "" : ", ") + t;
+  throw_invalid_argument("the " + name() + " world has no reinforcement-learning task '" +
+                         task_name + "' (it has: " + (known.empty() ? "none" : known) + ")");
 }
 
 void World::check_optional_cameras(const std::vector<std::string>& cameras) const {

@@ -27,6 +27,8 @@
 namespace vla::sim {
 
 class Recording;  // sim/recording.h
+class RlTask;     // sim/rl_task.h
+struct RlOptions;
 
 struct CameraFeature {
   std::string name;           // Observation::images key
@@ -74,6 +76,10 @@ struct EnvOptions {
   // for "speech" sounds. Empty = the world cannot play speech (it refuses it, saying a bank is
   // needed).
   std::string speech_bank;
+  // Worlds whose first interface is walked by a learned low-level controller (loco: the LMO,
+  // `vla train --task loco --recipe lmo` writes it): that controller's actor.safetensors. Empty
+  // = the world's default (loco: none; it then takes joint positions only, and says so).
+  std::string controller;
 };
 
 // A scripted expert: from the env's privileged state, the next action. May keep a plan made
@@ -262,6 +268,13 @@ class World {
   // The suite's templates and episodes. Throws vla::Error (invalid argument) naming the suites
   // there are when the world has no suite `name`.
   virtual BenchmarkSuite suite(const std::string& name, const SuiteRequest& request) const;
+  // Reinforcement-learning tasks (rl_task.h) the world offers, by name (loco: "lmo", the
+  // low-level locomotion controller, and "velocity", its baseline); none by default.
+  virtual std::vector<std::string> rl_tasks() const { return {}; }
+  // Throws vla::Error (invalid argument) naming the tasks there are when the world has no task
+  // `name`, or naming a setting the task does not know.
+  virtual std::unique_ptr<RlTask> make_rl_task(const std::string& name,
+                                               const RlOptions& options) const;
   // How the recorders (collect/) store this world's episodes and which dataset generators it
   // has. Default: plain episodes (images, state, the expert's action values or text).
   virtual const Recording& recording() const;
