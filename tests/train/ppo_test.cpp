@@ -25,6 +25,7 @@
 #include "vla/train/rl/obs_normalizer.h"
 #include "vla/train/rl/ppo_config.h"
 #include "vla/train/rl/ppo_trainer.h"
+#include "vla/train/rl/rollout.h"
 
 namespace vla::train::rl {
 namespace {
@@ -244,6 +245,69 @@ TEST(PpoConfig, BindsThePpoSectionAndRejectsAnUnknownKeyNamingIt) {
   const YAML::Node bad_value = config::parse_yaml("ppo:\n  lr_schedule: cosine\n", "v.yaml");
   EXPECT_NE(error_text([&] { ppo_config_from_yaml(bad_value, "v.yaml"); }).find("ppo.lr_schedule"),
             std::string::npos);
+}
+
+// Keeps a copy of every step's result, to check what the collector made of them.
+class RecordingTask : public sim::RlTask {
+ public:
+  explicit RecordingTask(sim::RlTask& inner) : inner_(inner) {}
+  const sim::RlSpec& spec() const override { return inner_.spec(); }
+  int num_envs() const override { return inner_.num_envs(); }
+  std::vector<float> reset(std::uint64_t seed) override { return inner_.reset(seed); }
+  void step(const std::vector<float>& actions, sim::RlStepResult& r) override {
+    inner_.step(actions, r);
+    steps.push_back(r);
+  }
+  void set_phase(int phase) override { inner_.set_phase(phase); }
+  std::vector<sim::RlStepResult> steps;
+
+ private:
+  sim::RlTask& inner_;
+};
+
+// The collector bootstraps a truncated step from the critic's value of the observation the
+// episode was cut in (not of the next episode's first one, which the task returned), and
+// records the episode ends GAE needs.
+TEST(PpoRollout, ValuesTheFinalObservationOfTruncatedSteps) {
+  PointMassTask point_mass(4, 3);  // every episode is cut after 3 steps
+  RecordingTask task(point_mass);
+  ActorCritic model(6, 2, std::vector<int>{8}, std::vector<int>{8}, 0.5, make_torch_generator(1));
+  ObsNormalizer normalizer(6, 5.0);
+  at::Generator generator = make_torch_generator(2);
+  EpisodeStats stats(4, 10);
+  std::vector<float> obs = task.reset(4);
+  RolloutCollector collector(task, 5);
+  const Rollout r = collector.collect(model, normalizer, obs, generator, stats);
+  ASSERT_EQ(task.steps.size(), 5u);
+  torch::NoGradGuard no_grad;
+  for (int t = 0; t < 5; ++t) {
+    const sim::RlStepResult& step = task.steps[t];
+    for (int e = 0; e < 4; ++e) {
+      const std::size_t row = static_cast<std::size_t>(t * 4 + e);
+      EXPECT_EQ(r.gae.truncated[row], step.truncated[e]);
+      EXPECT_EQ(r.gae.terminated[row], step.terminated[e]);
+      if (!step.truncated[e] || step.terminated[e]) {
+        EXPECT_EQ(r.gae.final_values[row], 0.0f) << "t " << t << " env " << e;
+        continue;
+      }
+      const torch::Tensor final_obs =
+          torch::from_blob(const_cast<float*>(&step.final_observations[e * 6]), {1, 6}).clone();
+      const float expected = model->value(normalizer.normalize(final_obs)).item<float>();
+      const torch::Tensor next_obs =
+          torch::from_blob(const_cast<float*>(&step.observations[e * 6]), {1, 6}).clone();
+      const float next_value = model->value(normalizer.normalize(next_obs)).item<float>();
+      EXPECT_NEAR(r.gae.final_values[row], expected, 1e-6) << "t " << t << " env " << e;
+      EXPECT_GT(std::abs(expected - next_value), 1e-6);  // the two would be told apart
+    }
+  }
+  EXPECT_EQ(std::count(r.gae.truncated.begin(), r.gae.truncated.end(), 1) +
+                std::count(r.gae.terminated.begin(), r.gae.terminated.end(), 1),
+            4);  // one end per environment in 5 steps of 3-step episodes
+  EXPECT_EQ(stats.finished(), 4);
+  // The last values are the critic's on the observation after the last step.
+  const torch::Tensor last = torch::from_blob(obs.data(), {4, 6}).clone();
+  const torch::Tensor last_values = model->value(normalizer.normalize(last));
+  for (int e = 0; e < 4; ++e) EXPECT_NEAR(r.gae.last_values[e], last_values[e].item<float>(), 1e-6);
 }
 
 // The file alone defines the policy: a loop written here from the documented tensor names

@@ -7,7 +7,19 @@
 
 namespace vla::train::rl {
 
-// Process-wide. OpenBLAS is found at run time (dlsym), so a build on another BLAS still links.
-void set_compute_threads(int threads);
+// Sets both counts for its lifetime and restores the previous ones after (they are
+// process-wide: the code that runs after train_ppo keeps its own settings). OpenBLAS is found
+// at run time (dlsym), so a build on another BLAS still links and only torch's count is set.
+class ComputeThreadsScope {
+ public:
+  explicit ComputeThreadsScope(int threads);
+  ~ComputeThreadsScope();
+  ComputeThreadsScope(const ComputeThreadsScope&) = delete;
+  ComputeThreadsScope& operator=(const ComputeThreadsScope&) = delete;
+
+ private:
+  int torch_threads_ = 0;
+  int blas_threads_ = 0;  // 0: no OpenBLAS loaded
+};
 
 }  // namespace vla::train::rl

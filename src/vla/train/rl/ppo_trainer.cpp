@@ -210,7 +210,7 @@ TrainResult train_ppo(sim::RlTask& task, const PpoConfig& config, const std::str
                       const PpoRunOptions& options) {
   config.validate();
   check_task(task, config);
-  set_compute_threads(config.threads);
+  const ComputeThreadsScope threads(config.threads);
   PpoLoop loop(task, config, out_dir, options);
   return loop.run();
 }

@@ -9,8 +9,8 @@
 //   reward.png           mean episode return against environment steps
 //   checkpoints/         resumable state (ppo_checkpoint.h), every checkpoint_every iterations
 //   actor.safetensors    the policy, torch-free (actor_export.h), at each checkpoint and the end
-// Torch-free header; torch and OpenBLAS run with config.threads threads (a process-wide setting,
-// compute_threads.h).
+// Torch-free header; torch and OpenBLAS run with config.threads threads while it trains (the
+// previous counts are restored after, compute_threads.h).
 // docs/rl.md has the how-to.
 #pragma once
 
