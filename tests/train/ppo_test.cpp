@@ -488,6 +488,30 @@ TEST(PpoResume, StoppedAndResumedRunEqualsTheUninterruptedOne) {
   }
 }
 
+// A checkpoint written before any episode has finished (an empty episode window) resumes too,
+// and a resume with nothing left to do changes nothing.
+TEST(PpoResume, ResumesFromACheckpointBeforeAnyEpisodeEnded) {
+  PpoConfig c = toy_config();
+  c.steps_per_env = 8;
+  c.epochs = 1;
+  c.total_steps = 16 * 8 * 2;
+  c.checkpoint_every = 1;
+  const fs::path out = vla::testing::fresh_dir("ppo_resume_early");
+  PointMassTask task(16, 100);
+  PpoRunOptions o;
+  o.stop_requested = [] { return true; };
+  EXPECT_TRUE(train_ppo(task, c, out.string(), o).stopped);
+  const TrainResult resumed = train_ppo(task, c, out.string(), true);
+  EXPECT_TRUE(resumed.resumed);
+  EXPECT_EQ(resumed.iterations, 2);
+  EXPECT_TRUE(std::isnan(resumed.mean_episode_return));  // still no finished episode
+  const auto model = latest_model(out);
+  const TrainResult again = train_ppo(task, c, out.string(), true);
+  EXPECT_EQ(again.iterations, 2);
+  for (const auto& [name, t] : latest_model(out)) EXPECT_TRUE(torch::equal(t, model.at(name)));
+  EXPECT_EQ(read_metrics(out / "metrics.jsonl").size(), 2u);
+}
+
 TEST(PpoCurriculum, SetsEachPhaseOnceTheStepCountReachesIt) {
   PpoConfig c = toy_config();
   c.steps_per_env = 8;
