@@ -13,11 +13,13 @@
 
 #include "commands.h"
 #include "launch_ranks.h"
+#include "train_rl.h"
 #include "vla/core/config.h"
 #include "vla/core/error.h"
 #include "vla/train/distributed_env.h"
 #include "vla/train/family_lora_run.h"
 #include "vla/train/process_group.h"
+#include "vla/train/rl/rl_recipe.h"
 #include "vla/train/train_config.h"
 #include "vla/train/trainer.h"
 
@@ -26,6 +28,7 @@ namespace {
 
 struct TrainArgs {
   std::string config;
+  std::string task, recipe;  // --task WORLD --recipe NAME: configs/WORLD_NAME.yaml
   std::vector<std::string> overrides;
   std::string out;
   bool resume = false;
@@ -73,7 +76,42 @@ void run_family_train(const TrainArgs& a, const train::TrainConfig& config,
             << "adapter: " << s.adapter_dir.string() << "\n";
 }
 
-void run_train(const TrainArgs& a) {
+// --task/--recipe name a recipe under configs/; --config names one directly.
+std::string recipe_path(const TrainArgs& a) {
+  if (!a.config.empty()) {
+    if (!a.task.empty() || !a.recipe.empty()) {
+      throw_bad_config("give either --config or --task with --recipe, not both");
+    }
+    return a.config;
+  }
+  if (a.task.empty() || a.recipe.empty()) {
+    throw_bad_config("vla train needs --config FILE, or --task WORLD --recipe NAME");
+  }
+  const std::filesystem::path path =
+      std::filesystem::path("configs") / (a.task + "_" + a.recipe + ".yaml");
+  if (!std::filesystem::exists(path)) {
+    std::string known;
+    if (std::filesystem::is_directory("configs")) {
+      for (const auto& e : std::filesystem::directory_iterator("configs")) {
+        const std::string name = e.path().stem().string();
+        if (e.path().extension() == ".yaml" && name.rfind(a.task + "_", 0) == 0) {
+          known += (known.empty() ? "" : ", ") + name.substr(a.task.size() + 1);
+        }
+      }
+    }
+    throw_bad_config("no recipe " + path.string() + " (run from the repository root; " + a.task +
+                     " recipes here: " + (known.empty() ? "none" : known) + ")");
+  }
+  return path.string();
+}
+
+void run_train(TrainArgs a) {
+  a.config = recipe_path(a);
+  if (train::rl::is_rl_recipe(a.config)) {
+    if (a.nproc > 0) throw_bad_config("--nproc: RL recipes train in one process");
+    run_rl_train({a.config, a.overrides, a.out, a.resume, a.quiet});
+    return;
+  }
   // The launch is checked before the recipe: a bad variable is the first thing to fix.
   if (a.nproc > 0 && std::getenv("WORLD_SIZE") != nullptr && !a.print_config) {
     throw_bad_config(
@@ -115,8 +153,12 @@ void add_train_command(CLI::App& app) {
   auto o = std::make_shared<TrainArgs>();
   CLI::App* cmd = app.add_subcommand("train", "Train a policy from a YAML recipe (stages, LoRA)");
   cmd->add_option("--config", o->config, "training recipe, e.g. configs/nav_flow.yaml")
-      ->required()
       ->check(CLI::ExistingFile);
+  cmd->add_option("--task", o->task,
+                  "with --recipe: the world whose recipe configs/TASK_RECIPE.yaml to run");
+  cmd->add_option("--recipe", o->recipe,
+                  "with --task: the recipe's name, e.g. --task loco --recipe lmo (the low-level "
+                  "controller, by reinforcement learning; docs/rl.md)");
   cmd->add_option("--set", o->overrides, "override a config key: --set optim.lr=1e-3 (repeatable)");
   cmd->add_option("--out", o->out, "run directory (default: the config's `out`, else runs/<name>)");
   cmd->add_flag("--resume", o->resume, "continue from OUT/checkpoints/latest");

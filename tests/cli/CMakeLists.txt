@@ -63,3 +63,9 @@ if(TARGET vla_test_support_torch)
   target_compile_definitions(cli_family_tests PRIVATE VLA_BINARY="$<TARGET_FILE:vla>")
   add_dependencies(cli_family_tests vla)
 endif()
+
+# `vla train` on an RL recipe (configs/loco_lmo.yaml): a tiny PPO run of the loco controller.
+vla_add_test(cli_rl_tests MODULE cli SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/rl_cli_test.cpp)
+target_compile_definitions(cli_rl_tests PRIVATE VLA_BINARY="$<TARGET_FILE:vla>"
+  VLA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(cli_rl_tests vla)

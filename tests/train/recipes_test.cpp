@@ -16,6 +16,7 @@
 
 #include "vla/core/config.h"
 #include "vla/train/audio_alignment.h"
+#include "vla/train/rl/rl_recipe.h"
 #include "vla/train/train_config.h"
 
 namespace vla::train {
@@ -88,16 +89,22 @@ TEST(Recipes, EveryYamlUnderConfigsLoadsAndValidates) {
   for (const auto& entry : fs::recursive_directory_iterator(kConfigs)) {
     if (entry.path().extension() != ".yaml") continue;
     if (entry.path().parent_path().filename() == "audio") continue;  // `vla audio` recipes
-    EXPECT_NO_THROW(load_train_config(entry.path().string(), {})) << entry.path();
+    if (vla::train::rl::is_rl_recipe(entry.path())) {  // PPO recipes (configs/loco_lmo.yaml)
+      EXPECT_NO_THROW(vla::train::rl::load_rl_recipe(entry.path())) << entry.path();
+    } else {
+      EXPECT_NO_THROW(load_train_config(entry.path().string(), {})) << entry.path();
+    }
     ++count;
   }
   EXPECT_GE(count, 20);
 }
 
-// configs/ holds <world>[_<task>]_<head>.yaml training recipes, the `vla audio` recipes under
-// audio/, and experiment chains under experiments/.
+// configs/ holds <world>[_<task>]_<head>.yaml training recipes, <world>_<rl task>.yaml
+// reinforcement-learning recipes (loco's low-level controller and its baseline), the `vla
+// audio` recipes under audio/, and experiment chains under experiments/.
 TEST(Recipes, TopLevelHoldsOneRecipePerWorldAndHead) {
-  const std::regex recipe("(nav|tabletop)(_[a-z]+)?_(flow|diffusion|tokens|json)\\.yaml");
+  const std::regex recipe(
+      "(nav|tabletop)(_[a-z]+)?_(flow|diffusion|tokens|json)\\.yaml|loco_(lmo|velocity)\\.yaml");
   std::set<std::string> names;
   for (const auto& entry : fs::directory_iterator(kConfigs)) {
     const std::string name = entry.path().filename().string();

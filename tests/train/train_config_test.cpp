@@ -13,6 +13,7 @@
 #include "vla/data/split.h"
 #include "vla/train/lr_schedule.h"
 #include "vla/train/param_patterns.h"
+#include "vla/train/rl/rl_recipe.h"
 
 namespace vla::train {
 namespace {
@@ -47,6 +48,7 @@ TEST(TrainConfig, BuiltInRecipesLoadThroughTheirBases) {
   for (const auto& entry : std::filesystem::recursive_directory_iterator(configs)) {
     if (entry.path().extension() != ".yaml") continue;
     if (entry.path().parent_path().filename() == "audio") continue;
+    if (vla::train::rl::is_rl_recipe(entry.path())) continue;  // PPO recipes: Recipes test
     EXPECT_NO_THROW(load_train_config(entry.path().string(), {})) << entry.path();
     ++count;
   }
