@@ -108,6 +108,13 @@ std::string recipe_path(const TrainArgs& a) {
 void run_train(TrainArgs a) {
   a.config = recipe_path(a);
   if (train::rl::is_rl_recipe(a.config)) {
+    if (a.print_config) {  // the recipe with its `base:` chain and --set applied, checked
+      train::rl::load_rl_recipe(a.config, a.overrides);
+      YAML::Node root = config::load_yaml_with_base(a.config);
+      for (const auto& assignment : a.overrides) config::apply_override(root, assignment);
+      std::cout << root << "\n";
+      return;
+    }
     if (a.nproc > 0) throw_bad_config("--nproc: RL recipes train in one process");
     run_rl_train({a.config, a.overrides, a.out, a.resume, a.quiet});
     return;

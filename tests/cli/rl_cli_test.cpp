@@ -62,6 +62,14 @@ TEST(RlCli, TaskAndRecipeFindTheRecipeOrNameTheOnesThereAre) {
   EXPECT_TRUE(has(output, "configs/loco_nope.yaml")) << output;
   EXPECT_TRUE(has(output, "lmo")) << output;
   EXPECT_TRUE(has(output, "velocity")) << output;
+  // --print-config shows the recipe through its base chain and overrides, and trains nothing.
+  const auto printed = run_vla("train --config " + std::string(VLA_SOURCE_DIR) +
+                               "/configs/loco_velocity.yaml --print-config --set rl.num_envs=7");
+  EXPECT_EQ(printed.exit_code, 0) << printed.output;
+  EXPECT_TRUE(has(printed.output, "task: velocity")) << printed.output;
+  EXPECT_TRUE(has(printed.output, "num_envs: 7")) << printed.output;
+  EXPECT_TRUE(has(printed.output, "actor_hidden")) << printed.output;  // from loco_lmo.yaml
+  EXPECT_FALSE(has(printed.output, "iterations")) << printed.output;
   const auto bad = run_vla("train --config " + std::string(VLA_SOURCE_DIR) +
                            "/configs/loco_lmo.yaml --set rl.num_envz=3 --out " +
                            fresh_path("rl_cli_bad").string());

@@ -348,7 +348,7 @@ TEST(PpoExport, ActorFileEvaluatedByPlainLoopMatchesTorchMeanAction) {
   while (f.contains("layers." + std::to_string(layers) + ".weight")) ++layers;
   ASSERT_EQ(layers, 3);
   const std::vector<float> raw(obs.data_ptr<float>(), obs.data_ptr<float>() + obs.numel());
-  const std::vector<float> library = ActorFile::load(file).act(raw);
+  const std::vector<float> library = sim::MlpActor::load(file).act(raw);
   for (int b = 0; b < 5; ++b) {
     std::vector<float> x(obs_dim);
     for (int k = 0; k < obs_dim; ++k) {

@@ -7,7 +7,7 @@
 
 namespace vla::train::rl {
 
-EvalResult evaluate_actor(sim::RlTask& task, const ActorFile& actor, int episodes,
+EvalResult evaluate_actor(sim::RlTask& task, const sim::MlpActor& actor, int episodes,
                           std::uint64_t seed) {
   const sim::RlSpec& spec = task.spec();
   if (episodes <= 0) throw_invalid_argument("evaluate_actor: episodes must be > 0");
@@ -61,7 +61,7 @@ EvalResult evaluate_actor(sim::RlTask& task, const ActorFile& actor, int episode
 
 EvalResult evaluate_actor(sim::RlTask& task, const std::filesystem::path& actor_file, int episodes,
                           std::uint64_t seed) {
-  return evaluate_actor(task, ActorFile::load(actor_file), episodes, seed);
+  return evaluate_actor(task, sim::MlpActor::load(actor_file), episodes, seed);
 }
 
 }  // namespace vla::train::rl

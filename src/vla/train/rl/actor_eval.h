@@ -9,8 +9,8 @@
 #include <cstdint>
 #include <filesystem>
 
+#include "vla/sim/mlp_actor.h"
 #include "vla/sim/rl_task.h"
-#include "vla/train/rl/actor_file.h"
 
 namespace vla::train::rl {
 
@@ -24,7 +24,7 @@ struct EvalResult {
 // Runs `episodes` (> 0) episodes. Throws vla::Error (kInvalidArgument) when the actor's
 // dimensions differ from the task's or the task has no step budget (max_episode_steps <= 0: an
 // episode might never end).
-EvalResult evaluate_actor(sim::RlTask& task, const ActorFile& actor, int episodes,
+EvalResult evaluate_actor(sim::RlTask& task, const sim::MlpActor& actor, int episodes,
                           std::uint64_t seed);
 EvalResult evaluate_actor(sim::RlTask& task, const std::filesystem::path& actor_file, int episodes,
                           std::uint64_t seed);

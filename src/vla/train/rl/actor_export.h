@@ -1,5 +1,5 @@
 // actor.safetensors: the trained policy in a layout any program can run without torch
-// (actor_file.h reads it back; a controller on the robot can do the same in a few lines):
+// (sim/mlp_actor.h reads it back; a controller on the robot can do the same in a few lines):
 //   "layers.{i}.weight" [out, in], "layers.{i}.bias" [out]   float32, i = 0..L−1
 //   "obs_mean", "obs_std" [observation_dim]                   float32
 //   metadata "activation" = "elu", "obs_clip" (e.g. "5"), "observation_dim", "action_dim",

@@ -9,8 +9,6 @@
 namespace vla::sim::loco {
 namespace {
 
-constexpr double kFingerOpenM = 0.045;
-
 int id_of(const mjModel* m, int type, const std::string& name) {
   const int id = mj_name2id(m, type, name.c_str());
   if (id < 0) throw_invalid_argument("loco robot: the model has no '" + name + "'");

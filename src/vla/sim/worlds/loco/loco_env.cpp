@@ -12,7 +12,6 @@ namespace vla::sim::loco {
 namespace {
 
 constexpr double kPhysicsHz = 250.0;
-constexpr double kControllerHz = 50.0;
 constexpr int kOffscreen = 480;  // the largest camera a caller may ask render_camera for
 
 bool near_flag(double v) {

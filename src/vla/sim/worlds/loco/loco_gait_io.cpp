@@ -7,8 +7,7 @@
 namespace vla::sim::loco {
 namespace {
 
-constexpr double kLegM = 0.4;  // thigh + shank
-constexpr double kFootM = 0.022;
+constexpr double kLegM = kThighM + kShankM;
 
 float stance_input(double stance_m) {
   return static_cast<float>((stance_m - 0.31) / 0.07);

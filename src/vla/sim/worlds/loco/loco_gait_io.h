@@ -20,7 +20,8 @@ namespace vla::sim::loco {
 constexpr int kGaitObservationDim = 3 + 3 + 4 + kLegJoints * 3 + kUpperJoints + 2;  // 56
 constexpr int kGaitActionDim = kLegJoints;
 constexpr double kActionScaleRad = 0.35;
-constexpr double kGaitHz = 2.0;  // the clock's frequency: one stride every 0.5 s
+constexpr double kControllerHz = 50.0;  // the controller's rate
+constexpr double kGaitHz = 2.0;         // the clock's frequency: one stride every 0.5 s
 
 using GaitObservation = std::array<float, kGaitObservationDim>;
 using GaitAction = std::array<float, kGaitActionDim>;

@@ -15,7 +15,7 @@
 namespace vla::sim::loco {
 namespace {
 
-constexpr double kControlHz = 50.0;
+constexpr double kControlHz = kControllerHz;
 constexpr int kSubsteps = 5;  // 250 Hz physics (LocoModelOptions::timestep_s)
 
 // Per-step terms averaged over the environments for logs (RlStepResult::terms).

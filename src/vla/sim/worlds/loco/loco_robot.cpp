@@ -9,9 +9,7 @@
 namespace vla::sim::loco {
 namespace {
 
-constexpr double kThighM = 0.2, kShankM = 0.2, kFootM = 0.022;
 constexpr double kHipX = 0.19, kHipY = 0.1;
-constexpr double kFingerOpenM = 0.045;
 
 using mjcf::num;
 

@@ -32,8 +32,11 @@ const std::array<double, kUpperJoints>& default_upper_pose();
 const std::array<std::array<double, 2>, kLegJoints>& leg_joint_ranges();
 const std::array<std::array<double, 2>, kUpperJoints>& upper_joint_ranges();
 
-constexpr double kStandHeightM = 0.36;  // base centre above the floor in the default pose
-constexpr double kMinStanceM = 0.24;    // deepest squat the stance command asks for
+constexpr double kThighM = 0.2, kShankM = 0.2;  // leg segments
+constexpr double kFootM = 0.022;                // foot sphere radius
+constexpr double kFingerOpenM = 0.045;          // each finger's travel
+constexpr double kStandHeightM = 0.36;          // base centre above the floor in the default pose
+constexpr double kMinStanceM = 0.24;            // deepest squat the stance command asks for
 constexpr double kMaxStanceM = 0.38;
 constexpr double kFallHeightM = 0.14;  // base centre below this: fallen
 

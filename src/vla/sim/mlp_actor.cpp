@@ -1,4 +1,4 @@
-#include "vla/train/rl/actor_file.h"
+#include "vla/sim/mlp_actor.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include "vla/core/error.h"
 #include "vla/core/safetensors.h"
 
-namespace vla::train::rl {
+namespace vla::sim {
 namespace {
 
 // A float32 tensor of the expected shape, copied out of the mapped file.
@@ -45,13 +45,13 @@ double actor_metadata_number(const safetensors::File& file, const std::string& k
 
 }  // namespace
 
-ActorFile ActorFile::load(const std::filesystem::path& path) {
+MlpActor MlpActor::load(const std::filesystem::path& path) {
   const safetensors::File file = safetensors::File::open(path);
   if (actor_metadata(file, "activation") != "elu") {
     throw_bad_file(path.string() + ": actor activation '" + actor_metadata(file, "activation") +
                    "' is not supported (only elu)");
   }
-  ActorFile a;
+  MlpActor a;
   a.obs_clip_ = static_cast<float>(actor_metadata_number(file, "obs_clip"));
   a.observation_dim_ = static_cast<int>(actor_metadata_number(file, "observation_dim"));
   a.action_dim_ = static_cast<int>(actor_metadata_number(file, "action_dim"));
@@ -76,10 +76,10 @@ ActorFile ActorFile::load(const std::filesystem::path& path) {
   return a;
 }
 
-std::vector<float> ActorFile::act(const std::vector<float>& obs) const {
+std::vector<float> MlpActor::act(const std::vector<float>& obs) const {
   const std::size_t d = static_cast<std::size_t>(observation_dim_);
   if (obs.size() % d != 0) {
-    throw_invalid_argument("ActorFile::act: " + std::to_string(obs.size()) +
+    throw_invalid_argument("MlpActor::act: " + std::to_string(obs.size()) +
                            " observation values are not a multiple of " + std::to_string(d));
   }
   const std::size_t batch = obs.size() / d;
@@ -110,4 +110,4 @@ std::vector<float> ActorFile::act(const std::vector<float>& obs) const {
   return out;
 }
 
-}  // namespace vla::train::rl
+}  // namespace vla::sim

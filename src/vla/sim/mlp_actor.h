@@ -1,20 +1,21 @@
-// ActorFile: an exported actor.safetensors (layout in actor_export.h) loaded and run without
-// torch, in plain loops: what deployment and evaluation use, and the proof that the file alone
-// defines the policy. A 256-128 MLP on 50 inputs is ~50 k multiply-adds per environment, far
-// below a 50 Hz control period.
+// MlpActor: an actor.safetensors (the policy a reinforcement-learning run exports; layout in
+// train/rl/actor_export.h) loaded and run without torch, in plain loops: what the simulator's
+// worlds run as a learned low-level controller (loco's LMO), what evaluation uses, and the proof
+// that the file alone defines the policy. A 256-128 MLP on 50 inputs is ~50 k multiply-adds per
+// environment, far below a 50 Hz control period.
 #pragma once
 
 #include <filesystem>
 #include <string>
 #include <vector>
 
-namespace vla::train::rl {
+namespace vla::sim {
 
-class ActorFile {
+class MlpActor {
  public:
   // Throws vla::Error (kBadFile) naming the file and what is wrong: a missing tensor, a shape
   // that does not chain, an activation other than "elu".
-  static ActorFile load(const std::filesystem::path& path);
+  static MlpActor load(const std::filesystem::path& path);
 
   int observation_dim() const { return observation_dim_; }
   int action_dim() const { return action_dim_; }
@@ -37,4 +38,4 @@ class ActorFile {
   float obs_clip_ = 5.0f;
 };
 
-}  // namespace vla::train::rl
+}  // namespace vla::sim
