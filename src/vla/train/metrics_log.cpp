@@ -2,12 +2,12 @@
 
 #include <cmath>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "vla/core/error.h"
 #include "vla/core/file_io.h"
 #include "vla/core/image.h"
 #include "vla/core/plot.h"
+#include "vla/train/jsonl_resume.h"
 
 namespace vla::train {
 namespace {
@@ -49,28 +49,12 @@ MetricsRecord from_json(const nlohmann::json& j) {
 
 MetricsLog::MetricsLog(std::filesystem::path path, std::int64_t keep_through_step)
     : path_(std::move(path)) {
-  std::string kept;
-  if (keep_through_step >= 0 && std::filesystem::exists(path_)) {
-    std::istringstream in(read_file(path_));
-    std::string line;
-    int n = 0;
-    while (std::getline(in, line)) {
-      ++n;
-      if (line.empty()) continue;
-      MetricsRecord r;
-      try {
-        r = from_json(nlohmann::json::parse(line));
-      } catch (const nlohmann::json::exception& e) {
-        // A torn last line from a crash is expected; anything else is reported.
-        if (in.peek() == EOF) break;
-        throw_bad_file(path_.string() + " line " + std::to_string(n) + ": " + e.what());
-      }
-      if (r.step > keep_through_step) continue;
-      records_.push_back(r);
-      kept += line + "\n";
-    }
+  if (keep_through_step >= 0) {
+    rewrite_kept_jsonl(path_, "step", keep_through_step,
+                       [&](const nlohmann::json& j) { records_.push_back(from_json(j)); });
+  } else {
+    write_file_atomic(path_, "");
   }
-  write_file_atomic(path_, kept);
   out_.open(path_, std::ios::app);
   if (!out_) throw_io("cannot append to " + path_.string());
 }

@@ -2,12 +2,12 @@
 
 #include <cmath>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "vla/core/error.h"
 #include "vla/core/file_io.h"
 #include "vla/core/image.h"
 #include "vla/core/plot.h"
+#include "vla/train/jsonl_resume.h"
 
 namespace vla::train::rl {
 namespace {
@@ -43,30 +43,16 @@ nlohmann::json iteration_json(const IterationRecord& r) {
 
 PpoMetricsLog::PpoMetricsLog(std::filesystem::path path, std::int64_t keep_through_iteration)
     : path_(std::move(path)) {
-  std::string kept;
-  if (keep_through_iteration >= 0 && std::filesystem::exists(path_)) {
-    std::istringstream in(read_file(path_));
-    std::string line;
-    int n = 0;
-    while (std::getline(in, line)) {
-      ++n;
-      if (line.empty()) continue;
-      nlohmann::json j;
-      try {
-        j = nlohmann::json::parse(line);
-      } catch (const nlohmann::json::exception& e) {
-        if (in.peek() == EOF) break;  // a torn last line from a crash is expected
-        throw_bad_file(path_.string() + " line " + std::to_string(n) + ": " + e.what());
-      }
-      if (j.value("iteration", std::int64_t{0}) > keep_through_iteration) continue;
+  if (keep_through_iteration >= 0) {
+    rewrite_kept_jsonl(path_, "iteration", keep_through_iteration, [&](const nlohmann::json& j) {
       if (j.contains("episode_return")) {
         steps_.push_back(j.value("step", 0.0));
         returns_.push_back(j.at("episode_return").get<double>());
       }
-      kept += line + "\n";
-    }
+    });
+  } else {
+    write_file_atomic(path_, "");
   }
-  write_file_atomic(path_, kept);
   out_.open(path_, std::ios::app);
   if (!out_) throw_io("cannot append to " + path_.string());
 }
