@@ -9,14 +9,14 @@ out: runs/loco_lmo
 rl:
   world: loco
   task: lmo
-  num_envs: 64
+  num_envs: 256
   env_threads: 2
   eval_episodes: 8
 ppo:
-  total_steps: 10000000
+  total_steps: 8000000
   steps_per_env: 24
   actor_hidden: [256, 128]
   critic_hidden: [256, 128]
   curriculum:
     - {phase: 1, start_step: 0}
-    - {phase: 2, start_step: 6000000}
+    - {phase: 2, start_step: 5000000}

@@ -10,6 +10,8 @@
 #include <numbers>
 #include <string>
 
+#include "tests/support/temp_dir.h"
+#include "tests/support/test_actor.h"
 #include "vla/core/error.h"
 #include "vla/runtime/safety.h"
 #include "vla/sim/registry.h"
@@ -289,6 +291,28 @@ TEST(SimRobot, ExtraCamerasRenderTheWorldsOptionalOnesByName) {
     EXPECT_NE(std::string(e.what()).find("robot.extra_cameras"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("wrist"), std::string::npos) << e.what();
   }
+}
+
+// The loco robot's first interface (seed 004's discrete commands) walks through a controller
+// file given as robot.controller; without one the robot cannot start and says how to get one.
+TEST(SimRobot, LocoTakesCommandsThroughItsControllerFile) {
+  SimRobotConfig c = small_config();
+  try {
+    SimRobot(sim::find_world("loco"), c, 1, "");
+    FAIL() << "expected vla::Error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("--recipe lmo"), std::string::npos) << e.what();
+  }
+  const auto dir = vla::testing::fresh_dir("sim_robot_loco");
+  vla::testing::write_test_actor(dir / "actor.safetensors", 56, 12);
+  c.controller = (dir / "actor.safetensors").string();
+  SimRobot robot(sim::find_world("loco"), c, 1, "box_loading");
+  const std::vector<double> hold = robot.hold_action();
+  ASSERT_EQ(hold.size(), 14u);  // 3 flags, stance, 8 upper-body joints, 2 grippers
+  for (int i = 0; i < 10; ++i) robot.apply(hold);
+  EXPECT_EQ(robot.status().steps, 10);
+  EXPECT_TRUE(robot.observe().images.count("head"));
+  EXPECT_EQ(robot.scene()["world"], "loco");
 }
 
 TEST(SimRobot, TestOnlyProbeWorldIsARobotByNameAlone) {

@@ -10,8 +10,8 @@
 #include <set>
 
 #include "tests/support/temp_dir.h"
+#include "tests/support/test_actor.h"
 #include "vla/core/error.h"
-#include "vla/core/safetensors.h"
 #include "vla/sim/registry.h"
 
 namespace vla::sim::loco {
@@ -98,30 +98,8 @@ TEST(LocoEnv, CommandsNeedATrainedControllerAndSaySo) {
 // actions through it, and refuses a file whose sizes are not the loco legs'.
 TEST(LocoEnv, RunsCommandsThroughAControllerFileAndRefusesAWrongOne) {
   const fs::path dir = vla::testing::fresh_dir("loco_controller");
-  auto write_actor = [&](const fs::path& path, int out_dim) {
-    const int hidden = 8;
-    std::vector<float> w0(hidden * kGaitObservationDim, 0.01f), b0(hidden, 0.0f);
-    std::vector<float> w1(out_dim * hidden, 0.0f), b1(out_dim, 0.0f);
-    std::vector<float> mean(kGaitObservationDim, 0.0f), stdv(kGaitObservationDim, 1.0f);
-    auto span = [](const std::vector<float>& v) {
-      return std::span<const std::byte>(reinterpret_cast<const std::byte*>(v.data()),
-                                        v.size() * sizeof(float));
-    };
-    const std::vector<safetensors::TensorData> t = {
-        {"layers.0.weight", safetensors::Dtype::kF32, {hidden, kGaitObservationDim}, span(w0)},
-        {"layers.0.bias", safetensors::Dtype::kF32, {hidden}, span(b0)},
-        {"layers.1.weight", safetensors::Dtype::kF32, {out_dim, hidden}, span(w1)},
-        {"layers.1.bias", safetensors::Dtype::kF32, {out_dim}, span(b1)},
-        {"obs_mean", safetensors::Dtype::kF32, {kGaitObservationDim}, span(mean)},
-        {"obs_std", safetensors::Dtype::kF32, {kGaitObservationDim}, span(stdv)}};
-    safetensors::write(path, t,
-                       {{"activation", "elu"},
-                        {"obs_clip", "5"},
-                        {"observation_dim", std::to_string(kGaitObservationDim)},
-                        {"action_dim", std::to_string(out_dim)}});
-  };
-  write_actor(dir / "actor.safetensors", kGaitActionDim);
-  write_actor(dir / "wrong.safetensors", 7);
+  vla::testing::write_test_actor(dir / "actor.safetensors", kGaitObservationDim, kGaitActionDim);
+  vla::testing::write_test_actor(dir / "wrong.safetensors", kGaitObservationDim, 7);
   EnvOptions o;
   o.render = false;
   o.controller = (dir / "actor.safetensors").string();

@@ -179,6 +179,12 @@ std::set<fs::path> check_chain(const std::string& name) {
       EXPECT_TRUE(fs::exists(config)) << name << ": " << config << " does not exist";
       if (!fs::exists(config)) continue;
       configs.insert(fs::canonical(config));
+      if (vla::train::rl::is_rl_recipe(config)) {  // PPO on a world's task: reads no data
+        const auto r = vla::train::rl::load_rl_recipe(config);
+        EXPECT_FALSE(r.out.empty()) << config << ": a chain's recipe names its run directory";
+        made.insert(r.out);
+        continue;
+      }
       const TrainConfig c = load_train_config(config.string(), {});
       for (const auto& stage : c.resolved_stages()) {
         for (const auto& source : stage.data) expect_made(source.path, "data", line);

@@ -47,6 +47,7 @@ SimRobot::SimRobot(const sim::World& world, SimRobotConfig config, std::uint64_t
   o.max_steps = config_.max_steps;
   o.extra_cameras = config_.extra_cameras;
   o.speech_bank = config_.speech_bank;
+  o.controller = config_.controller;
   env_ = world_.make_env(o);
   reset(seed, target);
 }

@@ -41,6 +41,10 @@ struct SimRobotConfig {
   // A speech bank directory for worlds that hear (sim::EnvOptions::speech_bank): play_sound
   // ("speech") then plays its utterances; "" = speech is refused, saying a bank is needed.
   std::string speech_bank;
+  // Worlds walked by a learned low-level controller (sim::EnvOptions::controller; loco): its
+  // actor.safetensors, from `vla train --task loco --recipe lmo`. "" = none (loco then refuses
+  // its command interface, saying how to train one).
+  std::string controller;
 
   template <class V>
   void visit(V& v) {
@@ -53,6 +57,7 @@ struct SimRobotConfig {
     v("workspace_margin_m", workspace_margin_m);
     v("extra_cameras", extra_cameras);
     v("speech_bank", speech_bank);
+    v("controller", controller);
   }
   void validate() const;  // throws kBadConfig naming the field
 };
