@@ -95,7 +95,10 @@ TEST(LatentActionModel, LearnsFourMotionsAsDistinctCodes) {
   torch::manual_seed(3);
   LatentActionModel lam(lam_tiny_config());
   torch::optim::Adam adam(lam->parameters(), torch::optim::AdamOptions(2e-3));
-  const int steps = 600;
+  // 1,200 steps, not the 600 that suffice for this seed on this machine: two of seven seeds
+  // (docs/lam.md) were still on the copy-the-frame plateau at 600 and had separated all four
+  // motions by 1,200, and another CPU's rounding may send this seed down either path.
+  const int steps = 1200;
   double first = 0.0, last = 0.0;
   const auto start = std::chrono::steady_clock::now();
   for (int step = 0; step < steps; ++step) {
