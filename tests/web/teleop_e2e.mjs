@@ -69,7 +69,12 @@ async function runArm(args, base, page) {
   check(z1 - z0 > 0.08, `R raised the hand (${z0.toFixed(3)} → ${z1.toFixed(3)} m)`);
   await page.keyboard.press("g");
   await waitFor(async () => (await getJson(base, "/v1/teleop")).command[6] === 0, 2000, "G to close the gripper");
-  await sleep(500);
+  // The safety layer eases the gripper shut over robot time, not wall time: on a loaded machine
+  // half a wall second was not always enough (a CI run kept the episode at 1.3e-2). Wait for a
+  // second of the robot's own clock.
+  const t0 = (await getJson(base, "/v1/status")).robot.time_s;
+  await waitFor(async () => (await getJson(base, "/v1/status")).robot.time_s - t0 >= 1.0, 10000,
+    "a second of robot time after G");
   await page.click("#rec-keep");
   await waitFor(async () => (await page.getAttribute("#rec-kept", "data-kept")) === "1", 5000,
     "the page to count the kept episode");
