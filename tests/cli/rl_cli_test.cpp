@@ -37,8 +37,12 @@ TEST(RlCli, ATinyLmoRunWritesTheActorTheCurvesAndTheProtocolReport) {
   for (const char* condition : {"arms_at_rest", "with_arm_motion"}) {
     const auto& m = report.at(condition);
     EXPECT_EQ(m.at("episodes"), 1) << condition;
-    // One 22 s protocol episode measures five stops (more if it fell and started again).
-    EXPECT_GE(m.at("stops").get<double>(), 0.0) << condition;
+    // One whole 22 s protocol episode measures five stops.
+    if (m.at("falls").get<double>() == 0) {
+      EXPECT_EQ(m.at("stops").get<double>(), 5.0) << condition;
+    } else {  // a fall ends the episode early, with fewer stops behind it
+      EXPECT_LE(m.at("stops").get<double>(), 5.0) << condition;
+    }
     EXPECT_GT(m.at("simulated_hours").get<double>(), 0.0) << condition;
     EXPECT_TRUE(m.contains("yaw_drift_deg")) << condition;
     EXPECT_TRUE(m.contains("falls_per_hour")) << condition;

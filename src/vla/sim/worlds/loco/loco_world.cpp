@@ -18,12 +18,9 @@ const LocoEnv& as_loco(const Env& env) {
   return *e;
 }
 
-ActionSpace command_space() {
-  ActionSpace s;
-  s.interface = ActionInterface::kLocoCommand;
-  s.names = {"forward", "lateral", "yaw", "stance_m"};
-  s.min = {-1, -1, -1, kMinStanceM};
-  s.max = {1, 1, 1, kMaxStanceM};
+// Appends the 8 upper-body joints (their ranges) and the 2 grippers (0 closed … 1 open): the
+// tail both interfaces share.
+void append_upper_body(ActionSpace& s) {
   for (int i = 0; i < kUpperJoints; ++i) {
     s.names.push_back(upper_joint_names()[i]);
     s.min.push_back(upper_joint_ranges()[i][0]);
@@ -34,6 +31,15 @@ ActionSpace command_space() {
     s.min.push_back(0.0);
     s.max.push_back(1.0);
   }
+}
+
+ActionSpace command_space() {
+  ActionSpace s;
+  s.interface = ActionInterface::kLocoCommand;
+  s.names = {"forward", "lateral", "yaw", "stance_m"};
+  s.min = {-1, -1, -1, kMinStanceM};
+  s.max = {1, 1, 1, kMaxStanceM};
+  append_upper_body(s);
   // Flags switch at once; joints follow at the servos' pace.
   s.max_rate.assign(s.names.size(), 3.0);
   s.max_rate_change.assign(s.names.size(), 100.0);
@@ -49,16 +55,7 @@ ActionSpace joint_space() {
     s.min.push_back(leg_joint_ranges()[i][0]);
     s.max.push_back(leg_joint_ranges()[i][1]);
   }
-  for (int i = 0; i < kUpperJoints; ++i) {
-    s.names.push_back(upper_joint_names()[i]);
-    s.min.push_back(upper_joint_ranges()[i][0]);
-    s.max.push_back(upper_joint_ranges()[i][1]);
-  }
-  for (const char* g : {"l_gripper", "r_gripper"}) {
-    s.names.push_back(g);
-    s.min.push_back(0.0);
-    s.max.push_back(1.0);
-  }
+  append_upper_body(s);
   s.max_rate.assign(s.names.size(), 8.0);
   s.max_rate_change.assign(s.names.size(), 400.0);
   return s;
